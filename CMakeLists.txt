@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(poltrack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(POLTRACK_TESTS "Build the test suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(fmt REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(Boost 1.74 REQUIRED CONFIG)
+
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+add_library(random123 INTERFACE)
+target_include_directories(random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+# g++ 12 reports std::variant/std::string internals inlined at -O2 as array-bounds,
+# restrict and maybe-uninitialized problems that are not there (GCC bugs 105329, 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-array-bounds -Wno-restrict -Wno-maybe-uninitialized)
+endif()
+
+# The git revision goes into every manifest; regenerate it on every build so it
+# never goes stale between configures.
+add_custom_target(poltrack_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUTPUT=${CMAKE_BINARY_DIR}/generated/revision.cpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/revision.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/revision.cpp
+  COMMENT "Recording git revision")
+
+add_subdirectory(framework)
+add_subdirectory(plants)
+add_subdirectory(strategies)
+add_subdirectory(app)
+
+if(POLTRACK_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

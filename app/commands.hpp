@@ -1,0 +1,25 @@
+// The subcommands of the `poltrack` program, callable from tests without a process.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "framework/registry.hpp"
+
+namespace poltrack {
+
+struct RunCommand {
+  std::string config;
+  std::optional<std::int64_t> trials;
+  std::optional<std::uint64_t> seed;
+  std::string out;  // empty: results/<experiment>/
+  std::string command_line;
+};
+
+// Returns the process exit status: 0, 2 for bad input, 1 for other failures.
+int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
+int list_command(const Registry& registry, std::ostream& out);
+
+}  // namespace poltrack

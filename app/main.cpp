@@ -1,0 +1,41 @@
+// poltrack: run experiment configurations and list what can be configured.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+#include "registrations.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
+  app.require_subcommand(1);
+
+  poltrack::RunCommand run;
+  std::int64_t trials = 0;
+  std::uint64_t seed = 0;
+  auto* run_cmd = app.add_subcommand("run", "run an experiment configuration");
+  run_cmd->add_option("CONFIG", run.config, "experiment YAML file")->required();
+  auto* trials_opt = run_cmd->add_option("--trials", trials, "trials per strategy and variant (overrides the config)")
+                         ->check(CLI::PositiveNumber);
+  auto* seed_opt = run_cmd->add_option("--seed", seed, "master seed (overrides the config)");
+  run_cmd->add_option("--out", run.out, "results folder (default results/<experiment>/)");
+  auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  const poltrack::Registry registry = poltrack::make_registry();
+  if (*list_cmd) return poltrack::list_command(registry, std::cout);
+  if (*trials_opt) run.trials = trials;
+  if (*seed_opt) run.seed = seed;
+  for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+  try {
+    return poltrack::run_command(run, registry, std::cout, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "poltrack: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,8 @@
+#pragma once
+
+#include "framework/registry.hpp"
+
+namespace poltrack {
+// The registry of every strategy and plant linked into the application.
+Registry make_registry();
+}  // namespace poltrack

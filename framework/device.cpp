@@ -1,0 +1,61 @@
+#include "device.hpp"
+
+#include <algorithm>
+#include <numbers>
+
+#include "rotation.hpp"
+
+namespace poltrack {
+
+std::string StageParams::validate() const {
+  for (double x : {v_pi, v0, va_bias, vc_bias})
+    if (!std::isfinite(x)) return "stage parameters must be finite";
+  if (v_pi == 0.0) return "v_pi must be non-zero";
+  if (v0 == 0.0) return "v0 must be non-zero";
+  return {};
+}
+
+bool Voltages::finite() const {
+  for (int i = 0; i < count; ++i)
+    if (!std::isfinite((*this)[i])) return false;
+  return true;
+}
+
+Device::Device(std::vector<StageParams> stages, double v_limit)
+    : stages_(std::move(stages)), v_limit_(v_limit) {}
+
+Eigen::Vector3d Device::retardation(int k, double va, double vc) const {
+  const StageParams& p = stage(k);
+  const double c = va - p.va_bias;
+  const double d = vc - p.vc_bias;
+  return {std::numbers::pi * (d - c) / p.v_pi, std::numbers::pi * (c + d) / (2.0 * p.v0), 0.0};
+}
+
+Eigen::Quaterniond Device::rotation(const Voltages& v) const {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  for (int k = 0; k < stages(); ++k)
+    q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
+  return q;
+}
+
+Stokes Device::apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
+
+Stokes Device::invert(const Voltages& v, const Stokes& s_out) const {
+  return rotation(v).conjugate() * s_out;
+}
+
+void Device::drive(int k, double alpha, double delta, Voltages& v) const {
+  const StageParams& p = stage(k);
+  const double s = 2.0 * p.v0 * delta * std::sin(alpha);
+  const double c = p.v_pi * delta * std::cos(alpha);
+  v[2 * k] = s - c + p.va_bias;
+  v[2 * k + 1] = s + c + p.vc_bias;
+}
+
+Voltages Device::saturate(const Voltages& v) const {
+  Voltages out = v;
+  for (int i = 0; i < out.count; ++i) out[i] = std::clamp(out[i], -v_limit_, v_limit_);
+  return out;
+}
+
+}  // namespace poltrack

@@ -1,0 +1,39 @@
+// Errors in what a user gave us (config files, command-line values), located by
+// file, line and key. The CLI prints the message alone and exits with status 2.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace poltrack {
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Where in the input a value sits: the file, and the dotted key path to it.
+struct Where {
+  std::string file;
+  std::string path;
+
+  Where child(std::string_view key) const {
+    return {file, path.empty() ? std::string(key) : path + "." + std::string(key)};
+  }
+  Where index(std::size_t i) const { return {file, path + "[" + std::to_string(i) + "]"}; }
+
+  // "file:line:col: key: message" (line and column when the node has them).
+  [[noreturn]] void fail(const YAML::Node& at, std::string_view message) const;
+  [[noreturn]] void fail(const YAML::Mark& at, std::string_view message) const;
+};
+
+// The closest candidate to `word` if it is a plausible misspelling, else "".
+std::string closest_name(std::string_view word, const std::vector<std::string>& candidates);
+
+// "a, b, c"
+std::string join_names(const std::vector<std::string>& names);
+
+}  // namespace poltrack

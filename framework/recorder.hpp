@@ -1,0 +1,68 @@
+// Records one trial period by period and reduces it to TrialMetrics.
+//
+// All storage is reserved in start(), so recording a period never allocates.
+// When tracing, every period's full state is kept for the trace CSV.
+// Not thread-safe: one recorder per trial.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "device.hpp"
+#include "metrics.hpp"
+#include "port.hpp"
+#include "stokes.hpp"
+
+namespace poltrack {
+
+struct TraceRow {
+  std::int64_t period = 0;
+  Stokes s_in, s_out, meas, target;
+  Voltages applied;
+  double chord = 0.0;
+  Phase phase = Phase::hold;
+};
+
+struct PeriodRecord {
+  const Stokes* s_in;
+  const Stokes* s_out;
+  const Stokes* meas;
+  const Stokes* target;
+  const Voltages* applied;
+  double chord;
+  Phase phase;
+  bool target_moved;  // the target changed at this period
+};
+
+class Recorder {
+ public:
+  void start(std::int64_t periods, bool trace);
+  void record(std::int64_t period, const PeriodRecord& r);
+  TrialMetrics finish();
+
+  const std::vector<TraceRow>& trace() const { return trace_; }
+
+ private:
+  struct Recovery {
+    double threshold;
+    std::int64_t since = -1;  // period of the open change, -1 when none open
+    bool done = false;
+    double sum = 0.0, max = 0.0;
+    std::int64_t count = 0, never = 0;
+    void change(std::int64_t period);
+    void observe(std::int64_t period, double chord);
+    void close();
+  };
+
+  std::vector<double> chord_;        // all periods
+  std::vector<double> track_chord_;  // tracking periods only
+  std::vector<TraceRow> trace_;
+  bool tracing_ = false;
+  double penalty_sum_ = 0.0;
+  std::int64_t above_0p1_ = 0, changes_ = 0;
+  std::int64_t phase_count_[kPhaseCount] = {};
+  double v_min_ = HUGE_VAL, v_max_ = -HUGE_VAL;
+  Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
+};
+
+}  // namespace poltrack

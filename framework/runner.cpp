@@ -1,0 +1,87 @@
+#include "runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "environment.hpp"
+
+namespace poltrack {
+
+std::vector<TrialKey> all_trials(const ExperimentConfig& cfg) {
+  std::vector<TrialKey> keys;
+  for (std::size_t v = 0; v < cfg.variants.size(); ++v)
+    for (std::size_t s = 0; s < cfg.variants[v].strategies.size(); ++s)
+      for (std::int64_t t = 0; t < cfg.trials; ++t)
+        keys.push_back({static_cast<std::int32_t>(v), static_cast<std::int32_t>(s), t});
+  return keys;
+}
+
+namespace {
+RandomStream stream(const ExperimentConfig& cfg, const TrialKey& key, Purpose p) {
+  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.variant),
+                                static_cast<std::uint32_t>(key.trial), p});
+}
+}  // namespace
+
+std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key) {
+  const ScenarioSpec& sc = cfg.variants[static_cast<std::size_t>(key.variant)].scenario;
+  RandomStream rng = stream(cfg, key, Purpose::calibration);
+  const double mean = sc.calibration.error_mean, sd = sc.calibration.error_sd;
+  std::vector<StageParams> est = sc.device.stages;
+  for (StageParams& p : est)
+    for (double* x : {&p.v_pi, &p.v0, &p.va_bias, &p.vc_bias}) *x += mean + sd * rng.normal();
+  return est;
+}
+
+TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key) {
+  const VariantSpec& variant = cfg.variants[static_cast<std::size_t>(key.variant)];
+  const ScenarioSpec& sc = variant.scenario;
+  const StrategySpec& spec = variant.strategies[static_cast<std::size_t>(key.strategy)];
+  const int stages = static_cast<int>(sc.device.stages.size());
+
+  TrialResult result;
+  result.key = key;
+  result.estimated = calibrated_stages(cfg, key);
+
+  StrategyContext plant_ctx{stages, RandomStream{}};
+  EnvironmentSetup setup;
+  setup.clock = cfg.clock;
+  setup.true_device = Device(sc.device.stages, sc.device.v_limit);
+  setup.calibrated_device = Device(result.estimated, sc.device.v_limit);
+  setup.polarimeter = Polarimeter(sc.polarimeter);
+  setup.s_in0 = sc.start_sop;
+  setup.initial_voltages = Voltages::zeros(stages);
+  for (std::size_t i = 0; i < sc.device.initial.size(); ++i)
+    setup.initial_voltages[static_cast<int>(i)] = sc.device.initial[i];
+  setup.drift = sc.drift.make(plant_ctx);
+  setup.targets = sc.targets.make(plant_ctx);
+  setup.drift_rng = stream(cfg, key, Purpose::drift);
+  setup.target_rng = stream(cfg, key, Purpose::targets);
+  setup.polarimeter_rng = stream(cfg, key, Purpose::polarimeter);
+  setup.trace = std::find(cfg.traces.begin(), cfg.traces.end(), key.trial) != cfg.traces.end();
+
+  SimEnvironment env(std::move(setup));
+  std::unique_ptr<Strategy> strategy =
+      spec.built.make(StrategyContext{stages, stream(cfg, key, Purpose::strategy)});
+
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    strategy->run(env);
+  } catch (const StrategyError& e) {
+    throw StrategyError(fmt::format("variant '{}', strategy '{}', trial {}: {}", variant.name,
+                                    spec.label, key.trial, e.what()));
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!env.done())
+    throw StrategyError(fmt::format("variant '{}', strategy '{}', trial {}: the strategy returned "
+                                    "after {} of {} periods",
+                                    variant.name, spec.label, key.trial, env.period(),
+                                    cfg.clock.periods));
+  result.seconds = std::chrono::duration<double>(t1 - t0).count();
+  result.metrics = env.recorder().finish();
+  result.oracle_used = env.oracle_used();
+  result.trace = env.recorder().trace();
+  return result;
+}
+
+}  // namespace poltrack

@@ -1,0 +1,83 @@
+// `paper_arcs`: the reference drift of the authors' code (DESIGN.md §5).
+//
+// Every `every` periods (from period 1) the input SOP turns by one step of
+// speed * every * T rad about a fixed equatorial axis, along an arc toward a
+// point drawn uniformly on the sphere. The arc's axis and angle come from the
+// rotation step of §3 toward that point (generally not a great circle); it lasts
+// floor(angle / step) steps, then a new point is drawn (at once again if that
+// gives zero steps).
+#include <numbers>
+
+#include "framework/registry.hpp"
+#include "framework/rotation.hpp"
+
+namespace poltrack {
+namespace {
+
+struct PaperArcsOptions {
+  double speed = 2.0 * std::numbers::pi / 200.0 / 5e-6;  // rad/s: 2 pi/200 per 5 us
+  std::int64_t every = 5;                                 // periods between drift steps
+  std::string validate() const { return {}; }
+};
+
+Stokes uniform_on_sphere(RandomStream& rng) {
+  const double z = 2.0 * rng.uniform() - 1.0;
+  const double phi = 2.0 * std::numbers::pi * rng.uniform();
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+class PaperArcs final : public Drift {
+ public:
+  explicit PaperArcs(const PaperArcsOptions& o) : opt_(o) {}
+
+  void start(const Stokes& s0, const TrialClock& clock, RandomStream rng) override {
+    s_ = s0;
+    rng_ = rng;
+    step_ = opt_.speed * static_cast<double>(opt_.every) * clock.period_s;
+    left_ = 0;
+  }
+
+  Stokes advance(std::int64_t period) override {
+    if ((period - 1) % opt_.every != 0 || step_ == 0.0) return s_;
+    if (left_ == 0) new_arc();
+    s_ = (turn_ * s_).normalized();
+    --left_;
+    return s_;
+  }
+
+ private:
+  void new_arc() {
+    // An arc shorter than one step is drawn again, as the reference code does.
+    // With a step beyond pi no arc is long enough: after many tries take one step.
+    for (int tries = 0;; ++tries) {
+      const EquatorialRotation arc = equatorial_rotation(s_, uniform_on_sphere(rng_));
+      left_ = static_cast<std::int64_t>(std::floor(arc.theta / step_));
+      if (left_ > 0 || tries >= 1000) {
+        left_ = std::max<std::int64_t>(left_, 1);
+        turn_ = rotation_from_vector(step_ * arc.axis);
+        return;
+      }
+    }
+  }
+
+  PaperArcsOptions opt_;
+  RandomStream rng_;
+  Stokes s_;
+  Eigen::Quaterniond turn_ = Eigen::Quaterniond::Identity();
+  double step_ = 0.0;
+  std::int64_t left_ = 0;
+};
+
+}  // namespace
+
+void register_paper_arcs(Registry& r) {
+  Schema<PaperArcsOptions> s;
+  s.number("speed", &PaperArcsOptions::speed, "rad/s", "angular speed of the input SOP on the sphere", at_least(0))
+      .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)", at_least(1));
+  r.drifts.add(make_plugin<Drift>(
+      "paper_arcs", "the reference code's drift: arcs toward random points, stepped every few periods", s,
+      [](const PaperArcsOptions& o, const StrategyContext&) { return std::make_unique<PaperArcs>(o); }));
+}
+
+}  // namespace poltrack

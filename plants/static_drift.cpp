@@ -1,0 +1,28 @@
+// `static`: the input SOP never moves. For acquisition tests and noise floors.
+#include "framework/registry.hpp"
+
+namespace poltrack {
+namespace {
+
+struct StaticOptions {
+  std::string validate() const { return {}; }
+};
+
+class StaticDrift final : public Drift {
+ public:
+  void start(const Stokes& s0, const TrialClock&, RandomStream) override { s_ = s0; }
+  Stokes advance(std::int64_t) override { return s_; }
+
+ private:
+  Stokes s_;
+};
+
+}  // namespace
+
+void register_static_drift(Registry& r) {
+  r.drifts.add(make_plugin<Drift>(
+      "static", "no drift: the input SOP stays at scenario.start_sop", Schema<StaticOptions>{},
+      [](const StaticOptions&, const StrategyContext&) { return std::make_unique<StaticDrift>(); }));
+}
+
+}  // namespace poltrack

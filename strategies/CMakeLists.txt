@@ -1,0 +1,2 @@
+add_library(poltrack_strategies STATIC hybrid.cpp)
+target_link_libraries(poltrack_strategies PUBLIC poltrack_framework)

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
+
+# Unit and end-to-end tests. The CLI tests run the real binary (exit codes,
+# output folders) with configs written to a temporary folder.
+set(POLTRACK_TEST_SOURCES
+  test_device.cpp
+  test_rotation.cpp
+  test_random.cpp
+  test_recorder.cpp
+  test_stats.cpp
+  test_closed_loop.cpp
+  test_config_errors.cpp
+  test_cli.cpp)
+
+add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
+target_link_libraries(poltrack_tests PRIVATE poltrack_app GTest::gtest_main)
+target_compile_definitions(poltrack_tests PRIVATE
+  POLTRACK_BINARY="$<TARGET_FILE:poltrack>"
+  POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(poltrack_tests poltrack)
+gtest_discover_tests(poltrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
