@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "framework/recorder.hpp"
+
+using namespace poltrack;
+
+namespace {
+struct Period {
+  double chord;
+  bool moved;
+  Phase phase;
+  double va;
+};
+
+TrialMetrics record(const std::vector<Period>& ps, Recorder& rec) {
+  rec.start(static_cast<std::int64_t>(ps.size()), true);
+  const Stokes s(1, 0, 0);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    Voltages v = Voltages::zeros(1);
+    v[0] = ps[i].va;
+    v[1] = -ps[i].va / 2;
+    rec.record(static_cast<std::int64_t>(i + 1), PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved});
+  }
+  return rec.finish();
+}
+
+double type7(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double h = p * (v.size() - 1);
+  const auto lo = static_cast<std::size_t>(h);
+  return v[lo] + (h - lo) * (v[std::min(lo + 1, v.size() - 1)] - v[lo]);
+}
+}  // namespace
+
+TEST(Recorder, RecoveryTrackingAndCounts) {
+  const std::vector<Period> ps = {
+      {1.4, true, Phase::hold, 0},     {0.05, false, Phase::rotation, 3},
+      {0.005, false, Phase::sgd, 3.1}, {0.02, false, Phase::probe, 3.3},
+      {0.02, false, Phase::probe, 2.9}, {1.0, true, Phase::sgd, 3},
+      {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
+      {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
+  Recorder rec;
+  const TrialMetrics m = record(ps, rec);
+  EXPECT_EQ(m[Metric::target_changes], 2);
+  EXPECT_EQ(m[Metric::recover_0p1_mean], 2.5);  // 1 and 4 periods
+  EXPECT_EQ(m[Metric::recover_0p1_max], 4);
+  EXPECT_EQ(m[Metric::recover_0p1_never], 0);
+  EXPECT_EQ(m[Metric::recover_0p01_mean], 2);   // only the first change got there
+  EXPECT_EQ(m[Metric::recover_0p01_never], 1);
+  EXPECT_DOUBLE_EQ(m[Metric::frac_chord_gt_0p1], 0.5);
+  EXPECT_EQ(m[Metric::hold_periods], 1);
+  EXPECT_EQ(m[Metric::rotation_periods], 5);
+  EXPECT_EQ(m[Metric::sgd_periods], 2);
+  EXPECT_EQ(m[Metric::probe_periods], 2);
+  EXPECT_EQ(m[Metric::v_min], -6);
+  EXPECT_EQ(m[Metric::v_max], 8);
+
+  std::vector<double> all, track;
+  for (const auto& p : ps) {
+    all.push_back(p.chord);
+    if (!p.moved) track.push_back(p.chord);
+  }
+  double sum = 0, tsum = 0, pen = 0;
+  for (double c : all) sum += c, pen += -10 * std::log10(1 - c * c / 4);
+  for (double c : track) tsum += c;
+  EXPECT_NEAR(m[Metric::chord_mean], sum / all.size(), 1e-15);
+  EXPECT_NEAR(m[Metric::track_chord_mean], tsum / track.size(), 1e-15);
+  EXPECT_NEAR(m[Metric::penalty_db_mean], pen / all.size(), 1e-12);
+  EXPECT_NEAR(m[Metric::chord_p50], type7(all, 0.5), 1e-15);
+  EXPECT_NEAR(m[Metric::chord_p90], type7(all, 0.9), 1e-15);
+  EXPECT_NEAR(m[Metric::track_chord_p99], type7(track, 0.99), 1e-15);
+  EXPECT_EQ(m[Metric::chord_max], 1.4);
+  EXPECT_EQ(m[Metric::track_chord_max], 0.5);
+  std::vector<double> angles;
+  for (double c : all) angles.push_back(angle_from_chord(c));
+  EXPECT_NEAR(m[Metric::angle_p90], type7(angles, 0.9), 1e-15);
+  EXPECT_NEAR(m[Metric::angle_max], angle_from_chord(1.4), 1e-15);
+  EXPECT_EQ(rec.trace().size(), ps.size());
+  EXPECT_EQ(rec.trace()[3].phase, Phase::probe);
+}
+
+TEST(Recorder, ChangeAlreadyBelowThresholdScoresZero) {
+  // A change whose own period is already on target recovers in 0 periods.
+  Recorder rec;
+  const TrialMetrics m = record({{0.05, true, Phase::hold, 0}, {0.001, false, Phase::sgd, 0}}, rec);
+  EXPECT_EQ(m[Metric::recover_0p1_mean], 0);
+  EXPECT_EQ(m[Metric::recover_0p01_mean], 1);
+}
+
+TEST(Recorder, NoDataGivesNaNNotGarbage) {
+  Recorder rec;
+  // Every period is a change: no tracking periods, and nothing ever recovers.
+  const TrialMetrics m = record({{1.0, true, Phase::hold, 0}, {1.2, true, Phase::hold, 0}}, rec);
+  EXPECT_TRUE(std::isnan(m[Metric::track_chord_mean]));
+  EXPECT_TRUE(std::isnan(m[Metric::track_chord_p99]));
+  EXPECT_TRUE(std::isnan(m[Metric::recover_0p1_mean]));
+  EXPECT_EQ(m[Metric::recover_0p1_never], 2);
+}
+
+TEST(Recorder, RestartsCleanly) {
+  Recorder rec;
+  record({{1.0, true, Phase::hold, 5}, {0.5, false, Phase::rotation, 6}}, rec);
+  const TrialMetrics m = record({{0.2, true, Phase::sgd, 1}}, rec);
+  EXPECT_EQ(m[Metric::target_changes], 1);
+  EXPECT_EQ(m[Metric::hold_periods], 0);
+  EXPECT_EQ(m[Metric::v_max], 1);
+  EXPECT_EQ(m[Metric::chord_mean], 0.2);
+}

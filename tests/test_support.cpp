@@ -1,0 +1,76 @@
+#include "test_support.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace poltrack::test {
+namespace fs = std::filesystem;
+
+TempDir::TempDir() {
+  std::string tmpl = (fs::temp_directory_path() / "poltrack-test-XXXXXX").string();
+  if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  path_ = tmpl;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Run run_poltrack(const std::string& args, const fs::path& cwd) {
+  TempDir capture;
+  const fs::path out = capture / "stdout", err = capture / "stderr";
+  const std::string cmd = "cd '" + cwd.string() + "' && '" POLTRACK_BINARY "' " + args + " >'" +
+                          out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int raw = std::system(cmd.c_str());
+  Run r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
+}
+
+std::string small_config(int trials, int periods) {
+  std::ostringstream s;
+  s << "experiment: small\n"
+       "seed: 7\n"
+       "trials: " << trials << "\n"
+       "periods: " << periods << "\n"
+       "period: 1.0e-6\n"
+       "traces: [0, 1]\n"
+       "scenario:\n"
+       "  start_sop: [0, 0, 1]\n"
+       "  drift: {plant: paper_arcs, speed: 6283.185307179586, every: 5}\n"
+       "  targets: {plant: switching, every: 20, order: random}\n"
+       "  device:\n"
+       "    stages:\n"
+       "      - {v_pi: -10.5, v0: 9.5, va_bias: -0.5, vc_bias: 0.5}\n"
+       "    v_limit: 70\n"
+       "  polarimeter: {noise: 0}\n"
+       "  calibration: {error_mean: -0.05, error_sd: 0.1}\n"
+       "strategies:\n"
+       "  - {strategy: hybrid, gradient: oracle, eps: 0.1}\n"
+       "  - {strategy: hybrid, label: hybrid-measured, gradient: measured}\n";
+  return s.str();
+}
+
+}  // namespace poltrack::test

@@ -1,0 +1,40 @@
+// Helpers shared by the tests: temporary folders, files, and running the
+// poltrack binary with its exit status and output captured.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace poltrack::test {
+
+// A fresh empty folder, removed when the object goes away.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& rel) const { return path_ / rel; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+void write_text(const std::filesystem::path& p, const std::string& text);
+std::string read_text(const std::filesystem::path& p);
+
+struct Run {
+  int status = -1;  // exit status of the process
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`.
+Run run_poltrack(const std::string& args, const std::filesystem::path& cwd);
+
+// A small valid experiment (one variant, hybrid with oracle gradient, paper_arcs,
+// switching targets), for tests to edit.
+std::string small_config(int trials = 3, int periods = 200);
+
+}  // namespace poltrack::test
