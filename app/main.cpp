@@ -8,6 +8,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
   app.require_subcommand(1);
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("poltrack: ") + e.what() + " (see poltrack --help)\n";
+  });
 
   poltrack::RunCommand run;
   std::int64_t trials = 0;
@@ -15,8 +18,9 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run an experiment configuration");
   run_cmd->add_option("CONFIG", run.config, "experiment YAML file")->required();
   auto* trials_opt = run_cmd->add_option("--trials", trials, "trials per strategy and variant (overrides the config)")
-                         ->check(CLI::PositiveNumber);
-  auto* seed_opt = run_cmd->add_option("--seed", seed, "master seed (overrides the config)");
+                         ->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
+  auto* seed_opt = run_cmd->add_option("--seed", seed, "master seed (overrides the config)")
+                       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{9007199254740991}));
   run_cmd->add_option("--out", run.out, "results folder (default results/<experiment>/)");
   auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
 

@@ -1,5 +1,6 @@
 #include "config.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -41,7 +42,7 @@ const Schema<TopOptions>& top_schema() {
         .text("description", &TopOptions::description, "free text, copied to the manifest")
         .integer("seed", &TopOptions::seed, "", "master seed of all random streams", between(0, 9.007199254740991e15))
         .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and variant", between(1, 1e9))
-        .integer("periods", &TopOptions::periods, "periods", "loop periods per trial", between(1, 1e12))
+        .integer("periods", &TopOptions::periods, "periods", "loop periods per trial (errors of every period are kept)", between(1, 1e8))
         .number("period", &TopOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false})
         .require("experiment");
     return s;
@@ -194,15 +195,20 @@ RawScenario overlay_scenario(const RawScenario& base, const RawScenario& patch) 
   return r;
 }
 
+// Builds a scenario. With `partial`, plugin sections that do not name their plant
+// are skipped instead of required: that checks a base scenario that variants
+// complete, at the base's own key paths.
 ScenarioSpec build_scenario(const RawScenario& r, const YAML::Mark& where_mark, const Where& w,
-                            const Registry& reg) {
+                            const Registry& reg, bool partial = false) {
   ScenarioSpec s;
   if (r.start_sop) s.start_sop = parse_sop(*r.start_sop, w.child("start_sop"));
   Section drift = r.drift, targets = r.targets;
   if (!drift.present) drift.mark = where_mark;
   if (!targets.present) targets.mark = where_mark;
-  s.drift = build_plugin(drift, "plant", reg.drifts, w.child("drift"), s.drift_name);
-  s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
+  auto named = [](const Section& x) { return x.present && find_entry(x.entries, "plant"); };
+  if (!partial || named(drift)) s.drift = build_plugin(drift, "plant", reg.drifts, w.child("drift"), s.drift_name);
+  if (!partial || named(targets))
+    s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
   s.device = parse_device(r.device, w.child("device"));
   if (r.polarimeter.present)
     polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark,
@@ -329,7 +335,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
   cfg.clock.periods = top.periods;
   cfg.clock.period_s = top.period;
   if (ov.trials) {
-    if (*ov.trials < 1) throw InputError(fmt::format("--trials: must be >= 1, got {}", *ov.trials));
+    if (*ov.trials < 1 || *ov.trials > 1000000000)
+      throw InputError(fmt::format("--trials: must be >= 1 and <= 1e9, got {}", *ov.trials));
     cfg.trials = *ov.trials;
   }
   if (ov.seed) cfg.seed = *ov.seed;
@@ -357,6 +364,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
     v.strategies = build_strategies(*strategies, root.child("strategies"), reg);
     cfg.variants.push_back(std::move(v));
   } else {
+    // Errors in the base scenario are reported at its own key paths, not as a variant's.
+    build_scenario(base, scen ? scen->Mark() : doc.Mark(), root.child("scenario"), reg, true);
     const Where wv = root.child("variants");
     if (!variants->IsSequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
     std::set<std::string> names;
@@ -389,6 +398,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
 }
 
 ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {
+  if (std::filesystem::is_directory(path))
+    throw InputError(fmt::format("{}: is a directory, not a configuration file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open the configuration file", path));
   std::ostringstream ss;

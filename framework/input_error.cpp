@@ -43,6 +43,9 @@ std::string closest_name(std::string_view word, const std::vector<std::string>& 
       best = c;
     }
   }
+  if (best.empty() && word.size() >= 2)
+    for (const auto& c : candidates)
+      if (c.size() >= 2 && (word.starts_with(c) || std::string_view(c).starts_with(word))) return c;
   return best;
 }
 

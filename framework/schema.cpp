@@ -67,6 +67,7 @@ void check_keys(const Entries& e, const std::vector<std::string>& known, const W
     if (!k.IsScalar()) w.fail(k, "keys must be plain names");
     const std::string& name = k.Scalar();
     if (std::find(known.begin(), known.end(), name) == known.end()) {
+      if (known.empty()) w.child(name).fail(k, fmt::format("unknown key: {} takes no parameters", what));
       const std::string near = closest_name(name, known);
       w.child(name).fail(k, fmt::format("unknown key in {}{}; valid keys: {}", what,
                                         near.empty() ? "" : " (did you mean '" + near + "'?)",
