@@ -29,7 +29,11 @@ fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$jobs"
+if [ "$mode" = run ]; then
+  cmake --build build -j"$jobs" --target poltrack   # the tests are not needed to run
+else
+  cmake --build build -j"$jobs"
+fi
 
 case "$mode" in
   run) ./build/poltrack run experiments/paper.yaml ;;
