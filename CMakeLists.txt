@@ -17,6 +17,8 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
+find_package(SQLite3 REQUIRED)
 
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(random123 INTERFACE)

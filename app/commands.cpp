@@ -8,7 +8,13 @@
 #include "framework/environment.hpp"
 #include "framework/output.hpp"
 #include "framework/runner.hpp"
+#include "framework/montecarlo.hpp"
+#include "framework/store.hpp"
 #include "framework/summary.hpp"
+
+#include <unistd.h>
+
+#include <thread>
 
 namespace poltrack {
 
@@ -25,28 +31,36 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   RunInfo info;
   info.command_line = cmd.command_line;
   info.start_utc = utc_now();
+  info.threads = cmd.threads > 0 ? cmd.threads : static_cast<int>(std::thread::hardware_concurrency());
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<TrialResult> results;
   try {
-    const std::vector<TrialKey> keys = all_trials(cfg);
-    results.reserve(keys.size());
-    for (const TrialKey& k : keys) results.push_back(run_trial(cfg, k));
+    ResultStore store(dir, cfg, cmd.force);
+    EngineOptions opt;
+    opt.threads = cmd.threads;
+    opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);
+    const RunReport report = run_experiment(cfg, store, dir, opt, err);
+    info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    info.end_utc = utc_now();
+    const ExportResult ex = export_results(dir, cfg, store, info, report);
+    for (std::size_t p = 0; p < cfg.points.size(); ++p)
+      out << summary_table(cfg, ex.points[p], static_cast<std::int32_t>(p)) << "\n";
+    out << "  chord = |s_out - target| (1, on the unit Poincaré sphere) of the true output before each action; "
+           "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a target "
+           "change to chord < 0.1;\n  vs baseline: paired mean difference of mean chord to '"
+        << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
+        << "' on the same trials, Wilcoxon signed-rank p.\n";
+    out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
+                       report.reused, info.wall_seconds);
+  } catch (const StoreMismatch& e) {
+    err << "poltrack: " << e.what() << "\n";
+    return 2;
   } catch (const StrategyError& e) {
     err << "poltrack: " << e.what() << "\n";
     return 1;
-  }
-  info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  info.end_utc = utc_now();
-  const std::vector<SummaryRow> rows = summarize(cfg, results);
-  try {
-    write_outputs(dir, cfg, results, rows, info);
   } catch (const std::exception& e) {
-    err << "poltrack: " << dir.string() << ": cannot write the results: " << e.what() << "\n";
+    err << "poltrack: " << dir.string() << ": " << e.what() << "\n";
     return 1;
   }
-  for (std::size_t v = 0; v < cfg.variants.size(); ++v)
-    out << summary_table(cfg, rows, static_cast<std::int32_t>(v)) << "\n";
-  out << fmt::format("wrote {} ({:.2f} s)\n", dir.string(), info.wall_seconds);
   return 0;
 }
 

@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
   auto* seed_opt = run_cmd->add_option("--seed", seed, "master seed (overrides the config)")
                        ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{9007199254740991}));
   run_cmd->add_option("--out", run.out, "results folder (default results/<experiment>/)");
+  run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
+  run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
   auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
 
   try {

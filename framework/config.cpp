@@ -1,5 +1,7 @@
 #include "config.hpp"
 
+#include "metrics.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -24,8 +26,7 @@ struct TopOptions {
   std::string description;
   std::int64_t seed = 1;
   std::int64_t trials = 100;
-  std::int64_t periods = 1000;
-  double period = 1e-6;
+  std::string baseline;
   std::string validate() const {
     if (experiment.empty()) return "experiment name must not be empty";
     for (char c : experiment)
@@ -41,10 +42,41 @@ const Schema<TopOptions>& top_schema() {
     s.text("experiment", &TopOptions::experiment, "name; outputs go to results/<name>/")
         .text("description", &TopOptions::description, "free text, copied to the manifest")
         .integer("seed", &TopOptions::seed, "", "master seed of all random streams", between(0, 9.007199254740991e15))
-        .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and variant", between(1, 1e9))
-        .integer("periods", &TopOptions::periods, "periods", "loop periods per trial (errors of every period are kept)", between(1, 1e8))
-        .number("period", &TopOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false})
+        .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and sweep point", between(1, 1e9))
+        .text("baseline", &TopOptions::baseline, "label of the strategy paired comparisons refer to (default: the first)")
         .require("experiment");
+    return s;
+  }();
+  return s;
+}
+
+struct ClockOptions {
+  std::int64_t periods = 1000;
+  double period = 1e-6;
+  std::string validate() const { return {}; }
+};
+
+const Schema<ClockOptions>& clock_schema() {
+  static const Schema<ClockOptions> s = [] {
+    Schema<ClockOptions> s;
+    s.integer("periods", &ClockOptions::periods, "periods", "loop periods per trial", between(1, 1e8))
+        .number("period", &ClockOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false});
+    return s;
+  }();
+  return s;
+}
+
+const Schema<StopRule>& stop_schema() {
+  static const Schema<StopRule> s = [] {
+    std::vector<std::string> metrics;
+    for (std::size_t m = 0; m < kMetricCount; ++m) metrics.emplace_back(metric_info(static_cast<Metric>(m)).name);
+    Schema<StopRule> s;
+    s.choice("metric", &StopRule::metric, metrics, "the metric whose mean must be known well enough")
+        .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean", positive())
+        .integer("batch", &StopRule::batch, "count", "trials added per batch", between(1, 1e9))
+        .integer("max_trials", &StopRule::max_trials, "count", "cap on trials per strategy and point", between(1, 1e9))
+        .require("metric")
+        .require("half_width");
     return s;
   }();
   return s;
@@ -81,6 +113,14 @@ const Schema<CalibrationOptions>& calibration_schema() {
     return s;
   }();
   return s;
+}
+
+// Every key the top level of an experiment file may hold.
+std::vector<std::string> top_level_keys() {
+  std::vector<std::string> k = top_schema().names();
+  for (const auto& c : clock_schema().names()) k.push_back(c);
+  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop"}) k.emplace_back(x);
+  return k;
 }
 
 struct Section {
@@ -219,43 +259,122 @@ ScenarioSpec build_scenario(const RawScenario& r, const YAML::Mark& where_mark, 
   return s;
 }
 
-std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, const Registry& reg) {
+// One strategy entry, parsed with whatever sweep context `wi` carries.
+StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Registry& reg,
+                            const YAML::Node*& label_node) {
+  const Entries e = entries_of(item, wi);
+  const YAML::Node* name = find_entry(e, "strategy");
+  if (!name) wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
+  StrategySpec spec;
+  spec.name = parse_text(*name, wi.child("strategy"));
+  const Plugin<Strategy>& plugin = reg.strategies.find(spec.name, wi.child("strategy"), *name);
+  Entries params;
+  label_node = nullptr;
+  for (const auto& kv : e) {
+    if (kv.first.Scalar() == "strategy") continue;
+    if (kv.first.Scalar() == "label") {
+      label_node = &kv.second;
+      continue;
+    }
+    params.push_back(kv);
+  }
+  spec.built = plugin.build(params, wi, item.Mark());
+  if (label_node) {
+    spec.label = parse_text(*label_node, Where{wi.file, wi.path}.child("label"));
+    if (!valid_name(spec.label))
+      wi.child("label").fail(*label_node, fmt::format("'{}': {}", spec.label, kNameRule));
+  } else {
+    spec.label = spec.name + (spec.built.oracle ? "[oracle]" : "");
+  }
+  return spec;
+}
+
+// The strategy list, each entry multiplied out over its own parameter sweeps.
+std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, const Registry& reg,
+                                           std::vector<std::string>& axis_names) {
   if (!n.IsSequence() || n.size() == 0)
     w.fail(n, fmt::format("expected a non-empty list of strategies; valid: {}", join_names(reg.strategies.names())));
   std::vector<StrategySpec> out;
   std::set<std::string> labels;
   for (std::size_t i = 0; i < n.size(); ++i) {
     const YAML::Node item = n[i];
-    const Where wi = w.index(i);
-    Entries e = entries_of(item, wi);
-    const YAML::Node* name = find_entry(e, "strategy");
-    if (!name) wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
-    StrategySpec spec;
-    spec.name = parse_text(*name, wi.child("strategy"));
-    const Plugin<Strategy>& plugin = reg.strategies.find(spec.name, wi.child("strategy"), *name);
-    Entries params;
-    const YAML::Node* label = nullptr;
-    for (const auto& kv : e) {
-      if (kv.first.Scalar() == "strategy") continue;
-      if (kv.first.Scalar() == "label") {
-        label = &kv.second;
-        continue;
+    SweepContext sweep;
+    const Where wi = w.index(i).with_sweep(&sweep);
+    const YAML::Node* label_node = nullptr;
+    const StrategySpec first = build_strategy(item, wi, reg, label_node);
+    const std::string base = label_node ? first.label : first.name;
+    std::vector<std::string> params, names;
+    for (const SweepAxis& a : sweep.axes()) {
+      params.push_back(a.path.substr(wi.path.size() + 1));
+      names.push_back(base + "." + params.back());
+    }
+    for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+      StrategySpec spec = first;
+      if (!sweep.axes().empty()) {
+        const std::vector<std::size_t> c = sweep.combination(k);
+        sweep.assign(c);
+        spec = build_strategy(item, wi, reg, label_node);
+        for (std::size_t a = 0; a < c.size(); ++a) {
+          const std::string& v = sweep.axes()[a].texts[c[a]];
+          spec.axes.push_back({names[a], v});
+          spec.label += "[" + params[a] + "=" + v + "]";
+        }
       }
-      params.push_back(kv);
-    }
-    spec.built = plugin.build(params, wi, item.Mark());
-    if (label) {
-      spec.label = parse_text(*label, wi.child("label"));
       if (!valid_name(spec.label))
-        wi.child("label").fail(*label, fmt::format("'{}': {}", spec.label, kNameRule));
-    } else {
-      spec.label = spec.name + (spec.built.oracle ? "[oracle]" : "");
+        wi.fail(item, fmt::format("the strategy label '{}' made from the sweep values is not valid: {}", spec.label, kNameRule));
+      if (!labels.insert(spec.label).second)
+        wi.child("label").fail(label_node ? *label_node : item,
+                               fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
+      out.push_back(std::move(spec));
     }
-    if (!labels.insert(spec.label).second)
-      wi.child("label").fail(label ? *label : item, fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
-    out.push_back(std::move(spec));
+    for (const auto& nm : names)
+      if (std::find(axis_names.begin(), axis_names.end(), nm) == axis_names.end()) axis_names.push_back(nm);
   }
   return out;
+}
+
+// "variants[1].scenario.drift.speed" -> "drift.speed"; top-level keys keep their name.
+std::string scenario_axis_name(const std::string& path) {
+  const auto pos = path.rfind("scenario.");
+  return pos == std::string::npos ? path : path.substr(pos + 9);
+}
+
+// The sweep points of one variant: every combination of its scenario and clock axes.
+void build_points(const std::string& variant, const std::string& description, const Entries& top,
+                  const YAML::Mark& top_mark, const RawScenario& raw, const YAML::Mark& scen_mark,
+                  const Where& scen_where, const std::vector<StrategySpec>& strategies,
+                  const Registry& reg, ExperimentConfig& cfg) {
+  SweepContext sweep;
+  const Where wt = Where{scen_where.file, ""}.with_sweep(&sweep);
+  const Where ws = scen_where.with_sweep(&sweep);
+  auto build = [&](SweepPoint& p) {
+    ClockOptions clock;
+    clock_schema().apply(top, wt, top_mark, clock, "the experiment", top_level_keys());
+    p.clock.periods = clock.periods;
+    p.clock.period_s = clock.period;
+    p.scenario = build_scenario(raw, scen_mark, ws, reg);
+  };
+  SweepPoint first;
+  build(first);
+  for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+    SweepPoint p;
+    if (sweep.axes().empty()) {
+      p = first;
+    } else {
+      const std::vector<std::size_t> c = sweep.combination(k);
+      sweep.assign(c);
+      build(p);
+      for (std::size_t a = 0; a < c.size(); ++a)
+        p.axes.push_back({scenario_axis_name(sweep.axes()[a].path), sweep.axes()[a].texts[c[a]]});
+    }
+    p.variant = variant;
+    p.description = description;
+    p.strategies = strategies;
+    for (const auto& av : p.axes)
+      if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), av.axis) == cfg.axis_names.end())
+        cfg.axis_names.push_back(av.axis);
+    cfg.points.push_back(std::move(p));
+  }
 }
 
 std::uint64_t fnv1a(const std::string& s) {
@@ -271,42 +390,67 @@ nlohmann::json sop_json(const Stokes& s) { return {s.x(), s.y(), s.z()}; }
 
 }  // namespace
 
+namespace {
+
+nlohmann::json axes_json(const std::vector<AxisValue>& axes) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& a : axes) j[a.axis] = a.value;
+  return j;
+}
+
+nlohmann::json point_json(const SweepPoint& p) {
+  nlohmann::json jv;
+  jv["variant"] = p.variant;
+  jv["axes"] = axes_json(p.axes);
+  jv["periods"] = p.clock.periods;
+  jv["period_s"] = p.clock.period_s;
+  const ScenarioSpec& s = p.scenario;
+  auto& js = jv["scenario"];
+  js["start_sop"] = sop_json(s.start_sop);
+  js["drift"] = s.drift.params;
+  js["drift"]["plant"] = s.drift_name;
+  js["targets"] = s.targets.params;
+  js["targets"]["plant"] = s.targets_name;
+  js["device"]["v_limit_V"] = s.device.v_limit;
+  js["device"]["initial_V"] = s.device.initial;
+  for (const auto& st : s.device.stages) js["device"]["stages"].push_back(stage_schema().to_json(st));
+  js["polarimeter"] = polarimeter_schema().to_json(s.polarimeter);
+  js["calibration"] = calibration_schema().to_json(s.calibration);
+  for (const auto& st : p.strategies) {
+    nlohmann::json q = st.built.params;
+    q["strategy"] = st.name;
+    q["label"] = st.label;
+    q["oracle"] = st.built.oracle;
+    q["axes"] = axes_json(st.axes);
+    jv["strategies"].push_back(q);
+  }
+  return jv;
+}
+
+}  // namespace
+
 void normalize(ExperimentConfig& cfg) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : cfg.points) points.push_back(point_json(p));
+  // The identity: everything that fixes a trial's numbers, and nothing else, so a
+  // store can be resumed or extended with more trials, another stopping rule or
+  // other traces, and is refused for anything else.
+  nlohmann::json id;
+  id["experiment"] = cfg.experiment;
+  id["seed"] = cfg.seed;
+  id["points"] = points;
+  cfg.identity = fmt::format("{:016x}", fnv1a(id.dump()));
+
   nlohmann::json j;
   j["experiment"] = cfg.experiment;
   j["description"] = cfg.description;
   j["seed"] = cfg.seed;
   j["trials"] = cfg.trials;
-  j["periods"] = cfg.clock.periods;
-  j["period_s"] = cfg.clock.period_s;
   j["traces"] = cfg.traces;
-  j["variants"] = nlohmann::json::array();
-  for (const auto& v : cfg.variants) {
-    nlohmann::json jv;
-    jv["name"] = v.name;
-    jv["description"] = v.description;
-    const ScenarioSpec& s = v.scenario;
-    auto& js = jv["scenario"];
-    js["start_sop"] = sop_json(s.start_sop);
-    js["drift"] = s.drift.params;
-    js["drift"]["plant"] = s.drift_name;
-    js["targets"] = s.targets.params;
-    js["targets"]["plant"] = s.targets_name;
-    js["device"]["v_limit_V"] = s.device.v_limit;
-    js["device"]["initial_V"] = s.device.initial;
-    for (const auto& st : s.device.stages)
-      js["device"]["stages"].push_back(stage_schema().to_json(st));
-    js["polarimeter"] = polarimeter_schema().to_json(s.polarimeter);
-    js["calibration"] = calibration_schema().to_json(s.calibration);
-    for (const auto& st : v.strategies) {
-      nlohmann::json p = st.built.params;
-      p["strategy"] = st.name;
-      p["label"] = st.label;
-      p["oracle"] = st.built.oracle;
-      jv["strategies"].push_back(p);
-    }
-    j["variants"].push_back(jv);
-  }
+  j["baseline"] = cfg.baseline;
+  j["axes"] = cfg.axis_names;
+  if (cfg.stop.enabled) j["stop"] = stop_schema().to_json(cfg.stop);
+  j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
 }
@@ -324,16 +468,14 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
   const Entries e = entries_of(doc, root);
 
   TopOptions top;
-  top_schema().apply(e, root, doc.Mark(), top, "the experiment",
-                     {"traces", "scenario", "strategies", "variants"});
+  top_schema().apply(e, root, doc.Mark(), top, "the experiment", top_level_keys());
   ExperimentConfig cfg;
   cfg.file = file;
   cfg.experiment = top.experiment;
   cfg.description = top.description;
   cfg.seed = static_cast<std::uint64_t>(top.seed);
   cfg.trials = top.trials;
-  cfg.clock.periods = top.periods;
-  cfg.clock.period_s = top.period;
+  cfg.baseline = top.baseline;
   if (ov.trials) {
     if (*ov.trials < 1 || *ov.trials > 1000000000)
       throw InputError(fmt::format("--trials: must be >= 1 and <= 1e9, got {}", *ov.trials));
@@ -350,22 +492,28 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       if (seen.insert(k).second) cfg.traces.push_back(k);
     }
   }
+  if (const YAML::Node* st = find_entry(e, "stop")) {
+    stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->Mark(), cfg.stop, "stop");
+    cfg.stop.enabled = true;
+  }
 
   const YAML::Node* scen = find_entry(e, "scenario");
   const RawScenario base = scen ? raw_scenario(*scen, root.child("scenario")) : RawScenario{};
+  const YAML::Mark scen_mark = scen ? scen->Mark() : doc.Mark();
   const YAML::Node* strategies = find_entry(e, "strategies");
   const YAML::Node* variants = find_entry(e, "variants");
+  std::vector<std::string> strategy_axes;
 
   if (!variants) {
     if (!strategies) root.child("strategies").fail(doc, "missing required key");
-    VariantSpec v;
-    v.name = "default";
-    v.scenario = build_scenario(base, scen ? scen->Mark() : doc.Mark(), root.child("scenario"), reg);
-    v.strategies = build_strategies(*strategies, root.child("strategies"), reg);
-    cfg.variants.push_back(std::move(v));
+    const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes);
+    build_points("default", "", e, doc.Mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
   } else {
-    // Errors in the base scenario are reported at its own key paths, not as a variant's.
-    build_scenario(base, scen ? scen->Mark() : doc.Mark(), root.child("scenario"), reg, true);
+    {
+      // Errors in the base scenario are reported at its own key paths, not as a variant's.
+      SweepContext discover;
+      build_scenario(base, scen_mark, root.child("scenario").with_sweep(&discover), reg, true);
+    }
     const Where wv = root.child("variants");
     if (!variants->IsSequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
     std::set<std::string> names;
@@ -374,25 +522,47 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       const Where wi = wv.index(i);
       const Entries ve = entries_of(item, wi);
       check_keys(ve, {"name", "description", "scenario", "strategies"}, wi, "a variant");
-      VariantSpec v;
       const YAML::Node* name = find_entry(ve, "name");
       if (!name) wi.child("name").fail(item, "missing required key");
-      v.name = parse_text(*name, wi.child("name"));
-      if (!valid_name(v.name)) wi.child("name").fail(*name, fmt::format("'{}': {}", v.name, kNameRule));
-      if (!names.insert(v.name).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", v.name));
-      if (const YAML::Node* d = find_entry(ve, "description")) v.description = parse_text(*d, wi.child("description"));
+      const std::string vname = parse_text(*name, wi.child("name"));
+      if (!valid_name(vname)) wi.child("name").fail(*name, fmt::format("'{}': {}", vname, kNameRule));
+      if (!names.insert(vname).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", vname));
+      std::string vdesc;
+      if (const YAML::Node* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
       const YAML::Node* vs = find_entry(ve, "scenario");
       const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
-      v.scenario = build_scenario(overlay_scenario(base, patch), item.Mark(), wi.child("scenario"), reg);
+      std::vector<StrategySpec> list;
       if (const YAML::Node* vst = find_entry(ve, "strategies")) {
-        v.strategies = build_strategies(*vst, wi.child("strategies"), reg);
+        list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes);
       } else {
         if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
-        v.strategies = build_strategies(*strategies, root.child("strategies"), reg);
+        list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes);
       }
-      cfg.variants.push_back(std::move(v));
+      build_points(vname, vdesc, e, doc.Mark(), overlay_scenario(base, patch), item.Mark(), wi.child("scenario"),
+                   list, reg, cfg);
     }
   }
+  for (const auto& a : strategy_axes)
+    if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), a) == cfg.axis_names.end()) cfg.axis_names.push_back(a);
+  if (cfg.points.size() >= (1u << 24))
+    root.fail(doc, fmt::format("{} sweep points: at most 16777215 are supported", cfg.points.size()));
+
+  if (!cfg.baseline.empty()) {
+    for (const SweepPoint& p : cfg.points) {
+      bool found = false;
+      for (const auto& s : p.strategies) found = found || s.label == cfg.baseline;
+      if (!found) {
+        std::vector<std::string> labels;
+        for (const auto& s : p.strategies) labels.push_back(s.label);
+        root.child("baseline").fail(*find_entry(e, "baseline"),
+                                    fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}", cfg.baseline,
+                                                p.variant, join_names(labels)));
+      }
+    }
+  }
+  if (cfg.stop.enabled && cfg.stop.max_trials < cfg.trials)
+    root.child("stop").child("max_trials").fail(*find_entry(e, "stop"),
+                                                 fmt::format("must be >= trials ({})", cfg.trials));
   normalize(cfg);
   return cfg;
 }

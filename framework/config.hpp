@@ -4,8 +4,10 @@
 //
 // A file holds one experiment; `variants` name versions of it that override parts
 // of `scenario` (key by key) or replace `strategies`. Without `variants` the
-// experiment has one variant called "default". Loading validates everything and
-// throws InputError (file:line:col: key: message) before anything is run or written.
+// experiment has one variant called "default". Scalars may be sweeps (sweep.hpp):
+// scenario and clock axes multiply a variant into sweep points; strategy-parameter
+// axes multiply a strategy into several at every point. Loading validates every
+// value and throws InputError (file:line:col: key: message) before anything runs.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,7 @@
 #include "plant.hpp"
 #include "polarimeter.hpp"
 #include "registry.hpp"
+#include "sweep.hpp"
 
 namespace poltrack {
 
@@ -45,17 +48,41 @@ struct ScenarioSpec {
   CalibrationOptions calibration;
 };
 
-struct StrategySpec {
-  std::string label;  // unique within a variant; names the strategy in outputs
-  std::string name;   // registry name
-  Built<Strategy> built;
+// The value of one sweep axis at a point or for a strategy.
+struct AxisValue {
+  std::string axis;   // axis name, e.g. "drift.speed" or "hybrid.eps"
+  std::string value;  // as written in outputs
 };
 
-struct VariantSpec {
-  std::string name;
+struct StrategySpec {
+  std::string label;  // unique within a point; names the strategy in outputs
+  std::string name;   // registry name
+  Built<Strategy> built;
+  std::vector<AxisValue> axes;  // strategy-parameter sweep values
+};
+
+// One sweep point: a variant with one combination of its scenario axes. All
+// strategies at a point see the same trials (common random numbers); the point's
+// index keys the random streams.
+struct SweepPoint {
+  std::string variant;
   std::string description;
+  std::vector<AxisValue> axes;  // scenario (and clock) sweep values
+  TrialClock clock;
   ScenarioSpec scenario;
   std::vector<StrategySpec> strategies;
+};
+
+// Optional stopping rule: after the first `trials` trials, add batches of
+// `batch` trials at a point while any strategy's 95% CI half-width of `metric`
+// exceeds `half_width`, up to `max_trials`.
+struct StopRule {
+  bool enabled = false;
+  std::string metric;
+  double half_width = 0.0;
+  std::int64_t batch = 50;
+  std::int64_t max_trials = 10000;
+  std::string validate() const { return {}; }
 };
 
 struct ExperimentConfig {
@@ -64,12 +91,15 @@ struct ExperimentConfig {
   std::string description;
   std::uint64_t seed = 1;
   std::int64_t trials = 100;
-  TrialClock clock;
   std::vector<std::int64_t> traces;  // trial indices whose per-period traces are written
-  std::vector<VariantSpec> variants;
+  std::string baseline;              // label paired comparisons refer to ("" = first strategy)
+  StopRule stop;
+  std::vector<SweepPoint> points;
+  std::vector<std::string> axis_names;  // every axis, in order of appearance
 
   nlohmann::json normalized;  // the resolved configuration, for manifests
   std::string hash;           // FNV-1a 64 of normalized, hex
+  std::string identity;       // hash of what determines a trial's numbers (not trials, stop, traces)
 };
 
 struct Overrides {

@@ -15,15 +15,20 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class SweepContext;
+
 // Where in the input a value sits: the file, and the dotted key path to it.
+// `sweep`, when set, lets scalar values be lists or ranges (sweep axes).
 struct Where {
   std::string file;
   std::string path;
+  SweepContext* sweep = nullptr;
 
   Where child(std::string_view key) const {
-    return {file, path.empty() ? std::string(key) : path + "." + std::string(key)};
+    return {file, path.empty() ? std::string(key) : path + "." + std::string(key), sweep};
   }
-  Where index(std::size_t i) const { return {file, path + "[" + std::to_string(i) + "]"}; }
+  Where index(std::size_t i) const { return {file, path + "[" + std::to_string(i) + "]", sweep}; }
+  Where with_sweep(SweepContext* s) const { return {file, path, s}; }
 
   // "file:line:col: key: message" (line and column when the node has them).
   [[noreturn]] void fail(const YAML::Node& at, std::string_view message) const;

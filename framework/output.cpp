@@ -4,12 +4,12 @@
 #include <Eigen/Core>
 #include <boost/version.hpp>
 #include <fmt/format.h>
+#include <oneapi/tbb/version.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <ctime>
-#include <fstream>
-#include <map>
 
 namespace poltrack {
 namespace fs = std::filesystem;
@@ -20,12 +20,30 @@ std::string num(double x) { return fmt::format("{}", x); }
 
 std::size_t max_stages(const ExperimentConfig& cfg) {
   std::size_t n = 0;
-  for (const auto& v : cfg.variants) n = std::max(n, v.scenario.device.stages.size());
+  for (const auto& p : cfg.points) n = std::max(n, p.scenario.device.stages.size());
   return n;
 }
 
-const StrategySpec& spec_of(const ExperimentConfig& cfg, std::int32_t v, std::int32_t s) {
-  return cfg.variants[static_cast<std::size_t>(v)].strategies[static_cast<std::size_t>(s)];
+// "variant,point,<axis...>" values for a strategy at a point.
+std::string key_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const StrategySpec& st = pt.strategies[static_cast<std::size_t>(strategy)];
+  std::string out = fmt::format("{},{}", pt.variant, point);
+  for (const auto& name : cfg.axis_names) {
+    std::string v;
+    for (const auto& a : pt.axes)
+      if (a.axis == name) v = a.value;
+    for (const auto& a : st.axes)
+      if (a.axis == name) v = a.value;
+    out += "," + v;
+  }
+  return out;
+}
+
+std::string key_header(const ExperimentConfig& cfg) {
+  std::string out = "variant,point";
+  for (const auto& name : cfg.axis_names) out += "," + name;
+  return out;
 }
 
 }  // namespace
@@ -39,66 +57,33 @@ std::string utc_now() {
   return buf;
 }
 
+AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
+  if (path_.has_parent_path()) fs::create_directories(path_.parent_path());
+  tmp_ = path_.string() + fmt::format(".tmp-{}", ::getpid());
+  out_.open(tmp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw std::runtime_error(fmt::format("{}: cannot write the file", path_.string()));
+}
+
+AtomicFile::~AtomicFile() {
+  if (done_) return;
+  out_.close();
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  const bool ok = static_cast<bool>(out_);
+  out_.close();
+  if (!ok) throw std::runtime_error(fmt::format("{}: cannot write the file", path_.string()));
+  fs::rename(tmp_, path_);
+  done_ = true;
+}
+
 void write_file_atomic(const fs::path& path, const std::string& content) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + fmt::format(".tmp-{}", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(fmt::format("{}: cannot write the file", path.string()));
-    }
-  }
-  fs::rename(tmp, path);
-}
-
-std::string trials_csv(const ExperimentConfig& cfg, const std::vector<TrialResult>& results) {
-  std::string out = "variant,strategy,strategy_name,oracle,trial,seed";
-  const std::size_t stages = max_stages(cfg);
-  for (std::size_t k = 1; k <= stages; ++k)
-    out += fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
-  for (std::size_t m = 0; m < kMetricCount; ++m) out += fmt::format(",{}", metric_info(static_cast<Metric>(m)).name);
-  out += '\n';
-  for (const TrialResult& r : results) {
-    const StrategySpec& s = spec_of(cfg, r.key.variant, r.key.strategy);
-    out += fmt::format("{},{},{},{},{},{}", cfg.variants[static_cast<std::size_t>(r.key.variant)].name,
-                       s.label, s.name, (s.built.oracle || r.oracle_used) ? 1 : 0, r.key.trial, cfg.seed);
-    for (std::size_t k = 0; k < stages; ++k) {
-      if (k < r.estimated.size()) {
-        const StageParams& p = r.estimated[k];
-        out += fmt::format(",{},{},{},{}", num(p.v_pi), num(p.v0), num(p.va_bias), num(p.vc_bias));
-      } else {
-        out += ",,,,";
-      }
-    }
-    for (double x : r.metrics.values) out += "," + num(x);
-    out += '\n';
-  }
-  return out;
-}
-
-std::string summary_csv(const ExperimentConfig& cfg, const std::vector<SummaryRow>& rows) {
-  std::string out = "variant,strategy,strategy_name,oracle,trials,periods_per_s";
-  for (std::size_t m = 0; m < kMetricCount; ++m) {
-    const auto n = metric_info(static_cast<Metric>(m)).name;
-    out += fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", n);
-  }
-  out += '\n';
-  for (const SummaryRow& r : rows) {
-    const StrategySpec& s = spec_of(cfg, r.variant, r.strategy);
-    out += fmt::format("{},{},{},{},{},{}", cfg.variants[static_cast<std::size_t>(r.variant)].name,
-                       s.label, s.name, r.oracle ? 1 : 0, r.trials, num(r.periods_per_s));
-    for (const RunningMoments& m : r.metrics) {
-      const double h = m.ci_half_width(0.95);
-      out += fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h),
-                         num(m.mean() + h), m.count());
-    }
-    out += '\n';
-  }
-  return out;
+  AtomicFile f(path);
+  f.out() << content;
+  f.commit();
 }
 
 std::string trace_csv(const std::vector<TraceRow>& trace, double period_s) {
@@ -118,17 +103,21 @@ std::string trace_csv(const std::vector<TraceRow>& trace, double period_s) {
 }
 
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
-  return fmt::format("traces/{}/{}/trial_{}.csv", cfg.variants[static_cast<std::size_t>(key.variant)].name,
-                     spec_of(cfg, key.variant, key.strategy).label, key.trial);
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(key.point)];
+  return fmt::format("traces/{}-{}/{}/trial_{}.csv", key.point, pt.variant,
+                     pt.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
 }
 
-std::string manifest_json(const ExperimentConfig& cfg, const std::vector<SummaryRow>& rows,
-                          const RunInfo& info, const std::vector<std::string>& files) {
+namespace {
+
+void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
+                    const ExportResult& ex) {
   nlohmann::json j;
   j["tool"] = "poltrack";
   j["experiment"] = cfg.experiment;
   j["config_file"] = cfg.file;
   j["config_hash"] = cfg.hash;
+  j["config_identity"] = cfg.identity;
   j["config"] = cfg.normalized;
   j["seed"] = cfg.seed;
   j["git_revision"] = git_revision();
@@ -139,6 +128,9 @@ std::string manifest_json(const ExperimentConfig& cfg, const std::vector<Summary
   j["start_utc"] = info.start_utc;
   j["end_utc"] = info.end_utc;
   j["wall_seconds"] = info.wall_seconds;
+  j["threads"] = info.threads;
+  j["trials_run"] = report.computed;
+  j["trials_reused"] = report.reused;
   j["compiler"] = std::string("g++ ") + __VERSION__;
   j["libraries"] = {
       {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
@@ -147,18 +139,23 @@ std::string manifest_json(const ExperimentConfig& cfg, const std::vector<Summary
                                     NLOHMANN_JSON_VERSION_PATCH)},
       {"cli11", CLI11_VERSION},
       {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
+      {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
+      {"sqlite", sqlite3_libversion()},
       {"yaml-cpp", "0.7 (Debian 12)"},
       {"random123", "Philox4x32-10"}};
   nlohmann::json strategies = nlohmann::json::array();
-  for (const SummaryRow& r : rows) {
-    const StrategySpec& s = spec_of(cfg, r.variant, r.strategy);
-    strategies.push_back({{"variant", cfg.variants[static_cast<std::size_t>(r.variant)].name},
-                          {"strategy", s.label},
-                          {"strategy_name", s.name},
-                          {"oracle", r.oracle},
-                          {"trials", r.trials},
-                          {"periods_per_s", r.periods_per_s}});
-  }
+  for (const PointSummary& ps : ex.points)
+    for (const SummaryRow& r : ps.rows) {
+      const SweepPoint& pt = cfg.points[static_cast<std::size_t>(r.point)];
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+      strategies.push_back({{"point", r.point},
+                            {"variant", pt.variant},
+                            {"strategy", s.label},
+                            {"strategy_name", s.name},
+                            {"oracle", r.oracle},
+                            {"trials", r.trials},
+                            {"periods_per_s", r.periods_per_s(cfg)}});
+    }
   j["strategies"] = strategies;
   nlohmann::json metrics = nlohmann::json::object();
   for (std::size_t m = 0; m < kMetricCount; ++m) {
@@ -166,52 +163,124 @@ std::string manifest_json(const ExperimentConfig& cfg, const std::vector<Summary
     metrics[std::string(mi.name)] = {{"unit", mi.unit}, {"definition", mi.definition}};
   }
   j["metrics"] = metrics;
-  j["files"] = files;
-  return j.dump(2) + "\n";
+  j["files"] = ex.files;
+  write_file_atomic(dir / "manifest.json", j.dump(2) + "\n");
 }
 
-std::vector<std::string> write_outputs(const fs::path& dir, const ExperimentConfig& cfg,
-                                       const std::vector<TrialResult>& results,
-                                       const std::vector<SummaryRow>& rows, const RunInfo& info) {
-  std::vector<std::string> files;
-  for (const TrialResult& r : results) {
-    if (r.trace.empty()) continue;
-    const std::string rel = trace_path(cfg, r.key);
-    write_file_atomic(dir / rel, trace_csv(r.trace, cfg.clock.period_s));
-    files.push_back(rel);
+}  // namespace
+
+ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
+                            const RunInfo& info, const RunReport& report) {
+  ExportResult ex;
+  AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv");
+  const std::size_t stages = max_stages(cfg);
+  const std::string keys = key_header(cfg);
+
+  auto& tr = trials.out();
+  tr << keys << ",strategy,strategy_name,oracle,trial,seed";
+  for (std::size_t k = 1; k <= stages; ++k)
+    tr << fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
+  for (std::size_t m = 0; m < kMetricCount; ++m) tr << "," << metric_info(static_cast<Metric>(m)).name;
+  tr << "\n";
+
+  auto& su = summary.out();
+  su << keys << ",strategy,strategy_name,oracle,trials";
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    su << fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", metric_info(static_cast<Metric>(m)).name);
+  for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
+    for (const char* p : {"p50", "p90", "p99", "p999"}) su << fmt::format(",pooled_{}_{}", kind, p);
+  su << "\n";
+
+  auto& co = comparison.out();
+  co << keys << ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
+
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
+    const std::vector<StoredTrial> stored = store.trials(p);
+    for (const StoredTrial& t : stored) {
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(t.key.strategy)];
+      tr << key_columns(cfg, p, t.key.strategy)
+         << fmt::format(",{},{},{},{},{}", s.label, s.name, (s.built.oracle || t.oracle_used) ? 1 : 0, t.key.trial, cfg.seed);
+      for (std::size_t k = 0; k < stages; ++k) {
+        if (k < t.estimated.size()) {
+          const StageParams& e = t.estimated[k];
+          tr << fmt::format(",{},{},{},{}", num(e.v_pi), num(e.v0), num(e.va_bias), num(e.vc_bias));
+        } else {
+          tr << ",,,,";
+        }
+      }
+      for (double x : t.metrics.values) tr << "," << num(x);
+      tr << "\n";
+    }
+    PointSummary ps = summarize_point(cfg, store, p, stored);
+    for (const SummaryRow& r : ps.rows) {
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+      su << key_columns(cfg, p, r.strategy) << fmt::format(",{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials);
+      for (const RunningMoments& m : r.metrics) {
+        const double h = m.ci_half_width(0.95);
+        su << fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h), num(m.mean() + h), m.count());
+      }
+      for (int kind = 0; kind < 4; ++kind) {
+        const ErrorHistogram& h = kind % 2 ? r.track : r.chord;
+        for (double q : kPooledPercentiles) {
+          const double c = h.quantile(q);
+          su << "," << num(kind < 2 ? c : angle_from_chord(c));
+        }
+      }
+      su << "\n";
+    }
+    for (const ComparisonRow& c : ps.comparisons) {
+      const MetricInfo& mi = metric_info(c.metric);
+      const double h = c.diff.ci_half_width(0.95);
+      co << key_columns(cfg, p, c.strategy)
+         << fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
+                        pt.strategies[static_cast<std::size_t>(c.baseline)].label, mi.name, mi.unit, c.diff.count(),
+                        num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h), num(c.diff.mean() + h),
+                        num(c.wilcoxon_p));
+    }
+    ex.points.push_back(std::move(ps));
   }
-  write_file_atomic(dir / "trials.csv", trials_csv(cfg, results));
-  write_file_atomic(dir / "summary.csv", summary_csv(cfg, rows));
-  files.insert(files.begin(), {"summary.csv", "trials.csv"});
-  files.push_back("manifest.json");
-  write_file_atomic(dir / "manifest.json", manifest_json(cfg, rows, info, files));
-  return files;
+  summary.commit();
+  comparison.commit();
+  trials.commit();
+  ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv"};
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
+    for (const TrialKey& k : trials_of(cfg, p, 0, report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)]))
+      if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) ex.files.push_back(trace_path(cfg, k));
+  ex.files.push_back("manifest.json");
+  write_manifest(dir, cfg, info, report, ex);
+  return ex;
 }
 
-std::string summary_table(const ExperimentConfig& cfg, const std::vector<SummaryRow>& rows,
-                          std::int32_t variant) {
-  const VariantSpec& v = cfg.variants[static_cast<std::size_t>(variant)];
+std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point) {
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
   std::size_t width = 8;
-  for (const auto& s : v.strategies) width = std::max(width, s.label.size() + (s.built.oracle ? 0 : 0));
-  std::string out = fmt::format("{} / {}{}{}: {} trials x {} periods of {} s\n", cfg.experiment, v.name,
-                                v.description.empty() ? "" : " — ", v.description, cfg.trials,
-                                cfg.clock.periods, cfg.clock.period_s);
-  out += fmt::format("  {:<{}}  {:>21}  {:>14}  {:>11}  {:>15}  {:>10}\n", "strategy", width,
-                     "mean chord (95% CI)", "track p99 chord", "frac > 0.1", "recovery (per.)", "periods/s");
-  for (const SummaryRow& r : rows) {
-    if (r.variant != variant) continue;
-    const StrategySpec& s = spec_of(cfg, r.variant, r.strategy);
-    const auto& m = r.metrics;
-    auto mean = [&m](Metric x) { return m[static_cast<std::size_t>(x)].mean(); };
-    const double h = m[static_cast<std::size_t>(Metric::chord_mean)].ci_half_width(0.95);
-    out += fmt::format("  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>14.4g}  {:>11.4g}  {:>15.3g}  {:>10.3g}\n",
-                       s.label + (r.oracle && s.label.find("oracle") == std::string::npos ? "[oracle]" : ""),
-                       width, mean(Metric::chord_mean), h, mean(Metric::track_chord_p99),
-                       mean(Metric::frac_chord_gt_0p1), mean(Metric::recover_0p1_mean), r.periods_per_s);
+  for (const auto& s : pt.strategies) width = std::max(width, s.label.size() + 8);
+  std::string axes;
+  for (const auto& a : pt.axes) axes += fmt::format(" {}={}", a.axis, a.value);
+  std::int64_t trials = 0;
+  for (const auto& r : ps.rows) trials = std::max(trials, r.trials);
+  std::string out = fmt::format("{} / {}{}{}{}: {} trials x {} periods of {} s\n", cfg.experiment, pt.variant,
+                                axes.empty() ? "" : " [" + axes.substr(1) + "]", pt.description.empty() ? "" : " — ",
+                                pt.description, trials, pt.clock.periods, pt.clock.period_s);
+  const std::int32_t b = baseline_of(cfg, point);
+  out += fmt::format("  {:<{}}  {:>21}  {:>15}  {:>10}  {:>15}  {:>24}  {:>9}\n", "strategy", width,
+                     "mean chord (95% CI)", "track p99 chord", "frac > 0.1", "recovery (per.)",
+                     "vs baseline: Δ chord (p)", "periods/s");
+  for (const SummaryRow& r : ps.rows) {
+    const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+    auto mean = [&r](Metric x) { return r.metrics[static_cast<std::size_t>(x)].mean(); };
+    const double h = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].ci_half_width(0.95);
+    std::string vs = "(baseline)";
+    for (const ComparisonRow& c : ps.comparisons)
+      if (c.strategy == r.strategy && c.metric == Metric::chord_mean)
+        vs = fmt::format("{:+.3g} (p={:.2g})", c.diff.mean(), c.wilcoxon_p);
+    if (r.strategy != b && vs == "(baseline)") vs = "-";
+    const std::string label = s.label + (r.oracle && s.label.find("oracle") == std::string::npos ? " [oracle]" : "");
+    out += fmt::format("  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", label, width,
+                       mean(Metric::chord_mean), h, mean(Metric::track_chord_p99), mean(Metric::frac_chord_gt_0p1),
+                       mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
   }
-  out += "  chord = |s_out - target| (1, on the unit Poincaré sphere), true output before each action; "
-         "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a "
-         "target change to chord < 0.1.\n";
   return out;
 }
 

@@ -8,48 +8,33 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Type-7 percentile of sorted data.
-double percentile(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) return kNaN;
-  const double h = p * static_cast<double>(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(h);
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}  // namespace
+
+void Recorder::Errors::add(double c) {
+  hist.add(c);
+  sum += c;
+  angle_sum += angle_from_chord(c);
+  min = std::min(min, c);
+  max = std::max(max, c);
+  ++n;
 }
 
-// Fills mean, p50, p90, p99, max for chord and the angle from it.
-void describe(std::vector<double>& v, TrialMetrics& m, Metric chord_first, Metric angle_first) {
-  std::sort(v.begin(), v.end());
-  double sum = 0.0, angle_sum = 0.0;
-  for (double c : v) {
-    sum += c;
-    angle_sum += angle_from_chord(c);
-  }
-  const double n = static_cast<double>(v.size());
+// Mean, p50, p90, p99 and max of chord, and the same of angle; angle is a
+// monotone function of chord, so its percentiles are those of chord mapped.
+void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const {
   auto put = [&m](Metric first, int offset, double x) {
     m[static_cast<Metric>(static_cast<std::size_t>(first) + static_cast<std::size_t>(offset))] = x;
   };
-  put(chord_first, 0, v.empty() ? kNaN : sum / n);
-  put(angle_first, 0, v.empty() ? kNaN : angle_sum / n);
   const double ps[] = {0.5, 0.9, 0.99};
-  for (int i = 0; i < 3; ++i) {
-    put(chord_first, i + 1, percentile(v, ps[i]));
-    // angle() is monotone, so the sorted chords are the sorted angles.
-    if (v.empty()) {
-      put(angle_first, i + 1, kNaN);
-    } else {
-      const double h = ps[i] * (n - 1.0);
-      const auto lo = static_cast<std::size_t>(h);
-      const std::size_t hi = std::min(lo + 1, v.size() - 1);
-      const double a = angle_from_chord(v[lo]), b = angle_from_chord(v[hi]);
-      put(angle_first, i + 1, a + (h - static_cast<double>(lo)) * (b - a));
-    }
+  for (int i = 0; i < 5; ++i) {
+    double c = kNaN;
+    if (n > 0) c = i == 0 ? sum / static_cast<double>(n)
+                   : i == 4 ? max
+                            : std::clamp(hist.quantile(ps[i - 1]), min, max);
+    put(chord_first, i, c);
+    put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c));
   }
-  put(chord_first, 4, v.empty() ? kNaN : v.back());
-  put(angle_first, 4, v.empty() ? kNaN : angle_from_chord(v.back()));
 }
-
-}  // namespace
 
 void Recorder::Recovery::change(std::int64_t period) {
   close();
@@ -73,10 +58,8 @@ void Recorder::Recovery::close() {
 
 void Recorder::start(std::int64_t periods, bool trace) {
   const auto n = static_cast<std::size_t>(periods);
-  chord_.clear();
-  chord_.reserve(n);
-  track_chord_.clear();
-  track_chord_.reserve(n);
+  all_ = Errors{};
+  track_ = Errors{};
   tracing_ = trace;
   trace_.clear();
   penalty_sum_ = 0.0;
@@ -91,13 +74,13 @@ void Recorder::start(std::int64_t periods, bool trace) {
 
 void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   const double c = r.chord;
-  chord_.push_back(c);
+  all_.add(c);
   if (r.target_moved) {
     ++changes_;
     rec_0p1_.change(period);
     rec_0p01_.change(period);
   } else {
-    track_chord_.push_back(c);
+    track_.add(c);
   }
   rec_0p1_.observe(period, c);
   rec_0p01_.observe(period, c);
@@ -114,9 +97,9 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
 
 TrialMetrics Recorder::finish() {
   TrialMetrics m;
-  const double n = static_cast<double>(chord_.size());
-  describe(chord_, m, Metric::chord_mean, Metric::angle_mean);
-  describe(track_chord_, m, Metric::track_chord_mean, Metric::track_angle_mean);
+  const double n = static_cast<double>(all_.n);
+  all_.describe(m, Metric::chord_mean, Metric::angle_mean);
+  track_.describe(m, Metric::track_chord_mean, Metric::track_angle_mean);
   m[Metric::penalty_db_mean] = n > 0 ? penalty_sum_ / n : kNaN;
   m[Metric::frac_chord_gt_0p1] = n > 0 ? static_cast<double>(above_0p1_) / n : kNaN;
   m[Metric::target_changes] = static_cast<double>(changes_);

@@ -1,7 +1,9 @@
 // Records one trial period by period and reduces it to TrialMetrics.
 //
-// All storage is reserved in start(), so recording a period never allocates.
-// When tracing, every period's full state is kept for the trace CSV.
+// Memory is flat in trial length: errors go into fixed-size histograms (means
+// and maxima are exact; percentiles come from the fine histogram, within 1.1%).
+// Only a traced trial keeps every period, reserved in start(), so recording a
+// period never allocates.
 // Not thread-safe: one recorder per trial.
 #pragma once
 
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "device.hpp"
+#include "histogram.hpp"
 #include "metrics.hpp"
 #include "port.hpp"
 #include "stokes.hpp"
@@ -41,8 +44,19 @@ class Recorder {
   TrialMetrics finish();
 
   const std::vector<TraceRow>& trace() const { return trace_; }
+  // Chord histograms of all periods and of tracking periods, for pooling.
+  ErrorHistogram chord_histogram() const { return coarsen(all_.hist); }
+  ErrorHistogram track_histogram() const { return coarsen(track_.hist); }
 
  private:
+  struct Errors {
+    FineHistogram hist;
+    double sum = 0.0, angle_sum = 0.0, min = HUGE_VAL, max = -HUGE_VAL;
+    std::int64_t n = 0;
+    void add(double chord);
+    void describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const;
+  };
+
   struct Recovery {
     double threshold;
     std::int64_t since = -1;  // period of the open change, -1 when none open
@@ -54,8 +68,7 @@ class Recorder {
     void close();
   };
 
-  std::vector<double> chord_;        // all periods
-  std::vector<double> track_chord_;  // tracking periods only
+  Errors all_, track_;
   std::vector<TraceRow> trace_;
   bool tracing_ = false;
   double penalty_sum_ = 0.0;

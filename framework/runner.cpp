@@ -7,24 +7,28 @@
 
 namespace poltrack {
 
-std::vector<TrialKey> all_trials(const ExperimentConfig& cfg) {
+std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first,
+                                std::int64_t last) {
   std::vector<TrialKey> keys;
-  for (std::size_t v = 0; v < cfg.variants.size(); ++v)
-    for (std::size_t s = 0; s < cfg.variants[v].strategies.size(); ++s)
-      for (std::int64_t t = 0; t < cfg.trials; ++t)
-        keys.push_back({static_cast<std::int32_t>(v), static_cast<std::int32_t>(s), t});
+  const std::size_t n = cfg.points[static_cast<std::size_t>(point)].strategies.size();
+  for (std::int64_t t = first; t < last; ++t)
+    for (std::size_t s = 0; s < n; ++s) keys.push_back({point, static_cast<std::int32_t>(s), t});
   return keys;
+}
+
+bool traced(const ExperimentConfig& cfg, const TrialKey& key) {
+  return std::find(cfg.traces.begin(), cfg.traces.end(), key.trial) != cfg.traces.end();
 }
 
 namespace {
 RandomStream stream(const ExperimentConfig& cfg, const TrialKey& key, Purpose p) {
-  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.variant),
+  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.point),
                                 static_cast<std::uint32_t>(key.trial), p});
 }
 }  // namespace
 
 std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key) {
-  const ScenarioSpec& sc = cfg.variants[static_cast<std::size_t>(key.variant)].scenario;
+  const ScenarioSpec& sc = cfg.points[static_cast<std::size_t>(key.point)].scenario;
   RandomStream rng = stream(cfg, key, Purpose::calibration);
   const double mean = sc.calibration.error_mean, sd = sc.calibration.error_sd;
   std::vector<StageParams> est = sc.device.stages;
@@ -33,10 +37,10 @@ std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const Tr
   return est;
 }
 
-TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key) {
-  const VariantSpec& variant = cfg.variants[static_cast<std::size_t>(key.variant)];
-  const ScenarioSpec& sc = variant.scenario;
-  const StrategySpec& spec = variant.strategies[static_cast<std::size_t>(key.strategy)];
+TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace) {
+  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const ScenarioSpec& sc = point.scenario;
+  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
   const int stages = static_cast<int>(sc.device.stages.size());
 
   TrialResult result;
@@ -45,7 +49,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key) {
 
   StrategyContext plant_ctx{stages, RandomStream{}};
   EnvironmentSetup setup;
-  setup.clock = cfg.clock;
+  setup.clock = point.clock;
   setup.true_device = Device(sc.device.stages, sc.device.v_limit);
   setup.calibrated_device = Device(result.estimated, sc.device.v_limit);
   setup.polarimeter = Polarimeter(sc.polarimeter);
@@ -58,7 +62,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key) {
   setup.drift_rng = stream(cfg, key, Purpose::drift);
   setup.target_rng = stream(cfg, key, Purpose::targets);
   setup.polarimeter_rng = stream(cfg, key, Purpose::polarimeter);
-  setup.trace = std::find(cfg.traces.begin(), cfg.traces.end(), key.trial) != cfg.traces.end();
+  setup.trace = trace;
 
   SimEnvironment env(std::move(setup));
   std::unique_ptr<Strategy> strategy =
@@ -68,18 +72,20 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key) {
   try {
     strategy->run(env);
   } catch (const StrategyError& e) {
-    throw StrategyError(fmt::format("variant '{}', strategy '{}', trial {}: {}", variant.name,
+    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant,
                                     spec.label, key.trial, e.what()));
   }
   const auto t1 = std::chrono::steady_clock::now();
   if (!env.done())
-    throw StrategyError(fmt::format("variant '{}', strategy '{}', trial {}: the strategy returned "
+    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: the strategy returned "
                                     "after {} of {} periods",
-                                    variant.name, spec.label, key.trial, env.period(),
-                                    cfg.clock.periods));
+                                    key.point, point.variant, spec.label, key.trial, env.period(),
+                                    point.clock.periods));
   result.seconds = std::chrono::duration<double>(t1 - t0).count();
   result.metrics = env.recorder().finish();
   result.oracle_used = env.oracle_used();
+  result.chord_hist = env.recorder().chord_histogram();
+  result.track_hist = env.recorder().track_histogram();
   result.trace = env.recorder().trace();
   return result;
 }

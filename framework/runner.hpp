@@ -1,8 +1,8 @@
-// Runs trials of an experiment. A trial is named by its key (variant, strategy,
-// trial index); its result depends only on that key and the configuration, as
-// every random stream is keyed by (seed, variant, trial, purpose) — the strategy
-// is not in the key, so all strategies of a variant see the same drift, targets,
-// noise and calibration (common random numbers).
+// Runs trials of an experiment. A trial is named by its key (sweep point,
+// strategy, trial index); its result depends only on that key and the
+// configuration, as every random stream is keyed by (seed, point, trial,
+// purpose) — the strategy is not in the key, so all strategies at a point see
+// the same drift, targets, noise and calibration (common random numbers).
 //
 // run_trial() is reentrant: trials may run in any order on any thread.
 #pragma once
@@ -17,9 +17,10 @@
 namespace poltrack {
 
 struct TrialKey {
-  std::int32_t variant = 0;
+  std::int32_t point = 0;
   std::int32_t strategy = 0;
   std::int64_t trial = 0;
+  auto operator<=>(const TrialKey&) const = default;
 };
 
 struct TrialResult {
@@ -27,14 +28,20 @@ struct TrialResult {
   TrialMetrics metrics;
   bool oracle_used = false;               // the strategy read true state
   std::vector<StageParams> estimated;     // the strategy's calibrated parameters
+  ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
   std::vector<TraceRow> trace;            // when the trial is traced
   double seconds = 0.0;                   // wall time of the closed loop
 };
 
-// The work list of a whole experiment, in a fixed order.
-std::vector<TrialKey> all_trials(const ExperimentConfig& cfg);
+// Trials [first, last) of every strategy at point p, in a fixed order.
+std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first,
+                                std::int64_t last);
 
-TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key);
+// `trace` asks for the per-period trace (otherwise none is kept).
+TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);
+
+// Whether the configuration asks for this trial's trace.
+bool traced(const ExperimentConfig& cfg, const TrialKey& key);
 
 // The estimated device of a trial: true parameters plus calibration error.
 std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key);

@@ -1,51 +1,74 @@
 #include "schema.hpp"
 
+#include "sweep.hpp"
+
 namespace poltrack {
 namespace {
 
-void need_scalar(const YAML::Node& n, const Where& w, std::string_view expected) {
-  if (!n.IsDefined() || n.IsNull()) w.fail(n, fmt::format("missing value: expected {}", expected));
-  if (!n.IsScalar()) w.fail(n, fmt::format("expected {}", expected));
+// The scalar to parse at `n`: a sweep's current value when `n` is a list or range
+// and sweeps are allowed here. `mark` tells where errors about it point.
+YAML::Node resolve(const YAML::Node& n, const Where& w, std::string_view expected, YAML::Mark& mark) {
+  mark = n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
+  if (!n.IsDefined() || n.IsNull()) w.fail(mark, fmt::format("missing value: expected {}", expected));
+  if (n.IsScalar()) return n;
+  if (w.sweep && SweepContext::is_sweep(n)) return w.sweep->pick(n, w, mark);
+  if (SweepContext::is_sweep(n))
+    w.fail(mark, fmt::format("expected {}; this value cannot be swept (a list or range)", expected));
+  w.fail(mark, fmt::format("expected {}", expected));
 }
 
 }  // namespace
 
-double parse_number(const YAML::Node& n, const Where& w, const Range& r) {
-  need_scalar(n, w, "a number");
+double parse_number(const YAML::Node& node, const Where& w, const Range& r) {
+  YAML::Mark at;
+  const YAML::Node n = resolve(node, w, "a number", at);
   double x;
-  if (!YAML::convert<double>::decode(n, x)) w.fail(n, fmt::format("expected a number, got '{}'", n.Scalar()));
-  if (!std::isfinite(x)) w.fail(n, fmt::format("must be finite, got '{}'", n.Scalar()));
-  if (!r.contains(x)) w.fail(n, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
+  if (!YAML::convert<double>::decode(n, x)) w.fail(at, fmt::format("expected a number, got '{}'", n.Scalar()));
+  if (!std::isfinite(x)) w.fail(at, fmt::format("must be finite, got '{}'", n.Scalar()));
+  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
   return x;
 }
 
-std::int64_t parse_integer(const YAML::Node& n, const Where& w, const Range& r) {
-  need_scalar(n, w, "an integer");
+std::int64_t parse_integer(const YAML::Node& node, const Where& w, const Range& r) {
+  YAML::Mark at;
+  const YAML::Node n = resolve(node, w, "an integer", at);
   double x;
   if (!YAML::convert<double>::decode(n, x) || !std::isfinite(x) || x != std::floor(x) ||
       std::abs(x) > 9.007199254740992e15)
-    w.fail(n, fmt::format("expected an integer, got '{}'", n.Scalar()));
-  if (!r.contains(x)) w.fail(n, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
+    w.fail(at, fmt::format("expected an integer, got '{}'", n.Scalar()));
+  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
   return static_cast<std::int64_t>(x);
 }
 
-bool parse_flag(const YAML::Node& n, const Where& w) {
-  need_scalar(n, w, "true or false");
+bool parse_flag(const YAML::Node& node, const Where& w) {
+  YAML::Mark at;
+  const YAML::Node n = resolve(node, w, "true or false", at);
   bool b;
-  if (!YAML::convert<bool>::decode(n, b))
-    w.fail(n, fmt::format("expected true or false, got '{}'", n.Scalar()));
+  if (!YAML::convert<bool>::decode(n, b)) w.fail(at, fmt::format("expected true or false, got '{}'", n.Scalar()));
   return b;
 }
 
-std::string parse_text(const YAML::Node& n, const Where& w) {
-  need_scalar(n, w, "a text value");
-  return n.Scalar();
+std::string parse_text(const YAML::Node& node, const Where& w) {
+  YAML::Mark at;
+  return resolve(node, w, "a text value", at).Scalar();
+}
+
+std::string parse_choice(const YAML::Node& node, const Where& w, const std::vector<std::string>& choices) {
+  YAML::Mark at;
+  const std::string x = resolve(node, w, "a text value", at).Scalar();
+  if (std::find(choices.begin(), choices.end(), x) == choices.end()) {
+    const std::string near = closest_name(x, choices);
+    w.fail(at, fmt::format("unknown value '{}'{}; valid: {}", x, near.empty() ? "" : " (did you mean '" + near + "'?)",
+                           join_names(choices)));
+  }
+  return x;
 }
 
 Stokes parse_sop(const YAML::Node& n, const Where& w) {
   if (!n.IsSequence() || n.size() != 3) w.fail(n, "expected an SOP [s1, s2, s3]");
   Stokes s;
-  for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], w.index(static_cast<std::size_t>(i)), any_finite());
+  const Where plain{w.file, w.path};  // an SOP's components are not sweep axes
+  for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], plain.index(static_cast<std::size_t>(i)), any_finite());
   const double norm = s.norm();
   if (!(norm > 1e-9)) w.fail(n, "an SOP must have non-zero length");
   if (std::abs(norm - 1.0) > 1e-6)
@@ -56,7 +79,8 @@ Stokes parse_sop(const YAML::Node& n, const Where& w) {
 std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Range& r) {
   if (!n.IsSequence()) w.fail(n, "expected a list of numbers");
   std::vector<double> out;
-  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_number(n[i], w.index(i), r));
+  const Where plain{w.file, w.path};
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_number(n[i], plain.index(i), r));
   return out;
 }
 

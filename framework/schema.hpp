@@ -97,6 +97,7 @@ double parse_number(const YAML::Node& n, const Where& w, const Range& r);
 std::int64_t parse_integer(const YAML::Node& n, const Where& w, const Range& r);
 bool parse_flag(const YAML::Node& n, const Where& w);
 std::string parse_text(const YAML::Node& n, const Where& w);
+std::string parse_choice(const YAML::Node& n, const Where& w, const std::vector<std::string>& choices);
 Stokes parse_sop(const YAML::Node& n, const Where& w);
 std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Range& r);
 
@@ -175,7 +176,8 @@ class Schema {
   void apply(const Entries& entries, const Where& where, const YAML::Mark& section, Opt& opt,
              std::string_view what, const std::vector<std::string>& also_known = {}) const {
     std::vector<std::string> known = names();
-    known.insert(known.end(), also_known.begin(), also_known.end());
+    for (const auto& k : also_known)
+      if (std::find(known.begin(), known.end(), k) == known.end()) known.push_back(k);
     check_keys(entries, known, where, what);
     std::vector<std::pair<const Field*, int>> seen;  // field set, and from which layer
     for (const auto& [k, v, layer] : entries) {
@@ -272,15 +274,10 @@ class Schema {
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
             if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
             x.clear();
-            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], w.index(i)));
+            const Where plain{w.file, w.path};
+            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], plain.index(i)));
           } else {
-            x = parse_text(v, w);
-            if (!f.choices.empty() && std::find(f.choices.begin(), f.choices.end(), x) == f.choices.end()) {
-              const std::string near = closest_name(x, f.choices);
-              w.fail(v, fmt::format("unknown value '{}'{}; valid: {}", x,
-                                    near.empty() ? "" : " (did you mean '" + near + "'?)",
-                                    join_names(f.choices)));
-            }
+            x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
           }
         },
         f.member);

@@ -1,6 +1,8 @@
-// Reduces trial results to one row per (variant, strategy): for every metric the
-// mean over trials with its standard deviation and 95% Student-t confidence
-// interval, plus the closed loop's speed.
+// Reduces the stored trials of each sweep point to one row per strategy — for
+// every metric the mean over trials, its standard deviation and 95% Student-t
+// confidence interval, plus pooled chord percentiles from the merged histograms —
+// and to paired comparisons of each strategy with the baseline on the same
+// trials: mean difference, its 95% CI and the Wilcoxon signed-rank p-value.
 #pragma once
 
 #include <array>
@@ -8,19 +10,40 @@
 #include <vector>
 
 #include "config.hpp"
-#include "runner.hpp"
 #include "stats.hpp"
+#include "store.hpp"
 
 namespace poltrack {
 
 struct SummaryRow {
-  std::int32_t variant = 0, strategy = 0;
+  std::int32_t point = 0, strategy = 0;
   std::int64_t trials = 0;
   bool oracle = false;  // declared by the strategy's options or observed in any trial
   std::array<RunningMoments, kMetricCount> metrics;
-  double periods_per_s = 0.0;  // simulated periods per second of closed-loop wall time
+  ErrorHistogram chord, track;  // merged over the point's trials
+  double seconds = 0.0;         // closed-loop wall time summed over trials
+  double periods_per_s(const ExperimentConfig& cfg) const;
 };
 
-std::vector<SummaryRow> summarize(const ExperimentConfig& cfg, const std::vector<TrialResult>& results);
+struct ComparisonRow {
+  std::int32_t point = 0, strategy = 0, baseline = 0;
+  Metric metric{};
+  RunningMoments diff;  // strategy minus baseline, per trial
+  double wilcoxon_p = 1.0;
+};
+
+struct PointSummary {
+  std::vector<SummaryRow> rows;           // one per strategy
+  std::vector<ComparisonRow> comparisons; // per non-baseline strategy and metric
+};
+
+// The baseline's strategy index at a point.
+std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point);
+
+PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
+                             const std::vector<StoredTrial>& trials);
+
+// Pooled percentiles reported in summary.csv.
+inline constexpr std::array<double, 4> kPooledPercentiles = {0.5, 0.9, 0.99, 0.999};
 
 }  // namespace poltrack

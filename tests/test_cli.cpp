@@ -115,7 +115,7 @@ const CliRun& default_run() {
 }
 
 std::string trace_rel(const std::string& label, int trial) {
-  return "traces/default/" + label + "/trial_" + std::to_string(trial) + ".csv";
+  return "traces/0-default/" + label + "/trial_" + std::to_string(trial) + ".csv";
 }
 
 Eigen::Vector3d vec(const Csv& c, std::size_t row, const std::string& prefix) {
@@ -156,7 +156,7 @@ TEST(CliRun, OracleIsMarkedEvenWithACustomLabel) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   bool found = false;
   for (const std::string& l : lines_of(r.run.out))
-    if (l.find("reference") != std::string::npos) {
+    if (l.rfind("  reference", 0) == 0) {  // the table row, not the footnote naming the baseline
       found = true;
       EXPECT_NE(l.find("oracle"), std::string::npos) << "the table must mark the oracle: " << l;
     }
@@ -174,7 +174,7 @@ TEST(CliRun, OracleIsMarkedEvenWithACustomLabel) {
 TEST(CliRun, WritesExactlyTheExpectedFiles) {
   const CliRun& r = default_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
-  std::set<std::string> expected{"summary.csv", "trials.csv", "manifest.json"};
+  std::set<std::string> expected{"summary.csv", "comparison.csv", "trials.csv", "manifest.json"};
   for (const auto& label : {kOracleLabel, kMeasuredLabel})
     for (int k : {0, 1}) expected.insert(trace_rel(label, k));  // traces: [0, 1]; trial 2 untraced
   std::set<std::string> got = files_below(r.out);
@@ -189,7 +189,8 @@ TEST(CliRun, SummaryCsvHasOneRowPerStrategy) {
   const Csv s = read_csv(r.out / "summary.csv");
   ASSERT_GE(s.header.size(), 3u);
   EXPECT_EQ(s.header[0], "variant");
-  EXPECT_EQ(s.header[1], "strategy");
+  EXPECT_EQ(s.header[1], "point");
+  EXPECT_EQ(s.header[2], "strategy");
   ASSERT_EQ(s.rows.size(), 2u);
   EXPECT_EQ(s.at(0, "strategy"), kOracleLabel);
   EXPECT_EQ(s.at(1, "strategy"), kMeasuredLabel);
@@ -209,9 +210,10 @@ TEST(CliRun, TrialsCsvHasOneRowPerTrialAndStrategy) {
   const CliRun& r = default_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const Csv t = read_csv(r.out / "trials.csv");
-  ASSERT_GE(t.header.size(), 2u);
+  ASSERT_GE(t.header.size(), 3u);
   EXPECT_EQ(t.header[0], "variant");
-  EXPECT_EQ(t.header[1], "strategy");
+  EXPECT_EQ(t.header[1], "point");
+  EXPECT_EQ(t.header[2], "strategy");
   ASSERT_GE(t.col("trial"), 0);
   ASSERT_GE(t.col("seed"), 0);
   ASSERT_EQ(t.rows.size(), static_cast<std::size_t>(kTrials * 2));
@@ -265,7 +267,7 @@ TEST(CliRun, ManifestRecordsTheRun) {
   EXPECT_FALSE(oracle[kMeasuredLabel]);
 
   // The normalized config records the oracle option too (§4: in every output it affects).
-  const auto& strategies = m["config"]["variants"][0]["strategies"];
+  const auto& strategies = m["config"]["points"][0]["strategies"];
   ASSERT_EQ(strategies.size(), 2u);
   EXPECT_EQ(strategies[0]["gradient"], "oracle");
   EXPECT_EQ(strategies[1]["gradient"], "measured");

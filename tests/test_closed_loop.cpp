@@ -69,7 +69,7 @@ TEST(ClosedLoop, OneRotationStepLandsWithTrueParameters) {
     for (const char* gradient : {"oracle", "measured"}) {
       const ExperimentConfig cfg = parse_experiment(
           static_config(s, t, fmt::format("{{strategy: hybrid, gradient: {}, eps: 0}}", gradient)), "t.yaml", registry());
-      const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0});
+      const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
       ASSERT_EQ(r.trace.size(), 30u);
       // Period 1 reads the initial voltages; period 2 holds the rotation step's setting.
       EXPECT_EQ(r.trace[1].phase, Phase::rotation);
@@ -84,7 +84,7 @@ TEST(ClosedLoop, ConvergesAndStaysWithCalibrationError) {
   std::string text = static_config(Stokes(0, 0, 1), Stokes(0, 1, 0), "{strategy: hybrid, gradient: oracle}");
   text.replace(text.find("error_mean: 0, error_sd: 0"), 26, "error_mean: -0.05, error_sd: 0.1");
   const ExperimentConfig cfg = parse_experiment(text, "t.yaml", registry());
-  const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0});
+  const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
   EXPECT_LT(r.trace.back().chord, 0.01);
   EXPECT_TRUE(r.oracle_used);
 }

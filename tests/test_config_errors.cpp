@@ -216,11 +216,33 @@ TEST(ConfigErrorsType, TextWhereAnIntegerIsExpected) {
   expect_says(r, {"integer", "many"});
 }
 
-TEST(ConfigErrorsType, ListWhereANumberIsExpected) {
-  const std::string cfg = edit(kBase, "eps: 0.1}", "eps: [1, 2]}");
+TEST(ConfigErrorsType, MappingWhereANumberIsExpected) {
+  // A list or a {from, to, steps} range is a sweep; any other mapping is an error.
+  const std::string cfg = edit(kBase, "eps: 0.1}", "eps: {value: 1}}");
   const Rejection r = reject(cfg);
-  expect_located(r, line_of(cfg, "eps: [1, 2]"), "strategies[0].eps");
+  expect_located(r, line_of(cfg, "eps: {value: 1}"), "strategies[0].eps");
   expect_says(r, {"expected a number"});
+}
+
+TEST(ConfigErrorsType, BadValueInsideASweepIsLocated) {
+  const std::string cfg = edit(kBase, "eps: 0.1}", "eps: [0.1, 0.2, -1]}");
+  const Rejection r = reject(cfg);
+  expect_located(r, line_of(cfg, "eps: [0.1, 0.2, -1]"), "strategies[0].eps");
+  expect_says(r, {"must be >= 0", "-1"});
+}
+
+TEST(ConfigErrorsType, BadRangeIsLocated) {
+  const std::string cfg = edit(kBase, "speed: 6283.185307179586", "speed: {from: 0, to: 1e5, steps: 3, scale: log}");
+  const Rejection r = reject(cfg);
+  expect_located(r, line_of(cfg, "scale: log}"), "scenario.drift.speed.scale");
+  expect_says(r, {"log range needs from > 0"});
+}
+
+TEST(ConfigErrorsType, SeedCannotBeSwept) {
+  const std::string cfg = edit(kBase, "seed: 7", "seed: [1, 2]");
+  const Rejection r = reject(cfg);
+  expect_located(r, line_of(cfg, "seed: [1, 2]"), "seed");
+  expect_says(r, {"cannot be swept"});
 }
 
 TEST(ConfigErrorsType, FractionWhereAnIntegerIsExpected) {

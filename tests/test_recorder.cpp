@@ -68,17 +68,43 @@ TEST(Recorder, RecoveryTrackingAndCounts) {
   EXPECT_NEAR(m[Metric::chord_mean], sum / all.size(), 1e-15);
   EXPECT_NEAR(m[Metric::track_chord_mean], tsum / track.size(), 1e-15);
   EXPECT_NEAR(m[Metric::penalty_db_mean], pen / all.size(), 1e-12);
-  EXPECT_NEAR(m[Metric::chord_p50], type7(all, 0.5), 1e-15);
-  EXPECT_NEAR(m[Metric::chord_p90], type7(all, 0.9), 1e-15);
-  EXPECT_NEAR(m[Metric::track_chord_p99], type7(track, 0.99), 1e-15);
+  // Histogram percentiles of ten values: the rank p (n - 1) falls between two order statistics.
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_GE(m[Metric::chord_p50], sorted[4]);
+  EXPECT_LE(m[Metric::chord_p50], sorted[5]);
+  EXPECT_GE(m[Metric::chord_p90], sorted[8]);
+  EXPECT_LE(m[Metric::chord_p90], sorted[9]);
+  EXPECT_LE(m[Metric::track_chord_p99], 0.5);
+  EXPECT_GE(m[Metric::track_chord_p99], 0.3 * 0.98);
   EXPECT_EQ(m[Metric::chord_max], 1.4);
   EXPECT_EQ(m[Metric::track_chord_max], 0.5);
   std::vector<double> angles;
   for (double c : all) angles.push_back(angle_from_chord(c));
-  EXPECT_NEAR(m[Metric::angle_p90], type7(angles, 0.9), 1e-15);
+  EXPECT_NEAR(m[Metric::angle_p90], angle_from_chord(m[Metric::chord_p90]), 1e-15);
   EXPECT_NEAR(m[Metric::angle_max], angle_from_chord(1.4), 1e-15);
   EXPECT_EQ(rec.trace().size(), ps.size());
   EXPECT_EQ(rec.trace()[3].phase, Phase::probe);
+}
+
+TEST(Recorder, PercentilesOfLongTrialsMatchOrderStatistics) {
+  // Log-uniform errors over six decades: histogram percentiles within the 1.1% bins.
+  std::vector<Period> ps;
+  std::uint64_t x = 88172645463325252ull;
+  for (int i = 0; i < 20000; ++i) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    const double u = static_cast<double>(x >> 11) * 0x1p-53;
+    ps.push_back({std::pow(10.0, -6.0 + 6.0 * u), i == 0, Phase::sgd, 0});
+  }
+  Recorder rec;
+  const TrialMetrics m = record(ps, rec);
+  std::vector<double> all;
+  for (const auto& p : ps) all.push_back(p.chord);
+  for (auto [metric, p] : {std::pair{Metric::chord_p50, 0.5}, {Metric::chord_p90, 0.9}, {Metric::chord_p99, 0.99}}) {
+    const double exact = type7(all, p);
+    EXPECT_NEAR(m[metric] / exact, 1.0, 0.011) << p;
+  }
+  EXPECT_EQ(m[Metric::chord_max], *std::max_element(all.begin(), all.end()));
 }
 
 TEST(Recorder, ChangeAlreadyBelowThresholdScoresZero) {
