@@ -54,6 +54,9 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   } catch (const StoreMismatch& e) {
     err << "poltrack: " << e.what() << "\n";
     return 2;
+  } catch (const PlantError& e) {
+    err << "poltrack: " << e.what() << "\n";
+    return 1;
   } catch (const StrategyError& e) {
     err << "poltrack: " << e.what() << "\n";
     return 1;

@@ -14,7 +14,7 @@ namespace {
 constexpr std::string_view kNameRule =
     "a name may only hold letters, digits and '_', '-', '.', '+', '=', '[', ']'";
 bool valid_name(const std::string& n) {
-  if (n.empty() || n.size() > 100) return false;
+  if (n.empty() || n.size() > 100 || n.find_first_not_of('.') == std::string::npos) return false;
   for (char c : n)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || std::string_view("_-.+=[]").find(c) != std::string_view::npos))
       return false;
@@ -29,6 +29,7 @@ struct TopOptions {
   std::string baseline;
   std::string validate() const {
     if (experiment.empty()) return "experiment name must not be empty";
+    if (experiment.find_first_not_of('.') == std::string::npos) return "experiment name must not be only dots";
     for (char c : experiment)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
         return "experiment name may only hold letters, digits, '_', '-' and '.'";
@@ -186,7 +187,7 @@ DeviceOptions parse_device(const Section& s, const Where& w) {
     }
   }
   if (const YAML::Node* v = find_entry(s.entries, "v_limit"))
-    d.v_limit = parse_number(*v, w.child("v_limit"), positive());
+    d.v_limit = parse_number(*v, w.child("v_limit"), Range{0.0, 1e4, true, false});
   if (const YAML::Node* v = find_entry(s.entries, "initial")) {
     d.initial = parse_numbers(*v, w.child("initial"), any_finite());
     if (d.initial.size() != 2 * d.stages.size())

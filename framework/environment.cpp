@@ -28,6 +28,10 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   target_ = t;
   has_target_ = true;
   s_in_ = s_.drift->advance(k);
+  auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
+  if (!unit(s_in_) || !unit(target_))
+    throw PlantError(fmt::format("the {} is not a unit Stokes vector at period {}",
+                                 unit(s_in_) ? "target" : "input SOP", k));
   s_out_ = s_.true_device.apply(reading_.applied, s_in_);
   reading_.sop = s_.polarimeter.read(s_out_, s_.polarimeter_rng);
   reading_.target = target_;

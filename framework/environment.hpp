@@ -29,6 +29,11 @@ struct StrategyError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A plant broke the contract (a non-finite or non-unit input SOP or target).
+struct PlantError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct EnvironmentSetup {
   TrialClock clock;
   Device true_device;

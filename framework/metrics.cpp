@@ -24,7 +24,7 @@ constexpr std::array<MetricInfo, kMetricCount> kInfo = {{
     {"track_angle_p90", "rad", "90th percentile of angle error over tracking periods"},
     {"track_angle_p99", "rad", "99th percentile of angle error over tracking periods"},
     {"track_angle_max", "rad", "largest angle error over tracking periods"},
-    {"penalty_db_mean", "dB", "mean of -10 log10(1 - chord^2/4) over all periods: power lost behind a polarizer aligned with the target"},
+    {"penalty_db_mean", "dB", "mean of -10 log10(1 - chord^2/4) over all periods: power lost behind a polarizer aligned with the target (capped at 160 dB)"},
     {"frac_chord_gt_0p1", "1", "fraction of all periods with chord error > 0.1"},
     {"target_changes", "count", "target changes that moved the target (period 1 counts)"},
     {"recover_0p1_mean", "periods", "mean over target changes of the periods from the change (period 0) to the first chord < 0.1; changes that never recovered excluded"},

@@ -93,7 +93,8 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
         [&](TrialResult&& r) {
           if (!r.trace.empty()) {
             const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
-            write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s));
+            const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
+            write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s, oracle));
             r.trace.clear();
             r.trace.shrink_to_fit();
           }

@@ -86,18 +86,18 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
   f.commit();
 }
 
-std::string trace_csv(const std::vector<TraceRow>& trace, double period_s) {
+std::string trace_csv(const std::vector<TraceRow>& trace, double period_s, bool oracle) {
   std::string out = "period,t_s,s_in1,s_in2,s_in3";
   const int stages = trace.empty() ? 0 : trace.front().applied.stages();
   for (int k = 1; k <= stages; ++k) out += fmt::format(",va_{0},vc_{0}", k);
-  out += ",s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,phase\n";
+  out += ",s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,phase,oracle\n";
   for (const TraceRow& r : trace) {
     out += fmt::format("{},{},{},{},{}", r.period, num(static_cast<double>(r.period) * period_s),
                        num(r.s_in.x()), num(r.s_in.y()), num(r.s_in.z()));
     for (int k = 0; k < stages; ++k) out += fmt::format(",{},{}", num(r.applied.va(k)), num(r.applied.vc(k)));
     for (const Stokes* s : {&r.s_out, &r.meas, &r.target})
       out += fmt::format(",{},{},{}", num(s->x()), num(s->y()), num(s->z()));
-    out += fmt::format(",{},{},{}\n", num(r.chord), num(angle_from_chord(r.chord)), phase_name(r.phase));
+    out += fmt::format(",{},{},{},{}\n", num(r.chord), num(angle_from_chord(r.chord)), phase_name(r.phase), oracle ? 1 : 0);
   }
   return out;
 }
@@ -141,7 +141,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
       {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
       {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
       {"sqlite", sqlite3_libversion()},
-      {"yaml-cpp", "0.7 (Debian 12)"},
+      {"yaml-cpp", POLTRACK_YAML_CPP_VERSION},
       {"random123", "Philox4x32-10"}};
   nlohmann::json strategies = nlohmann::json::array();
   for (const PointSummary& ps : ex.points)
@@ -276,7 +276,8 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
       if (c.strategy == r.strategy && c.metric == Metric::chord_mean)
         vs = fmt::format("{:+.3g} (p={:.2g})", c.diff.mean(), c.wilcoxon_p);
     if (r.strategy != b && vs == "(baseline)") vs = "-";
-    const std::string label = s.label + (r.oracle && s.label.find("oracle") == std::string::npos ? " [oracle]" : "");
+    const bool marked = s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0;
+    const std::string label = s.label + (r.oracle && !marked ? " [oracle]" : "");
     out += fmt::format("  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", label, width,
                        mean(Metric::chord_mean), h, mean(Metric::track_chord_p99), mean(Metric::frac_chord_gt_0p1),
                        mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));

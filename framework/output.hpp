@@ -44,7 +44,8 @@ class AtomicFile {
 // Replaces `path` atomically with `content`; creates parent folders.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
-std::string trace_csv(const std::vector<TraceRow>& trace, double period_s);
+// `oracle`: the trial's strategy read true state (a column of every row).
+std::string trace_csv(const std::vector<TraceRow>& trace, double period_s, bool oracle);
 // The relative path of a trial's trace within the results folder.
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key);
 

@@ -15,7 +15,9 @@ Stokes Polarimeter::read(const Stokes& s, RandomStream& rng) const {
                                                     : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d u = s.cross(a).normalized();
   const Eigen::Vector3d w = s.cross(u);
-  const Eigen::Vector3d n = opt_.noise * (rng.normal() * u + rng.normal() * w);
+  const double gu = rng.normal();  // two statements: the order of the draws is fixed
+  const double gw = rng.normal();
+  const Eigen::Vector3d n = opt_.noise * (gu * u + gw * w);
   const double len = n.norm();
   if (len == 0.0) return s;
   // Exponential map: move |n| rad along the great circle toward n.

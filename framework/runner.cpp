@@ -71,6 +71,9 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   const auto t0 = std::chrono::steady_clock::now();
   try {
     strategy->run(env);
+  } catch (const PlantError& e) {
+    throw PlantError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant, spec.label,
+                                 key.trial, e.what()));
   } catch (const StrategyError& e) {
     throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant,
                                     spec.label, key.trial, e.what()));

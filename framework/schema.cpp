@@ -71,7 +71,7 @@ Stokes parse_sop(const YAML::Node& n, const Where& w) {
   for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], plain.index(static_cast<std::size_t>(i)), any_finite());
   const double norm = s.norm();
   if (!(norm > 1e-9)) w.fail(n, "an SOP must have non-zero length");
-  if (std::abs(norm - 1.0) > 1e-6)
+  if (std::abs(norm - 1.0) > 1e-3)
     w.fail(n, fmt::format("an SOP must be a unit Stokes vector, its length is {}", norm));
   return s / norm;
 }

@@ -43,7 +43,13 @@ inline Entries entries_of(const YAML::Node& map, const Where& where) {
   Entries out;
   if (!map.IsDefined() || map.IsNull()) return out;
   if (!map.IsMap()) where.fail(map, "expected a mapping of keys to values");
-  for (auto it = map.begin(); it != map.end(); ++it) out.push_back({it->first, it->second, 0});
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    for (const Entry& e : out)
+      if (it->first.IsScalar() && e.first.Scalar() == it->first.Scalar())
+        where.child(it->first.Scalar())
+            .fail(it->first, fmt::format("the key is given twice (first at line {})", e.first.Mark().line + 1));
+    out.push_back({it->first, it->second, 0});
+  }
   return out;
 }
 

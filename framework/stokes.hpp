@@ -44,10 +44,12 @@ inline double angle_from_chord(double chord) {
 }
 
 // penalty_db = -10 log10(1 - chord^2/4): power lost behind an ideal polarizer aligned
-// with the target. Antipodal states lose everything: +infinity dB, reported as such.
+// with the target. The kept fraction (2 - c)(2 + c)/4 is floored at 1e-16, so an
+// antipodal output reads as kMaxPenaltyDb = 160 dB instead of infinity.
+inline constexpr double kMaxPenaltyDb = 160.0;
 inline double penalty_db_from_chord(double chord) {
-  const double kept = 1.0 - chord * chord / 4.0;
-  return kept > 0.0 ? -10.0 * std::log10(kept) : HUGE_VAL;
+  const double kept = (2.0 - chord) * (2.0 + chord) / 4.0;
+  return kept > 1e-16 ? -10.0 * std::log10(kept) : kMaxPenaltyDb;
 }
 
 }  // namespace poltrack

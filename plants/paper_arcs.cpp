@@ -52,7 +52,7 @@ class PaperArcs final : public Drift {
     // With a step beyond pi no arc is long enough: after many tries take one step.
     for (int tries = 0;; ++tries) {
       const EquatorialRotation arc = equatorial_rotation(s_, uniform_on_sphere(rng_));
-      left_ = static_cast<std::int64_t>(std::floor(arc.theta / step_));
+      left_ = static_cast<std::int64_t>(std::min(std::floor(arc.theta / step_), 1e15));
       if (left_ > 0 || tries >= 1000) {
         left_ = std::max<std::int64_t>(left_, 1);
         turn_ = rotation_from_vector(step_ * arc.axis);
@@ -73,7 +73,7 @@ class PaperArcs final : public Drift {
 
 void register_paper_arcs(Registry& r) {
   Schema<PaperArcsOptions> s;
-  s.number("speed", &PaperArcsOptions::speed, "rad/s", "angular speed of the input SOP on the sphere", at_least(0))
+  s.number("speed", &PaperArcsOptions::speed, "rad/s", "angular speed of the input SOP on the sphere", between(0, 1e12))
       .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)", at_least(1));
   r.drifts.add(make_plugin<Drift>(
       "paper_arcs", "the reference code's drift: arcs toward random points, stepped every few periods", s,

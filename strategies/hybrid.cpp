@@ -10,6 +10,9 @@
 //           oracle  — the reference code's instant gradient on the true model;
 //           marks the strategy as an oracle in every output.
 // A missing reading (non-finite or zero) holds the voltages for one period.
+// A probe whose reading shows a new target ends the SGD step there: its
+// gradient would mix two targets, and the reading (taken with known voltages)
+// is as good a starting point for the switch as any.
 #include "framework/registry.hpp"
 #include "framework/rotation.hpp"
 
@@ -46,7 +49,12 @@ class HybridStrategy final : public Strategy {
         r = &port.measure(rotation_step(est, x, meas, target), Phase::rotation);
         continue;
       }
-      Voltages g = gradient(port, x, target, err);
+      const Reading* interrupted = nullptr;
+      Voltages g = gradient(port, x, target, err, interrupted);
+      if (interrupted) {
+        r = interrupted;
+        continue;
+      }
       const double step = opt_.gain * err + opt_.offset;
       Voltages next = x;
       for (int i = 0; i < x.count; ++i) next[i] -= step * g[i];
@@ -67,14 +75,18 @@ class HybridStrategy final : public Strategy {
   }
 
   // Central-difference gradient of J at x.
-  Voltages gradient(Port& port, const Voltages& x, const Stokes& target, double err) {
+  // `interrupted` is set to the probe reading that showed a new target, if any.
+  Voltages gradient(Port& port, const Voltages& x, const Stokes& target, double err,
+                    const Reading*& interrupted) {
     Voltages g = x;
     const OracleView truth = oracle_ ? port.oracle() : OracleView{};
     for (int i = 0; i < x.count; ++i) {
       double plus = 0.0, minus = 0.0;
       for (std::int64_t j = 0; j < opt_.m; ++j) {
-        plus += cost(port, truth, x, i, +opt_.dd, target, err);
-        minus += cost(port, truth, x, i, -opt_.dd, target, err);
+        plus += cost(port, truth, x, i, +opt_.dd, target, err, interrupted);
+        if (interrupted) return g;
+        minus += cost(port, truth, x, i, -opt_.dd, target, err, interrupted);
+        if (interrupted) return g;
       }
       g[i] = (plus - minus) / (2.0 * opt_.dd * static_cast<double>(opt_.m));
     }
@@ -83,12 +95,16 @@ class HybridStrategy final : public Strategy {
 
   // J at x + h e_i: on the true model (oracle), or one probe period.
   double cost(Port& port, const OracleView& truth, Voltages x, int i, double h,
-              const Stokes& target, double fallback) {
+              const Stokes& target, double fallback, const Reading*& interrupted) {
     x[i] += h;
     if (oracle_) return chord_error(truth.device->apply(x, *truth.s_in), target);
     const Reading& r = port.measure(x, Phase::probe);
+    if (r.target != target) {
+      interrupted = &r;
+      return fallback;
+    }
     Stokes s;
-    return normalize_sop(r.sop, r.target, s) ? chord_error(s, r.target) : fallback;
+    return normalize_sop(r.sop, target, s) ? chord_error(s, target) : fallback;
   }
 
   HybridOptions opt_;

@@ -419,7 +419,7 @@ TEST(ConfigErrorsRangeRelation, ZeroVPiIsRejected) {
   const std::string cfg = edit(kBase, "v_pi: -10.5", "v_pi: 0");
   const Rejection r = reject(cfg);
   expect_located(r, line_of(cfg, "v_pi: 0"), "scenario.device.stages[0]");
-  expect_says(r, {"v_pi", "non-zero"});
+  expect_says(r, {"v_pi", "between 1e-3 and 1e4 V"});
 }
 
 TEST(ConfigErrorsRangeRelation, InitialVoltageBeyondTheLimit) {

@@ -135,7 +135,10 @@ TEST(Errors, MeasuresAgree) {
     const double lost = (1 - std::cos(angle_from_chord(c))) / 2;
     EXPECT_NEAR(penalty_db_from_chord(c), -10 * std::log10(1 - lost), 1e-12);
   }
-  EXPECT_TRUE(std::isinf(penalty_db_from_chord(2.0)));
+  EXPECT_EQ(penalty_db_from_chord(2.0), kMaxPenaltyDb);  // antipodal: finite, capped
+  EXPECT_EQ(penalty_db_from_chord(2.0 + 1e-15), kMaxPenaltyDb);
+  EXPECT_LT(penalty_db_from_chord(2.0 - 1e-6), kMaxPenaltyDb);
+  EXPECT_EQ(penalty_db_from_chord(0.0), 0.0);
 }
 
 TEST(Errors, NormalizeRejectsMissingReadings) {
