@@ -12,7 +12,9 @@ set(POLTRACK_TEST_SOURCES
   test_closed_loop.cpp
   test_config_errors.cpp
   test_cli.cpp
-  test_docs.cpp)
+  test_docs.cpp
+  test_montecarlo.cpp
+  test_resume.cpp)
 
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
 target_link_libraries(poltrack_tests PRIVATE poltrack_app GTest::gtest_main)

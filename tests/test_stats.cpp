@@ -66,3 +66,113 @@ TEST(RunningMoments, StudentTHalfWidth) {
   for (int i = 1; i <= 5; ++i) m.add(i);
   EXPECT_NEAR(m.ci_half_width(0.95), 2.7764451051977987 * std::sqrt(2.5) / std::sqrt(5.0), 1e-12);
 }
+
+#include "framework/histogram.hpp"
+#include "framework/wilcoxon.hpp"
+
+TEST(StudentT, CoverageOfTheMeanIsNinetyFivePercent) {
+  std::mt19937_64 g(2024);
+  std::normal_distribution<double> n(3.0, 2.0);
+  int covered = 0;
+  const int samples = 2000;
+  for (int s = 0; s < samples; ++s) {
+    RunningMoments m;
+    for (int i = 0; i < 8; ++i) m.add(n(g));
+    const double h = m.ci_half_width(0.95);
+    covered += std::abs(m.mean() - 3.0) <= h;
+  }
+  EXPECT_NEAR(covered / double(samples), 0.95, 0.02);
+}
+
+TEST(ErrorHistogram, MergedEqualsHistogramOfConcatenation) {
+  std::mt19937_64 g(8);
+  std::uniform_real_distribution<double> u(-12, 0.35);
+  ErrorHistogram all, parts[3];
+  for (int i = 0; i < 30000; ++i) {
+    const double x = i % 1000 == 0 ? 0.0 : std::pow(10.0, u(g));
+    all.add(x);
+    parts[i % 3].add(x);
+  }
+  ErrorHistogram merged = parts[2];
+  merged.merge(parts[0]);
+  merged.merge(parts[1]);
+  EXPECT_EQ(merged, all);
+  EXPECT_EQ(merged.total(), 30000);
+}
+
+TEST(ErrorHistogram, CoarseningKeepsCountsAndQuantiles) {
+  std::mt19937_64 g(9);
+  std::uniform_real_distribution<double> u(-6, 0.3);
+  FineHistogram fine;
+  ErrorHistogram coarse;
+  std::vector<double> xs;
+  for (int i = 0; i < 50000; ++i) {
+    const double x = std::pow(10.0, u(g));
+    fine.add(x);
+    coarse.add(x);
+    xs.push_back(x);
+  }
+  EXPECT_EQ(coarsen(fine), coarse);
+  std::sort(xs.begin(), xs.end());
+  for (double p : {0.5, 0.9, 0.99}) {
+    const double exact = xs[static_cast<std::size_t>(p * (xs.size() - 1))];
+    EXPECT_NEAR(fine.quantile(p) / exact, 1.0, 0.011) << p;
+    EXPECT_NEAR(coarse.quantile(p) / exact, 1.0, 0.045) << p;
+  }
+}
+
+TEST(ErrorHistogram, EdgesAndDegenerateValues) {
+  EXPECT_EQ(ErrorHistogram::bin(0.0), 0);
+  EXPECT_EQ(ErrorHistogram::bin(std::nan("")), 0);
+  EXPECT_EQ(ErrorHistogram::bin(1e-300), 0);
+  EXPECT_EQ(ErrorHistogram::bin(2.0), ErrorHistogram::kBins - 1);
+  EXPECT_EQ(ErrorHistogram::bin(1e300), ErrorHistogram::kBins - 1);
+  for (double x : {1e-9, 1e-5, 0.01, 0.1, 1.0, 1.99}) {
+    const int b = ErrorHistogram::bin(x);
+    EXPECT_LE(ErrorHistogram::lower(b), x);
+    EXPECT_GT(ErrorHistogram::upper(b), x);
+  }
+  ErrorHistogram empty;
+  EXPECT_TRUE(std::isnan(empty.quantile(0.5)));
+}
+
+TEST(Wilcoxon, PublishedExampleHollanderWolfe) {
+  // Hollander & Wolfe (1973), p. 29 (the depression data of R's wilcox.test example):
+  // paired x - y, exact two-sided p = 0.039 (V = 40, one-sided p = 0.01953).
+  const double x[] = {1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30};
+  const double y[] = {0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29};
+  std::vector<double> d;
+  for (int i = 0; i < 9; ++i) d.push_back(x[i] - y[i]);
+  const SignedRankResult r = wilcoxon_signed_rank(d);
+  EXPECT_EQ(r.n, 9u);
+  EXPECT_EQ(r.w_plus, 40.0);
+  EXPECT_TRUE(r.exact);
+  EXPECT_NEAR(r.p, 0.0390625, 1e-12);  // 2 * 10/512
+}
+
+TEST(Wilcoxon, ExactCriticalValues) {
+  // n = 10, W+ = 8: P(W+ <= 8) = 25/1024 (the tabled two-sided 5% critical value).
+  std::vector<double> d = {1, -2, 3, 4, -5, -6, -7, -8, -9, -10};
+  SignedRankResult r = wilcoxon_signed_rank(d);
+  EXPECT_EQ(r.w_plus, 8.0);
+  EXPECT_NEAR(r.p, 2 * 25.0 / 1024.0, 1e-15);
+  // n = 6, all positive: the most extreme outcome, p = 2 / 64.
+  r = wilcoxon_signed_rank({0.1, 0.2, 0.3, 0.4, 0.5, 0.6});
+  EXPECT_NEAR(r.p, 2.0 / 64.0, 1e-15);
+  // Zeros are dropped; nothing left gives p = 1.
+  EXPECT_EQ(wilcoxon_signed_rank({0.0, 0.0}).p, 1.0);
+  EXPECT_EQ(wilcoxon_signed_rank({0.0, 0.3}).n, 1u);
+}
+
+TEST(Wilcoxon, NormalApproximationAgreesWithExactNearFifty) {
+  std::mt19937_64 g(3);
+  std::normal_distribution<double> n(0.3, 1.0);
+  std::vector<double> d50, d51;
+  for (int i = 0; i < 50; ++i) d50.push_back(n(g));
+  d51 = d50;
+  d51.push_back(1e-9);  // smallest rank: nearly the same statistic
+  const SignedRankResult exact = wilcoxon_signed_rank(d50), approx = wilcoxon_signed_rank(d51);
+  EXPECT_TRUE(exact.exact);
+  EXPECT_FALSE(approx.exact);
+  EXPECT_NEAR(approx.p, exact.p, 0.1 * exact.p + 0.002);
+}

@@ -1,0 +1,196 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <random>
+
+#include "app/registrations.hpp"
+#include "framework/config.hpp"
+#include "framework/montecarlo.hpp"
+#include "framework/stats.hpp"
+#include "framework/store.hpp"
+#include "test_support.hpp"
+
+using namespace poltrack;
+
+namespace {
+const Registry& registry() {
+  static const Registry r = make_registry();
+  return r;
+}
+
+// Two strategies, noise on, a swept drift speed and a swept strategy parameter.
+const char* kSweepConfig = R"(experiment: mc
+seed: 11
+trials: 12
+periods: 300
+scenario:
+  drift: {plant: paper_arcs, speed: [3000, 30000]}
+  targets: {plant: switching}
+  polarimeter: {noise_deg: 0.25}
+strategies:
+  - {strategy: hybrid, gradient: oracle}
+  - {strategy: hybrid, label: h, gradient: measured, eps: {from: 0.05, to: 0.2, steps: 2}}
+)";
+
+struct Collected {
+  std::map<TrialKey, TrialResult> by_key;
+};
+
+Collected run_all(const ExperimentConfig& cfg, std::vector<TrialKey> keys, int threads) {
+  Collected c;
+  run_trials(cfg, keys, threads, [](const TrialKey&) { return false; },
+             [&](TrialResult&& r) { c.by_key.emplace(r.key, std::move(r)); });
+  return c;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+TEST(Sweep, ScenarioAxesMakePointsAndStrategyAxesMakeStrategies) {
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  ASSERT_EQ(cfg.points.size(), 2u);
+  EXPECT_EQ(cfg.axis_names, (std::vector<std::string>{"drift.speed", "h.eps"}));
+  for (std::size_t p = 0; p < 2; ++p) {
+    const SweepPoint& pt = cfg.points[p];
+    ASSERT_EQ(pt.axes.size(), 1u);
+    EXPECT_EQ(pt.axes[0].axis, "drift.speed");
+    EXPECT_EQ(pt.axes[0].value, p == 0 ? "3000" : "30000");
+    EXPECT_EQ(pt.scenario.drift.params["speed"], p == 0 ? 3000.0 : 30000.0);
+    ASSERT_EQ(pt.strategies.size(), 3u);
+    EXPECT_EQ(pt.strategies[0].label, "hybrid[oracle]");
+    EXPECT_EQ(pt.strategies[1].label, "h[eps=0.05]");
+    EXPECT_EQ(pt.strategies[2].label, "h[eps=0.2]");
+    EXPECT_EQ(pt.strategies[2].built.params["eps"], 0.2);
+    EXPECT_EQ(pt.strategies[1].axes[0].axis, "h.eps");
+  }
+}
+
+TEST(Sweep, LogRangeIsGeometricWithExactEnds) {
+  const std::string text = std::string(kSweepConfig)
+                               .replace(std::string(kSweepConfig).find("[3000, 30000]"), 13,
+                                        "{from: 1000, to: 100000, steps: 5, scale: log}");
+  const ExperimentConfig cfg = parse_experiment(text, "mc.yaml", registry());
+  ASSERT_EQ(cfg.points.size(), 5u);
+  std::vector<double> v;
+  for (const auto& p : cfg.points) v.push_back(p.scenario.drift.params["speed"].get<double>());
+  EXPECT_EQ(v.front(), 1000.0);
+  EXPECT_EQ(v.back(), 100000.0);
+  for (std::size_t i = 1; i < v.size(); ++i) EXPECT_NEAR(v[i] / v[i - 1], std::sqrt(10.0), 1e-12);
+}
+
+TEST(MonteCarlo, PerTrialResultsAreBitwiseIndependentOfThreadsAndOrder) {
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  std::vector<TrialKey> keys;
+  for (std::int32_t p = 0; p < 2; ++p)
+    for (const TrialKey& k : trials_of(cfg, p, 0, cfg.trials)) keys.push_back(k);
+  const Collected one = run_all(cfg, keys, 1);
+  ASSERT_EQ(one.by_key.size(), keys.size());
+  std::vector<TrialKey> shuffled = keys;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937_64(5));
+  std::vector<TrialKey> reversed(keys.rbegin(), keys.rend());
+  for (const auto& [threads, order] : {std::pair{2, &keys}, {7, &keys}, {2, &shuffled}, {7, &reversed}}) {
+    const Collected other = run_all(cfg, *order, threads);
+    ASSERT_EQ(other.by_key.size(), keys.size());
+    for (const auto& [k, r] : one.by_key) {
+      const TrialResult& o = other.by_key.at(k);
+      for (std::size_t m = 0; m < kMetricCount; ++m)
+        ASSERT_TRUE(same_bits(r.metrics.values[m], o.metrics.values[m]))
+            << "threads " << threads << " point " << k.point << " strategy " << k.strategy << " trial " << k.trial
+            << " metric " << metric_info(static_cast<Metric>(m)).name;
+      EXPECT_EQ(r.chord_hist, o.chord_hist);
+      EXPECT_EQ(r.track_hist, o.track_hist);
+    }
+  }
+}
+
+TEST(MonteCarlo, StrategiesAtAPointSeeTheSameTrials) {
+  // Common random numbers: the same calibration draw for every strategy of a trial,
+  // and another one at another point.
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  const auto a = calibrated_stages(cfg, TrialKey{0, 0, 3});
+  const auto b = calibrated_stages(cfg, TrialKey{0, 2, 3});
+  const auto c = calibrated_stages(cfg, TrialKey{1, 0, 3});
+  EXPECT_EQ(a[0].v_pi, b[0].v_pi);
+  EXPECT_NE(a[0].v_pi, c[0].v_pi);
+  const TrialResult r0 = run_trial(cfg, TrialKey{0, 0, 3}, true), r1 = run_trial(cfg, TrialKey{0, 1, 3}, true);
+  for (std::size_t i = 0; i < r0.trace.size(); ++i) {
+    ASSERT_EQ(r0.trace[i].s_in, r1.trace[i].s_in) << i;     // same drift
+    ASSERT_EQ(r0.trace[i].target, r1.trace[i].target) << i;  // same targets
+  }
+}
+
+TEST(MonteCarlo, StoreResumesAndSkipsFinishedTrials) {
+  test::TempDir dir;
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  RunReport first;
+  {
+    ResultStore store(dir.path(), cfg, false);
+    first = run_experiment(cfg, store, dir.path(), EngineOptions{}, std::cerr);
+    EXPECT_EQ(first.computed, 2 * 3 * 12);
+    EXPECT_EQ(store.size(), 72u);
+  }
+  ResultStore again(dir.path(), cfg, false);
+  EXPECT_EQ(again.size(), 72u);
+  const RunReport second = run_experiment(cfg, again, dir.path(), EngineOptions{}, std::cerr);
+  EXPECT_EQ(second.computed, 0);
+  EXPECT_EQ(second.reused, 72);
+  // The merged histogram holds every period of every stored trial.
+  EXPECT_EQ(again.histogram(1, 2, false).total(), 12 * 300);
+}
+
+TEST(MonteCarlo, StoreOfAnotherConfigurationIsRefusedUnlessReplaced) {
+  test::TempDir dir;
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  { ResultStore store(dir.path(), cfg, false); }
+  std::string text = kSweepConfig;
+  text.replace(text.find("seed: 11"), 8, "seed: 12");
+  const ExperimentConfig other = parse_experiment(text, "mc.yaml", registry());
+  EXPECT_THROW(ResultStore(dir.path(), other, false), StoreMismatch);
+  EXPECT_NO_THROW(ResultStore(dir.path(), other, true));
+  // More trials, another stopping rule or other traces are the same identity: extendable.
+  text = kSweepConfig;
+  text.replace(text.find("trials: 12"), 10, "trials: 20\ntraces: [1]");
+  EXPECT_EQ(parse_experiment(text, "mc.yaml", registry()).identity, cfg.identity);
+}
+
+TEST(MonteCarlo, StoppingRuleAddsBatchesUntilTheIntervalIsNarrow) {
+  const std::string text = std::string(kSweepConfig) +
+                           "stop: {metric: chord_mean, half_width: 0.004, batch: 8, max_trials: 60}\n";
+  const ExperimentConfig cfg = parse_experiment(text, "mc.yaml", registry());
+  test::TempDir dir;
+  ResultStore store(dir.path(), cfg, false);
+  EngineOptions opt;
+  opt.threads = 2;
+  const RunReport report = run_experiment(cfg, store, dir.path(), opt, std::cerr);
+  ASSERT_EQ(report.trials.size(), 2u);
+  for (std::int32_t p = 0; p < 2; ++p) {
+    const std::int64_t n = report.trials[static_cast<std::size_t>(p)];
+    EXPECT_EQ((n - 12) % 8, 0) << n;  // the first 12, then whole batches
+    EXPECT_LE(n, 60);
+    bool narrow = true;
+    for (const auto& values : store.metric(p, Metric::chord_mean, n)) {
+      RunningMoments m;
+      for (double v : values) m.add(v);
+      EXPECT_EQ(m.count(), n);
+      narrow = narrow && m.ci_half_width() <= 0.004;
+    }
+    EXPECT_TRUE(narrow || n == 60) << "stopped at " << n << " with a wide interval";
+    if (n > 12) {
+      // One batch fewer would not have been enough.
+      bool narrow_before = true;
+      for (const auto& values : store.metric(p, Metric::chord_mean, n - 8)) {
+        RunningMoments m;
+        for (double v : values) m.add(v);
+        narrow_before = narrow_before && m.ci_half_width() <= 0.004;
+      }
+      EXPECT_FALSE(narrow_before);
+    }
+  }
+  // The same decisions with one thread.
+  test::TempDir dir1;
+  ResultStore store1(dir1.path(), cfg, false);
+  opt.threads = 1;
+  EXPECT_EQ(run_experiment(cfg, store1, dir1.path(), opt, std::cerr).trials, report.trials);
+}

@@ -1,0 +1,125 @@
+// The results store under a killed process: a run stopped by SIGKILL and run
+// again with the same command ends with outputs identical to an uninterrupted run.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <fcntl.h>
+
+#include <chrono>
+#include <thread>
+
+#include "test_support.hpp"
+
+extern char** environ;
+
+using namespace poltrack::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string long_config() {
+  std::string c = small_config(1500, 1000);
+  return c;
+}
+
+long long stored_trials(const fs::path& db) {
+  if (!fs::exists(db)) return 0;
+  sqlite3* h = nullptr;
+  long long n = 0;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(h, 1000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, "SELECT count(*) FROM trials", -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW)
+      n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return n;
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, POLTRACK_BINARY, &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+}  // namespace
+
+TEST(Resume, KilledRunResumesToIdenticalOutputs) {
+  TempDir dir;
+  write_text(dir / "long.yaml", long_config());
+  const fs::path killed = dir / "killed", whole = dir / "whole";
+  const std::string cfg = (dir / "long.yaml").string();
+
+  const pid_t pid = spawn({POLTRACK_BINARY, "run", cfg, "--out", killed.string(), "--threads", "1"}, dir / "log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  long long seen = 0;
+  while ((seen = stored_trials(killed / "results.sqlite")) < 50 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed; make the config longer";
+  const long long at_kill = stored_trials(killed / "results.sqlite");
+  EXPECT_GE(at_kill, 50);
+  EXPECT_LT(at_kill, 3000);
+  EXPECT_FALSE(fs::exists(killed / "summary.csv")) << "outputs are exported at the end only";
+
+  const poltrack::test::Run resumed = run_poltrack("run '" + cfg + "' --out '" + killed.string() + "' --threads 2", dir.path());
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("reused from the store"), std::string::npos);
+  EXPECT_EQ(resumed.out.find(" 0 reused"), std::string::npos) << resumed.out;
+  EXPECT_TRUE(resumed.err.empty()) << "no progress bar when stderr is not a terminal: " << resumed.err;
+
+  const poltrack::test::Run uninterrupted = run_poltrack("run '" + cfg + "' --out '" + whole.string() + "'", dir.path());
+  ASSERT_EQ(uninterrupted.status, 0) << uninterrupted.err;
+  for (const char* f : {"summary.csv", "comparison.csv", "trials.csv", "traces/0-default/hybrid[oracle]/trial_0.csv",
+                        "traces/0-default/hybrid-measured/trial_1.csv"})
+    EXPECT_EQ(read_text(killed / f), read_text(whole / f)) << f;
+  EXPECT_EQ(stored_trials(killed / "results.sqlite"), 3000);
+}
+
+TEST(Resume, AnotherConfigurationIsRefusedAndForceReplacesIt) {
+  TempDir dir;
+  write_text(dir / "a.yaml", small_config(2, 50));
+  std::string other = small_config(2, 50);
+  other.replace(other.find("seed: 7"), 7, "seed: 8");
+  write_text(dir / "b.yaml", other);
+  const std::string out = (dir / "out").string();
+  ASSERT_EQ(run_poltrack("run a.yaml --out '" + out + "'", dir.path()).status, 0);
+  const std::string before = read_text(dir / "out" / "trials.csv");
+
+  const poltrack::test::Run refused = run_poltrack("run b.yaml --out '" + out + "'", dir.path());
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("another configuration"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  EXPECT_EQ(read_text(dir / "out" / "trials.csv"), before) << "nothing stored is lost";
+
+  const poltrack::test::Run forced = run_poltrack("run b.yaml --force --out '" + out + "'", dir.path());
+  ASSERT_EQ(forced.status, 0) << forced.err;
+  EXPECT_NE(read_text(dir / "out" / "trials.csv"), before);
+  EXPECT_EQ(stored_trials(dir / "out" / "results.sqlite"), 4);
+}
+
+TEST(Resume, MoreTrialsExtendTheStore) {
+  TempDir dir;
+  write_text(dir / "a.yaml", small_config(2, 50));
+  const std::string out = (dir / "out").string();
+  ASSERT_EQ(run_poltrack("run a.yaml --out '" + out + "'", dir.path()).status, 0);
+  const poltrack::test::Run more = run_poltrack("run a.yaml --trials 5 --out '" + out + "'", dir.path());
+  ASSERT_EQ(more.status, 0) << more.err;
+  EXPECT_NE(more.out.find("6 trials run, 4 reused"), std::string::npos) << more.out;
+  EXPECT_EQ(stored_trials(dir / "out" / "results.sqlite"), 10);
+}
