@@ -10,6 +10,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(POLTRACK_TESTS "Build the test suite" ON)
+option(POLTRACK_BENCH "Build the benchmarks (bench/)" ON)
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED CONFIG)
@@ -44,6 +45,9 @@ add_subdirectory(framework)
 add_subdirectory(plants)
 add_subdirectory(strategies)
 add_subdirectory(app)
+if(POLTRACK_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(POLTRACK_TESTS)
   enable_testing()

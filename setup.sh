@@ -11,7 +11,7 @@ case "$mode" in run|test|build) ;; *) echo "usage: $0 [run|test|build]" >&2; exi
 packages=(
   cmake g++ make pkg-config git ca-certificates
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev
+  libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev libbenchmark-dev
 )
 
 missing=()

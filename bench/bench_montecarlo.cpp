@@ -1,0 +1,67 @@
+// Monte Carlo throughput on the reference scenario (experiments/paper.yaml,
+// reproduction variant): simulated periods per second of wall time with 1 and 2
+// worker threads, trials handed to a no-op sink (no store), and with the SQLite
+// store in a temporary folder.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "app/registrations.hpp"
+#include "framework/config.hpp"
+#include "framework/montecarlo.hpp"
+#include "framework/store.hpp"
+
+using namespace poltrack;
+
+namespace {
+const ExperimentConfig& reference() {
+  static const ExperimentConfig cfg = [] {
+    static const Registry reg = make_registry();
+    ExperimentConfig c = load_experiment(POLTRACK_SOURCE_DIR "/experiments/paper.yaml", reg, Overrides{400, {}});
+    c.traces.clear();
+    c.points.resize(1);  // the reproduction: hybrid with oracle gradient
+    return c;
+  }();
+  return cfg;
+}
+
+void BM_MonteCarloThroughput(benchmark::State& state) {
+  const ExperimentConfig& cfg = reference();
+  const std::vector<TrialKey> keys = trials_of(cfg, 0, 0, cfg.trials);
+  const int threads = static_cast<int>(state.range(0));
+  std::int64_t periods = 0;
+  for (auto _ : state) {
+    run_trials(cfg, keys, threads, [](const TrialKey&) { return false; },
+               [&](TrialResult&& r) { benchmark::DoNotOptimize(r.metrics.values[0]); });
+    periods += static_cast<std::int64_t>(keys.size()) * cfg.points[0].clock.periods;
+  }
+  state.counters["periods_per_s"] = benchmark::Counter(static_cast<double>(periods), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_MonteCarloThroughput)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_MonteCarloWithStore(benchmark::State& state) {
+  const ExperimentConfig& cfg = reference();
+  const int threads = static_cast<int>(state.range(0));
+  const auto dir = std::filesystem::temp_directory_path() / ("poltrack-bench-" + std::to_string(::getpid()));
+  std::int64_t periods = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::filesystem::remove_all(dir);
+    ResultStore store(dir, cfg, false);
+    EngineOptions opt;
+    opt.threads = threads;
+    state.ResumeTiming();
+    run_experiment(cfg, store, dir, opt, std::cerr);
+    periods += cfg.trials * cfg.points[0].clock.periods;
+  }
+  std::filesystem::remove_all(dir);
+  state.counters["periods_per_s"] = benchmark::Counter(static_cast<double>(periods), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_MonteCarloWithStore)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
