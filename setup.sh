@@ -36,7 +36,7 @@ else
 fi
 
 case "$mode" in
-  run) ./build/poltrack run experiments/paper.yaml ;;
+  run) ./build/poltrack run experiments/paper.yaml --force ;;  # afresh, whatever results/paper holds
   test) cd build && ctest --output-on-failure -j"$jobs" ;;
   build) ;;
 esac

@@ -4,6 +4,8 @@
 #include <sqlite3.h>
 
 #include <cstring>
+
+#include "output.hpp"  // git_revision()
 #include <limits>
 
 namespace poltrack {
@@ -128,13 +130,18 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       exists = q.step() && q.integer(0) > 0;
     }
     if (exists) {
-      Statement q(db_, "SELECT identity, name, schema_version FROM experiment");
+      Statement q(db_, "SELECT identity, name, schema_version, code_revision FROM experiment");
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
       const std::string identity = q.text(0), name = q.text(1);
       if (q.integer(2) != kSchemaVersion)
         throw StoreMismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
                                         "use --force to replace it or --out for another folder",
                                         file_.string(), q.integer(2), kSchemaVersion));
+      if (q.text(3) != git_revision())
+        throw StoreMismatch(fmt::format(
+            "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
+            "this build's; use --force to replace them or --out for another folder",
+            file_.string(), q.text(3), git_revision()));
       if (identity != cfg.identity)
         throw StoreMismatch(fmt::format(
             "{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
@@ -176,7 +183,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
   exec("BEGIN");
   exec(R"(CREATE TABLE experiment(
             name TEXT NOT NULL, identity TEXT NOT NULL, config_json TEXT NOT NULL,
-            schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL,
+            schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL, code_revision TEXT NOT NULL,
             histogram_min_log2 INTEGER NOT NULL, histogram_bins_per_octave INTEGER NOT NULL,
             histogram_bins INTEGER NOT NULL);
           CREATE TABLE sweep_points(point INTEGER PRIMARY KEY, variant TEXT NOT NULL,
@@ -195,10 +202,11 @@ void ResultStore::create(const ExperimentConfig& cfg) {
                    columns)
            .c_str());
   {
-    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?)");
+    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?)");
     q.bind(1, cfg.experiment).bind(2, cfg.identity).bind(3, cfg.normalized.dump());
-    q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::int64_t{ErrorHistogram::kMinExp});
-    q.bind(6, std::int64_t{16}).bind(7, std::int64_t{ErrorHistogram::kBins});
+    q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::string(git_revision()));
+    q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
+    q.bind(7, std::int64_t{16}).bind(8, std::int64_t{ErrorHistogram::kBins});
     q.run();
   }
   Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");

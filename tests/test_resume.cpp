@@ -123,3 +123,18 @@ TEST(Resume, MoreTrialsExtendTheStore) {
   EXPECT_NE(more.out.find("6 trials run, 4 reused"), std::string::npos) << more.out;
   EXPECT_EQ(stored_trials(dir / "out" / "results.sqlite"), 10);
 }
+
+TEST(Resume, StoreOfAnotherBuildIsRefused) {
+  TempDir dir;
+  write_text(dir / "a.yaml", small_config(2, 50));
+  const std::string out = (dir / "out").string();
+  ASSERT_EQ(run_poltrack("run a.yaml --out '" + out + "'", dir.path()).status, 0);
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "out" / "results.sqlite").c_str(), &h), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, "UPDATE experiment SET code_revision = 'an-older-build'", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(h);
+  const poltrack::test::Run r = run_poltrack("run a.yaml --out '" + out + "'", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("another poltrack build"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("an-older-build"), std::string::npos) << r.err;
+}
