@@ -5,6 +5,11 @@
 namespace poltrack {
 
 void register_hybrid(Registry&);
+void register_hold(Registry&);
+void register_oracle(Registry&);
+void register_sgd(Registry&);
+void register_spsa(Registry&);
+void register_nlopt(Registry&);
 void register_paper_arcs(Registry&);
 void register_static_drift(Registry&);
 void register_target_schedules(Registry&);
@@ -12,6 +17,11 @@ void register_target_schedules(Registry&);
 Registry make_registry() {
   Registry r;
   register_hybrid(r);
+  register_hold(r);
+  register_oracle(r);
+  register_sgd(r);
+  register_spsa(r);
+  register_nlopt(r);
   register_paper_arcs(r);
   register_static_drift(r);
   register_target_schedules(r);

@@ -285,7 +285,7 @@ StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Regis
     if (!valid_name(spec.label))
       wi.child("label").fail(*label_node, fmt::format("'{}': {}", spec.label, kNameRule));
   } else {
-    spec.label = spec.name + (spec.built.oracle ? "[oracle]" : "");
+    spec.label = spec.name + (spec.built.oracle && spec.name != "oracle" ? "[oracle]" : "");
   }
   return spec;
 }

@@ -53,6 +53,15 @@ void Device::drive(int k, double alpha, double delta, Voltages& v) const {
   v[2 * k + 1] = s + c + p.vc_bias;
 }
 
+void Device::drive_rotation(int k, const Eigen::Vector3d& e, double theta, Voltages& v) const {
+  const StageParams& p = stage(k);
+  const double delta = theta / (2.0 * std::numbers::pi);
+  const double s = 2.0 * p.v0 * delta * e.y();
+  const double c = p.v_pi * delta * e.x();
+  v[2 * k] = s - c + p.va_bias;
+  v[2 * k + 1] = s + c + p.vc_bias;
+}
+
 Voltages Device::saturate(const Voltages& v) const {
   Voltages out = v;
   for (int i = 0; i < out.count; ++i) out[i] = std::clamp(out[i], -v_limit_, v_limit_);

@@ -74,6 +74,9 @@ class Device {
   // Drive equations of stage k: the voltages that make it a waveplate of
   // retardation 2 pi delta (delta in waves) with Stokes azimuth alpha (rad).
   void drive(int k, double alpha, double delta, Voltages& v) const;
+  // The same for a rotation of theta rad about the unit equatorial axis e
+  // (alpha = atan2(e2, e1), delta = theta / 2 pi), without the trigonometry.
+  void drive_rotation(int k, const Eigen::Vector3d& e, double theta, Voltages& v) const;
 
   // Clamps every voltage to [-v_limit, v_limit], as the driver does.
   Voltages saturate(const Voltages& v) const;

@@ -184,7 +184,7 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   tr << "\n";
 
   auto& su = summary.out();
-  su << keys << ",strategy,strategy_name,oracle,trials";
+  su << keys << ",strategy,strategy_name,oracle,trials,rank_chord_mean";
   for (std::size_t m = 0; m < kMetricCount; ++m)
     su << fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", metric_info(static_cast<Metric>(m)).name);
   for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
@@ -215,7 +215,8 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
     PointSummary ps = summarize_point(cfg, store, p, stored);
     for (const SummaryRow& r : ps.rows) {
       const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
-      su << key_columns(cfg, p, r.strategy) << fmt::format(",{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials);
+      su << key_columns(cfg, p, r.strategy)
+         << fmt::format(",{},{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials, r.rank);
       for (const RunningMoments& m : r.metrics) {
         const double h = m.ci_half_width(0.95);
         su << fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h), num(m.mean() + h), m.count());
@@ -264,7 +265,7 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
                                 axes.empty() ? "" : " [" + axes.substr(1) + "]", pt.description.empty() ? "" : " — ",
                                 pt.description, trials, pt.clock.periods, pt.clock.period_s);
   const std::int32_t b = baseline_of(cfg, point);
-  out += fmt::format("  {:<{}}  {:>21}  {:>15}  {:>10}  {:>15}  {:>24}  {:>9}\n", "strategy", width,
+  out += fmt::format("  {:>4}  {:<{}}  {:>21}  {:>15}  {:>10}  {:>15}  {:>24}  {:>9}\n", "rank", "strategy", width,
                      "mean chord (95% CI)", "track p99 chord", "frac > 0.1", "recovery (per.)",
                      "vs baseline: Δ chord (p)", "periods/s");
   for (const SummaryRow& r : ps.rows) {
@@ -276,9 +277,9 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
       if (c.strategy == r.strategy && c.metric == Metric::chord_mean)
         vs = fmt::format("{:+.3g} (p={:.2g})", c.diff.mean(), c.wilcoxon_p);
     if (r.strategy != b && vs == "(baseline)") vs = "-";
-    const bool marked = s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0;
+    const bool marked = s.label == "oracle" || (s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0);
     const std::string label = s.label + (r.oracle && !marked ? " [oracle]" : "");
-    out += fmt::format("  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", label, width,
+    out += fmt::format("  {:>4}  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", r.rank, label, width,
                        mean(Metric::chord_mean), h, mean(Metric::track_chord_p99), mean(Metric::frac_chord_gt_0p1),
                        mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
   }

@@ -41,6 +41,12 @@ PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& sto
     for (std::size_t m = 0; m < kMetricCount; ++m) r.metrics[m].add(t.metrics.values[m]);
     by_trial[static_cast<std::size_t>(t.key.strategy)][t.key.trial] = &t.metrics;
   }
+  for (SummaryRow& r : out.rows) {
+    const double mine = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean();
+    r.rank = 1;
+    for (const SummaryRow& o : out.rows)
+      if (o.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean() < mine) ++r.rank;
+  }
   const std::int32_t b = baseline_of(cfg, point);
   for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
     if (static_cast<std::int32_t>(s) == b) continue;

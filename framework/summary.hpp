@@ -22,6 +22,7 @@ struct SummaryRow {
   std::array<RunningMoments, kMetricCount> metrics;
   ErrorHistogram chord, track;  // merged over the point's trials
   double seconds = 0.0;         // closed-loop wall time summed over trials
+  int rank = 0;                 // 1 = lowest mean chord_mean at the point (ties share a rank)
   double periods_per_s(const ExperimentConfig& cfg) const;
 };
 

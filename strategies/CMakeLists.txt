@@ -1,2 +1,3 @@
-add_library(poltrack_strategies STATIC hybrid.cpp)
+add_library(poltrack_strategies STATIC hybrid.cpp hold.cpp oracle.cpp sgd.cpp spsa.cpp stabilizer.cpp nlopt.cpp)
 target_link_libraries(poltrack_strategies PUBLIC poltrack_framework)
+target_link_libraries(poltrack_strategies PRIVATE ${NLOPT_LIBRARIES})

@@ -14,7 +14,9 @@ set(POLTRACK_TEST_SOURCES
   test_cli.cpp
   test_docs.cpp
   test_montecarlo.cpp
-  test_resume.cpp)
+  test_resume.cpp
+  test_strategies.cpp
+  test_nlopt.cpp)
 
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
 target_link_libraries(poltrack_tests PRIVATE poltrack_app GTest::gtest_main)

@@ -136,6 +136,7 @@ TEST(CliRun, ExitsZeroAndPrintsTheSummaryTable) {
     std::istringstream in(l);
     std::string first;
     in >> first;
+    if (!first.empty() && first.find_first_not_of("0123456789") == std::string::npos) in >> first;  // the rank column
     if (first == kOracleLabel) oracle_row = true;
     if (first == kMeasuredLabel) {
       measured_row = true;
@@ -155,11 +156,14 @@ TEST(CliRun, OracleIsMarkedEvenWithACustomLabel) {
   const CliRun r("", cfg);
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   bool found = false;
-  for (const std::string& l : lines_of(r.run.out))
-    if (l.rfind("  reference", 0) == 0) {  // the table row, not the footnote naming the baseline
-      found = true;
-      EXPECT_NE(l.find("oracle"), std::string::npos) << "the table must mark the oracle: " << l;
-    }
+  for (const std::string& l : lines_of(r.run.out)) {
+    std::istringstream in(l);
+    std::string rank, label;
+    in >> rank >> label;
+    if (label != "reference") continue;  // the table row (rank, label, ...), not the footnote naming the baseline
+    found = true;
+    EXPECT_NE(l.find("oracle"), std::string::npos) << "the table must mark the oracle: " << l;
+  }
   EXPECT_TRUE(found) << r.run.out;
   const auto m = nlohmann::json::parse(read_text(r.out / "manifest.json"));
   ASSERT_EQ(m["strategies"].size(), 2u);

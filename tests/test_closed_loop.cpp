@@ -5,15 +5,14 @@
 #include <new>
 #include <random>
 
+#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config.hpp"
 #include "framework/runner.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc-backed new, free-backed delete: consistent
 // Counts every heap allocation in this test binary, to prove the loop makes none per period.
-namespace {
-std::atomic<long long> g_allocations{0};
-}
+std::atomic<long long> g_allocations{0};  // declared in alloc_counter.hpp
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;

@@ -1,0 +1,51 @@
+// `sgd`: finite-difference stochastic gradient descent on all voltages of all
+// stages, from any starting point, with no rotation step (stabilizer.hpp for the
+// update: central or forward differences, proportional or constant step,
+// optional momentum, measured or oracle gradient).
+#include "framework/registry.hpp"
+#include "stabilizer.hpp"
+#include "start.hpp"
+
+namespace poltrack {
+namespace {
+
+struct SgdStrategyOptions : SgdOptions, StartOptions {
+  std::string validate() const { return {}; }
+};
+
+class SgdStrategy final : public Strategy {
+ public:
+  SgdStrategy(const SgdStrategyOptions& o, RandomStream rng) : opt_(o), rng_(rng), sgd_(make_sgd(o)) {}
+
+  void run(Port& port) override {
+    const Reading* r = &port.measure(start_voltages(opt_, port, rng_), Phase::hold);
+    while (!port.done()) {
+      Stokes meas;
+      if (!normalize_sop(r->sop, r->target, meas)) {
+        r = &port.measure(r->applied, Phase::hold);
+        continue;
+      }
+      Voltages next;
+      if (sgd_->update(port, r, chord_error(meas, r->target), next)) r = &port.measure(next, Phase::sgd);
+    }
+  }
+
+ private:
+  SgdStrategyOptions opt_;
+  RandomStream rng_;
+  std::unique_ptr<Stabilizer> sgd_;
+};
+
+}  // namespace
+
+void register_sgd(Registry& r) {
+  Schema<SgdStrategyOptions> s;
+  add_sgd_fields(s);
+  add_start_fields(s);
+  r.strategies.add(make_plugin<Strategy>(
+      "sgd", "finite-difference stochastic gradient descent on all voltages, no rotation step", s,
+      [](const SgdStrategyOptions& o, const StrategyContext& ctx) { return std::make_unique<SgdStrategy>(o, ctx.rng); },
+      std::function<bool(const SgdStrategyOptions&)>([](const SgdStrategyOptions& o) { return o.gradient == "oracle"; })));
+}
+
+}  // namespace poltrack

@@ -1,0 +1,133 @@
+#include "stabilizer.hpp"
+
+#include <cmath>
+
+namespace poltrack {
+
+double measured_chord(const Reading& r, const Stokes& target, double fallback) {
+  Stokes s;
+  return normalize_sop(r.sop, target, s) ? chord_error(s, target) : fallback;
+}
+
+namespace {
+
+// J at x: one probe period, or the true model (oracle gradient). Sets `interrupted`
+// when the probe's reading shows a target other than `target`.
+struct Probe {
+  Port& port;
+  const Stokes target;  // a copy: the port's reading, where it came from, changes with every probe
+  double fallback;
+  OracleView truth;
+  const Reading* interrupted = nullptr;
+
+  double operator()(const Voltages& x) {
+    if (truth.s_in) return chord_error(truth.device->apply(x, *truth.s_in), target);
+    const Reading& r = port.measure(x, Phase::probe);
+    if (r.target != target) {
+      interrupted = &r;
+      return fallback;
+    }
+    return measured_chord(r, target, fallback);
+  }
+};
+
+double proportional_step(const SgdOptions& o, double err) {
+  return o.step == "constant" ? o.rate : o.gain * err + o.offset;
+}
+
+class Sgd final : public Stabilizer {
+ public:
+  explicit Sgd(const SgdOptions& o) : o_(o), oracle_(o.gradient == "oracle"), central_(o.differences == "central") {}
+
+  bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
+    const Voltages x = r->applied;
+    if (r->target != last_target_) velocity_ = Voltages::zeros(x.stages());
+    last_target_ = r->target;
+    Probe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
+    Voltages g = Voltages::zeros(x.stages());
+    const double m = static_cast<double>(o_.m);
+    for (int i = 0; i < x.count; ++i) {
+      Voltages xp = x, xm = x;
+      xp[i] += o_.dd;
+      xm[i] -= o_.dd;
+      double plus = 0.0, minus = 0.0;
+      for (std::int64_t j = 0; j < o_.m; ++j) {
+        plus += probe(xp);
+        if (probe.interrupted) break;
+        if (central_) minus += probe(xm);
+        if (probe.interrupted) break;
+      }
+      if (probe.interrupted) {
+        r = probe.interrupted;
+        return false;
+      }
+      // Forward differences take the reading at x itself as the base.
+      g[i] = central_ ? (plus - minus) / (2.0 * o_.dd * m) : (plus / m - err) / o_.dd;
+    }
+    const double step = proportional_step(o_, err);
+    next = x;
+    for (int i = 0; i < x.count; ++i) {
+      velocity_[i] = o_.momentum * velocity_[i] + g[i];
+      next[i] -= step * velocity_[i];
+    }
+    if (!next.finite()) next = x;
+    return true;
+  }
+
+ private:
+  SgdOptions o_;
+  bool oracle_, central_;
+  Voltages velocity_ = Voltages::zeros(kMaxStages);
+  Stokes last_target_{HUGE_VAL, 0, 0};
+};
+
+class Spsa final : public Stabilizer {
+ public:
+  Spsa(const SpsaOptions& s, const SgdOptions& p, RandomStream rng) : s_(s), p_(p), rng_(rng) {}
+
+  bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
+    const Voltages x = r->applied;
+    if (r->target != last_target_) k_ = 0;  // a new target is a new problem
+    last_target_ = r->target;
+    const double k = static_cast<double>(k_);
+    const double ck = s_.gains == "decaying" ? s_.c / std::pow(k + 1.0, s_.gamma) : s_.c;
+    const double ak = s_.gains == "decaying"   ? s_.a / std::pow(k + 1.0 + s_.A, s_.alpha)
+                      : s_.gains == "constant" ? s_.a
+                                               : p_.gain * err + p_.offset;
+    Voltages delta = Voltages::zeros(x.stages()), xp = x, xm = x;
+    for (int i = 0; i < x.count; ++i) {
+      delta[i] = (rng_.next_u32() & 1u) ? 1.0 : -1.0;
+      xp[i] += ck * delta[i];
+      xm[i] -= ck * delta[i];
+    }
+    Probe probe{port, r->target, err, OracleView{}};
+    const double yp = probe(xp);
+    const double ym = probe.interrupted ? 0.0 : probe(xm);
+    if (probe.interrupted) {
+      r = probe.interrupted;
+      return false;
+    }
+    next = x;
+    for (int i = 0; i < x.count; ++i) next[i] -= ak * (yp - ym) / (2.0 * ck * delta[i]);
+    if (!next.finite()) next = x;
+    ++k_;
+    return true;
+  }
+
+ private:
+  SpsaOptions s_;
+  SgdOptions p_;
+  RandomStream rng_;
+  std::int64_t k_ = 0;
+  Stokes last_target_{HUGE_VAL, 0, 0};
+};
+
+}  // namespace
+
+std::unique_ptr<Stabilizer> make_sgd(const SgdOptions& o) { return std::make_unique<Sgd>(o); }
+
+std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& proportional, RandomStream rng) {
+  return std::make_unique<Spsa>(s, proportional, rng);
+}
+
+}  // namespace poltrack
