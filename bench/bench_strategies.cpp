@@ -51,6 +51,11 @@ STRATEGY_BENCH(HybridSgdOracle, "hybrid", "{gradient: oracle}", true);       // 
 STRATEGY_BENCH(HybridSpsa, "hybrid", "{stabilizer: spsa}", true);
 STRATEGY_BENCH(Sgd, "sgd", "{}", true);
 STRATEGY_BENCH(Spsa, "spsa", "{}", true);
+STRATEGY_BENCH(NloptCobyla, "nlopt", "{algorithm: LN_COBYLA}", true);    // per evaluation, restarts included
+STRATEGY_BENCH(NloptBobyqa, "nlopt", "{algorithm: LN_BOBYQA}", true);
+STRATEGY_BENCH(NloptNelderMead, "nlopt", "{algorithm: LN_NELDERMEAD}", true);
+STRATEGY_BENCH(NloptSbplx, "nlopt", "{algorithm: LN_SBPLX}", true);
+STRATEGY_BENCH(NloptPraxis, "nlopt", "{algorithm: LN_PRAXIS}", true);
 STRATEGY_BENCH(Oracle, "oracle", "{}", true);
 STRATEGY_BENCH(Hold, "hold", "{}", true);
 
