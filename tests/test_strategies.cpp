@@ -139,6 +139,7 @@ TEST(Strategies, OracleIsALowerBoundOnTheSameTrials) {
   std::string strategies;
   for (const char* s : {"{strategy: oracle}", "{strategy: hybrid}", "{strategy: hybrid, label: h-oracle, gradient: oracle}",
                         "{strategy: hybrid, label: h-none, stabilizer: none}", "{strategy: sgd}", "{strategy: spsa}",
+                        "{strategy: nlopt, label: cobyla}", "{strategy: nlopt, label: bobyqa, algorithm: LN_BOBYQA}",
                         "{strategy: hold}"})
     strategies += fmt::format("  - {}\n", s);
   for (const char* noise : {"0", "0.25"}) {
