@@ -13,6 +13,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev libbenchmark-dev
   libnlopt-cxx-dev
+  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
 )
 
 missing=()

@@ -11,6 +11,7 @@
 #include "framework/montecarlo.hpp"
 #include "framework/store.hpp"
 #include "framework/summary.hpp"
+#include "render/figures.hpp"
 
 #include <unistd.h>
 
@@ -62,6 +63,31 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     return 1;
   } catch (const std::exception& e) {
     err << "poltrack: " << dir.string() << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {
+  render::RenderOptions opt;
+  opt.trial = cmd.trial;
+  opt.out = cmd.out;
+  opt.view.width = opt.view.height = cmd.size;
+  opt.view.azimuth_deg = cmd.azimuth;
+  opt.view.elevation_deg = cmd.elevation;
+  opt.view.point_size = cmd.point_size;
+  opt.view.samples = cmd.samples;
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto files = render::render_results(cmd.results, opt);
+    for (const auto& f : files) out << "wrote " << f.string() << "\n";
+    out << fmt::format("{} figure(s) in {:.2f} s\n", files.size(),
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  } catch (const render::ResultsError& e) {
+    err << "poltrack: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "poltrack: " << e.what() << "\n";
     return 1;
   }
   return 0;

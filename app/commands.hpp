@@ -21,7 +21,18 @@ struct RunCommand {
   std::string command_line;
 };
 
+struct RenderCommand {
+  std::string results;                 // the results folder
+  std::optional<std::int64_t> trial;   // only this trial
+  std::string out;                     // default: RESULTS/figures
+  int size = 800;                      // pixels
+  double azimuth = 35.0, elevation = 25.0;  // deg
+  double point_size = 4.0;             // pixels
+  int samples = 4;                     // supersampling per axis
+};
+
 // Returns the process exit status: 0, 2 for bad input, 1 for other failures.
+int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err);
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 int list_command(const Registry& registry, std::ostream& out);
 

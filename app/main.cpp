@@ -28,6 +28,18 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
   auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
 
+  poltrack::RenderCommand render;
+  std::int64_t render_trial = 0;
+  auto* render_cmd = app.add_subcommand("render", "draw figures from a results folder (never re-runs a simulation)");
+  render_cmd->add_option("RESULTS_DIR", render.results, "results folder of a run")->required();
+  auto* render_trial_opt = render_cmd->add_option("--trial", render_trial, "only this traced trial")->check(CLI::NonNegativeNumber);
+  render_cmd->add_option("--out", render.out, "figures folder (default RESULTS_DIR/figures)");
+  render_cmd->add_option("--size", render.size, "image width and height in pixels")->check(CLI::Range(64, 8192));
+  render_cmd->add_option("--azimuth", render.azimuth, "view azimuth from +S1 toward +S2, deg")->check(CLI::Range(-360.0, 360.0));
+  render_cmd->add_option("--elevation", render.elevation, "view elevation above the equator, deg")->check(CLI::Range(-90.0, 90.0));
+  render_cmd->add_option("--point-size", render.point_size, "diameter of a plotted SOP, pixels")->check(CLI::Range(0.5, 64.0));
+  render_cmd->add_option("--samples", render.samples, "supersampling per axis (1 = none)")->check(CLI::Range(1, 8));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -37,6 +49,10 @@ int main(int argc, char** argv) {
 
   const poltrack::Registry registry = poltrack::make_registry();
   if (*list_cmd) return poltrack::list_command(registry, std::cout);
+  if (*render_cmd) {
+    if (*render_trial_opt) render.trial = render_trial;
+    return poltrack::render_command(render, std::cout, std::cerr);
+  }
   if (*trials_opt) run.trials = trials;
   if (*seed_opt) run.seed = seed;
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);

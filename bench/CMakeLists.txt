@@ -8,3 +8,7 @@ set_target_properties(poltrack_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE
 add_executable(poltrack_bench_strategies bench_strategies.cpp)
 target_link_libraries(poltrack_bench_strategies PRIVATE poltrack_app benchmark::benchmark)
 set_target_properties(poltrack_bench_strategies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(poltrack_bench_render bench_render.cpp)
+target_link_libraries(poltrack_bench_render PRIVATE poltrack_render benchmark::benchmark)
+set_target_properties(poltrack_bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -16,10 +16,12 @@ set(POLTRACK_TEST_SOURCES
   test_montecarlo.cpp
   test_resume.cpp
   test_strategies.cpp
-  test_nlopt.cpp)
+  test_nlopt.cpp
+  test_render.cpp
+  test_render_cli.cpp)
 
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
-target_link_libraries(poltrack_tests PRIVATE poltrack_app GTest::gtest_main)
+target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render GTest::gtest_main)
 target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_BINARY="$<TARGET_FILE:poltrack>"
   POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,313 @@
+// The Poincaré sphere figure with OSMesa (llvmpipe), supersampled and box-filtered.
+//
+// Every vertex is transformed on the CPU by the same view frame that project()
+// uses (eye x right, y up, z toward the viewer, in sphere radii); GL only gets an
+// orthographic projection of that eye space, so the figure and project() cannot
+// disagree. Drawing order, for a readable figure with exact colors in front:
+//   1. back pass, opaque, painter's order, depth written: the back halves of the
+//      great circles, the axes, the back parts of the set lines and the back points;
+//   2. the translucent front hemisphere (alpha 0.3), depth-tested against pass 1,
+//      so whatever lies behind its front surface (back items, the axes inside the
+//      sphere) is seen through it, dimmer, while the axis ends in front stay crisp;
+//   3. front pass, opaque, no depth test: the outline, the front halves of the great
+//      circles, the front parts of the set lines, then the front points — so a front
+//      point shows its exact color at its projected center pixel.
+// Labels are FreeType glyphs composited after the GL readback and downsampling.
+#include "sphere.hpp"
+
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "text.hpp"
+
+namespace poltrack::render {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kRadiusFraction = 0.38;  // sphere radius / min(width, height): ~80% diameter with margin
+constexpr double kAxisLength = 1.2;
+
+struct Frame {
+  Eigen::Vector3d right, up, dir;  // dir: from the origin toward the viewer
+  double scale;                    // output pixels per sphere radius
+  double w, h;
+  Eigen::Vector3d eye(const Stokes& p) const { return {p.dot(right), p.dot(up), p.dot(dir)}; }
+};
+
+Frame make_frame(const SphereView& v) {
+  const double az = v.azimuth_deg * kPi / 180.0, el = v.elevation_deg * kPi / 180.0;
+  Frame f;
+  f.dir = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+  // right = s3 x dir (s3 up on screen); at the poles fall back to the azimuth direction.
+  Eigen::Vector3d r(-std::sin(az), std::cos(az), 0.0);
+  f.right = r;
+  f.up = f.dir.cross(f.right);
+  f.scale = kRadiusFraction * std::min(v.width, v.height);
+  f.w = v.width;
+  f.h = v.height;
+  return f;
+}
+
+struct Vtx {
+  float x, y, z;
+  std::uint8_t r, g, b, a;
+};
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+Vtx vtx(const Eigen::Vector3d& e, Rgb c, std::uint8_t a = 255) {
+  return {static_cast<float>(e.x()), static_cast<float>(e.y()), static_cast<float>(e.z()), c[0], c[1], c[2], a};
+}
+
+// Triangles of one pass.
+struct Batch {
+  std::vector<Vtx> tris;
+
+  // A segment in eye space as a screen-aligned quad of `half` (eye units) half-width.
+  void segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half, Rgb c) {
+    const double dx = b.x() - a.x(), dy = b.y() - a.y();
+    const double len = std::hypot(dx, dy);
+    if (!(len > 1e-12)) return;
+    const Eigen::Vector3d n(-dy / len * half, dx / len * half, 0.0);
+    const Vtx a0 = vtx(a - n, c), a1 = vtx(a + n, c), b0 = vtx(b - n, c), b1 = vtx(b + n, c);
+    tris.insert(tris.end(), {a0, b0, b1, a0, b1, a1});
+  }
+
+  void disc(const Eigen::Vector3d& center, double radius, int segments, Rgb c) {
+    const Vtx m = vtx(center, c);
+    for (int i = 0; i < segments; ++i) {
+      const double t0 = 2 * kPi * i / segments, t1 = 2 * kPi * (i + 1) / segments;
+      const Eigen::Vector3d p0 = center + radius * Eigen::Vector3d(std::cos(t0), std::sin(t0), 0);
+      const Eigen::Vector3d p1 = center + radius * Eigen::Vector3d(std::cos(t1), std::sin(t1), 0);
+      tris.insert(tris.end(), {m, vtx(p0, c), vtx(p1, c)});
+    }
+  }
+
+  void draw() const {
+    if (tris.empty()) return;
+    glVertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
+    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vtx), &tris[0].r);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size()));
+  }
+};
+
+// Splits the eye-space segment a-b at the view plane z = 0 into its back (z <= 0)
+// and front (z > 0) parts.
+void split_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half, Rgb c, Batch& back,
+                   Batch& front) {
+  const bool fa = a.z() > 0, fb = b.z() > 0;
+  if (fa == fb) {
+    (fa ? front : back).segment(a, b, half, c);
+    return;
+  }
+  const double t = a.z() / (a.z() - b.z());
+  const Eigen::Vector3d m = a + t * (b - a);
+  (fa ? front : back).segment(a, m, half, c);
+  (fb ? front : back).segment(m, b, half, c);
+}
+
+struct ContextGuard {
+  OSMesaContext ctx = nullptr;
+  ~ContextGuard() {
+    if (ctx) OSMesaDestroyContext(ctx);
+  }
+};
+
+}  // namespace
+
+Projected project(const SphereView& view, const Stokes& p) {
+  const Frame f = make_frame(view);
+  const Eigen::Vector3d e = f.eye(p);
+  return {0.5 * f.w + f.scale * e.x(), 0.5 * f.h - f.scale * e.y(), e.z() > 0};
+}
+
+Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
+  if (view.width <= 0 || view.height <= 0) throw std::invalid_argument("render_sphere: width and height must be positive");
+  if (view.samples < 1) throw std::invalid_argument("render_sphere: samples must be at least 1");
+  if (static_cast<long>(view.width) * view.samples > 16384 || static_cast<long>(view.height) * view.samples > 16384)
+    throw std::invalid_argument("render_sphere: width*samples and height*samples must be at most 16384");
+  if (!(view.point_size > 0) || !std::isfinite(view.point_size))
+    throw std::invalid_argument("render_sphere: point_size must be positive");
+
+  const Frame f = make_frame(view);
+  const int s = view.samples;
+  const int W = view.width * s, H = view.height * s;
+  const double px = 1.0 / f.scale;  // one output pixel in eye units
+
+  // --- geometry ---------------------------------------------------------------
+  Batch back, sphere, front;
+  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60}, outline_color{140, 148, 160};
+  const double circle_half = 0.5 * 1.0 * px, axis_half = 0.5 * 1.2 * px;
+  constexpr int kCircleSegments = 360;
+  for (int plane = 0; plane < 3; ++plane) {
+    auto at = [plane](double t) -> Stokes {
+      switch (plane) {
+        case 0: return {std::cos(t), std::sin(t), 0.0};  // equator, s1-s2
+        case 1: return {std::cos(t), 0.0, std::sin(t)};  // s1-s3 meridian
+        default: return {0.0, std::cos(t), std::sin(t)}; // s2-s3 meridian
+      }
+    };
+    // Back halves lighter and thinner than the front ones: a depth cue.
+    for (int i = 0; i < kCircleSegments; ++i) {
+      const Eigen::Vector3d a = f.eye(at(2 * kPi * i / kCircleSegments));
+      const Eigen::Vector3d b = f.eye(at(2 * kPi * (i + 1) / kCircleSegments));
+      if (a.z() + b.z() > 0)
+        front.segment(a, b, circle_half, circle_color);
+      else
+        back.segment(a, b, 0.8 * circle_half, back_circle_color);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Stokes a = Stokes::Unit(k);
+    back.segment(f.eye(-kAxisLength * a), f.eye(kAxisLength * a), axis_half, axis_color);
+  }
+  // Set lines, then points, so points sit on top of every line.
+  const double line_half = 0.5 * std::max(1.0, 0.45 * view.point_size) * px;
+  for (const auto& set : sets) {
+    if (!set.line) continue;
+    for (std::size_t i = 1; i < set.points.size(); ++i) {
+      if (!all_finite(set.points[i - 1]) || !all_finite(set.points[i])) continue;
+      split_segment(f.eye(set.points[i - 1]), f.eye(set.points[i]), line_half, set.color, back, front);
+    }
+  }
+  const double point_radius = 0.5 * view.point_size * px;
+  const int disc_segments = std::clamp(static_cast<int>(std::ceil(2 * kPi * 0.5 * view.point_size * s / 2.0)), 12, 48);
+  for (const auto& set : sets)
+    for (const Stokes& p : set.points) {
+      if (!all_finite(p)) continue;
+      const Eigen::Vector3d e = f.eye(p);
+      (e.z() > 0 ? front : back).disc(e, point_radius, disc_segments, set.color);
+    }
+
+  // Outline of the disk, drawn in front.
+  for (int i = 0; i < kCircleSegments; ++i) {
+    const double t0 = 2 * kPi * i / kCircleSegments, t1 = 2 * kPi * (i + 1) / kCircleSegments;
+    front.segment({std::cos(t0), std::sin(t0), 0}, {std::cos(t1), std::sin(t1), 0}, 0.5 * 0.8 * px, outline_color);
+  }
+  // The outline goes under the front circles and points: move it to the front of the batch.
+  {
+    const std::size_t n_outline = 6 * kCircleSegments;
+    std::rotate(front.tris.begin(), front.tris.end() - static_cast<std::ptrdiff_t>(n_outline), front.tris.end());
+  }
+
+  // Front hemisphere in eye space, shaded per vertex (Lambert + a soft highlight).
+  {
+    constexpr int kRings = 48, kSlices = 144;
+    const Eigen::Vector3d light = Eigen::Vector3d(-0.45, 0.55, 0.70).normalized();
+    const Eigen::Vector3d half_vec = (light + Eigen::Vector3d(0, 0, 1)).normalized();
+    const double base[3] = {0.70, 0.78, 0.90};
+    constexpr std::uint8_t kAlpha = 77;  // 0.30
+    auto shade = [&](double theta, double phi) {
+      const Eigen::Vector3d n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      const double diffuse = std::max(0.0, n.dot(light));
+      const double spec = std::pow(std::max(0.0, n.dot(half_vec)), 40.0);
+      Rgb c;
+      for (int k = 0; k < 3; ++k)
+        c[k] = static_cast<std::uint8_t>(
+            std::lround(255.0 * std::clamp(base[k] * (0.50 + 0.50 * diffuse) + 0.45 * spec, 0.0, 1.0)));
+      return vtx(n, c, kAlpha);
+    };
+    for (int i = 0; i < kRings; ++i) {
+      const double t0 = 0.5 * kPi * i / kRings, t1 = 0.5 * kPi * (i + 1) / kRings;
+      for (int j = 0; j < kSlices; ++j) {
+        const double p0 = 2 * kPi * j / kSlices, p1 = 2 * kPi * (j + 1) / kSlices;
+        const Vtx a = shade(t0, p0), b = shade(t1, p0), c = shade(t1, p1), d = shade(t0, p1);
+        sphere.tris.insert(sphere.tris.end(), {a, b, c, a, c, d});
+      }
+    }
+  }
+
+  // --- GL ---------------------------------------------------------------------
+  std::vector<std::uint8_t> fb(static_cast<std::size_t>(W) * H * 4);
+  ContextGuard guard;
+  guard.ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!guard.ctx) throw std::runtime_error("render_sphere: OSMesaCreateContextExt failed");
+  if (!OSMesaMakeCurrent(guard.ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
+    throw std::runtime_error("render_sphere: OSMesaMakeCurrent failed");
+
+  glViewport(0, 0, W, H);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glDisable(GL_DITHER);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_CULL_FACE);
+  glShadeModel(GL_SMOOTH);
+  glClearColor(view.background[0] / 255.0f, view.background[1] / 255.0f, view.background[2] / 255.0f, 1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_ALWAYS);  // painter's order, depth recorded for the sphere pass
+  back.draw();
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_FALSE);
+  sphere.draw();
+  glDisable(GL_DEPTH_TEST);
+  front.draw();
+  glFinish();
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) throw std::runtime_error("render_sphere: OpenGL error " + std::to_string(err));
+
+  // Read back (the OSMesa buffer is bottom-up), flip and box-filter s x s.
+  std::vector<std::uint8_t> pixels(fb.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+  OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+
+  Image img;
+  img.width = view.width;
+  img.height = view.height;
+  img.rgba.resize(static_cast<std::size_t>(img.width) * img.height * 4);
+  const unsigned n = static_cast<unsigned>(s * s);
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      unsigned sum[3] = {0, 0, 0};
+      for (int j = 0; j < s; ++j) {
+        const std::uint8_t* row = &pixels[4 * (static_cast<std::size_t>(H - 1 - (y * s + j)) * W + x * s)];
+        for (int i = 0; i < s; ++i)
+          for (int k = 0; k < 3; ++k) sum[k] += row[4 * i + k];
+      }
+      std::uint8_t* o = img.at(x, y);
+      for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>((sum[k] + n / 2) / n);
+      o[3] = 255;
+    }
+  }
+
+  if (view.labels) {
+    const int em = std::max(10, static_cast<int>(std::lround(0.032 * std::min(view.width, view.height))));
+    for (int k = 0; k < 3; ++k) {
+      const Projected tip = project(view, kAxisLength * Stokes::Unit(k));
+      double dx = tip.x - 0.5 * f.w, dy = tip.y - 0.5 * f.h;
+      const double len = std::hypot(dx, dy);
+      if (len < 0.25 * f.scale) {  // axis nearly toward the viewer: label up and to the right
+        dx = std::sqrt(0.5);
+        dy = -std::sqrt(0.5);
+      } else {
+        dx /= len;
+        dy /= len;
+      }
+      double cx = tip.x + dx * 0.9 * em, cy = tip.y + dy * 0.9 * em;
+      cx = std::clamp(cx, 1.0 * em, f.w - em);
+      cy = std::clamp(cy, 1.0 * em, f.h - em);
+      draw_axis_label(img, std::to_string(k + 1), cx, cy, em, {0, 0, 0});
+    }
+  }
+  return img;
+}
+
+}  // namespace poltrack::render

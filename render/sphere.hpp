@@ -1,0 +1,48 @@
+// The Poincaré sphere figure, rendered off-screen with OSMesa (no X server):
+// a translucent shaded unit sphere, its equator and the two principal meridians
+// (s1-s3 and s2-s3 planes), the S1/S2/S3 axes with labels, and point sets — the
+// controller's input SOP trajectory (green), the output (red), targets (black) —
+// the look of the paper's tracking figure.
+//
+// Projection: orthographic, looking at the origin from azimuth `azimuth_deg`
+// (from +s1 toward +s2) and elevation `elevation_deg` (from the equator toward
+// +s3); s3 is up on screen. project() gives the pixel a Stokes point lands on,
+// so tests can check pixels at known SOPs.
+// Thread-safe: each call creates and destroys its own OSMesa context.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "framework/stokes.hpp"
+#include "image.hpp"
+
+namespace poltrack::render {
+
+struct SphereView {
+  int width = 800, height = 800;   // pixels
+  double azimuth_deg = 35.0;
+  double elevation_deg = 25.0;
+  double point_size = 4.0;         // pixels, diameter of a plotted SOP
+  int samples = 4;                 // supersampling factor per axis (1 = none)
+  std::array<std::uint8_t, 3> background{255, 255, 255};
+  bool labels = true;              // S1, S2, S3 at the axis ends
+};
+
+struct PointSet {
+  std::vector<Stokes> points;
+  std::array<std::uint8_t, 3> color{0, 0, 0};
+  bool line = false;               // also join consecutive points
+};
+
+// Pixel (x right, y down) where the Stokes point p is drawn, and whether p is on
+// the visible (front) hemisphere.
+struct Projected {
+  double x, y;
+  bool front;
+};
+Projected project(const SphereView& view, const Stokes& p);
+
+Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets);
+
+}  // namespace poltrack::render

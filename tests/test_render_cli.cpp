@@ -1,0 +1,84 @@
+// `poltrack render` end to end: figures from a results folder alone, and clear
+// errors for a folder that is missing, malformed or holds nothing to draw.
+#include <gtest/gtest.h>
+
+#include "render/image.hpp"
+#include "test_support.hpp"
+
+using namespace poltrack::test;
+namespace fs = std::filesystem;
+
+namespace {
+struct Rendered {
+  TempDir dir;
+  poltrack::test::Run run;
+  Rendered() {
+    write_text(dir / "c.yaml", small_config(2, 120));
+    run = run_poltrack("run c.yaml --out out --quiet", dir.path());
+  }
+};
+}  // namespace
+
+TEST(RenderCli, DrawsOneSphereFigurePerTraceAtTheAskedSize) {
+  Rendered r;
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  const auto run = run_poltrack("render out --size 300 --samples 2", r.dir.path());
+  ASSERT_EQ(run.status, 0) << run.err;
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
+    ASSERT_EQ(e.path().extension(), ".png");
+    const poltrack::render::Image img = poltrack::render::read_png(e.path());
+    EXPECT_EQ(img.width, 300);
+    EXPECT_EQ(img.height, 300);
+    ++figures;
+  }
+  EXPECT_EQ(figures, 4);  // traces: [0, 1] of two strategies
+  EXPECT_NE(run.out.find("4 figure(s)"), std::string::npos) << run.out;
+}
+
+TEST(RenderCli, OneTrialAndAnotherFolder) {
+  Rendered r;
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  const auto run = run_poltrack("render out --trial 1 --out figs --size 128 --samples 1", r.dir.path());
+  ASSERT_EQ(run.status, 0) << run.err;
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(r.dir / "figs")) {
+    EXPECT_NE(e.path().filename().string().find("trial1"), std::string::npos) << e.path();
+    ++figures;
+  }
+  EXPECT_EQ(figures, 2);
+  const auto none = run_poltrack("render out --trial 5", r.dir.path());
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("no trace of trial 5 (traced trials: 0, 1)"), std::string::npos) << none.err;
+}
+
+TEST(RenderCli, MissingOrMalformedResultsFolderIsAClearError) {
+  TempDir dir;
+  auto r = run_poltrack("render nowhere", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nowhere: not a results folder"), std::string::npos) << r.err;
+
+  fs::create_directories(dir / "empty");
+  r = run_poltrack("render empty", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no manifest.json"), std::string::npos) << r.err;
+
+  write_text(dir / "bad" / "manifest.json", "{ not json");
+  r = run_poltrack("render bad", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("corrupt manifest"), std::string::npos) << r.err;
+
+  write_text(dir / "notraces" / "manifest.json", R"({"files": ["summary.csv"]})");
+  r = run_poltrack("render notraces", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("wrote no traces"), std::string::npos) << r.err;
+
+  write_text(dir / "broken" / "manifest.json", R"({"files": ["traces/0-default/x/trial_0.csv"]})");
+  write_text(dir / "broken" / "traces" / "0-default" / "x" / "trial_0.csv",
+             "period,t_s,s_in1,s_in2,s_in3,s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,"
+             "phase\n1,1e-6,0,0,1,0,0,1,0,0,1,1,0,0,oops,1,hold\n");
+  r = run_poltrack("render broken", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("trial_0.csv:2: column 'chord': 'oops' is not a number"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "broken" / "figures" / "sphere-0-default-x-trial0.png"));
+}
