@@ -52,6 +52,16 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
         << "' on the same trials, Wilcoxon signed-rank p.\n";
     out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
                        report.reused, info.wall_seconds);
+    if (cfg.render.enabled && cfg.render.sphere && !cfg.traces.empty()) {
+      RenderCommand rc;
+      rc.results = dir.string();
+      rc.size = static_cast<int>(cfg.render.size);
+      rc.azimuth = cfg.render.azimuth;
+      rc.elevation = cfg.render.elevation;
+      rc.point_size = cfg.render.point_size;
+      rc.samples = static_cast<int>(cfg.render.samples);
+      if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
+    }
   } catch (const StoreMismatch& e) {
     err << "poltrack: " << e.what() << "\n";
     return 2;

@@ -42,3 +42,8 @@ variants:
       polarimeter: {noise_deg: 0.25}
     strategies:
       - {strategy: hybrid, gradient: measured, eps: 0.1, dd: 0.2, m: 1, gain: 10, offset: 0.1}
+
+render:                # figures drawn at the end into results/paper/figures/
+  sphere: true         # one Poincaré sphere per traced trial
+  size: 600            # pixels
+  samples: 4           # supersampling per axis

@@ -116,11 +116,25 @@ const Schema<CalibrationOptions>& calibration_schema() {
   return s;
 }
 
+const Schema<FigureOptions>& figure_schema() {
+  static const Schema<FigureOptions> s = [] {
+    Schema<FigureOptions> s;
+    s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
+        .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
+        .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
+        .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
+        .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
+        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8));
+    return s;
+  }();
+  return s;
+}
+
 // Every key the top level of an experiment file may hold.
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = top_schema().names();
   for (const auto& c : clock_schema().names()) k.push_back(c);
-  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop"}) k.emplace_back(x);
+  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render"}) k.emplace_back(x);
   return k;
 }
 
@@ -451,6 +465,7 @@ void normalize(ExperimentConfig& cfg) {
   j["baseline"] = cfg.baseline;
   j["axes"] = cfg.axis_names;
   if (cfg.stop.enabled) j["stop"] = stop_schema().to_json(cfg.stop);
+  if (cfg.render.enabled) j["render"] = figure_schema().to_json(cfg.render);
   j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
@@ -492,6 +507,10 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       const std::int64_t k = parse_integer((*t)[i], wt.index(i), at_least(0));
       if (seen.insert(k).second) cfg.traces.push_back(k);
     }
+  }
+  if (const YAML::Node* rd = find_entry(e, "render")) {
+    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->Mark(), cfg.render, "render");
+    cfg.render.enabled = true;
   }
   if (const YAML::Node* st = find_entry(e, "stop")) {
     stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->Mark(), cfg.stop, "stop");

@@ -85,6 +85,19 @@ struct StopRule {
   std::string validate() const { return {}; }
 };
 
+// Figures `poltrack run` draws at the end from the results folder (render/),
+// as `poltrack render` would. Not part of the configuration's identity.
+struct FigureOptions {
+  bool enabled = false;        // a `render:` section is present
+  bool sphere = true;          // one Poincaré sphere per traced trial
+  std::int64_t size = 800;     // pixels
+  double azimuth = 35.0;       // deg
+  double elevation = 25.0;     // deg
+  double point_size = 4.0;     // pixels
+  std::int64_t samples = 4;    // supersampling per axis
+  std::string validate() const { return {}; }
+};
+
 struct ExperimentConfig {
   std::string file;
   std::string experiment;
@@ -94,6 +107,7 @@ struct ExperimentConfig {
   std::vector<std::int64_t> traces;  // trial indices whose per-period traces are written
   std::string baseline;              // label paired comparisons refer to ("" = first strategy)
   StopRule stop;
+  FigureOptions render;
   std::vector<SweepPoint> points;
   std::vector<std::string> axis_names;  // every axis, in order of appearance
 

@@ -82,3 +82,19 @@ TEST(RenderCli, MissingOrMalformedResultsFolderIsAClearError) {
   EXPECT_NE(r.err.find("trial_0.csv:2: column 'chord': 'oops' is not a number"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "broken" / "figures" / "sphere-0-default-x-trial0.png"));
 }
+
+TEST(RenderCli, RunDrawsTheFiguresItsConfigAsksFor) {
+  TempDir dir;
+  write_text(dir / "c.yaml", small_config(1, 80) + "render: {sphere: true, size: 200, samples: 1}\n");
+  const auto run = run_poltrack("run c.yaml --out out --quiet", dir.path());
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto img = poltrack::render::read_png(dir / "out" / "figures" / "sphere-0-default-hybrid-measured-trial0.png");
+  EXPECT_EQ(img.width, 200);
+  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "sphere-0-default-hybrid[oracle]-trial0.png"));
+
+  write_text(dir / "bad.yaml", small_config(1, 80) + "render: {sphere: true, sise: 200}\n");
+  const auto bad = run_poltrack("run bad.yaml --out out2 --quiet", dir.path());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("render.sise: unknown key in render (did you mean 'size'?)"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+}
