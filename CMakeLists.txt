@@ -23,6 +23,7 @@ find_package(SQLite3 REQUIRED)
 find_package(NLopt REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 

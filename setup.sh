@@ -14,6 +14,7 @@ packages=(
   libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev libbenchmark-dev
   libnlopt-cxx-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  libplplot-dev plplot-driver-cairo
 )
 
 missing=()

@@ -52,7 +52,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
         << "' on the same trials, Wilcoxon signed-rank p.\n";
     out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
                        report.reused, info.wall_seconds);
-    if (cfg.render.enabled && cfg.render.sphere && !cfg.traces.empty()) {
+    if (cfg.render.enabled && (cfg.render.sphere || cfg.render.timeseries) && !cfg.traces.empty()) {
       RenderCommand rc;
       rc.results = dir.string();
       rc.size = static_cast<int>(cfg.render.size);
@@ -60,6 +60,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
       rc.elevation = cfg.render.elevation;
       rc.point_size = cfg.render.point_size;
       rc.samples = static_cast<int>(cfg.render.samples);
+      rc.sphere = cfg.render.sphere;
+      rc.timeseries = cfg.render.timeseries;
       if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
     }
   } catch (const StoreMismatch& e) {
@@ -87,6 +89,8 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
   opt.view.elevation_deg = cmd.elevation;
   opt.view.point_size = cmd.point_size;
   opt.view.samples = cmd.samples;
+  opt.sphere = cmd.sphere;
+  opt.timeseries = cmd.timeseries;
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const auto files = render::render_results(cmd.results, opt);

@@ -29,6 +29,7 @@ struct RenderCommand {
   double azimuth = 35.0, elevation = 25.0;  // deg
   double point_size = 4.0;             // pixels
   int samples = 4;                     // supersampling per axis
+  bool sphere = true, timeseries = true;
 };
 
 // Returns the process exit status: 0, 2 for bad input, 1 for other failures.

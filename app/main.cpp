@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--elevation", render.elevation, "view elevation above the equator, deg")->check(CLI::Range(-90.0, 90.0));
   render_cmd->add_option("--point-size", render.point_size, "diameter of a plotted SOP, pixels")->check(CLI::Range(0.5, 64.0));
   render_cmd->add_option("--samples", render.samples, "supersampling per axis (1 = none)")->check(CLI::Range(1, 8));
+  bool no_sphere = false, no_timeseries = false;
+  render_cmd->add_flag("--no-sphere", no_sphere, "skip the Poincaré-sphere figures");
+  render_cmd->add_flag("--no-timeseries", no_timeseries, "skip the time-series figures");
 
   try {
     app.parse(argc, argv);
@@ -51,6 +54,8 @@ int main(int argc, char** argv) {
   if (*list_cmd) return poltrack::list_command(registry, std::cout);
   if (*render_cmd) {
     if (*render_trial_opt) render.trial = render_trial;
+    render.sphere = !no_sphere;
+    render.timeseries = !no_timeseries;
     return poltrack::render_command(render, std::cout, std::cerr);
   }
   if (*trials_opt) run.trials = trials;

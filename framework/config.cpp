@@ -120,6 +120,7 @@ const Schema<FigureOptions>& figure_schema() {
   static const Schema<FigureOptions> s = [] {
     Schema<FigureOptions> s;
     s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
+        .flag("timeseries", &FigureOptions::timeseries, "the paper's time-series figure per traced trial")
         .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
         .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
         .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))

@@ -90,6 +90,7 @@ struct StopRule {
 struct FigureOptions {
   bool enabled = false;        // a `render:` section is present
   bool sphere = true;          // one Poincaré sphere per traced trial
+  bool timeseries = true;      // the paper's time-series figure per traced trial
   std::int64_t size = 800;     // pixels
   double azimuth = 35.0;       // deg
   double elevation = 25.0;     // deg

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "timeseries.hpp"
 #include "trace_file.hpp"
 
 namespace poltrack::render {
@@ -51,6 +52,19 @@ std::optional<TraceName> parse_trace_name(const std::string& rel) {
   return n;
 }
 
+// The strategy's switching threshold from the manifest's configuration (0.1, the
+// paper's, when the strategy has none).
+double eps_of(const nlohmann::json& manifest, const TraceName& name) {
+  try {
+    const std::int64_t point = std::stoll(name.point_variant.substr(0, name.point_variant.find('-')));
+    for (const auto& s : manifest.at("config").at("points").at(static_cast<std::size_t>(point)).at("strategies"))
+      if (s.at("label") == name.label && s.contains("eps") && s["eps"].is_number() && s["eps"].get<double>() > 0)
+        return s["eps"].get<double>();
+  } catch (...) {
+  }
+  return 0.1;
+}
+
 }  // namespace
 
 std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& opt) {
@@ -80,14 +94,21 @@ std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& o
     } catch (const std::runtime_error& e) {
       throw ResultsError(e.what());
     }
-    PointSet in{t.s_in, {0, 160, 0}, true};
-    PointSet target{t.target, {0, 0, 0}, false};
-    PointSet output{t.s_out, {220, 0, 0}, false};
-    const Image img = render_sphere(opt.view, {in, output, target});
-    const fs::path file = out / fmt::format("sphere-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
     fs::create_directories(out);
-    write_png(file, img);
-    written.push_back(file);
+    if (opt.sphere) {
+      PointSet in{t.s_in, {0, 160, 0}, true};
+      PointSet target{t.target, {0, 0, 0}, false};
+      PointSet output{t.s_out, {220, 0, 0}, false};
+      const Image img = render_sphere(opt.view, {in, output, target});
+      const fs::path file = out / fmt::format("sphere-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
+      write_png(file, img);
+      written.push_back(file);
+    }
+    if (opt.timeseries) {
+      const fs::path file = out / fmt::format("timeseries-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
+      render_timeseries(t, eps_of(manifest, name), file, opt.timeseries_width, opt.timeseries_height);
+      written.push_back(file);
+    }
   }
   return written;
 }

@@ -1,6 +1,9 @@
 // Figures from a results folder alone (manifest.json and the traces it lists):
-// never re-runs a simulation. One Poincaré-sphere figure per traced trial — the
-// controller's input SOP in green, its output in red, the targets in black.
+// never re-runs a simulation. Per traced trial: a Poincaré-sphere figure (the
+// controller's input SOP in green, its output in red, the targets in black) and
+// the paper's time-series figure (s1, s2, s3 of output and target; the chord
+// error on a full and a zoomed scale with the strategy's eps; rotation and SGD
+// periods marked).
 #pragma once
 
 #include <cstdint>
@@ -22,6 +25,9 @@ struct RenderOptions {
   std::optional<std::int64_t> trial;  // only this trial's traces
   std::filesystem::path out;          // default: RESULTS_DIR/figures
   SphereView view;
+  bool sphere = true;       // one Poincaré sphere per traced trial
+  bool timeseries = true;   // the paper's time-series figure per traced trial
+  int timeseries_width = 900, timeseries_height = 1100;  // pixels
 };
 
 // Writes the figures and returns their paths.

@@ -19,21 +19,32 @@ struct Rendered {
 };
 }  // namespace
 
-TEST(RenderCli, DrawsOneSphereFigurePerTraceAtTheAskedSize) {
+TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   Rendered r;
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const auto run = run_poltrack("render out --size 300 --samples 2", r.dir.path());
   ASSERT_EQ(run.status, 0) << run.err;
-  int figures = 0;
+  int spheres = 0, series = 0;
   for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
     ASSERT_EQ(e.path().extension(), ".png");
     const poltrack::render::Image img = poltrack::render::read_png(e.path());
-    EXPECT_EQ(img.width, 300);
-    EXPECT_EQ(img.height, 300);
-    ++figures;
+    if (e.path().filename().string().rfind("sphere-", 0) == 0) {
+      EXPECT_EQ(img.width, 300);
+      EXPECT_EQ(img.height, 300);
+      ++spheres;
+    } else {
+      EXPECT_EQ(e.path().filename().string().rfind("timeseries-", 0), 0u) << e.path();
+      EXPECT_EQ(img.width, 900);
+      EXPECT_EQ(img.height, 1100);
+      ++series;
+    }
   }
-  EXPECT_EQ(figures, 4);  // traces: [0, 1] of two strategies
-  EXPECT_NE(run.out.find("4 figure(s)"), std::string::npos) << run.out;
+  EXPECT_EQ(spheres, 4);  // traces: [0, 1] of two strategies
+  EXPECT_EQ(series, 4);
+  EXPECT_NE(run.out.find("8 figure(s)"), std::string::npos) << run.out;
+  const auto only = run_poltrack("render out --no-timeseries --out spheres --size 100 --samples 1", r.dir.path());
+  ASSERT_EQ(only.status, 0) << only.err;
+  EXPECT_NE(only.out.find("4 figure(s)"), std::string::npos) << only.out;
 }
 
 TEST(RenderCli, OneTrialAndAnotherFolder) {
@@ -46,7 +57,7 @@ TEST(RenderCli, OneTrialAndAnotherFolder) {
     EXPECT_NE(e.path().filename().string().find("trial1"), std::string::npos) << e.path();
     ++figures;
   }
-  EXPECT_EQ(figures, 2);
+  EXPECT_EQ(figures, 4);  // a sphere and a time series for each strategy's trial 1
   const auto none = run_poltrack("render out --trial 5", r.dir.path());
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("no trace of trial 5 (traced trials: 0, 1)"), std::string::npos) << none.err;
