@@ -17,18 +17,7 @@ class SgdStrategy final : public Strategy {
  public:
   SgdStrategy(const SgdStrategyOptions& o, RandomStream rng) : opt_(o), rng_(rng), sgd_(make_sgd(o)) {}
 
-  void run(Port& port) override {
-    const Reading* r = &port.measure(start_voltages(opt_, port, rng_), Phase::hold);
-    while (!port.done()) {
-      Stokes meas;
-      if (!normalize_sop(r->sop, r->target, meas)) {
-        r = &port.measure(r->applied, Phase::hold);
-        continue;
-      }
-      Voltages next;
-      if (sgd_->update(port, r, chord_error(meas, r->target), next)) r = &port.measure(next, Phase::sgd);
-    }
-  }
+  void run(Port& port) override { run_stabilizer(port, *sgd_, start_voltages(opt_, port, rng_)); }
 
  private:
   SgdStrategyOptions opt_;

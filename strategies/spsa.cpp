@@ -27,16 +27,7 @@ class SpsaStrategy final : public Strategy {
     p.gain = opt_.gain;
     p.offset = opt_.offset;
     spsa_ = make_spsa(opt_, p, rng_);
-    const Reading* r = &port.measure(start, Phase::hold);
-    while (!port.done()) {
-      Stokes meas;
-      if (!normalize_sop(r->sop, r->target, meas)) {
-        r = &port.measure(r->applied, Phase::hold);
-        continue;
-      }
-      Voltages next;
-      if (spsa_->update(port, r, chord_error(meas, r->target), next)) r = &port.measure(next, Phase::sgd);
-    }
+    run_stabilizer(port, *spsa_, start);
   }
 
  private:

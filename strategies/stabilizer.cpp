@@ -9,6 +9,19 @@ double measured_chord(const Reading& r, const Stokes& target, double fallback) {
   return normalize_sop(r.sop, target, s) ? chord_error(s, target) : fallback;
 }
 
+void run_stabilizer(Port& port, Stabilizer& stabilizer, const Voltages& start) {
+  const Reading* r = &port.measure(start, Phase::hold);
+  while (!port.done()) {
+    Stokes meas;
+    if (!normalize_sop(r->sop, r->target, meas)) {
+      r = &port.measure(r->applied, Phase::hold);
+      continue;
+    }
+    Voltages next;
+    if (stabilizer.update(port, r, chord_error(meas, r->target), next)) r = &port.measure(next, Phase::sgd);
+  }
+}
+
 namespace {
 
 // J at x: one probe period, or the true model (oracle gradient). Sets `interrupted`

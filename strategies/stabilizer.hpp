@@ -85,6 +85,10 @@ void add_spsa_fields(Schema<Opt>& s, const std::string& prefix) {
       .number(prefix + "gamma", static_cast<double Opt::*>(&SpsaOptions::gamma), "1", "decay exponent of c_k", between(0, 2));
 }
 
+// The loop of a stabilizer-only strategy (sgd, spsa): measure `start`, then one
+// update per reading until the trial ends; a missing reading holds the voltages.
+void run_stabilizer(Port& port, Stabilizer& stabilizer, const Voltages& start);
+
 // Measured chord of a reading against `target`, or `fallback` for a missing reading.
 double measured_chord(const Reading& r, const Stokes& target, double fallback);
 

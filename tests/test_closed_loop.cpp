@@ -7,6 +7,7 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "fake_ports.hpp"
 #include "framework/config.hpp"
 #include "framework/runner.hpp"
 
@@ -88,51 +89,13 @@ TEST(ClosedLoop, ConvergesAndStaysWithCalibrationError) {
   EXPECT_TRUE(r.oracle_used);
 }
 
-namespace {
-// A port whose readings are broken in every way a real polarimeter can fail.
-class BrokenPort final : public Port {
- public:
-  const Reading& measure(const Voltages& v, Phase) override {
-    if (done()) return r_;  // the Port contract: nothing happens after the last period
-    ++periods;
-    all_finite_voltages = all_finite_voltages && v.finite() && v.count == 2;
-    r_.applied = v;
-    const double nan = std::nan("");
-    switch (periods % 6) {
-      case 0: r_.sop = Stokes(nan, nan, nan); break;
-      case 1: r_.sop = Stokes(0, 0, 0); break;
-      case 2: r_.sop = Stokes(HUGE_VAL, 0, 0); break;
-      case 3: r_.sop = Stokes(1e-320, 0, 0); break;
-      case 4: r_.sop = Stokes(0.2, 0.3, nan); break;
-      default: r_.sop = Stokes(0, 0, 1); break;
-    }
-    r_.target = Stokes(1, 0, 0);
-    r_.period = periods;
-    return r_;
-  }
-  bool done() const override { return periods >= 600; }
-  const Voltages& initial_voltages() const override { return v0_; }
-  const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
-
-  long periods = 0;
-  bool all_finite_voltages = true;
-
- private:
-  Reading r_;
-  Voltages v0_ = Voltages::zeros(1);
-  Device dev_;
-  Stokes s_in_{std::nan(""), 0, 0};  // even the oracle's truth is broken
-};
-}  // namespace
-
 TEST(ClosedLoop, HybridEmitsFiniteVoltagesForBrokenReadings) {
   for (const char* opts : {"{gradient: measured}", "{gradient: oracle}", "{gradient: measured, eps: 0}",
                            "{gradient: measured, eps: 10}", "{gradient: measured, m: 3}"}) {
-    BrokenPort port;
+    test::BrokenPort port(600);
     make_strategy(opts)->run(port);
     EXPECT_TRUE(port.all_finite_voltages) << opts;
-    EXPECT_EQ(port.periods, 600) << opts;  // returned exactly when the trial ended
+    EXPECT_EQ(port.measured, 600) << opts;  // returned exactly when the trial ended
   }
 }
 
