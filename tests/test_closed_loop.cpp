@@ -99,19 +99,25 @@ TEST(ClosedLoop, HybridEmitsFiniteVoltagesForBrokenReadings) {
   }
 }
 
-namespace {
-long long allocations_for(const std::string& strategy, int periods) {
-  const std::string text = fmt::format(
+std::string alloc_reference_config(const std::string& strategy, int periods) {
+  return fmt::format(
       "experiment: alloc\nseed: 5\ntrials: 1\nperiods: {}\n"
       "scenario:\n  drift: {{plant: paper_arcs}}\n  targets: {{plant: switching}}\n"
       "  polarimeter: {{noise_deg: 0.25}}\n"
       "strategies:\n  - {}\n",
       periods, strategy);
-  const ExperimentConfig cfg = parse_experiment(text, "alloc.yaml", registry());
+}
+
+long long trial_allocations(const ExperimentConfig& cfg) {
   run_trial(cfg, TrialKey{0, 0, 0});  // warm up lazily built statics
   const long long before = g_allocations.load();
   run_trial(cfg, TrialKey{0, 0, 0});
   return g_allocations.load() - before;
+}
+
+namespace {
+long long allocations_for(const std::string& strategy, int periods) {
+  return trial_allocations(parse_experiment(alloc_reference_config(strategy, periods), "alloc.yaml", registry()));
 }
 }  // namespace
 

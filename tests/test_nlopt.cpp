@@ -381,19 +381,10 @@ TEST(Nlopt, StochasticAlgorithmsDependOnlyOnTheTrial) {
 
 namespace {
 long long allocations_for(const std::string& strategy, int periods, bool static_input) {
-  const std::string text =
-      static_input ? static_config(Stokes(0, 0, 1), Stokes(0, 1, 0), 5.0, -5.0, periods, strategy)
-                   : fmt::format(
-                         "experiment: alloc\nseed: 5\ntrials: 1\nperiods: {}\n"
-                         "scenario:\n  drift: {{plant: paper_arcs}}\n  targets: {{plant: switching}}\n"
-                         "  polarimeter: {{noise_deg: 0.25}}\n"
-                         "strategies:\n  - {}\n",
-                         periods, strategy);
-  const ExperimentConfig cfg = parse_experiment(text, "alloc.yaml", registry());
-  run_trial(cfg, TrialKey{0, 0, 0});  // warm up lazily built statics
-  const long long before = g_allocations.load();
-  run_trial(cfg, TrialKey{0, 0, 0});
-  return g_allocations.load() - before;
+  const std::string text = static_input
+                               ? static_config(Stokes(0, 0, 1), Stokes(0, 1, 0), 5.0, -5.0, periods, strategy)
+                               : alloc_reference_config(strategy, periods);
+  return trial_allocations(parse_experiment(text, "alloc.yaml", registry()));
 }
 }  // namespace
 

@@ -191,16 +191,7 @@ TEST(Strategies, AProbeThatSeesANewTargetEndsTheStep) {
 
 namespace {
 long long allocations_for(const std::string& strategy, int periods) {
-  const std::string text = fmt::format(
-      "experiment: alloc\nseed: 5\ntrials: 1\nperiods: {}\n"
-      "scenario:\n  drift: {{plant: paper_arcs}}\n  targets: {{plant: switching}}\n"
-      "  polarimeter: {{noise_deg: 0.25}}\nstrategies:\n  - {}\n",
-      periods, strategy);
-  const ExperimentConfig cfg = parse_experiment(text, "alloc.yaml", registry());
-  run_trial(cfg, TrialKey{0, 0, 0});  // warm up lazily built statics
-  const long long before = g_allocations.load();
-  run_trial(cfg, TrialKey{0, 0, 0});
-  return g_allocations.load() - before;
+  return trial_allocations(parse_experiment(alloc_reference_config(strategy, periods), "alloc.yaml", registry()));
 }
 }  // namespace
 
