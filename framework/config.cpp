@@ -307,7 +307,8 @@ StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Regis
 
 // The strategy list, each entry multiplied out over its own parameter sweeps.
 std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, const Registry& reg,
-                                           std::vector<std::string>& axis_names) {
+                                           std::vector<std::string>& axis_names,
+                                           std::map<std::string, ExperimentConfig::AxisInfo>& axis_info) {
   if (!n.IsSequence() || n.size() == 0)
     w.fail(n, fmt::format("expected a non-empty list of strategies; valid: {}", join_names(reg.strategies.names())));
   std::vector<StrategySpec> out;
@@ -323,6 +324,7 @@ std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, 
     for (const SweepAxis& a : sweep.axes()) {
       params.push_back(a.path.substr(wi.path.size() + 1));
       names.push_back(base + "." + params.back());
+      axis_info[names.back()] = {a.unit, a.scale};
     }
     for (std::size_t k = 0; k < sweep.combinations(); ++k) {
       StrategySpec spec = first;
@@ -380,8 +382,11 @@ void build_points(const std::string& variant, const std::string& description, co
       const std::vector<std::size_t> c = sweep.combination(k);
       sweep.assign(c);
       build(p);
-      for (std::size_t a = 0; a < c.size(); ++a)
-        p.axes.push_back({scenario_axis_name(sweep.axes()[a].path), sweep.axes()[a].texts[c[a]]});
+      for (std::size_t a = 0; a < c.size(); ++a) {
+        const SweepAxis& ax = sweep.axes()[a];
+        p.axes.push_back({scenario_axis_name(ax.path), ax.texts[c[a]]});
+        cfg.axis_info[p.axes.back().axis] = {ax.unit, ax.scale};
+      }
     }
     p.variant = variant;
     p.description = description;
@@ -527,7 +532,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
 
   if (!variants) {
     if (!strategies) root.child("strategies").fail(doc, "missing required key");
-    const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes);
+    const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
     build_points("default", "", e, doc.Mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
   } else {
     {
@@ -554,10 +559,10 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
       std::vector<StrategySpec> list;
       if (const YAML::Node* vst = find_entry(ve, "strategies")) {
-        list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes);
+        list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes, cfg.axis_info);
       } else {
         if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
-        list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes);
+        list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
       }
       build_points(vname, vdesc, e, doc.Mark(), overlay_scenario(base, patch), item.Mark(), wi.child("scenario"),
                    list, reg, cfg);

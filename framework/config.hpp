@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,11 @@ struct ExperimentConfig {
   FigureOptions render;
   std::vector<SweepPoint> points;
   std::vector<std::string> axis_names;  // every axis, in order of appearance
+  struct AxisInfo {
+    std::string unit;   // of the swept parameter ("" if unitless)
+    std::string scale;  // "list", "linear" or "log", as the config swept it
+  };
+  std::map<std::string, AxisInfo> axis_info;  // by axis name
 
   nlohmann::json normalized;  // the resolved configuration, for manifests
   std::string hash;           // FNV-1a 64 of normalized, hex

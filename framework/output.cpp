@@ -110,6 +110,43 @@ std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
 
 namespace {
 
+// The runtime distribution of recovery after target changes (an ECDF): per point,
+// strategy and threshold, the changes recovered within <= n periods. The first row
+// is at n = 0; further rows only where the count grows. Exact (RecoveryHistogram
+// bin edges are integers); a strategy with no target changes gets one row with
+// empty n and zero counts.
+void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const ResultStore& store, const std::string& keys,
+                    const std::vector<PointSummary>& summaries) {
+  out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
+    for (std::int32_t s = 0; s < static_cast<std::int32_t>(pt.strategies.size()); ++s) {
+      const StrategySpec& st = pt.strategies[static_cast<std::size_t>(s)];
+      bool oracle = st.built.oracle;
+      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
+        if (r.strategy == s) oracle = oracle || r.oracle;
+      const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
+      for (const bool fine : {false, true}) {
+        const RecoveryHistogram& h = store.recovery(p, s, fine);
+        const char* threshold = fine ? "0.01" : "0.1";
+        const std::int64_t events = h.events();
+        if (events == 0) {
+          out << head << fmt::format(",{},,0,0\n", threshold);
+          continue;
+        }
+        std::int64_t recovered = h.counts()[0];
+        out << head << fmt::format(",{},0,{},{}\n", threshold, recovered, events);
+        for (int b = 1; b < RecoveryHistogram::kTimed; ++b) {
+          const std::int64_t c = h.counts()[static_cast<std::size_t>(b)];
+          if (c == 0) continue;
+          recovered += c;
+          out << head << fmt::format(",{},{},{},{}\n", threshold, RecoveryHistogram::last_of(b), recovered, events);
+        }
+      }
+    }
+  }
+}
+
 void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
                     const ExportResult& ex) {
   nlohmann::json j;
@@ -163,6 +200,14 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
     metrics[std::string(mi.name)] = {{"unit", mi.unit}, {"definition", mi.definition}};
   }
   j["metrics"] = metrics;
+  nlohmann::json units = nlohmann::json::object(), scales = nlohmann::json::object();
+  for (const auto& name : cfg.axis_names) {
+    const auto it = cfg.axis_info.find(name);
+    units[name] = it == cfg.axis_info.end() ? "" : it->second.unit;
+    scales[name] = it == cfg.axis_info.end() ? "list" : it->second.scale;
+  }
+  j["axis_units"] = units;
+  j["axis_scales"] = scales;
   j["files"] = ex.files;
   write_file_atomic(dir / "manifest.json", j.dump(2) + "\n");
 }
@@ -172,7 +217,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
 ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
                             const RunInfo& info, const RunReport& report) {
   ExportResult ex;
-  AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv");
+  AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv"),
+      recovery(dir / "recovery.csv");
   const std::size_t stages = max_stages(cfg);
   const std::string keys = key_header(cfg);
 
@@ -241,10 +287,12 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
     }
     ex.points.push_back(std::move(ps));
   }
+  write_recovery(recovery.out(), cfg, store, keys, ex.points);
   summary.commit();
   comparison.commit();
   trials.commit();
-  ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv"};
+  recovery.commit();
+  ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv", "recovery.csv"};
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
     for (const TrialKey& k : trials_of(cfg, p, 0, report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)]))
       if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) ex.files.push_back(trace_path(cfg, k));

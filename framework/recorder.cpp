@@ -48,11 +48,15 @@ void Recorder::Recovery::observe(std::int64_t period, double chord) {
   sum += periods;
   max = std::max(max, periods);
   ++count;
+  hist.add(period - since);
   done = true;
 }
 
 void Recorder::Recovery::close() {
-  if (since >= 0 && !done) ++never;
+  if (since >= 0 && !done) {
+    ++never;
+    hist.add_never();
+  }
   since = -1;
 }
 
@@ -67,8 +71,8 @@ void Recorder::start(std::int64_t periods, bool trace) {
   for (auto& c : phase_count_) c = 0;
   v_min_ = HUGE_VAL;
   v_max_ = -HUGE_VAL;
-  rec_0p1_ = Recovery{0.1};
-  rec_0p01_ = Recovery{0.01};
+  rec_0p1_ = Recovery(0.1);
+  rec_0p01_ = Recovery(0.01);
   if (trace) trace_.reserve(n);
 }
 

@@ -12,6 +12,7 @@
 
 #include "device.hpp"
 #include "histogram.hpp"
+#include "recovery_histogram.hpp"
 #include "metrics.hpp"
 #include "port.hpp"
 #include "stokes.hpp"
@@ -47,6 +48,9 @@ class Recorder {
   // Chord histograms of all periods and of tracking periods, for pooling.
   ErrorHistogram chord_histogram() const { return coarsen(all_.hist); }
   ErrorHistogram track_histogram() const { return coarsen(track_.hist); }
+  // Recovery times to chord < 0.1 and < 0.01 after each target change, complete after finish().
+  const RecoveryHistogram& recovery_0p1() const { return rec_0p1_.hist; }
+  const RecoveryHistogram& recovery_0p01() const { return rec_0p01_.hist; }
 
  private:
   struct Errors {
@@ -58,11 +62,13 @@ class Recorder {
   };
 
   struct Recovery {
+    explicit Recovery(double t) : threshold(t) {}
     double threshold;
     std::int64_t since = -1;  // period of the open change, -1 when none open
     bool done = false;
     double sum = 0.0, max = 0.0;
     std::int64_t count = 0, never = 0;
+    RecoveryHistogram hist;
     void change(std::int64_t period);
     void observe(std::int64_t period, double chord);
     void close();

@@ -29,6 +29,7 @@ struct TrialResult {
   bool oracle_used = false;               // the strategy read true state
   std::vector<StageParams> estimated;     // the strategy's calibrated parameters
   ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
+  RecoveryHistogram recover_0p1, recover_0p01;  // recovery times after target changes
   std::vector<TraceRow> trace;            // when the trial is traced
   double seconds = 0.0;                   // wall time of the closed loop
 };

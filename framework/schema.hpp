@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "input_error.hpp"
+#include "sweep.hpp"
 #include "stokes.hpp"
 
 namespace poltrack {
@@ -287,6 +288,9 @@ class Schema {
           }
         },
         f.member);
+    // An axis's unit, for outputs (after parsing: discovery creates the axis).
+    if (w.sweep && (std::holds_alternative<double Opt::*>(f.member) || std::holds_alternative<std::int64_t Opt::*>(f.member)))
+      w.sweep->note_unit(w.path, f.unit);
   }
 
   std::vector<Field> fields_;

@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;  // 2: recovery-time histograms
 
 // A prepared statement, finalized on scope exit.
 class Statement {
@@ -163,10 +163,19 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       auto it = hist_.find({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1))});
       std::size_t n = 0;
       const void* b = q.blob(3, n);
-      if (it == hist_.end() || n != sizeof(std::int64_t) * ErrorHistogram::kBins)
-        throw StoreError(fmt::format("{}: the store is corrupt (histogram)", file_.string()));
-      ErrorHistogram& h = q.text(2) == "track_chord" ? it->second.second : it->second.first;
-      std::memcpy(h.counts().data(), b, n);
+      if (it == hist_.end()) throw StoreError(fmt::format("{}: the store is corrupt (histogram)", file_.string()));
+      const std::string kind = q.text(2);
+      auto load = [&](auto& h) {
+        if (n != sizeof(std::int64_t) * h.counts().size())
+          throw StoreError(fmt::format("{}: the store is corrupt (histogram '{}')", file_.string(), kind));
+        std::memcpy(h.counts().data(), b, n);
+      };
+      Cell& c = it->second;
+      if (kind == "chord") load(c.chord);
+      else if (kind == "track_chord") load(c.track);
+      else if (kind == "recover_0p1") load(c.recover_0p1);
+      else if (kind == "recover_0p01") load(c.recover_0p01);
+      else throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
     }
   } catch (...) {
     sqlite3_close(db_);
@@ -236,7 +245,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   for (std::size_t m = 0; m < kMetricCount; ++m) sql += ",?";
   sql += ")";
   // Merged counts of the touched cells, applied to hist_ only if the transaction commits.
-  std::map<std::pair<std::int32_t, std::int32_t>, std::pair<ErrorHistogram, ErrorHistogram>> merged;
+  std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged;
   exec("BEGIN");
   try {
     Statement q(db_, sql);
@@ -250,17 +259,22 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       const std::pair<std::int32_t, std::int32_t> cell{r.key.point, r.key.strategy};
       auto it = merged.find(cell);
       if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
-      it->second.first.merge(r.chord_hist);
-      it->second.second.merge(r.track_hist);
+      it->second.chord.merge(r.chord_hist);
+      it->second.track.merge(r.track_hist);
+      it->second.recover_0p1.merge(r.recover_0p1);
+      it->second.recover_0p01.merge(r.recover_0p01);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
     for (const auto& [ps, h] : merged) {
-      for (int kind = 0; kind < 2; ++kind) {
-        const ErrorHistogram& x = kind ? h.second : h.first;
-        qh.bind(1, std::int64_t{ps.first}).bind(2, std::int64_t{ps.second}).bind(3, std::string(kind ? "track_chord" : "chord"));
+      auto put = [&](const char* kind, const auto& x) {
+        qh.bind(1, std::int64_t{ps.first}).bind(2, std::int64_t{ps.second}).bind(3, std::string(kind));
         qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
         qh.run();
-      }
+      };
+      put("chord", h.chord);
+      put("track_chord", h.track);
+      put("recover_0p1", h.recover_0p1);
+      put("recover_0p01", h.recover_0p01);
     }
     exec("COMMIT");
   } catch (...) {
@@ -303,8 +317,13 @@ std::vector<std::vector<double>> ResultStore::metric(std::int32_t point, Metric 
 }
 
 const ErrorHistogram& ResultStore::histogram(std::int32_t point, std::int32_t strategy, bool tracking) const {
-  const auto& h = hist_.at({point, strategy});
-  return tracking ? h.second : h.first;
+  const Cell& h = hist_.at({point, strategy});
+  return tracking ? h.track : h.chord;
+}
+
+const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, bool fine) const {
+  const Cell& h = hist_.at({point, strategy});
+  return fine ? h.recover_0p01 : h.recover_0p1;
 }
 
 }  // namespace poltrack

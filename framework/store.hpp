@@ -24,6 +24,7 @@
 
 #include "config.hpp"
 #include "histogram.hpp"
+#include "recovery_histogram.hpp"
 #include "runner.hpp"
 
 struct sqlite3;
@@ -71,6 +72,8 @@ class ResultStore {
   std::vector<std::vector<double>> metric(std::int32_t point, Metric m, std::int64_t n) const;
 
   const ErrorHistogram& histogram(std::int32_t point, std::int32_t strategy, bool tracking) const;
+  // Merged recovery times to chord < 0.1 (`fine` false) or < 0.01 (`fine` true).
+  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, bool fine) const;
 
  private:
   void exec(const char* sql);
@@ -79,7 +82,12 @@ class ResultStore {
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
   std::set<TrialKey> finished_;
-  std::map<std::pair<std::int32_t, std::int32_t>, std::pair<ErrorHistogram, ErrorHistogram>> hist_;
+  // Merged counts of one (point, strategy).
+  struct Cell {
+    ErrorHistogram chord, track;
+    RecoveryHistogram recover_0p1, recover_0p01;
+  };
+  std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
 };
 
 }  // namespace poltrack

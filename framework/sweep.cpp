@@ -49,6 +49,7 @@ SweepAxis make_axis(const YAML::Node& n, const Where& w) {
     if (scale == "log" && !(from > 0 && to > 0))
       plain.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
   }
+  a.scale = scale;
   for (std::int64_t i = 0; i < steps; ++i) {
     const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
     double x = scale == "log" ? from * std::pow(to / from, f) : from + f * (to - from);
@@ -76,6 +77,11 @@ YAML::Node SweepContext::pick(const YAML::Node& n, const Where& w, YAML::Mark& m
   const YAML::Node v = axes_.back().values.front();
   mark = v.Mark().is_null() ? axes_.back().mark : v.Mark();
   return v;
+}
+
+void SweepContext::note_unit(const std::string& path, const std::string& unit) {
+  for (auto& a : axes_)
+    if (a.path == path) a.unit = unit;
 }
 
 void SweepContext::assign(const std::vector<std::size_t>& choice) {

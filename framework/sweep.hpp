@@ -24,6 +24,8 @@ struct SweepAxis {
   std::vector<YAML::Node> values;   // one scalar node per value
   std::vector<std::string> texts;   // the values as written in outputs
   YAML::Mark mark;                  // where the list or range is
+  std::string scale = "list";       // "list", or a range's "linear" or "log"
+  std::string unit;                 // of the swept parameter, from its schema ("" if none)
 };
 
 class SweepContext {
@@ -36,6 +38,8 @@ class SweepContext {
   YAML::Node pick(const YAML::Node& n, const Where& w, YAML::Mark& mark);
 
   const std::vector<SweepAxis>& axes() const { return axes_; }
+  // Records the unit of the value parsed at `path`, if that value is an axis.
+  void note_unit(const std::string& path, const std::string& unit);
   // Switches to assignment mode with value index choice[i] for axis i.
   void assign(const std::vector<std::size_t>& choice);
   // Number of combinations (product of axis lengths; 1 with no axes).

@@ -178,7 +178,7 @@ TEST(CliRun, OracleIsMarkedEvenWithACustomLabel) {
 TEST(CliRun, WritesExactlyTheExpectedFiles) {
   const CliRun& r = default_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
-  std::set<std::string> expected{"summary.csv", "comparison.csv", "trials.csv", "manifest.json"};
+  std::set<std::string> expected{"summary.csv", "comparison.csv", "trials.csv", "recovery.csv", "manifest.json"};
   for (const auto& label : {kOracleLabel, kMeasuredLabel})
     for (int k : {0, 1}) expected.insert(trace_rel(label, k));  // traces: [0, 1]; trial 2 untraced
   std::set<std::string> got = files_below(r.out);
@@ -550,4 +550,46 @@ TEST(CliBadCommandLine, HelpExitsZero) {
   EXPECT_NE(r.out.find("--trials"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--seed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--out"), std::string::npos) << r.out;
+}
+
+// recovery.csv is the ECDF of periods-to-recover over every target change of every
+// trial: it must agree with the per-trial counts and means of trials.csv.
+TEST(CliRun, RecoveryCsvIsTheDistributionOfEveryTargetChange) {
+  const CliRun& r = default_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  const Csv t = read_csv(r.out / "trials.csv");
+  const Csv e = read_csv(r.out / "recovery.csv");
+  for (const std::string& label : {kOracleLabel, kMeasuredLabel})
+    for (const auto& [threshold, metric] : {std::pair{"0.1", "recover_0p1"}, {"0.01", "recover_0p01"}}) {
+      double changes = 0, never = 0, time_sum = 0;
+      for (std::size_t i = 0; i < t.rows.size(); ++i) {
+        if (t.at(i, "strategy") != label) continue;
+        const double c = t.num(i, "target_changes"), nv = t.num(i, std::string(metric) + "_never");
+        changes += c;
+        never += nv;
+        if (c > nv) time_sum += t.num(i, std::string(metric) + "_mean") * (c - nv);
+      }
+      ASSERT_GT(changes, 0) << "the small config switches targets";
+      std::vector<std::size_t> rows;
+      for (std::size_t i = 0; i < e.rows.size(); ++i)
+        if (e.at(i, "strategy") == label && e.at(i, "threshold") == threshold) rows.push_back(i);
+      ASSERT_FALSE(rows.empty()) << label << " " << threshold;
+      EXPECT_EQ(e.num(rows.front(), "periods"), 0) << "the first row is at 0 periods";
+      double prev_n = -1, prev_rec = 0, ecdf_sum = 0;
+      for (std::size_t i : rows) {
+        EXPECT_EQ(e.num(i, "events"), changes) << label << " " << threshold;
+        const double n = e.num(i, "periods"), rec = e.num(i, "recovered");
+        EXPECT_GT(n, prev_n);
+        EXPECT_GE(rec, prev_rec);
+        EXPECT_LE(rec, changes);
+        ASSERT_LT(n, 64) << "recovery times here are short, so every bin is exact";
+        ecdf_sum += n * (rec - prev_rec);
+        prev_n = n;
+        prev_rec = rec;
+      }
+      EXPECT_EQ(prev_rec, changes - never) << label << " " << threshold;
+      EXPECT_NEAR(ecdf_sum, time_sum, 1e-9 * std::max(1.0, time_sum)) << label << " " << threshold;
+    }
+  const auto m = nlohmann::json::parse(read_text(r.out / "manifest.json"));
+  EXPECT_NE(std::find(m["files"].begin(), m["files"].end(), "recovery.csv"), m["files"].end());
 }

@@ -52,6 +52,10 @@ TEST(Sweep, ScenarioAxesMakePointsAndStrategyAxesMakeStrategies) {
   const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
   ASSERT_EQ(cfg.points.size(), 2u);
   EXPECT_EQ(cfg.axis_names, (std::vector<std::string>{"drift.speed", "h.eps"}));
+  // Axis units come from the swept parameter's schema; a list is neither linear nor log.
+  EXPECT_EQ(cfg.axis_info.at("drift.speed").unit, "rad/s");
+  EXPECT_EQ(cfg.axis_info.at("drift.speed").scale, "list");
+  EXPECT_EQ(cfg.axis_info.at("h.eps").scale, "linear");
   for (std::size_t p = 0; p < 2; ++p) {
     const SweepPoint& pt = cfg.points[p];
     ASSERT_EQ(pt.axes.size(), 1u);
@@ -73,6 +77,7 @@ TEST(Sweep, LogRangeIsGeometricWithExactEnds) {
                                         "{from: 1000, to: 100000, steps: 5, scale: log}");
   const ExperimentConfig cfg = parse_experiment(text, "mc.yaml", registry());
   ASSERT_EQ(cfg.points.size(), 5u);
+  EXPECT_EQ(cfg.axis_info.at("drift.speed").scale, "log");
   std::vector<double> v;
   for (const auto& p : cfg.points) v.push_back(p.scenario.drift.params["speed"].get<double>());
   EXPECT_EQ(v.front(), 1000.0);

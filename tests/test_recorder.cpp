@@ -134,3 +134,72 @@ TEST(Recorder, RestartsCleanly) {
   EXPECT_EQ(m[Metric::v_max], 1);
   EXPECT_EQ(m[Metric::chord_mean], 0.2);
 }
+
+TEST(Recorder, RecoveryHistogramsCountEveryChange) {
+  Recorder rec;
+  // Changes at periods 1 (recovers in 1 and 4 periods for 0.1 and 0.01), 6 (0.1 after 4; never 0.01).
+  const std::vector<Period> ps = {
+      {1.4, true, Phase::hold, 0},     {0.05, false, Phase::rotation, 3},
+      {0.02, false, Phase::sgd, 3.1},  {0.02, false, Phase::probe, 3.3},
+      {0.005, false, Phase::probe, 2.9}, {1.0, true, Phase::sgd, 3},
+      {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
+      {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
+  const TrialMetrics m = record(ps, rec);
+  const RecoveryHistogram& a = rec.recovery_0p1();
+  const RecoveryHistogram& b = rec.recovery_0p01();
+  EXPECT_EQ(a.events(), m[Metric::target_changes]);
+  EXPECT_EQ(b.events(), m[Metric::target_changes]);
+  EXPECT_EQ(a.counts()[1], 1);
+  EXPECT_EQ(a.counts()[4], 1);
+  EXPECT_EQ(a.never(), 0);
+  EXPECT_EQ(b.counts()[4], 1);
+  EXPECT_EQ(b.never(), m[Metric::recover_0p01_never]);
+  // A restart forgets the previous trial.
+  record({{0.2, true, Phase::sgd, 1}}, rec);
+  EXPECT_EQ(rec.recovery_0p1().events(), 1);
+  EXPECT_EQ(rec.recovery_0p1().never(), 1);
+}
+
+TEST(RecoveryHistogram, BinsAreExactIntegerIntervalsThatTileTheLine) {
+  using H = RecoveryHistogram;
+  for (std::int64_t n = 0; n < H::kExact; ++n) {
+    EXPECT_EQ(H::bin(n), n);
+    EXPECT_EQ(H::first_of(H::bin(n)), n);
+    EXPECT_EQ(H::last_of(H::bin(n)), n);
+  }
+  EXPECT_EQ(H::bin(-5), 0);
+  // Consecutive timed bins tile the integers without gaps or overlaps, about 4.4% wide.
+  for (int b = 0; b + 1 < H::kTimed; ++b) {
+    ASSERT_EQ(H::last_of(b) + 1, H::first_of(b + 1)) << b;
+    ASSERT_LE(H::first_of(b), H::last_of(b)) << b;
+    if (b >= H::kExact) {
+      // 2^(1/16) - 1 = 4.4% of the bin's start, plus at most one from rounding the edges to integers.
+      EXPECT_LE(static_cast<double>(H::last_of(b) - H::first_of(b)), 0.0443 * static_cast<double>(H::first_of(b)) + 1) << b;
+    }
+  }
+  // Every time lands in the bin whose interval holds it: edges, their neighbours and random times (fixed seed).
+  std::vector<std::int64_t> probe;
+  for (int b = H::kExact; b < H::kTimed; ++b)
+    for (std::int64_t d : {-1, 0, 1}) probe.push_back(H::first_of(b) + d);
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  for (int i = 0; i < 20000; ++i) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    probe.push_back(static_cast<std::int64_t>(x >> (24 + i % 40)));
+  }
+  for (std::int64_t n : probe) {
+    if (n < 0 || n > H::last_of(H::kTimed - 1)) continue;
+    const int b = H::bin(n);
+    ASSERT_LE(H::first_of(b), n) << n;
+    ASSERT_GE(H::last_of(b), n) << n;
+  }
+  EXPECT_EQ(H::bin(std::int64_t{1} << 50), H::kTimed - 1);  // beyond the range: the last timed bin
+  H h, g;
+  h.add(3);
+  h.add(1000);
+  h.add_never();
+  g.add(3);
+  g.merge(h);
+  EXPECT_EQ(g.events(), 4);
+  EXPECT_EQ(g.never(), 1);
+  EXPECT_EQ(g.counts()[3], 2);
+}
