@@ -96,9 +96,10 @@ std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& o
     }
     fs::create_directories(out);
     if (opt.sphere) {
-      PointSet in{t.s_in, {0, 160, 0}, true};
-      PointSet target{t.target, {0, 0, 0}, false};
-      PointSet output{t.s_out, {220, 0, 0}, false};
+      // Targets are few and the figure is about them: bigger markers, drawn under the outputs.
+      PointSet in{t.s_in, {0, 160, 0}, true, 1.0};
+      PointSet target{t.target, {0, 0, 0}, false, 2.2};
+      PointSet output{t.s_out, {220, 0, 0}, false, 1.0};
       const Image img = render_sphere(opt.view, {in, output, target});
       const fs::path file = out / fmt::format("sphere-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
       write_png(file, img);

@@ -135,6 +135,9 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
     throw std::invalid_argument("render_sphere: width*samples and height*samples must be at most 16384");
   if (!(view.point_size > 0) || !std::isfinite(view.point_size))
     throw std::invalid_argument("render_sphere: point_size must be positive");
+  for (const auto& set : sets)
+    if (!(set.size > 0) || !std::isfinite(set.size) || set.size > 64)
+      throw std::invalid_argument("render_sphere: a point set's size must be in (0, 64]");
 
   const Frame f = make_frame(view);
   const int s = view.samples;
@@ -177,14 +180,20 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
       split_segment(f.eye(set.points[i - 1]), f.eye(set.points[i]), line_half, set.color, back, front);
     }
   }
-  const double point_radius = 0.5 * view.point_size * px;
-  const int disc_segments = std::clamp(static_cast<int>(std::ceil(2 * kPi * 0.5 * view.point_size * s / 2.0)), 12, 48);
-  for (const auto& set : sets)
-    for (const Stokes& p : set.points) {
+  // Bigger points first, so a small point on a big marker (an output on its target) stays visible.
+  std::vector<const PointSet*> by_size;
+  for (const auto& set : sets) by_size.push_back(&set);
+  std::stable_sort(by_size.begin(), by_size.end(), [](const PointSet* a, const PointSet* b) { return a->size > b->size; });
+  for (const PointSet* set : by_size) {
+    const double diameter = view.point_size * set->size;
+    const double point_radius = 0.5 * diameter * px;
+    const int disc_segments = std::clamp(static_cast<int>(std::ceil(2 * kPi * 0.5 * diameter * s / 2.0)), 12, 48);
+    for (const Stokes& p : set->points) {
       if (!all_finite(p)) continue;
       const Eigen::Vector3d e = f.eye(p);
-      (e.z() > 0 ? front : back).disc(e, point_radius, disc_segments, set.color);
+      (e.z() > 0 ? front : back).disc(e, point_radius, disc_segments, set->color);
     }
+  }
 
   // Outline of the disk, drawn in front.
   for (int i = 0; i < kCircleSegments; ++i) {

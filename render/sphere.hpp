@@ -33,6 +33,7 @@ struct PointSet {
   std::vector<Stokes> points;
   std::array<std::uint8_t, 3> color{0, 0, 0};
   bool line = false;               // also join consecutive points
+  double size = 1.0;               // point diameter in units of SphereView::point_size
 };
 
 // Pixel (x right, y down) where the Stokes point p is drawn, and whether p is on
