@@ -15,6 +15,7 @@ packages=(
   libnlopt-cxx-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libplplot-dev plplot-driver-cairo
+  ffmpeg
 )
 
 missing=()

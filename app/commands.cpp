@@ -52,7 +52,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
         << "' on the same trials, Wilcoxon signed-rank p.\n";
     out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
                        report.reused, info.wall_seconds);
-    if (cfg.render.enabled && (cfg.render.sphere || cfg.render.timeseries) && !cfg.traces.empty()) {
+    if (cfg.render.enabled) {
       RenderCommand rc;
       rc.results = dir.string();
       rc.size = static_cast<int>(cfg.render.size);
@@ -62,6 +62,14 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
       rc.samples = static_cast<int>(cfg.render.samples);
       rc.sphere = cfg.render.sphere;
       rc.timeseries = cfg.render.timeseries;
+      rc.comparison = cfg.render.comparison;
+      rc.metrics = cfg.render.metrics;
+      rc.ecdf = cfg.render.ecdf;
+      rc.animation = cfg.render.animation;
+      rc.frames = static_cast<int>(cfg.render.frames);
+      rc.fps = static_cast<int>(cfg.render.fps);
+      rc.trail = cfg.render.trail;
+      rc.nothing_is_error = false;
       if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
     }
   } catch (const StoreMismatch& e) {
@@ -91,13 +99,25 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
   opt.view.samples = cmd.samples;
   opt.sphere = cmd.sphere;
   opt.timeseries = cmd.timeseries;
+  opt.comparison = cmd.comparison;
+  opt.comparison_options.metrics = cmd.metrics;
+  opt.ecdf = cmd.ecdf;
+  opt.nothing_is_error = cmd.nothing_is_error;
+  opt.animation = cmd.animation;
+  opt.animation_options.frames = cmd.frames;
+  opt.animation_options.fps = cmd.fps;
+  opt.animation_options.trail = static_cast<int>(std::min<std::int64_t>(cmd.trail, 1000000000));
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto files = render::render_results(cmd.results, opt);
-    for (const auto& f : files) out << "wrote " << f.string() << "\n";
-    out << fmt::format("{} figure(s) in {:.2f} s\n", files.size(),
+    const render::RenderReport report = render::render_results(cmd.results, opt);
+    for (const auto& f : report.files) out << "wrote " << f.string() << "\n";
+    for (const auto& n : report.notes) out << "note: " << n << "\n";
+    out << fmt::format("{} figure(s) in {:.2f} s\n", report.files.size(),
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   } catch (const render::ResultsError& e) {
+    err << "poltrack: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
     err << "poltrack: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -5,6 +5,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "framework/registry.hpp"
 
@@ -30,6 +31,13 @@ struct RenderCommand {
   double point_size = 4.0;             // pixels
   int samples = 4;                     // supersampling per axis
   bool sphere = true, timeseries = true;
+  bool comparison = true;              // metrics against sweep axes
+  std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};
+  bool ecdf = true;                    // periods-to-recover ECDF
+  bool animation = false;              // MP4 per traced trial
+  int frames = 300, fps = 30;
+  std::int64_t trail = 0;              // periods, 0 = all
+  bool nothing_is_error = true;        // false for the run's render: section
 };
 
 // Returns the process exit status: 0, 2 for bad input, 1 for other failures.

@@ -39,9 +39,17 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--elevation", render.elevation, "view elevation above the equator, deg")->check(CLI::Range(-90.0, 90.0));
   render_cmd->add_option("--point-size", render.point_size, "diameter of a plotted SOP, pixels")->check(CLI::Range(0.5, 64.0));
   render_cmd->add_option("--samples", render.samples, "supersampling per axis (1 = none)")->check(CLI::Range(1, 8));
-  bool no_sphere = false, no_timeseries = false;
+  bool no_sphere = false, no_timeseries = false, no_comparison = false, no_ecdf = false;
   render_cmd->add_flag("--no-sphere", no_sphere, "skip the Poincaré-sphere figures");
   render_cmd->add_flag("--no-timeseries", no_timeseries, "skip the time-series figures");
+  render_cmd->add_flag("--no-comparison", no_comparison, "skip the metric-vs-sweep-axis figures");
+  render_cmd->add_option("--metric", render.metrics, "metric of the comparison figures (repeatable; default chord_mean, track_chord_p99)");
+  render_cmd->add_flag("--no-ecdf", no_ecdf, "skip the periods-to-recover ECDF figures");
+  render_cmd->add_flag("--animation", render.animation, "also an MP4 of each traced trial on the sphere (needs ffmpeg)");
+  render_cmd->add_option("--frames", render.frames, "frames of each animation")->check(CLI::Range(1, 100000));
+  render_cmd->add_option("--fps", render.fps, "animation frames per second")->check(CLI::Range(1, 240));
+  render_cmd->add_option("--trail", render.trail, "periods of trajectory behind the current one (0 = all)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000000}));
 
   try {
     app.parse(argc, argv);
@@ -56,6 +64,8 @@ int main(int argc, char** argv) {
     if (*render_trial_opt) render.trial = render_trial;
     render.sphere = !no_sphere;
     render.timeseries = !no_timeseries;
+    render.comparison = !no_comparison;
+    render.ecdf = !no_ecdf;
     return poltrack::render_command(render, std::cout, std::cerr);
   }
   if (*trials_opt) run.trials = trials;

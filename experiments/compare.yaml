@@ -38,3 +38,8 @@ strategies:
   - {strategy: nlopt, label: praxis, algorithm: LN_PRAXIS}
   - {strategy: oracle}
   - {strategy: hold}
+
+render:                # figures drawn at the end into results/compare/figures/
+  comparison: true     # each metric against drift speed, 95% CI band per strategy
+  metrics: [chord_mean, track_chord_p99]
+  ecdf: true           # periods-to-recover per speed, the oracle as reference

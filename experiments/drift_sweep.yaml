@@ -25,3 +25,8 @@ scenario:
 strategies:
   - {strategy: hybrid, label: hybrid-measured, gradient: measured}
   - {strategy: hybrid, label: hybrid-oracle, gradient: oracle}
+
+render:                # figures drawn at the end into results/drift_sweep/figures/
+  comparison: true     # each metric against drift speed, 95% CI band per strategy
+  metrics: [chord_mean, track_chord_p99, recover_0p1_mean]
+  ecdf: true           # periods-to-recover after target changes, one figure per speed

@@ -8,6 +8,13 @@
 #include <sstream>
 
 namespace poltrack {
+
+std::string FigureOptions::validate() const {
+  if (animation && size % 2 != 0)
+    return fmt::format("size {} is odd: an animation (H.264, yuv420p) needs an even width and height", size);
+  return {};
+}
+
 namespace {
 
 // Labels and variant names become file names and CSV fields.
@@ -116,6 +123,12 @@ const Schema<CalibrationOptions>& calibration_schema() {
   return s;
 }
 
+std::vector<std::string> metric_names() {
+  std::vector<std::string> out;
+  for (std::size_t m = 0; m < kMetricCount; ++m) out.emplace_back(metric_info(static_cast<Metric>(m)).name);
+  return out;
+}
+
 const Schema<FigureOptions>& figure_schema() {
   static const Schema<FigureOptions> s = [] {
     Schema<FigureOptions> s;
@@ -125,7 +138,15 @@ const Schema<FigureOptions>& figure_schema() {
         .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
         .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
         .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
-        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8));
+        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
+        .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
+        .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
+        .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
+        .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
+        .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
+        .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
+        .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
+                 between(0, 1e9));
     return s;
   }();
   return s;

@@ -97,7 +97,14 @@ struct FigureOptions {
   double elevation = 25.0;     // deg
   double point_size = 4.0;     // pixels
   std::int64_t samples = 4;    // supersampling per axis
-  std::string validate() const { return {}; }
+  bool comparison = true;      // a metric against each sweep axis, 95% CI bands, per strategy
+  std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
+  bool ecdf = true;            // ECDF of periods-to-recover after target changes, per point
+  bool animation = false;      // an MP4 of each traced trial on the sphere (needs ffmpeg)
+  std::int64_t frames = 300;   // of each animation
+  std::int64_t fps = 30;       // frames per second
+  std::int64_t trail = 0;      // periods of trajectory shown behind the current one; 0 = all
+  std::string validate() const;
 };
 
 struct ExperimentConfig {

@@ -116,7 +116,7 @@ template <class Opt>
 class Schema {
  public:
   using Member = std::variant<double Opt::*, std::int64_t Opt::*, bool Opt::*, std::string Opt::*,
-                              Stokes Opt::*, std::vector<Stokes> Opt::*>;
+                              Stokes Opt::*, std::vector<Stokes> Opt::*, std::vector<std::string> Opt::*>;
   struct Field {
     std::string name;
     Member member;
@@ -154,6 +154,13 @@ class Schema {
   }
   Schema& choice(std::string name, std::string Opt::*m, std::vector<std::string> choices,
                  std::string doc) {
+    Field f{std::move(name), m, "", std::move(doc)};
+    f.choices = std::move(choices);
+    return add(std::move(f));
+  }
+  // A non-empty list of names, each one of `choices` (a single name is a list of one).
+  Schema& choices(std::string name, std::vector<std::string> Opt::*m, std::vector<std::string> choices,
+                  std::string doc) {
     Field f{std::move(name), m, "", std::move(doc)};
     f.choices = std::move(choices);
     return add(std::move(f));
@@ -214,7 +221,9 @@ class Schema {
       ParamInfo p{f.name, type_name(f), f.required ? "(required)" : json_of(f, defaults).dump(),
                   f.unit, f.doc};
       if (f.alias) p.default_value = "-";
-      if (!f.choices.empty()) p.type = "one of " + join_names(f.choices);
+      if (!f.choices.empty())
+        p.type = (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +
+                 join_names(f.choices);
       if (f.range.describe() != "finite" && (p.type == "number" || p.type == "integer"))
         p.type += ", " + f.range.describe();
       out.push_back(std::move(p));
@@ -249,6 +258,7 @@ class Schema {
           else if constexpr (std::is_same_v<T, bool>) return "boolean";
           else if constexpr (std::is_same_v<T, std::string>) return "text";
           else if constexpr (std::is_same_v<T, Stokes>) return "SOP [s1, s2, s3]";
+          else if constexpr (std::is_same_v<T, std::vector<std::string>>) return "list of names";
           else return "list of SOPs";
         },
         f.member);
@@ -283,6 +293,15 @@ class Schema {
             x.clear();
             const Where plain{w.file, w.path};
             for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], plain.index(i)));
+          } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            x.clear();
+            const Where plain{w.file, w.path};
+            if (v.IsScalar()) {
+              x.push_back(parse_choice(v, plain, f.choices));
+            } else {
+              if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
+              for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_choice(v[i], plain.index(i), f.choices));
+            }
           } else {
             x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
           }

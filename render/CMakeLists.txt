@@ -1,9 +1,14 @@
 # Headless figures: the Poincaré sphere with OSMesa (no X server), PNG output,
-# FreeType axis labels; figures from a results folder (figures.cpp, trace_file.cpp).
-add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp)
+# FreeType axis labels; figures from a results folder (figures.cpp, trace_file.cpp);
+# time series, comparison and ECDF figures with PLplot.
+add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp
+  # the MP4 trace animation: frames in parallel with oneTBB, ffmpeg encodes
+  animation.cpp
+  # 2D figures with PLplot pngcairo (plplot_png.cpp), read from CSV exports (csv_table.cpp)
+  csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp)
 target_link_libraries(poltrack_render
   PUBLIC poltrack_framework
-  PRIVATE PkgConfig::OSMESA PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype)
+  PRIVATE PkgConfig::OSMESA PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb)
 # Compiled-in label font; text.cpp also searches a few DejaVu paths at run time.
 set(POLTRACK_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf" CACHE FILEPATH "Font for figure labels")
 target_compile_definitions(poltrack_render PRIVATE POLTRACK_FONT_PATH="${POLTRACK_FONT_PATH}")

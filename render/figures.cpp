@@ -65,9 +65,15 @@ double eps_of(const nlohmann::json& manifest, const TraceName& name) {
   return 0.1;
 }
 
+bool lists(const nlohmann::json& manifest, const std::string& file) {
+  for (const auto& f : manifest["files"])
+    if (f.is_string() && f.get<std::string>() == file) return true;
+  return false;
+}
+
 }  // namespace
 
-std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& opt) {
+RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
   const nlohmann::json manifest = read_manifest(dir);
   std::vector<std::pair<std::string, TraceName>> traces;
   std::vector<std::int64_t> traced;
@@ -78,16 +84,20 @@ std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& o
     if (std::find(traced.begin(), traced.end(), name->trial) == traced.end()) traced.push_back(name->trial);
     if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f.get<std::string>(), *name);
   }
-  if (traces.empty()) {
+  const bool per_trace = opt.sphere || opt.timeseries || opt.animation;
+  if (opt.trial && traces.empty()) {
     std::string list;
     for (auto k : traced) list += (list.empty() ? "" : ", ") + std::to_string(k);
-    throw ResultsError(opt.trial ? fmt::format("{}: no trace of trial {} (traced trials: {})", dir.string(), *opt.trial,
-                                               list.empty() ? "none" : list)
-                                 : fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string()));
+    throw ResultsError(fmt::format("{}: no trace of trial {} (traced trials: {})", dir.string(), *opt.trial,
+                                   list.empty() ? "none" : list));
   }
+  const std::string no_traces =
+      fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string());
   const fs::path out = opt.out.empty() ? dir / "figures" : opt.out;
-  std::vector<fs::path> written;
+  RenderReport report;
+  if (per_trace && traces.empty()) report.notes.push_back(no_traces + ": no sphere, time-series or animation");
   for (const auto& [rel, name] : traces) {
+    if (!per_trace) break;
     TraceFile t;
     try {
       t = read_trace(dir / rel);
@@ -95,23 +105,65 @@ std::vector<fs::path> render_results(const fs::path& dir, const RenderOptions& o
       throw ResultsError(e.what());
     }
     fs::create_directories(out);
+    const std::string stem = fmt::format("{}-{}-trial{}", name.point_variant, name.label, name.trial);
     if (opt.sphere) {
       // Targets are few and the figure is about them: bigger markers, drawn under the outputs.
       PointSet in{t.s_in, {0, 160, 0}, true, 1.0};
       PointSet target{t.target, {0, 0, 0}, false, 2.2};
       PointSet output{t.s_out, {220, 0, 0}, false, 1.0};
       const Image img = render_sphere(opt.view, {in, output, target});
-      const fs::path file = out / fmt::format("sphere-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
+      const fs::path file = out / fmt::format("sphere-{}.png", stem);
       write_png(file, img);
-      written.push_back(file);
+      report.files.push_back(file);
     }
     if (opt.timeseries) {
-      const fs::path file = out / fmt::format("timeseries-{}-{}-trial{}.png", name.point_variant, name.label, name.trial);
+      const fs::path file = out / fmt::format("timeseries-{}.png", stem);
       render_timeseries(t, eps_of(manifest, name), file, opt.timeseries_width, opt.timeseries_height);
-      written.push_back(file);
+      report.files.push_back(file);
+    }
+    if (opt.animation) {
+      AnimationOptions a = opt.animation_options;
+      a.view = opt.view;
+      const fs::path file = out / fmt::format("animation-{}.mp4", stem);
+      render_animation(t, a, file);
+      report.files.push_back(file);
     }
   }
-  return written;
+  // A malformed export is a malformed results folder; bad options stay std::invalid_argument.
+  auto from_exports = [&](auto draw) {
+    try {
+      return draw();
+    } catch (const std::invalid_argument&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw ResultsError(e.what());
+    }
+  };
+  // --trial K asks for that trial's figures only; the per-experiment ones need no trace.
+  if (opt.comparison && !opt.trial) {
+    if (!lists(manifest, "summary.csv")) {
+      report.notes.push_back("the manifest lists no summary.csv: no comparison figure");
+    } else {
+      const auto files = from_exports([&] { return render_comparisons(dir, manifest, opt.comparison_options, out); });
+      if (files.empty()) report.notes.push_back("no sweep axis has two or more values: no comparison figure");
+      report.files.insert(report.files.end(), files.begin(), files.end());
+    }
+  }
+  if (opt.ecdf && !opt.trial) {
+    if (!lists(manifest, "recovery.csv")) {
+      report.notes.push_back("the folder has no recovery.csv (written by an older poltrack): no recovery ECDF");
+    } else {
+      const auto files = from_exports([&] { return render_ecdfs(dir, manifest, opt.ecdf_options, out); });
+      if (files.empty()) report.notes.push_back("no target changes: no recovery ECDF");
+      report.files.insert(report.files.end(), files.begin(), files.end());
+    }
+  }
+  if (report.files.empty() && opt.nothing_is_error) {
+    if (per_trace && traces.empty()) throw ResultsError(no_traces);
+    throw ResultsError(fmt::format("{}: nothing to draw ({})", dir.string(),
+                                   report.notes.empty() ? "every figure type is switched off" : report.notes.front()));
+  }
+  return report;
 }
 
 }  // namespace poltrack::render

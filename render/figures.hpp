@@ -1,17 +1,21 @@
-// Figures from a results folder alone (manifest.json and the traces it lists):
-// never re-runs a simulation. Per traced trial: a Poincaré-sphere figure (the
-// controller's input SOP in green, its output in red, the targets in black) and
-// the paper's time-series figure (s1, s2, s3 of output and target; the chord
-// error on a full and a zoomed scale with the strategy's eps; rotation and SGD
-// periods marked).
+// Figures from a results folder alone (manifest.json, the traces and the CSV exports
+// it lists): never re-runs a simulation. Per traced trial: a Poincaré-sphere figure
+// (the controller's input SOP in green, its output in red, the targets in black), the
+// paper's time-series figure, and on request an MP4 animation. Per experiment: a
+// comparison figure per metric and sweep axis (95% CI bands per strategy) and an ECDF
+// of periods-to-recover per sweep point (the oracle as reference).
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "animation.hpp"
+#include "comparison.hpp"
+#include "ecdf.hpp"
 #include "sphere.hpp"
 
 namespace poltrack::render {
@@ -22,15 +26,28 @@ struct ResultsError : std::runtime_error {
 };
 
 struct RenderOptions {
-  std::optional<std::int64_t> trial;  // only this trial's traces
+  std::optional<std::int64_t> trial;  // only this trial's figures (no comparison or ECDF)
   std::filesystem::path out;          // default: RESULTS_DIR/figures
   SphereView view;
   bool sphere = true;       // one Poincaré sphere per traced trial
   bool timeseries = true;   // the paper's time-series figure per traced trial
   int timeseries_width = 900, timeseries_height = 1100;  // pixels
+  bool comparison = true;   // metrics against sweep axes (when an axis has >= 2 values)
+  ComparisonOptions comparison_options;
+  bool ecdf = true;         // periods-to-recover ECDF per sweep point (when targets change)
+  EcdfOptions ecdf_options;
+  bool animation = false;   // an MP4 per traced trial (ffmpeg); its view is `view`
+  AnimationOptions animation_options;
+  bool nothing_is_error = true;  // a folder with nothing to draw throws (the run's render: section only notes it)
 };
 
-// Writes the figures and returns their paths.
-std::vector<std::filesystem::path> render_results(const std::filesystem::path& results_dir, const RenderOptions& opt);
+struct RenderReport {
+  std::vector<std::filesystem::path> files;  // written
+  std::vector<std::string> notes;            // figures asked for that this folder has no data for
+};
+
+// Writes the figures. Throws ResultsError when the folder is missing or malformed or
+// holds nothing to draw.
+RenderReport render_results(const std::filesystem::path& results_dir, const RenderOptions& opt);
 
 }  // namespace poltrack::render

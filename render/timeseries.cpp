@@ -5,13 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <memory>
 #include <stdexcept>
 #include <string>
-#include <system_error>
-#include <unistd.h>
 #include <vector>
+
+#include "plplot_png.hpp"
 
 namespace poltrack::render {
 namespace {
@@ -21,19 +19,6 @@ enum Color { kBackground = 0, kBlack = 1, kRed = 2, kGreen = 3, kBlue = 4, kGrey
 
 [[noreturn]] void fail(const std::filesystem::path& png, const std::string& what) {
   throw std::runtime_error(png.string() + ": " + what);
-}
-
-// Without the device, init() would prompt for one on stdin.
-bool device_available(plstream& pls, const char* name) {
-  // The caller provides the arrays and their capacity in n.
-  std::vector<const char*> menu_v(128, nullptr), devs_v(128, nullptr);
-  const char** menu = menu_v.data();
-  const char** devs = devs_v.data();
-  int n = static_cast<int>(devs_v.size());
-  pls.gFileDevs(&menu, &devs, &n);
-  for (int i = 0; i < n; ++i)
-    if (devs[i] != nullptr && std::string(devs[i]) == name) return true;
-  return false;
 }
 
 struct Panel {
@@ -78,34 +63,11 @@ void render_timeseries(const TraceFile& t, double eps, const std::filesystem::pa
       }
     }
 
-  const std::filesystem::path dir = png.has_parent_path() ? png.parent_path() : std::filesystem::path(".");
-  const std::filesystem::path tmp =
-      dir / ("." + png.filename().string() + ".tmp" + std::to_string(::getpid()));
   {
-    // PLplot exits the process when it cannot open its output: make sure it can.
-    std::ofstream probe(tmp, std::ios::binary | std::ios::trunc);
-    if (!probe) fail(png, "cannot create " + tmp.string());
-  }
-
-  try {
-    auto pls = std::make_unique<plstream>();
-    if (!device_available(*pls, "pngcairo"))
-      fail(png, "PLplot device pngcairo is not available (install plplot-driver-cairo)");
-    // Device, file and size before init(), so PLplot never prompts on stdin.
-    pls->sdev("pngcairo");
-    pls->sfnam(tmp.string().c_str());
-    pls->spage(0.0, 0.0, width, height, 0, 0);
-    pls->scmap0n(8);
-    pls->scol0(kBackground, 255, 255, 255);
-    pls->scol0(kBlack, 0, 0, 0);
-    pls->scol0(kRed, 220, 30, 30);
-    pls->scol0(kGreen, 20, 160, 40);
-    pls->scol0(kBlue, 30, 80, 230);
-    pls->scol0(kGrey, 110, 110, 110);
-    pls->scol0(kLightGrey, 200, 200, 200);
-    pls->init();
-    pls->adv(0);
-    pls->font(1);
+    PlplotPng out(png, width, height,
+                  {{255, 255, 255}, {0, 0, 0}, {220, 30, 30}, {20, 160, 40}, {30, 80, 230}, {110, 110, 110},
+                   {200, 200, 200}, {255, 255, 255}});
+    plstream* pls = &out.pls();
 
     const Panel panels[5] = {{-1.15, 1.15, "s#d1#u"},
                              {-1.15, 1.15, "s#d2#u"},
@@ -176,24 +138,7 @@ void render_timeseries(const TraceFile& t, double eps, const std::filesystem::pa
     pls->mtex("t", 0.8, 1.00, 1.0, "• rotation");
     pls->col0(kGreen);
     pls->mtex("t", 0.8, 0.84, 1.0, "• SGD");
-    pls.reset();  // ends the stream and closes the file
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(tmp, ec);
-  if (ec || size == 0) {
-    std::filesystem::remove(tmp, ec);
-    fail(png, "PLplot wrote no image");
-  }
-  std::filesystem::rename(tmp, png, ec);
-  if (ec) {
-    std::error_code ec2;
-    std::filesystem::remove(tmp, ec2);
-    fail(png, "cannot rename " + tmp.string() + ": " + ec.message());
+    out.commit();
   }
 }
 

@@ -19,7 +19,9 @@ set(POLTRACK_TEST_SOURCES
   test_nlopt.cpp
   test_render.cpp
   test_render_cli.cpp
-  test_timeseries.cpp)
+  test_animation.cpp
+  test_timeseries.cpp
+  test_figures2d.cpp)
 
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
 target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render GTest::gtest_main)

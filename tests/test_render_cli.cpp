@@ -24,16 +24,20 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const auto run = run_poltrack("render out --size 300 --samples 2", r.dir.path());
   ASSERT_EQ(run.status, 0) << run.err;
-  int spheres = 0, series = 0;
+  int spheres = 0, series = 0, ecdfs = 0;
   for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
     ASSERT_EQ(e.path().extension(), ".png");
     const poltrack::render::Image img = poltrack::render::read_png(e.path());
-    if (e.path().filename().string().rfind("sphere-", 0) == 0) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("sphere-", 0) == 0) {
       EXPECT_EQ(img.width, 300);
       EXPECT_EQ(img.height, 300);
       ++spheres;
+    } else if (name.rfind("ecdf-", 0) == 0) {
+      EXPECT_EQ(name, "ecdf-0-default-recover0p1.png");  // one sweep point with switching targets
+      ++ecdfs;
     } else {
-      EXPECT_EQ(e.path().filename().string().rfind("timeseries-", 0), 0u) << e.path();
+      EXPECT_EQ(name.rfind("timeseries-", 0), 0u) << e.path();
       EXPECT_EQ(img.width, 900);
       EXPECT_EQ(img.height, 1100);
       ++series;
@@ -41,8 +45,11 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   }
   EXPECT_EQ(spheres, 4);  // traces: [0, 1] of two strategies
   EXPECT_EQ(series, 4);
-  EXPECT_NE(run.out.find("8 figure(s)"), std::string::npos) << run.out;
-  const auto only = run_poltrack("render out --no-timeseries --out spheres --size 100 --samples 1", r.dir.path());
+  EXPECT_EQ(ecdfs, 1);
+  EXPECT_NE(run.out.find("9 figure(s)"), std::string::npos) << run.out;
+  // No sweep axis: the comparison figure is noted as not applicable, not an error.
+  EXPECT_NE(run.out.find("note: no sweep axis has two or more values"), std::string::npos) << run.out;
+  const auto only = run_poltrack("render out --no-timeseries --no-ecdf --out spheres --size 100 --samples 1", r.dir.path());
   ASSERT_EQ(only.status, 0) << only.err;
   EXPECT_NE(only.out.find("4 figure(s)"), std::string::npos) << only.out;
 }
@@ -57,7 +64,7 @@ TEST(RenderCli, OneTrialAndAnotherFolder) {
     EXPECT_NE(e.path().filename().string().find("trial1"), std::string::npos) << e.path();
     ++figures;
   }
-  EXPECT_EQ(figures, 4);  // a sphere and a time series for each strategy's trial 1
+  EXPECT_EQ(figures, 4);  // a sphere and a time series for each strategy's trial 1; no per-experiment figures
   const auto none = run_poltrack("render out --trial 5", r.dir.path());
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("no trace of trial 5 (traced trials: 0, 1)"), std::string::npos) << none.err;
@@ -79,10 +86,16 @@ TEST(RenderCli, MissingOrMalformedResultsFolderIsAClearError) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("corrupt manifest"), std::string::npos) << r.err;
 
-  write_text(dir / "notraces" / "manifest.json", R"({"files": ["summary.csv"]})");
+  write_text(dir / "notraces" / "manifest.json", R"({"files": []})");
   r = run_poltrack("render notraces", dir.path());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("wrote no traces"), std::string::npos) << r.err;
+
+  // The manifest lists a summary the folder does not hold.
+  write_text(dir / "nosummary" / "manifest.json", R"({"files": ["summary.csv"]})");
+  r = run_poltrack("render nosummary --no-ecdf", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("summary.csv"), std::string::npos) << r.err;
 
   write_text(dir / "broken" / "manifest.json", R"({"files": ["traces/0-default/x/trial_0.csv"]})");
   write_text(dir / "broken" / "traces" / "0-default" / "x" / "trial_0.csv",
@@ -108,4 +121,20 @@ TEST(RenderCli, RunDrawsTheFiguresItsConfigAsksFor) {
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("render.sise: unknown key in render (did you mean 'size'?)"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+TEST(RenderCli, AFolderWithoutTracesStillGetsItsExperimentFigures) {
+  TempDir dir;
+  std::string text = small_config(2, 80);
+  text.replace(text.find("traces: [0, 1]"), 14, "traces: []");
+  write_text(dir / "c.yaml", text);
+  ASSERT_EQ(run_poltrack("run c.yaml --out out --quiet", dir.path()).status, 0);
+  const auto r = run_poltrack("render out", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("note: out: the run wrote no traces"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "ecdf-0-default-recover0p1.png")) << r.out;
+  // With the experiment figures off there is nothing to draw: a clear error.
+  const auto none = run_poltrack("render out --no-ecdf --no-comparison", dir.path());
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("wrote no traces"), std::string::npos) << none.err;
 }
