@@ -40,6 +40,8 @@ strategies:
   - {strategy: hold}
 
 render:                # figures drawn at the end into results/compare/figures/
+  sphere: false        # no traces in this comparison
+  timeseries: false
   comparison: true     # each metric against drift speed, 95% CI band per strategy
   metrics: [chord_mean, track_chord_p99]
   ecdf: true           # periods-to-recover per speed, the oracle as reference

@@ -27,6 +27,8 @@ strategies:
   - {strategy: hybrid, label: hybrid-oracle, gradient: oracle}
 
 render:                # figures drawn at the end into results/drift_sweep/figures/
+  sphere: false        # no traces in this sweep
+  timeseries: false
   comparison: true     # each metric against drift speed, 95% CI band per strategy
   metrics: [chord_mean, track_chord_p99, recover_0p1_mean]
   ecdf: true           # periods-to-recover after target changes, one figure per speed

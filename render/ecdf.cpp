@@ -227,7 +227,7 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
       }
       if (ref) {
         LegendEntry e;
-        e.text = ref->label + " (oracle, reference)";
+        e.text = ref->label + (ref->label == "oracle" ? " (reference)" : " (oracle, reference)");
         e.line_color = kBlack;
         e.line_style = 3;  // 2 mm dashes, 2 mm gaps
         e.line_width = 3.2 * lw;
