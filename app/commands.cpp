@@ -89,6 +89,12 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
 }
 
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {
+  // Checked before any figure is written, so a bad option leaves nothing behind.
+  if (cmd.animation && cmd.size % 2 != 0) {
+    err << fmt::format("poltrack: --size {} is odd: an animation (H.264, yuv420p) needs an even width and height\n",
+                       cmd.size);
+    return 2;
+  }
   render::RenderOptions opt;
   opt.trial = cmd.trial;
   opt.out = cmd.out;

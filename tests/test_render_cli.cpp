@@ -138,3 +138,27 @@ TEST(RenderCli, AFolderWithoutTracesStillGetsItsExperimentFigures) {
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("wrote no traces"), std::string::npos) << none.err;
 }
+
+TEST(RenderCli, AnimationOfATracedTrialAsAnMp4) {
+  Rendered r;
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  const auto run = run_poltrack(
+      "render out --trial 0 --animation --frames 12 --fps 24 --size 96 --samples 1 --no-sphere --no-timeseries",
+      r.dir.path());
+  ASSERT_EQ(run.status, 0) << run.err;
+  const fs::path mp4 = r.dir / "out" / "figures" / "animation-0-default-hybrid-measured-trial0.mp4";
+  ASSERT_TRUE(fs::exists(mp4)) << run.out;
+  EXPECT_TRUE(fs::exists(r.dir / "out" / "figures" / "animation-0-default-hybrid[oracle]-trial0.mp4"));
+  EXPECT_NE(run.out.find("2 figure(s)"), std::string::npos) << run.out;
+  // The video has the asked frames and size (ffprobe comes with ffmpeg).
+  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                          "stream=nb_read_frames,width,height,codec_name -of csv=p=0 '" + mp4.string() + "' > '" +
+                          (r.dir / "probe.txt").string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_text(r.dir / "probe.txt"), "h264,96,96,12\n");
+  // An odd size cannot be encoded (yuv420p): a clear error, exit 2, and no video.
+  const auto odd = run_poltrack("render out --trial 1 --animation --frames 4 --size 97 --samples 1 --out odd", r.dir.path());
+  EXPECT_EQ(odd.status, 2) << odd.out << odd.err;
+  EXPECT_NE(odd.err.find("97"), std::string::npos) << odd.err;
+  EXPECT_FALSE(fs::exists(r.dir / "odd" / "animation-0-default-hybrid-measured-trial1.mp4"));
+}
