@@ -47,3 +47,5 @@ render:                # figures drawn at the end into results/paper/figures/
   sphere: true         # one Poincaré sphere per traced trial
   size: 600            # pixels
   samples: 4           # supersampling per axis
+  comparison: false    # the paper's two figures only: no sweep here, and one
+  ecdf: false          # strategy per variant

@@ -107,10 +107,10 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
     fs::create_directories(out);
     const std::string stem = fmt::format("{}-{}-trial{}", name.point_variant, name.label, name.trial);
     if (opt.sphere) {
-      // Targets are few and the figure is about them: bigger markers, drawn under the outputs.
-      PointSet in{t.s_in, {0, 160, 0}, true, 1.0};
-      PointSet target{t.target, {0, 0, 0}, false, 2.2};
-      PointSet output{t.s_out, {220, 0, 0}, false, 1.0};
+      // Targets are few and the figure is about them: black rings around the outputs held there.
+      PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
+      PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
+      PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
       const Image img = render_sphere(opt.view, {in, output, target});
       const fs::path file = out / fmt::format("sphere-{}.png", stem);
       write_png(file, img);

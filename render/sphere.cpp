@@ -90,6 +90,18 @@ struct Batch {
     }
   }
 
+  // An annulus between radius - width and radius: a marker that shows what lies inside it.
+  void ring(const Eigen::Vector3d& center, double radius, double width, int segments, Rgb c) {
+    const double inner = std::max(0.0, radius - width);
+    for (int i = 0; i < segments; ++i) {
+      const double t0 = 2 * kPi * i / segments, t1 = 2 * kPi * (i + 1) / segments;
+      const Eigen::Vector3d u0(std::cos(t0), std::sin(t0), 0), u1(std::cos(t1), std::sin(t1), 0);
+      const Vtx a = vtx(center + inner * u0, c), b = vtx(center + radius * u0, c);
+      const Vtx d = vtx(center + inner * u1, c), e = vtx(center + radius * u1, c);
+      tris.insert(tris.end(), {a, b, e, a, e, d});
+    }
+  }
+
   void draw() const {
     if (tris.empty()) return;
     glVertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
@@ -180,18 +192,24 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
       split_segment(f.eye(set.points[i - 1]), f.eye(set.points[i]), line_half, set.color, back, front);
     }
   }
-  // Bigger points first, so a small point on a big marker (an output on its target) stays visible.
-  std::vector<const PointSet*> by_size;
-  for (const auto& set : sets) by_size.push_back(&set);
-  std::stable_sort(by_size.begin(), by_size.end(), [](const PointSet* a, const PointSet* b) { return a->size > b->size; });
-  for (const PointSet* set : by_size) {
+  // Discs, bigger first, so a small point on a big marker stays visible; then rings on top
+  // (a ring shows what lies inside it, e.g. the outputs held at their target).
+  std::vector<const PointSet*> order;
+  for (const auto& set : sets) order.push_back(&set);
+  std::stable_sort(order.begin(), order.end(), [](const PointSet* a, const PointSet* b) {
+    return a->ring != b->ring ? b->ring : a->size > b->size;
+  });
+  for (const PointSet* set : order) {
     const double diameter = view.point_size * set->size;
     const double point_radius = 0.5 * diameter * px;
     const int disc_segments = std::clamp(static_cast<int>(std::ceil(2 * kPi * 0.5 * diameter * s / 2.0)), 12, 48);
+    const double ring_width = std::max(1.0, 0.4 * view.point_size) * px;
     for (const Stokes& p : set->points) {
       if (!all_finite(p)) continue;
       const Eigen::Vector3d e = f.eye(p);
-      (e.z() > 0 ? front : back).disc(e, point_radius, disc_segments, set->color);
+      Batch& b = e.z() > 0 ? front : back;
+      if (set->ring) b.ring(e, point_radius, ring_width, disc_segments, set->color);
+      else b.disc(e, point_radius, disc_segments, set->color);
     }
   }
 

@@ -34,6 +34,7 @@ struct PointSet {
   std::array<std::uint8_t, 3> color{0, 0, 0};
   bool line = false;               // also join consecutive points
   double size = 1.0;               // point diameter in units of SphereView::point_size
+  bool ring = false;               // hollow markers, drawn over the discs of every set
 };
 
 // Pixel (x right, y down) where the Stokes point p is drawn, and whether p is on

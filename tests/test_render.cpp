@@ -131,13 +131,13 @@ TEST(RenderSphere, FrontPointsKeepTheirExactColourAtTheirProjectedPixel) {
   SphereView v;  // defaults: 800x800, azimuth 35, elevation 25, samples 4
   const Stokes t = front_target(v);
   // Output SOPs on a small ring around the target, the target itself in black.
-  PointSet out{{}, kRed, false, 1.0};
+  PointSet out{{}, kRed, false, 1.0, false};
   const Stokes a = t.cross(Stokes::UnitZ()).normalized(), b = t.cross(a);
   for (int k = 0; k < 8; ++k) {
     const double phi = 2 * std::numbers::pi * k / 8;
     out.points.push_back((t + 0.12 * (std::cos(phi) * a + std::sin(phi) * b)).normalized());
   }
-  PointSet target{{t}, kBlack, false, 1.0};
+  PointSet target{{t}, kBlack, false, 1.0, false};
   const Image img = render_sphere(v, {out, target});
   maybe_save(img);
   for (const Stokes& p : out.points) {
@@ -160,8 +160,8 @@ TEST(RenderSphere, PerSetPointSizesAndSmallPointsOnTopOfBigOnes) {
   v.point_size = 6;
   const Stokes t = front_target(v);
   // The output exactly on its target: the big black target marker is drawn first, the red output on it.
-  PointSet target{{t}, kBlack, false, 3.0};
-  PointSet out{{t}, kRed, false, 1.0};
+  PointSet target{{t}, kBlack, false, 3.0, false};
+  PointSet out{{t}, kRed, false, 1.0, false};
   const Image img = render_sphere(v, {target, out});
   const Projected q = project(v, t);
   ASSERT_TRUE(q.front);
@@ -175,6 +175,29 @@ TEST(RenderSphere, PerSetPointSizesAndSmallPointsOnTopOfBigOnes) {
   PointSet bad = out;
   bad.size = 0;
   EXPECT_THROW(render_sphere(v, {bad}), std::invalid_argument);
+}
+
+TEST(RenderSphere, RingMarkersShowWhatLiesInsideThem) {
+  SphereView v;
+  v.width = v.height = 400;
+  v.samples = 1;
+  v.point_size = 6;
+  const Stokes t = front_target(v);
+  // A target ring 4 x 6 = 24 px across (ring 2.4 px wide) over an output on the target.
+  PointSet target{{t}, kBlack, false, 4.0, true};
+  PointSet out{{t}, kRed, false, 1.0, false};
+  const Image img = render_sphere(v, {target, out});
+  const Projected q = project(v, t);
+  ASSERT_TRUE(q.front);
+  EXPECT_EQ(pixel(img, q), kRed);                     // inside the ring: the output
+  EXPECT_EQ(pixel(img, q.x + 11.0, q.y), kBlack);     // on the ring
+  EXPECT_EQ(pixel(img, q.x - 11.0, q.y), kBlack);
+  EXPECT_NE(pixel(img, q.x + 6.0, q.y), kBlack);      // between the dot and the ring: the sphere
+  EXPECT_NE(pixel(img, q.x + 6.0, q.y), kRed);
+  EXPECT_NE(pixel(img, q.x + 16.0, q.y), kBlack);     // outside the ring
+  // A ring is drawn over a bigger disc of another set.
+  PointSet big{{t}, kGreen, false, 8.0, false};
+  EXPECT_EQ(pixel(render_sphere(v, {target, big}), q.x + 11.0, q.y), kBlack);
 }
 
 TEST(RenderSphere, ProjectAgreesWithTheDrawingEverywhereInFront) {
@@ -204,7 +227,7 @@ TEST(RenderSphere, InputTrajectoryIsGreenAlongItsLine) {
   SphereView v;
   v.labels = false;
   // An arc of the equator on the front side, 10 degree steps, joined by a line.
-  PointSet in{{}, kGreen, true, 1.0};
+  PointSet in{{}, kGreen, true, 1.0, false};
   for (int k = -6; k <= 6; ++k) {
     const double phi = (v.azimuth_deg + 10.0 * k) * kDeg;
     in.points.emplace_back(std::cos(phi), std::sin(phi), 0.0);
@@ -238,7 +261,7 @@ TEST(RenderSphere, BackPointIsBlendedDimmerThanInFront) {
   v.samples = 2;
   v.labels = false;
   const Stokes p = front_target(v);
-  PointSet set{{p}, kRed, false, 1.0};
+  PointSet set{{p}, kRed, false, 1.0, false};
   const Image front = render_sphere(v, {set});
   const Projected qf = project(v, p);
   ASSERT_TRUE(qf.front);
@@ -319,8 +342,8 @@ TEST(RenderConcurrency, TwoThreadsGiveTheSequentialImages) {
   a.samples = b.samples = 2;
   b.azimuth_deg = 120;
   b.elevation_deg = -10;
-  std::vector<PointSet> sets{{{front_target(a), front_target(b)}, kRed, true, 1.0},
-                             {{Stokes::UnitX(), Stokes::UnitY(), Stokes::UnitZ()}, kBlack, false, 2.0}};
+  std::vector<PointSet> sets{{{front_target(a), front_target(b)}, kRed, true, 1.0, false},
+                             {{Stokes::UnitX(), Stokes::UnitY(), Stokes::UnitZ()}, kBlack, false, 2.0, false}};
   const Image sa = render_sphere(a, sets), sb = render_sphere(b, sets);
   for (int round = 0; round < 3; ++round) {
     Image ta, tb;
