@@ -125,11 +125,42 @@ void split_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ha
   (fb ? front : back).segment(m, b, half, c);
 }
 
-struct ContextGuard {
+// One OSMesa context and framebuffer per thread, kept between calls: creating a
+// context costs llvmpipe a shader compile, and a fresh framebuffer of up to
+// (8 x 8192)^2 pixels costs page faults and zero-filling, which dominated an
+// animation's frames. Every GL state the drawing uses is set on each call.
+struct GlWorkspace {
   OSMesaContext ctx = nullptr;
-  ~ContextGuard() {
+  std::vector<std::uint8_t> fb;
+  GlWorkspace() = default;
+  GlWorkspace(const GlWorkspace&) = delete;
+  GlWorkspace& operator=(const GlWorkspace&) = delete;
+  ~GlWorkspace() {
     if (ctx) OSMesaDestroyContext(ctx);
   }
+  // Makes the context current on a W x H RGBA framebuffer (contents undefined).
+  void bind(int W, int H) {
+    if (!ctx) {
+      ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+      if (!ctx) throw std::runtime_error("render_sphere: OSMesaCreateContextExt failed");
+    }
+    const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 4;
+    // Shrink a framebuffer far bigger than needed (one huge figure must not pin its memory).
+    if (fb.size() < n || fb.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb);
+    if (!OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
+      throw std::runtime_error("render_sphere: OSMesaMakeCurrent failed");
+  }
+};
+
+GlWorkspace& workspace() {
+  thread_local GlWorkspace w;
+  return w;
+}
+
+// Releases the current context on every way out of a call, so a thread never keeps
+// a framebuffer bound to memory it may reallocate.
+struct Unbind {
+  ~Unbind() { OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
 };
 
 }  // namespace
@@ -252,12 +283,10 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   }
 
   // --- GL ---------------------------------------------------------------------
-  std::vector<std::uint8_t> fb(static_cast<std::size_t>(W) * H * 4);
-  ContextGuard guard;
-  guard.ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-  if (!guard.ctx) throw std::runtime_error("render_sphere: OSMesaCreateContextExt failed");
-  if (!OSMesaMakeCurrent(guard.ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
-    throw std::runtime_error("render_sphere: OSMesaMakeCurrent failed");
+  GlWorkspace& ws = workspace();
+  ws.bind(W, H);
+  const Unbind unbind;
+  const std::uint8_t* fb = ws.fb.data();
 
   glViewport(0, 0, W, H);
   glMatrixMode(GL_PROJECTION);
@@ -265,6 +294,8 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   glOrtho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
+  glDisable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);  // the previous call may have left it off; glClear must clear depth
   glDisable(GL_DITHER);
   glDisable(GL_LIGHTING);
   glDisable(GL_CULL_FACE);
@@ -290,11 +321,8 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("render_sphere: OpenGL error " + std::to_string(err));
 
-  // Read back (the OSMesa buffer is bottom-up), flip and box-filter s x s.
-  std::vector<std::uint8_t> pixels(fb.size());
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
-  OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+  // OSMesa rendered into fb (bottom-up rows) after glFinish: flip and box-filter s x s.
+  const std::uint8_t* pixels = fb;
 
   Image img;
   img.width = view.width;
