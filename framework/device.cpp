@@ -25,26 +25,6 @@ bool Voltages::finite() const {
 Device::Device(std::vector<StageParams> stages, double v_limit)
     : stages_(std::move(stages)), v_limit_(v_limit) {}
 
-Eigen::Vector3d Device::retardation(int k, double va, double vc) const {
-  const StageParams& p = stage(k);
-  const double c = va - p.va_bias;
-  const double d = vc - p.vc_bias;
-  return {std::numbers::pi * (d - c) / p.v_pi, std::numbers::pi * (c + d) / (2.0 * p.v0), 0.0};
-}
-
-Eigen::Quaterniond Device::rotation(const Voltages& v) const {
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  for (int k = 0; k < stages(); ++k)
-    q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
-  return q;
-}
-
-Stokes Device::apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
-
-Stokes Device::invert(const Voltages& v, const Stokes& s_out) const {
-  return rotation(v).conjugate() * s_out;
-}
-
 void Device::drive(int k, double alpha, double delta, Voltages& v) const {
   const StageParams& p = stage(k);
   const double s = 2.0 * p.v0 * delta * std::sin(alpha);

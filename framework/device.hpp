@@ -13,9 +13,11 @@
 #pragma once
 
 #include <array>
+#include <numbers>
 #include <string>
 #include <vector>
 
+#include "rotation.hpp"
 #include "stokes.hpp"
 
 namespace poltrack {
@@ -63,13 +65,25 @@ class Device {
   double v_limit() const { return v_limit_; }
 
   // Retardation vector of stage k for voltages (va, vc), in rad.
-  Eigen::Vector3d retardation(int k, double va, double vc) const;
-  // The rotation of the whole device, R_N ... R_1.
-  Eigen::Quaterniond rotation(const Voltages& v) const;
+  Eigen::Vector3d retardation(int k, double va, double vc) const {
+    const StageParams& p = stage(k);
+    const double c = va - p.va_bias;
+    const double d = vc - p.vc_bias;
+    return {std::numbers::pi * (d - c) / p.v_pi, std::numbers::pi * (c + d) / (2.0 * p.v0), 0.0};
+  }
+  // The rotation of the whole device, R_N ... R_1. Inline (every closed-loop period
+  // and every oracle-gradient evaluation runs it); the first stage's rotation is
+  // taken as it is rather than multiplied onto the identity (the same numbers).
+  Eigen::Quaterniond rotation(const Voltages& v) const {
+    if (stages_.empty()) return Eigen::Quaterniond::Identity();
+    Eigen::Quaterniond q = rotation_from_vector(retardation(0, v.va(0), v.vc(0)));
+    for (int k = 1; k < stages(); ++k) q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
+    return q;
+  }
   // s_out = R(v) s_in.
-  Stokes apply(const Voltages& v, const Stokes& s_in) const;
+  Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
   // s_in = R(v)^-1 s_out: the state estimator of DESIGN.md §3.
-  Stokes invert(const Voltages& v, const Stokes& s_out) const;
+  Stokes invert(const Voltages& v, const Stokes& s_out) const { return rotation(v).conjugate() * s_out; }
 
   // Drive equations of stage k: the voltages that make it a waveplate of
   // retardation 2 pi delta (delta in waves) with Stokes azimuth alpha (rad).

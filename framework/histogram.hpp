@@ -45,21 +45,32 @@ class LogHistogram {
   // interpolated geometrically across the bin (linearly in the bottom bin).
   // NaN when empty.
   double quantile(double p) const {
+    double q;
+    quantiles(&p, 1, &q);
+    return q;
+  }
+  // quantile(ps[i]) for i < k, ps ascending, in one pass over the bins.
+  void quantiles(const double* ps, int k, double* out) const {
     const std::int64_t n = total();
-    if (n == 0) return std::nan("");
-    const double rank = p * static_cast<double>(n - 1);
+    int i = 0;
+    if (n == 0) {
+      for (; i < k; ++i) out[i] = std::nan("");
+      return;
+    }
     std::int64_t before = 0;
-    for (int b = 0; b < kBins; ++b) {
+    for (int b = 0; b < kBins && i < k; ++b) {
       const std::int64_t c = counts_[static_cast<std::size_t>(b)];
       if (c == 0) continue;
-      if (rank < static_cast<double>(before + c)) {
+      for (; i < k; ++i) {
+        const double rank = ps[i] * static_cast<double>(n - 1);
+        if (!(rank < static_cast<double>(before + c))) break;
         const double f = (rank - static_cast<double>(before) + 0.5) / static_cast<double>(c);
         const double lo = lower(b), hi = upper(b);
-        return b == 0 ? lo + f * (hi - lo) : lo * std::pow(hi / lo, f);
+        out[i] = b == 0 ? lo + f * (hi - lo) : lo * std::pow(hi / lo, f);
       }
       before += c;
     }
-    return upper(kBins - 1);
+    for (; i < k; ++i) out[i] = upper(kBins - 1);
   }
 
   const std::array<std::int64_t, kBins>& counts() const { return counts_; }

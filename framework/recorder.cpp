@@ -10,10 +10,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-void Recorder::Errors::add(double c) {
-  hist.add(c);
+void Recorder::Errors::add(double c, int bin, double angle) {
+  ++hist.counts()[static_cast<std::size_t>(bin)];
   sum += c;
-  angle_sum += angle_from_chord(c);
+  angle_sum += angle;
   min = std::min(min, c);
   max = std::max(max, c);
   ++n;
@@ -26,14 +26,32 @@ void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angl
     m[static_cast<Metric>(static_cast<std::size_t>(first) + static_cast<std::size_t>(offset))] = x;
   };
   const double ps[] = {0.5, 0.9, 0.99};
+  double qs[3];
+  hist.quantiles(ps, 3, qs);
   for (int i = 0; i < 5; ++i) {
     double c = kNaN;
     if (n > 0) c = i == 0 ? sum / static_cast<double>(n)
                    : i == 4 ? max
-                            : std::clamp(hist.quantile(ps[i - 1]), min, max);
+                            : std::clamp(qs[i - 1], min, max);
     put(chord_first, i, c);
     put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c));
   }
+}
+
+void Recorder::Errors::reset() {
+  hist.clear();
+  sum = angle_sum = 0.0;
+  min = HUGE_VAL;
+  max = -HUGE_VAL;
+  n = 0;
+}
+
+void Recorder::Recovery::reset() {
+  since = -1;
+  done = false;
+  sum = max = 0.0;
+  count = never = 0;
+  hist.counts().fill(0);
 }
 
 void Recorder::Recovery::change(std::int64_t period) {
@@ -62,8 +80,8 @@ void Recorder::Recovery::close() {
 
 void Recorder::start(std::int64_t periods, bool trace) {
   const auto n = static_cast<std::size_t>(periods);
-  all_ = Errors{};
-  track_ = Errors{};
+  all_.reset();
+  track_.reset();
   tracing_ = trace;
   trace_.clear();
   penalty_sum_ = 0.0;
@@ -71,20 +89,22 @@ void Recorder::start(std::int64_t periods, bool trace) {
   for (auto& c : phase_count_) c = 0;
   v_min_ = HUGE_VAL;
   v_max_ = -HUGE_VAL;
-  rec_0p1_ = Recovery(0.1);
-  rec_0p01_ = Recovery(0.01);
+  rec_0p1_.reset();
+  rec_0p01_.reset();
   if (trace) trace_.reserve(n);
 }
 
 void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   const double c = r.chord;
-  all_.add(c);
+  const int bin = FineHistogram::bin(c);
+  const double angle = angle_from_chord(c);
+  all_.add(c, bin, angle);
   if (r.target_moved) {
     ++changes_;
     rec_0p1_.change(period);
     rec_0p01_.change(period);
   } else {
-    track_.add(c);
+    track_.add(c, bin, angle);
   }
   rec_0p1_.observe(period, c);
   rec_0p01_.observe(period, c);

@@ -57,7 +57,10 @@ class Recorder {
     FineHistogram hist;
     double sum = 0.0, angle_sum = 0.0, min = HUGE_VAL, max = -HUGE_VAL;
     std::int64_t n = 0;
-    void add(double chord);
+    // chord with its fine-histogram bin and its angle, computed once per period
+    // for both the all-periods and the tracking-periods set.
+    void add(double chord, int bin, double angle);
+    void reset();  // in place: no 16 kB temporaries per trial
     void describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const;
   };
 
@@ -69,6 +72,7 @@ class Recorder {
     double sum = 0.0, max = 0.0;
     std::int64_t count = 0, never = 0;
     RecoveryHistogram hist;
+    void reset();  // as constructed, threshold kept
     void change(std::int64_t period);
     void observe(std::int64_t period, double chord);
     void close();

@@ -4,14 +4,6 @@
 
 namespace poltrack {
 
-Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v) {
-  const double angle = v.norm();
-  const double half = 0.5 * angle;
-  // sin(angle/2)/angle, with its Taylor series where the division would lose digits.
-  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(half) / angle;
-  return Eigen::Quaterniond(std::cos(half), k * v.x(), k * v.y(), k * v.z());
-}
-
 double EquatorialRotation::alpha() const { return std::atan2(axis.y(), axis.x()); }
 
 double EquatorialRotation::delta() const { return theta / (2.0 * std::numbers::pi); }

@@ -11,7 +11,14 @@ namespace poltrack {
 
 // The rotation by angle |v| about the axis v/|v|, right-handed; identity for v = 0.
 // Uses a series near zero so tiny rotation vectors keep full relative accuracy.
-Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v);
+// Inline: it is the inner loop of every device evaluation.
+inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v) {
+  const double angle = v.norm();
+  const double half = 0.5 * angle;
+  // sin(angle/2)/angle, with its Taylor series where the division would lose digits.
+  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(half) / angle;
+  return Eigen::Quaterniond(std::cos(half), k * v.x(), k * v.y(), k * v.z());
+}
 
 // A rotation about an axis e on the equator (e3 = 0) by theta >= 0.
 struct EquatorialRotation {

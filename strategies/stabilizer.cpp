@@ -44,13 +44,10 @@ struct Probe {
   }
 };
 
-double proportional_step(const SgdOptions& o, double err) {
-  return o.step == "constant" ? o.rate : o.gain * err + o.offset;
-}
-
 class Sgd final : public Stabilizer {
  public:
-  explicit Sgd(const SgdOptions& o) : o_(o), oracle_(o.gradient == "oracle"), central_(o.differences == "central") {}
+  explicit Sgd(const SgdOptions& o)
+      : o_(o), oracle_(o.gradient == "oracle"), central_(o.differences == "central"), constant_(o.step == "constant") {}
 
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
     const Voltages x = r->applied;
@@ -77,7 +74,7 @@ class Sgd final : public Stabilizer {
       // Forward differences take the reading at x itself as the base.
       g[i] = central_ ? (plus - minus) / (2.0 * o_.dd * m) : (plus / m - err) / o_.dd;
     }
-    const double step = proportional_step(o_, err);
+    const double step = constant_ ? o_.rate : o_.gain * err + o_.offset;
     next = x;
     for (int i = 0; i < x.count; ++i) {
       velocity_[i] = o_.momentum * velocity_[i] + g[i];
@@ -89,24 +86,25 @@ class Sgd final : public Stabilizer {
 
  private:
   SgdOptions o_;
-  bool oracle_, central_;
+  bool oracle_, central_, constant_;  // the option strings, compared once
   Voltages velocity_ = Voltages::zeros(kMaxStages);
   Stokes last_target_{HUGE_VAL, 0, 0};
 };
 
 class Spsa final : public Stabilizer {
  public:
-  Spsa(const SpsaOptions& s, const SgdOptions& p, RandomStream rng) : s_(s), p_(p), rng_(rng) {}
+  Spsa(const SpsaOptions& s, const SgdOptions& p, RandomStream rng)
+      : s_(s), p_(p), rng_(rng), decaying_(s.gains == "decaying"), constant_(s.gains == "constant") {}
 
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
     const Voltages x = r->applied;
     if (r->target != last_target_) k_ = 0;  // a new target is a new problem
     last_target_ = r->target;
     const double k = static_cast<double>(k_);
-    const double ck = s_.gains == "decaying" ? s_.c / std::pow(k + 1.0, s_.gamma) : s_.c;
-    const double ak = s_.gains == "decaying"   ? s_.a / std::pow(k + 1.0 + s_.A, s_.alpha)
-                      : s_.gains == "constant" ? s_.a
-                                               : p_.gain * err + p_.offset;
+    const double ck = decaying_ ? s_.c / std::pow(k + 1.0, s_.gamma) : s_.c;
+    const double ak = decaying_   ? s_.a / std::pow(k + 1.0 + s_.A, s_.alpha)
+                      : constant_ ? s_.a
+                                  : p_.gain * err + p_.offset;
     Voltages delta = Voltages::zeros(x.stages()), xp = x, xm = x;
     for (int i = 0; i < x.count; ++i) {
       delta[i] = (rng_.next_u32() & 1u) ? 1.0 : -1.0;
@@ -131,6 +129,7 @@ class Spsa final : public Stabilizer {
   SpsaOptions s_;
   SgdOptions p_;
   RandomStream rng_;
+  bool decaying_, constant_;  // the gains string, compared once
   std::int64_t k_ = 0;
   Stokes last_target_{HUGE_VAL, 0, 0};
 };
