@@ -15,9 +15,12 @@ namespace poltrack {
 inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v) {
   const double angle = v.norm();
   const double half = 0.5 * angle;
+  // Both unconditionally, so the compiler makes them one sincos call (glibc's sincos
+  // returns the same values as sin and cos; it only shares the argument reduction).
+  const double sin_half = std::sin(half), cos_half = std::cos(half);
   // sin(angle/2)/angle, with its Taylor series where the division would lose digits.
-  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(half) / angle;
-  return Eigen::Quaterniond(std::cos(half), k * v.x(), k * v.y(), k * v.z());
+  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : sin_half / angle;
+  return Eigen::Quaterniond(cos_half, k * v.x(), k * v.y(), k * v.z());
 }
 
 // A rotation about an axis e on the equator (e3 = 0) by theta >= 0.
