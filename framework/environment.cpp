@@ -27,9 +27,13 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   const bool moved = !has_target_ || t != target_;
   target_ = t;
   has_target_ = true;
-  s_in_ = s_.drift->advance(k);
+  const Stokes s_in = s_.drift->advance(k);
+  // Plants hold their states for many periods: a state equal to the one checked
+  // the period before is not checked again (k == 1 checks both).
+  const bool check = k == 1 || moved || s_in != s_in_;
+  s_in_ = s_in;
   auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
-  if (!unit(s_in_) || !unit(target_))
+  if (check && (!unit(s_in_) || !unit(target_)))
     throw PlantError(fmt::format("the {} is not a unit Stokes vector at period {}",
                                  unit(s_in_) ? "target" : "input SOP", k));
   s_out_ = s_.true_device.apply(reading_.applied, s_in_);

@@ -56,10 +56,10 @@ class Sgd final : public Stabilizer {
     Probe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
     Voltages g = Voltages::zeros(x.stages());
     const double m = static_cast<double>(o_.m);
+    Voltages xp = x, xm = x;  // perturbed in one coordinate at a time, restored after
     for (int i = 0; i < x.count; ++i) {
-      Voltages xp = x, xm = x;
-      xp[i] += o_.dd;
-      xm[i] -= o_.dd;
+      xp[i] = x[i] + o_.dd;
+      xm[i] = x[i] - o_.dd;
       double plus = 0.0, minus = 0.0;
       for (std::int64_t j = 0; j < o_.m; ++j) {
         plus += probe(xp);
@@ -67,6 +67,7 @@ class Sgd final : public Stabilizer {
         if (central_) minus += probe(xm);
         if (probe.interrupted) break;
       }
+      xp[i] = xm[i] = x[i];
       if (probe.interrupted) {
         r = probe.interrupted;
         return false;
