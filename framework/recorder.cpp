@@ -80,8 +80,13 @@ void Recorder::Recovery::close() {
 
 void Recorder::start(std::int64_t periods, bool trace) {
   const auto n = static_cast<std::size_t>(periods);
-  all_.reset();
-  track_.reset();
+  if (used_) {  // a fresh recorder is already zero: 42 kB less to clear per trial
+    all_.reset();
+    track_.reset();
+    rec_0p1_.reset();
+    rec_0p01_.reset();
+  }
+  used_ = true;
   tracing_ = trace;
   trace_.clear();
   penalty_sum_ = 0.0;
@@ -89,8 +94,6 @@ void Recorder::start(std::int64_t periods, bool trace) {
   for (auto& c : phase_count_) c = 0;
   v_min_ = HUGE_VAL;
   v_max_ = -HUGE_VAL;
-  rec_0p1_.reset();
-  rec_0p01_.reset();
   if (trace) trace_.reserve(n);
 }
 

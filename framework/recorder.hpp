@@ -86,6 +86,7 @@ class Recorder {
   std::int64_t phase_count_[kPhaseCount] = {};
   double v_min_ = HUGE_VAL, v_max_ = -HUGE_VAL;
   Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
+  bool used_ = false;  // start() ran before: the histograms need clearing
 };
 
 }  // namespace poltrack
