@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # poltrack set-up: installs the Debian packages that are missing, builds in
-# Release, then runs the default experiment (`./setup.sh run`) or the whole test
-# suite through ctest (`./setup.sh test`). Idempotent; quick when all is there.
+# Release, then runs the default experiment (`./setup.sh run`), the whole test
+# suite through ctest (`./setup.sh test`), or the benchmark suite (`./setup.sh
+# bench`: bench/results/<suite>-<machine>.json, machine = POLTRACK_BENCH_MACHINE or
+# <nproc>core-<os id><version>, e.g. 2core-debian12). Idempotent; quick when all is there.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 mode=${1:-run}
-case "$mode" in run|test|build) ;; *) echo "usage: $0 [run|test|build]" >&2; exit 2 ;; esac
+case "$mode" in run|test|build|bench) ;; *) echo "usage: $0 [run|test|build|bench]" >&2; exit 2 ;; esac
 
 packages=(
   cmake g++ make pkg-config git ca-certificates
@@ -35,11 +37,42 @@ jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 if [ "$mode" = run ]; then
   cmake --build build -j"$jobs" --target poltrack   # the tests are not needed to run
+elif [ "$mode" = bench ]; then
+  cmake --build build -j"$jobs" --target poltrack_benchmarks
 else
   cmake --build build -j"$jobs"
 fi
 
+# Every bench binary, repetitions for medians, short enough that the suite runs in
+# well under 2 minutes on 2 cores. One JSON file per suite and machine.
+run_benchmarks() {
+  local machine=${POLTRACK_BENCH_MACHINE:-}
+  if [ -z "$machine" ]; then
+    local id=linux version=""
+    if [ -r /etc/os-release ]; then
+      id=$(. /etc/os-release && echo "${ID:-linux}")
+      version=$(. /etc/os-release && echo "${VERSION_ID:-}")
+    fi
+    machine="${jobs}core-${id}${version%%.*}"
+  fi
+  mkdir -p bench/results
+  local aggregates=(--benchmark_report_aggregates_only=true)
+  suite() {
+    local name=$1 binary=$2
+    shift 2
+    echo "bench: $name -> bench/results/$name-$machine.json"
+    "./build/$binary" --benchmark_out="bench/results/$name-$machine.json" --benchmark_out_format=json "$@"
+  }
+  suite components poltrack_bench_components --benchmark_repetitions=5 --benchmark_min_time=0.05 "${aggregates[@]}"
+  suite strategies poltrack_bench_strategies --benchmark_repetitions=5 --benchmark_min_time=0.05 "${aggregates[@]}"
+  suite closed_loop poltrack_bench_closed_loop --benchmark_repetitions=5 --benchmark_min_time=0.1 "${aggregates[@]}"
+  suite montecarlo poltrack_bench --benchmark_repetitions=3 "${aggregates[@]}"  # 1 s per repetition, in the code
+  # The sphere figure only: the MP4 animation benchmark takes minutes (run it by hand).
+  suite render poltrack_bench_render --benchmark_filter=BM_RenderSphere --benchmark_repetitions=3 "${aggregates[@]}"
+}
+
 case "$mode" in
+  bench) run_benchmarks ;;
   run) ./build/poltrack run experiments/paper.yaml --force ;;  # afresh, whatever results/paper holds
   test) cd build && ctest --output-on-failure -j"$jobs" ;;
   build) ;;

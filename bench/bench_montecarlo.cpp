@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config.hpp"
 #include "framework/montecarlo.hpp"
@@ -26,26 +27,39 @@ const ExperimentConfig& reference() {
   return cfg;
 }
 
+// Allocations per period and per trial (operator new only: SQLite's malloc is not seen).
+// Trials allocate their setup and results; periods do not (bench_closed_loop.cpp).
+void allocation_counters(benchmark::State& state, long long allocs, std::int64_t periods) {
+  const double p = static_cast<double>(periods);
+  state.counters["allocs_per_period"] = static_cast<double>(allocs) / p;
+  state.counters["allocs_per_trial"] = static_cast<double>(allocs) / (p / static_cast<double>(reference().points[0].clock.periods));
+}
+
 void BM_MonteCarloThroughput(benchmark::State& state) {
   const ExperimentConfig& cfg = reference();
   const std::vector<TrialKey> keys = trials_of(cfg, 0, 0, cfg.trials);
   const int threads = static_cast<int>(state.range(0));
+  run_trials(cfg, std::vector<TrialKey>(keys.begin(), keys.begin() + 4), threads, [](const TrialKey&) { return false; },
+             [](TrialResult&&) {});  // warm-up
   std::int64_t periods = 0;
+  const long long before = bench::allocations();
   for (auto _ : state) {
     run_trials(cfg, keys, threads, [](const TrialKey&) { return false; },
                [&](TrialResult&& r) { benchmark::DoNotOptimize(r.metrics.values[0]); });
     periods += static_cast<std::int64_t>(keys.size()) * cfg.points[0].clock.periods;
   }
+  allocation_counters(state, bench::allocations() - before, periods);
   state.counters["periods_per_s"] = benchmark::Counter(static_cast<double>(periods), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_MonteCarloThroughput)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_MonteCarloThroughput)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_MonteCarloWithStore(benchmark::State& state) {
   const ExperimentConfig& cfg = reference();
   const int threads = static_cast<int>(state.range(0));
   const auto dir = std::filesystem::temp_directory_path() / ("poltrack-bench-" + std::to_string(::getpid()));
   std::int64_t periods = 0;
+  const long long before = bench::allocations();
   for (auto _ : state) {
     state.PauseTiming();
     std::filesystem::remove_all(dir);
@@ -56,11 +70,12 @@ void BM_MonteCarloWithStore(benchmark::State& state) {
     run_experiment(cfg, store, dir, opt, std::cerr);
     periods += cfg.trials * cfg.points[0].clock.periods;
   }
+  allocation_counters(state, bench::allocations() - before, periods);
   std::filesystem::remove_all(dir);
   state.counters["periods_per_s"] = benchmark::Counter(static_cast<double>(periods), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_MonteCarloWithStore)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_MonteCarloWithStore)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
 

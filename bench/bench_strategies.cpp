@@ -1,10 +1,12 @@
 // Compute time per loop period of each strategy against a zero-cost environment
-// (bench/zero_cost_port.hpp), per phase where a strategy has phases. The loop
-// budget of the paper's hardware is 1 us per period (ADC + polarimeter + DAC).
+// (bench/zero_cost_port.hpp), per phase where a strategy has phases. One iteration is
+// one period: the strategy runs one trial as long as the benchmark's iteration count,
+// after a warm-up trial, so the time column is ns per period. allocs_per_period and
+// loop_budget (share of the paper's 1 us hardware loop: ADC + polarimeter + DAC) as in
+// bench/alloc_counter.hpp.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
-
+#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "zero_cost_port.hpp"
 
@@ -21,29 +23,20 @@ void run_strategy(benchmark::State& state, const std::string& name, const std::s
   const YAML::Node n = YAML::Load(params);
   const Where w{"bench", "strategy"};
   const Built<Strategy> b = registry().strategies.find(name, w, n).build(entries_of(n, w), w, n.Mark());
-  constexpr std::int64_t kPeriods = 100000;
-  bench::ZeroCostPort port(kPeriods, near);
-  std::int64_t periods = 0;
-  double seconds = 0.0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto strategy = b.make(StrategyContext{1, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
-    port.reset();
-    state.ResumeTiming();
-    const auto t0 = std::chrono::steady_clock::now();
-    strategy->run(port);
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    periods += kPeriods;
-  }
-  state.SetItemsProcessed(periods);
-  const double ns = 1e9 * seconds / static_cast<double>(periods);
-  state.counters["ns_per_period"] = ns;
-  state.counters["loop_budget_fraction"] = ns / 1000.0;  // of the 1 us loop
+  auto strategy = b.make(StrategyContext{1, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
+  bench::ZeroCostPort warm(10000, near);
+  strategy->run(warm);
+  const std::int64_t periods = state.max_iterations;
+  bench::ZeroCostPort port(periods, near);
+  const long long before = bench::allocations();
+  while (state.KeepRunningBatch(periods)) strategy->run(port);
+  const long long allocs = bench::allocations() - before;
+  bench::report_period(state, allocs, static_cast<double>(periods));
 }
 
 #define STRATEGY_BENCH(id, name, params, near)                                   \
   void BM_##id(benchmark::State& s) { run_strategy(s, name, params, near); } \
-  BENCHMARK(BM_##id)->Unit(benchmark::kMicrosecond)
+  BENCHMARK(BM_##id)->Unit(benchmark::kNanosecond)
 
 STRATEGY_BENCH(HybridRotation, "hybrid", "{}", false);                       // rotation step + state estimator
 STRATEGY_BENCH(HybridSgdMeasured, "hybrid", "{}", true);                     // SGD with measured probes

@@ -21,9 +21,11 @@ set(POLTRACK_TEST_SOURCES
   test_render_cli.cpp
   test_animation.cpp
   test_timeseries.cpp
-  test_figures2d.cpp)
+  test_figures2d.cpp
+  test_fused_baseline.cpp)
 
-add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp)
+# The fused baseline of the closed-loop benchmarks is checked against the framework.
+add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
 target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render GTest::gtest_main)
 target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_BINARY="$<TARGET_FILE:poltrack>"

@@ -1,0 +1,201 @@
+// Cost of the pieces of one loop period, each in ns per call:
+//   BM_DeviceForward/<stages>   Device::apply: voltages -> output SOP for an input SOP
+//                               (the stage equations of DESIGN.md §2, R_N ... R_1 s_in)
+//   BM_DeviceInvert/<stages>    Device::invert: the state estimator s_in = R(v)^-1 s_out
+//   BM_DeviceInverse/<stages>   voltages for a wanted rotation: equatorial_rotation(from, to)
+//                               + Device::drive_rotation on stage 1, the other stages set to
+//                               zero retardation with Device::drive (the hybrid's rotation
+//                               step after its state estimate)
+//   BM_DeviceDrive/<stages>     Device::drive (alpha, delta) -> (Va, Vc) on every stage
+//   BM_Polarimeter/ideal|noisy  Polarimeter::read, noise 0 and 0.25 deg
+//   BM_DriftAdvance/<plant>     Drift::advance, one period, every registered drift plant
+//   BM_TargetAdvance/<plant>    TargetSchedule::advance, every registered target schedule
+// Plants run with their defaults (`poltrack list`), created from the registry, so a plant
+// added there gets its benchmark. Where a call's output can feed the next call (SOPs,
+// plant state), it does: the time is the latency of a dependent chain, as in a loop.
+// Each call counts allocations (allocs_per_call, or allocs_per_period for the plants)
+// and its share of the paper's 1 us loop (loop_budget).
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "app/registrations.hpp"
+#include "framework/device.hpp"
+#include "framework/polarimeter.hpp"
+#include "framework/rotation.hpp"
+
+using namespace poltrack;
+
+namespace {
+
+const Registry& registry() {
+  static const Registry r = make_registry();
+  return r;
+}
+
+constexpr std::size_t kTable = 256;  // inputs cycled through, so no call sees constant inputs
+
+struct Inputs {
+  std::vector<Voltages> v;             // electrode voltages in [-20, 20] V
+  std::vector<Stokes> from, to;        // random unit SOPs
+  std::vector<EquatorialRotation> rot;  // rotations from[i] -> to[i]
+};
+
+Inputs inputs(int stages) {
+  std::mt19937_64 g(17);
+  std::uniform_real_distribution<double> volt(-20.0, 20.0);
+  std::normal_distribution<double> n;
+  Inputs in;
+  for (std::size_t i = 0; i < kTable; ++i) {
+    Voltages v = Voltages::zeros(stages);
+    for (int k = 0; k < v.count; ++k) v[k] = volt(g);
+    in.v.push_back(v);
+    in.from.push_back(Stokes(n(g), n(g), n(g)).normalized());
+    in.to.push_back(Stokes(n(g), n(g), n(g)).normalized());
+    in.rot.push_back(equatorial_rotation(in.from.back(), in.to.back()));
+  }
+  return in;
+}
+
+Device device(int stages) {
+  std::vector<StageParams> p(static_cast<std::size_t>(stages));
+  for (int k = 0; k < stages; ++k) p[static_cast<std::size_t>(k)].v_pi -= 0.3 * k;  // stages differ
+  return Device(std::move(p), 70.0);
+}
+
+// Runs `call(i)` per iteration after a warm-up, counting allocations in the timed loop.
+template <class Call>
+void per_call(benchmark::State& state, Call&& call, bool per_period = false) {
+  for (std::size_t i = 0; i < 1000; ++i) call(i);
+  std::size_t i = 0;
+  const long long before = bench::allocations();
+  for (auto _ : state) call(i++);
+  const long long allocs = bench::allocations() - before;
+  const double n = static_cast<double>(state.iterations());
+  per_period ? bench::report_period(state, allocs, n) : bench::report_call(state, allocs, n);
+}
+
+void BM_DeviceForward(benchmark::State& state) {
+  const int stages = static_cast<int>(state.range(0));
+  const Device dev = device(stages);
+  const Inputs in = inputs(stages);
+  Stokes s = in.from[0];
+  per_call(state, [&](std::size_t i) {
+    s = dev.apply(in.v[i % kTable], s);
+    benchmark::DoNotOptimize(s);
+  });
+}
+BENCHMARK(BM_DeviceForward)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+
+void BM_DeviceInvert(benchmark::State& state) {
+  const int stages = static_cast<int>(state.range(0));
+  const Device dev = device(stages);
+  const Inputs in = inputs(stages);
+  Stokes s = in.from[0];
+  per_call(state, [&](std::size_t i) {
+    s = dev.invert(in.v[i % kTable], s);
+    benchmark::DoNotOptimize(s);
+  });
+}
+BENCHMARK(BM_DeviceInvert)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+
+void BM_DeviceInverse(benchmark::State& state) {
+  const int stages = static_cast<int>(state.range(0));
+  const Device dev = device(stages);
+  const Inputs in = inputs(stages);
+  Voltages v = Voltages::zeros(stages);
+  per_call(state, [&](std::size_t i) {
+    const EquatorialRotation r = equatorial_rotation(in.from[i % kTable], in.to[i % kTable]);
+    dev.drive_rotation(0, r.axis, r.theta, v);
+    for (int k = 1; k < stages; ++k) dev.drive(k, 0.0, 0.0, v);
+    benchmark::DoNotOptimize(v);
+  });
+}
+BENCHMARK(BM_DeviceInverse)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+
+void BM_DeviceDrive(benchmark::State& state) {
+  const int stages = static_cast<int>(state.range(0));
+  const Device dev = device(stages);
+  const Inputs in = inputs(stages);
+  Voltages v = Voltages::zeros(stages);
+  per_call(state, [&](std::size_t i) {
+    const EquatorialRotation& r = in.rot[i % kTable];
+    for (int k = 0; k < stages; ++k) dev.drive(k, r.alpha(), r.delta(), v);
+    benchmark::DoNotOptimize(v);
+  });
+}
+BENCHMARK(BM_DeviceDrive)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+
+void polarimeter(benchmark::State& state, double noise) {
+  const Polarimeter p(PolarimeterOptions{noise});
+  RandomStream rng(StreamKey{1, 0, 0, Purpose::polarimeter});
+  Stokes s(0.6, 0.0, 0.8);
+  per_call(state, [&](std::size_t) {
+    s = p.read(s, rng);
+    benchmark::DoNotOptimize(s);
+  });
+}
+void BM_PolarimeterIdeal(benchmark::State& state) { polarimeter(state, 0.0); }
+void BM_PolarimeterNoisy(benchmark::State& state) { polarimeter(state, 0.25 * 3.14159265358979323846 / 180.0); }
+BENCHMARK(BM_PolarimeterIdeal)->Name("BM_Polarimeter/ideal")->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_PolarimeterNoisy)->Name("BM_Polarimeter/noisy_0.25deg")->Unit(benchmark::kNanosecond);
+
+// A plant from the registry with its defaults.
+template <class Product>
+std::unique_ptr<Product> make_plant(const Plugin<Product>& plugin) {
+  const YAML::Node none(YAML::NodeType::Map);
+  const Where w{"bench", "plant"};
+  return plugin.build(entries_of(none, w), w, none.Mark()).make(StrategyContext{1, RandomStream{}});
+}
+
+void drift_advance(benchmark::State& state, const Plugin<Drift>& plugin) {
+  std::unique_ptr<Drift> drift;
+  try {
+    drift = make_plant(plugin);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());  // a plant without usable defaults
+    return;
+  }
+  drift->start(Stokes(0, 0, 1), TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::drift}));
+  std::int64_t k = 0;
+  per_call(state, [&](std::size_t) {
+    Stokes s = drift->advance(++k);
+    benchmark::DoNotOptimize(s);
+  }, true);
+}
+
+void target_advance(benchmark::State& state, const Plugin<TargetSchedule>& plugin) {
+  std::unique_ptr<TargetSchedule> targets;
+  try {
+    targets = make_plant(plugin);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  targets->start(TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::targets}));
+  std::int64_t k = 0;
+  per_call(state, [&](std::size_t) {
+    Stokes t = targets->advance(++k);
+    benchmark::DoNotOptimize(t);
+  }, true);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  for (const auto& [name, plugin] : registry().drifts.all())
+    benchmark::RegisterBenchmark(fmt::format("BM_DriftAdvance/{}", name).c_str(),
+                                 [&plugin](benchmark::State& s) { drift_advance(s, plugin); })
+        ->Unit(benchmark::kNanosecond);
+  for (const auto& [name, plugin] : registry().targets.all())
+    benchmark::RegisterBenchmark(fmt::format("BM_TargetAdvance/{}", name).c_str(),
+                                 [&plugin](benchmark::State& s) { target_advance(s, plugin); })
+        ->Unit(benchmark::kNanosecond);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
