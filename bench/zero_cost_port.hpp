@@ -28,7 +28,6 @@ class ZeroCostPort final : public Port {
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
   OracleView oracle() override { return {&s_in_, &dev_}; }
-  void reset() { k_ = 0; }
 
  private:
   std::int64_t periods_, k_ = 0;
