@@ -77,28 +77,20 @@ void per_call(benchmark::State& state, Call&& call, bool per_period = false) {
   per_period ? bench::report_period(state, allocs, n) : bench::report_call(state, allocs, n);
 }
 
-void BM_DeviceForward(benchmark::State& state) {
+// A chain of `op` (Device::apply or Device::invert) over the table's voltages.
+void device_chain(benchmark::State& state, Stokes (Device::*op)(const Voltages&, const Stokes&) const) {
   const int stages = static_cast<int>(state.range(0));
   const Device dev = device(stages);
   const Inputs in = inputs(stages);
   Stokes s = in.from[0];
   per_call(state, [&](std::size_t i) {
-    s = dev.apply(in.v[i % kTable], s);
+    s = (dev.*op)(in.v[i % kTable], s);
     benchmark::DoNotOptimize(s);
   });
 }
+void BM_DeviceForward(benchmark::State& state) { device_chain(state, &Device::apply); }
+void BM_DeviceInvert(benchmark::State& state) { device_chain(state, &Device::invert); }
 BENCHMARK(BM_DeviceForward)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
-
-void BM_DeviceInvert(benchmark::State& state) {
-  const int stages = static_cast<int>(state.range(0));
-  const Device dev = device(stages);
-  const Inputs in = inputs(stages);
-  Stokes s = in.from[0];
-  per_call(state, [&](std::size_t i) {
-    s = dev.invert(in.v[i % kTable], s);
-    benchmark::DoNotOptimize(s);
-  });
-}
 BENCHMARK(BM_DeviceInvert)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
 
 void BM_DeviceInverse(benchmark::State& state) {
