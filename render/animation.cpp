@@ -81,9 +81,11 @@ std::string video_problem(const TraceFile& t, const AnimationOptions& opt) {
 }
 
 // A marker of `diameter_px` pixels centred on p's projection — a filled disc, or
-// a ring one point wide — as a cluster of the view's points (PointSet has one
-// point size for all sets). The offsets lie in the screen plane, so the marker is
-// round everywhere and stays on p's side of the sphere.
+// a ring one point wide — as a cluster of the view's points. Not PointSet::size or
+// ::ring: render_sphere draws bigger discs first, which would put the current
+// marker under its own trail, and its rings are thinner than one point. The offsets
+// lie in the screen plane, so the marker is round everywhere and stays on p's side
+// of the sphere.
 std::vector<Stokes> marker(const SphereView& view, const Stokes& p, double diameter_px, bool ring) {
   // Screen axes and pixels per radius, from project() itself.
   const Projected o = project(view, Stokes::Zero());
