@@ -22,7 +22,8 @@ set(POLTRACK_TEST_SOURCES
   test_animation.cpp
   test_timeseries.cpp
   test_figures2d.cpp
-  test_fused_baseline.cpp)
+  test_fused_baseline.cpp
+  test_byte_identity.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
