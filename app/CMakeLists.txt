@@ -1,5 +1,5 @@
 add_library(poltrack_app STATIC commands.cpp registrations.cpp)
-target_link_libraries(poltrack_app PUBLIC poltrack_framework poltrack_strategies poltrack_plants poltrack_render)
+target_link_libraries(poltrack_app PUBLIC poltrack::report poltrack::strategies poltrack::plants poltrack::render)
 
 add_executable(poltrack main.cpp)
 target_link_libraries(poltrack PRIVATE poltrack_app CLI11::CLI11)

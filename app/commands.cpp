@@ -4,13 +4,13 @@
 #include <filesystem>
 #include <ostream>
 
-#include "framework/config.hpp"
-#include "framework/environment.hpp"
-#include "framework/output.hpp"
-#include "framework/runner.hpp"
-#include "framework/montecarlo.hpp"
-#include "framework/store.hpp"
-#include "framework/summary.hpp"
+#include "framework/config/config.hpp"
+#include "framework/loop/environment.hpp"
+#include "framework/report/output.hpp"
+#include "framework/engine/runner.hpp"
+#include "framework/engine/montecarlo.hpp"
+#include "framework/engine/store.hpp"
+#include "framework/report/summary.hpp"
 #include "render/figures.hpp"
 
 #include <unistd.h>

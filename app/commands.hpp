@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 

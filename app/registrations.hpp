@@ -1,6 +1,6 @@
 #pragma once
 
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 // The registry of every strategy and plant linked into the application.

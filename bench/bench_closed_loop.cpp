@@ -26,9 +26,9 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "framework/config.hpp"
-#include "framework/environment.hpp"
-#include "framework/runner.hpp"
+#include "framework/config/config.hpp"
+#include "framework/loop/environment.hpp"
+#include "framework/engine/runner.hpp"
 #include "fused_reference_loop.hpp"
 
 using namespace poltrack;

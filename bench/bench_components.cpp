@@ -22,9 +22,9 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "framework/device.hpp"
-#include "framework/polarimeter.hpp"
-#include "framework/rotation.hpp"
+#include "framework/hardware/device.hpp"
+#include "framework/hardware/polarimeter.hpp"
+#include "framework/core/rotation.hpp"
 
 using namespace poltrack;
 

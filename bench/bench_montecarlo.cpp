@@ -9,9 +9,9 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "framework/config.hpp"
-#include "framework/montecarlo.hpp"
-#include "framework/store.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/montecarlo.hpp"
+#include "framework/engine/store.hpp"
 
 using namespace poltrack;
 

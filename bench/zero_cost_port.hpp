@@ -3,7 +3,7 @@
 // the strategy's own compute per period.
 #pragma once
 
-#include "framework/port.hpp"
+#include "framework/loop/port.hpp"
 
 namespace poltrack::bench {
 

@@ -1,10 +1,21 @@
-add_library(poltrack_framework STATIC
-  config.cpp device.cpp environment.cpp input_error.cpp metrics.cpp output.cpp
-  polarimeter.cpp port.cpp recorder.cpp rotation.cpp runner.cpp schema.cpp stats.cpp
-  summary.cpp sweep.cpp store.cpp montecarlo.cpp progress.cpp wilcoxon.cpp
-  ${CMAKE_BINARY_DIR}/generated/revision.cpp)
-add_dependencies(poltrack_framework poltrack_revision)
-target_compile_definitions(poltrack_framework PRIVATE POLTRACK_YAML_CPP_VERSION="${yaml-cpp_VERSION}")
-target_include_directories(poltrack_framework PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(poltrack_framework PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt
-  nlohmann_json::nlohmann_json random123 TBB::tbb SQLite::SQLite3 PRIVATE Boost::headers CLI11::CLI11)
+# The framework in layers, one library each. A layer may use only the layers
+# before it in this list, and links only those (framework/README.md):
+#   core < hardware < stats < loop < config < engine < report
+# tests/check_layering.cmake checks the includes against the same order.
+set(POLTRACK_LAYERS core hardware stats loop config engine report)
+
+# poltrack_layer(NAME SOURCES... [USES layers...]): the static library
+# poltrack_NAME with the alias poltrack::NAME.
+function(poltrack_layer name)
+  cmake_parse_arguments(PARSE_ARGV 1 L "" "" "SOURCES;USES")
+  add_library(poltrack_${name} STATIC ${L_SOURCES})
+  add_library(poltrack::${name} ALIAS poltrack_${name})
+  target_include_directories(poltrack_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  foreach(dep IN LISTS L_USES)
+    target_link_libraries(poltrack_${name} PUBLIC poltrack::${dep})
+  endforeach()
+endfunction()
+
+foreach(layer IN LISTS POLTRACK_LAYERS)
+  add_subdirectory(${layer})
+endforeach()

@@ -8,8 +8,8 @@
 // gives zero steps).
 #include <numbers>
 
-#include "framework/registry.hpp"
-#include "framework/rotation.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/core/rotation.hpp"
 
 namespace poltrack {
 namespace {

@@ -1,5 +1,5 @@
 // `static`: the input SOP never moves. For acquisition tests and noise floors.
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 namespace {

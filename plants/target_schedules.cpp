@@ -1,7 +1,7 @@
 // Target schedules: `fixed` (one target SOP) and `switching` (a list of states,
 // a new one every K periods from period 1, drawn at random with replacement or
 // taken in order).
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 namespace {

@@ -6,9 +6,12 @@ add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp tra
   animation.cpp
   # 2D figures with PLplot pngcairo (plplot_png.cpp), read from CSV exports (csv_table.cpp)
   csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp)
+add_library(poltrack::render ALIAS poltrack_render)
+# It reads only a results folder (manifest.json, CSV exports, traces): of the
+# framework it needs the SOP math alone.
 target_link_libraries(poltrack_render
-  PUBLIC poltrack_framework
-  PRIVATE PkgConfig::OSMESA PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb)
+  PUBLIC poltrack::core
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::OSMESA PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb)
 # Compiled-in label font; text.cpp also searches a few DejaVu paths at run time.
 set(POLTRACK_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf" CACHE FILEPATH "Font for figure labels")
 target_compile_definitions(poltrack_render PRIVATE POLTRACK_FONT_PATH="${POLTRACK_FONT_PATH}")

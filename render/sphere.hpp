@@ -14,7 +14,7 @@
 #include <array>
 #include <vector>
 
-#include "framework/stokes.hpp"
+#include "framework/core/stokes.hpp"
 #include "image.hpp"
 
 namespace poltrack::render {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/stokes.hpp"
+#include "framework/core/stokes.hpp"
 
 namespace poltrack::render {
 

@@ -1,5 +1,5 @@
 // `hold`: keeps the initial voltages for the whole trial — the uncontrolled reference.
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 namespace {

@@ -12,8 +12,8 @@
 //           marks the strategy as an oracle in every output (sgd stabilizer only).
 // A missing reading (non-finite or zero) holds the voltages for one period. A
 // probe whose reading shows a new target ends the stabilizer's update there.
-#include "framework/registry.hpp"
-#include "framework/rotation.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/core/rotation.hpp"
 #include "stabilizer.hpp"
 
 namespace poltrack {

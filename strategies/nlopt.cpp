@@ -91,7 +91,7 @@
 #include <memory>
 #include <numbers>
 
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 
 namespace poltrack {
 namespace {

@@ -3,8 +3,8 @@
 // true input onto the current target, later stages to zero retardation. The
 // lower bound of what any strategy can do under the loop's one-period latency.
 // Marked as an oracle in every output.
-#include "framework/registry.hpp"
-#include "framework/rotation.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/core/rotation.hpp"
 
 namespace poltrack {
 namespace {

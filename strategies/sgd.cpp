@@ -2,7 +2,7 @@
 // stages, from any starting point, with no rotation step (stabilizer.hpp for the
 // update: central or forward differences, proportional or constant step,
 // optional momentum, measured or oracle gradient).
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 #include "stabilizer.hpp"
 #include "start.hpp"
 

@@ -3,7 +3,7 @@
 // voltages, Rademacher perturbations from the strategy's stream; decaying gains
 // (a/(k+1+A)^0.602, c/(k+1)^0.101) for acquisition, constant or error-proportional
 // gains for tracking. No rotation step.
-#include "framework/registry.hpp"
+#include "framework/config/registry.hpp"
 #include "stabilizer.hpp"
 #include "start.hpp"
 

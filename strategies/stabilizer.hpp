@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "framework/port.hpp"
-#include "framework/random.hpp"
-#include "framework/schema.hpp"
+#include "framework/loop/port.hpp"
+#include "framework/core/random.hpp"
+#include "framework/config/schema.hpp"
 
 namespace poltrack {
 

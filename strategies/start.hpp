@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <string>
 
-#include "framework/port.hpp"
-#include "framework/random.hpp"
-#include "framework/schema.hpp"
+#include "framework/loop/port.hpp"
+#include "framework/core/random.hpp"
+#include "framework/config/schema.hpp"
 
 namespace poltrack {
 

@@ -33,3 +33,12 @@ target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(poltrack_tests poltrack)
 gtest_discover_tests(poltrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The layering rule of framework/README.md on every include, and a fixture that
+# breaks it (the checker must fail there).
+add_test(NAME Layering.IncludesFollowTheRule
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
+add_test(NAME Layering.CheckerFindsAViolation
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/tests/fixtures/layering_violation
+                 -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
+set_tests_properties(Layering.CheckerFindsAViolation PROPERTIES PASS_REGULAR_EXPRESSION "core/bad.hpp: includes framework/engine/store.hpp.*render/bad.hpp: includes framework/loop/port.hpp")

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "framework/port.hpp"
+#include "framework/loop/port.hpp"
 
 namespace poltrack::test {
 

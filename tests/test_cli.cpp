@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/device.hpp"
+#include "framework/hardware/device.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

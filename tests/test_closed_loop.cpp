@@ -8,8 +8,8 @@
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
-#include "framework/config.hpp"
-#include "framework/runner.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc-backed new, free-backed delete: consistent
 // Counts every heap allocation in this test binary, to prove the loop makes none per period.

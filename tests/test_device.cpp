@@ -3,7 +3,7 @@
 #include <numbers>
 #include <random>
 
-#include "framework/device.hpp"
+#include "framework/hardware/device.hpp"
 
 using namespace poltrack;
 

@@ -1,7 +1,7 @@
 // The README is the users' reference: every metric written to a CSV must be defined there.
 #include <gtest/gtest.h>
 
-#include "framework/metrics.hpp"
+#include "framework/loop/metrics.hpp"
 #include "test_support.hpp"
 
 using namespace poltrack;

@@ -11,8 +11,8 @@
 
 #include "app/registrations.hpp"
 #include "bench/fused_reference_loop.hpp"
-#include "framework/config.hpp"
-#include "framework/runner.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
 
 using namespace poltrack;
 

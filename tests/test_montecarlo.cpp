@@ -6,10 +6,10 @@
 #include <random>
 
 #include "app/registrations.hpp"
-#include "framework/config.hpp"
-#include "framework/montecarlo.hpp"
-#include "framework/stats.hpp"
-#include "framework/store.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/montecarlo.hpp"
+#include "framework/stats/stats.hpp"
+#include "framework/engine/store.hpp"
 #include "test_support.hpp"
 
 using namespace poltrack;

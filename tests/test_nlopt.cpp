@@ -14,10 +14,10 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "framework/config.hpp"
-#include "framework/input_error.hpp"
-#include "framework/registry.hpp"
-#include "framework/runner.hpp"
+#include "framework/config/config.hpp"
+#include "framework/config/input_error.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/engine/runner.hpp"
 
 using namespace poltrack;
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include "framework/random.hpp"
+#include "framework/core/random.hpp"
 
 using namespace poltrack;
 

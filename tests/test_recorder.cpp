@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "framework/recorder.hpp"
+#include "framework/loop/recorder.hpp"
 
 using namespace poltrack;
 

@@ -3,8 +3,8 @@
 #include <numbers>
 #include <random>
 
-#include "framework/device.hpp"
-#include "framework/rotation.hpp"
+#include "framework/hardware/device.hpp"
+#include "framework/core/rotation.hpp"
 
 using namespace poltrack;
 

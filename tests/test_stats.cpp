@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "framework/stats.hpp"
+#include "framework/stats/stats.hpp"
 
 using namespace poltrack;
 
@@ -67,8 +67,8 @@ TEST(RunningMoments, StudentTHalfWidth) {
   EXPECT_NEAR(m.ci_half_width(0.95), 2.7764451051977987 * std::sqrt(2.5) / std::sqrt(5.0), 1e-12);
 }
 
-#include "framework/histogram.hpp"
-#include "framework/wilcoxon.hpp"
+#include "framework/stats/histogram.hpp"
+#include "framework/stats/wilcoxon.hpp"
 
 TEST(StudentT, CoverageOfTheMeanIsNinetyFivePercent) {
   std::mt19937_64 g(2024);

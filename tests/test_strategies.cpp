@@ -7,8 +7,8 @@
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
-#include "framework/config.hpp"
-#include "framework/runner.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
 
 using namespace poltrack;
 

@@ -1,0 +1,57 @@
+# The layering rule of framework/README.md, checked on every source file's
+# includes: a framework layer includes only itself and the layers before it;
+# strategies and plants only the plugin layers (core .. config); render only
+# core; nothing in framework includes a strategy, plant, render, app, bench or
+# test file. Run as a test: cmake -DSOURCE_DIR=... -P check_layering.cmake
+cmake_minimum_required(VERSION 3.25)
+set(layers core hardware stats loop config engine report)
+set(plugin_layers core hardware stats loop config)
+set(violations "")
+
+function(check_file file allowed_framework allowed_other)
+  file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\".*" "\\1" inc "${line}")
+    if(inc MATCHES "^framework/([a-z_]+)/")
+      set(layer "${CMAKE_MATCH_1}")
+      if(NOT layer IN_LIST allowed_framework)
+        list(APPEND violations "${file}: includes ${inc}")
+      endif()
+    elseif(inc MATCHES "^([a-z_]+)/")
+      set(top "${CMAKE_MATCH_1}")
+      if(NOT top IN_LIST allowed_other)
+        list(APPEND violations "${file}: includes ${inc}")
+      endif()
+    endif()
+  endforeach()
+  set(violations "${violations}" PARENT_SCOPE)
+endfunction()
+
+set(index 0)
+foreach(layer IN LISTS layers)
+  math(EXPR index "${index} + 1")
+  list(SUBLIST layers 0 ${index} below)
+  file(GLOB files "${SOURCE_DIR}/framework/${layer}/*.hpp" "${SOURCE_DIR}/framework/${layer}/*.cpp")
+  foreach(f IN LISTS files)
+    check_file("${f}" "${below}" "")
+  endforeach()
+endforeach()
+
+foreach(dir strategies plants)
+  file(GLOB files "${SOURCE_DIR}/${dir}/*.hpp" "${SOURCE_DIR}/${dir}/*.cpp")
+  foreach(f IN LISTS files)
+    check_file("${f}" "${plugin_layers}" "${dir}")
+  endforeach()
+endforeach()
+
+file(GLOB files "${SOURCE_DIR}/render/*.hpp" "${SOURCE_DIR}/render/*.cpp")
+foreach(f IN LISTS files)
+  check_file("${f}" "core" "render")
+endforeach()
+
+list(LENGTH violations n)
+if(n GREATER 0)
+  list(JOIN violations "\n  " text)
+  message(FATAL_ERROR "layering rule broken (framework/README.md):\n  ${text}")
+endif()
+message(STATUS "layering: every include follows the rule")

@@ -1,0 +1,628 @@
+#include "framework/config/config.hpp"
+
+#include "framework/loop/metrics.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace poltrack {
+
+std::string FigureOptions::validate() const {
+  if (animation && size % 2 != 0)
+    return fmt::format("size {} is odd: an animation (H.264, yuv420p) needs an even width and height", size);
+  return {};
+}
+
+namespace {
+
+// Labels and variant names become file names and CSV fields.
+constexpr std::string_view kNameRule =
+    "a name may only hold letters, digits and '_', '-', '.', '+', '=', '[', ']'";
+bool valid_name(const std::string& n) {
+  if (n.empty() || n.size() > 100 || n.find_first_not_of('.') == std::string::npos) return false;
+  for (char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::string_view("_-.+=[]").find(c) != std::string_view::npos))
+      return false;
+  return true;
+}
+
+struct TopOptions {
+  std::string experiment;
+  std::string description;
+  std::int64_t seed = 1;
+  std::int64_t trials = 100;
+  std::string baseline;
+  std::string validate() const {
+    if (experiment.empty()) return "experiment name must not be empty";
+    if (experiment.find_first_not_of('.') == std::string::npos) return "experiment name must not be only dots";
+    for (char c : experiment)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+        return "experiment name may only hold letters, digits, '_', '-' and '.'";
+    return {};
+  }
+};
+
+const Schema<TopOptions>& top_schema() {
+  static const Schema<TopOptions> s = [] {
+    Schema<TopOptions> s;
+    s.text("experiment", &TopOptions::experiment, "name; outputs go to results/<name>/")
+        .text("description", &TopOptions::description, "free text, copied to the manifest")
+        .integer("seed", &TopOptions::seed, "", "master seed of all random streams", between(0, 9.007199254740991e15))
+        .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and sweep point", between(1, 1e9))
+        .text("baseline", &TopOptions::baseline, "label of the strategy paired comparisons refer to (default: the first)")
+        .require("experiment");
+    return s;
+  }();
+  return s;
+}
+
+struct ClockOptions {
+  std::int64_t periods = 1000;
+  double period = 1e-6;
+  std::string validate() const { return {}; }
+};
+
+const Schema<ClockOptions>& clock_schema() {
+  static const Schema<ClockOptions> s = [] {
+    Schema<ClockOptions> s;
+    s.integer("periods", &ClockOptions::periods, "periods", "loop periods per trial", between(1, 1e8))
+        .number("period", &ClockOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false});
+    return s;
+  }();
+  return s;
+}
+
+const Schema<StopRule>& stop_schema() {
+  static const Schema<StopRule> s = [] {
+    std::vector<std::string> metrics;
+    for (std::size_t m = 0; m < kMetricCount; ++m) metrics.emplace_back(metric_info(static_cast<Metric>(m)).name);
+    Schema<StopRule> s;
+    s.choice("metric", &StopRule::metric, metrics, "the metric whose mean must be known well enough")
+        .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean", positive())
+        .integer("batch", &StopRule::batch, "count", "trials added per batch", between(1, 1e9))
+        .integer("max_trials", &StopRule::max_trials, "count", "cap on trials per strategy and point", between(1, 1e9))
+        .require("metric")
+        .require("half_width");
+    return s;
+  }();
+  return s;
+}
+
+const Schema<StageParams>& stage_schema() {
+  static const Schema<StageParams> s = [] {
+    Schema<StageParams> s;
+    s.number("v_pi", &StageParams::v_pi, "V", "voltage for a 180 degree TE/TM phase shift (non-zero)")
+        .number("v0", &StageParams::v0, "V", "voltage converting all power TE -> TM (non-zero)")
+        .number("va_bias", &StageParams::va_bias, "V", "bias of electrode A")
+        .number("vc_bias", &StageParams::vc_bias, "V", "bias of electrode C");
+    return s;
+  }();
+  return s;
+}
+
+const Schema<PolarimeterOptions>& polarimeter_schema() {
+  static const Schema<PolarimeterOptions> s = [] {
+    Schema<PolarimeterOptions> s;
+    s.number("noise", &PolarimeterOptions::noise, "rad", "angular noise per tangent axis", at_least(0))
+        .number_alias("noise_deg", &PolarimeterOptions::noise, "deg", 3.14159265358979323846 / 180.0,
+                      "the same in degrees", at_least(0));
+    return s;
+  }();
+  return s;
+}
+
+const Schema<CalibrationOptions>& calibration_schema() {
+  static const Schema<CalibrationOptions> s = [] {
+    Schema<CalibrationOptions> s;
+    s.number("error_mean", &CalibrationOptions::error_mean, "V", "mean error of each estimated device parameter")
+        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error", at_least(0));
+    return s;
+  }();
+  return s;
+}
+
+std::vector<std::string> metric_names() {
+  std::vector<std::string> out;
+  for (std::size_t m = 0; m < kMetricCount; ++m) out.emplace_back(metric_info(static_cast<Metric>(m)).name);
+  return out;
+}
+
+const Schema<FigureOptions>& figure_schema() {
+  static const Schema<FigureOptions> s = [] {
+    Schema<FigureOptions> s;
+    s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
+        .flag("timeseries", &FigureOptions::timeseries, "the paper's time-series figure per traced trial")
+        .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
+        .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
+        .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
+        .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
+        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
+        .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
+        .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
+        .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
+        .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
+        .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
+        .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
+        .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
+                 between(0, 1e9));
+    return s;
+  }();
+  return s;
+}
+
+// Every key the top level of an experiment file may hold.
+std::vector<std::string> top_level_keys() {
+  std::vector<std::string> k = top_schema().names();
+  for (const auto& c : clock_schema().names()) k.push_back(c);
+  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render"}) k.emplace_back(x);
+  return k;
+}
+
+struct Section {
+  Entries entries;
+  YAML::Mark mark = YAML::Mark::null_mark();
+  bool present = false;
+};
+
+Section section_of(const YAML::Node& n, const Where& w) {
+  Section s;
+  if (!n.IsDefined()) return s;
+  s.entries = entries_of(n, w);
+  s.mark = n.Mark();
+  s.present = true;
+  return s;
+}
+
+Section overlay_section(const Section& base, const Section& patch) {
+  if (!patch.present) return base;
+  if (!base.present) return patch;
+  return {overlay(base.entries, patch.entries), patch.mark, true};
+}
+
+// A plugin section: `key: name` picks the plugin; the other keys are its parameters.
+// A variant naming another plugin starts from that plugin's defaults.
+Section overlay_plugin(const Section& base, const Section& patch, std::string_view key) {
+  if (patch.present && base.present) {
+    const YAML::Node* a = find_entry(base.entries, key);
+    const YAML::Node* b = find_entry(patch.entries, key);
+    if (a && b && a->IsScalar() && b->IsScalar() && a->Scalar() != b->Scalar()) return patch;
+  }
+  return overlay_section(base, patch);
+}
+
+template <class Product>
+Built<Product> build_plugin(const Section& s, std::string_view key, const PluginRegistry<Product>& reg,
+                            const Where& w, std::string& name_out) {
+  if (!s.present) w.fail(s.mark, fmt::format("missing required section (give '{}: NAME')", key));
+  const YAML::Node* name = find_entry(s.entries, key);
+  if (!name) w.child(key).fail(s.mark, fmt::format("missing required key; valid: {}", join_names(reg.names())));
+  name_out = parse_text(*name, w.child(key));
+  const Plugin<Product>& plugin = reg.find(name_out, w.child(key), *name);
+  Entries params;
+  for (const auto& e : s.entries)
+    if (e.first.Scalar() != key) params.push_back(e);
+  return plugin.build(params, w, s.mark);
+}
+
+DeviceOptions parse_device(const Section& s, const Where& w) {
+  DeviceOptions d;
+  if (!s.present) return d;
+  check_keys(s.entries, {"stages", "v_limit", "initial"}, w, "device");
+  if (const YAML::Node* st = find_entry(s.entries, "stages")) {
+    const Where ws = w.child("stages");
+    if (!st->IsSequence() || st->size() == 0 || st->size() > static_cast<std::size_t>(kMaxStages))
+      ws.fail(*st, fmt::format("expected a list of 1 to {} stages", kMaxStages));
+    d.stages.clear();
+    for (std::size_t i = 0; i < st->size(); ++i) {
+      const YAML::Node n = (*st)[i];
+      StageParams p;
+      stage_schema().apply(entries_of(n, ws.index(i)), ws.index(i), n.Mark(), p, "a stage");
+      d.stages.push_back(p);
+    }
+  }
+  if (const YAML::Node* v = find_entry(s.entries, "v_limit"))
+    d.v_limit = parse_number(*v, w.child("v_limit"), Range{0.0, 1e4, true, false});
+  if (const YAML::Node* v = find_entry(s.entries, "initial")) {
+    d.initial = parse_numbers(*v, w.child("initial"), any_finite());
+    if (d.initial.size() != 2 * d.stages.size())
+      w.child("initial").fail(*v, fmt::format("expected {} voltages (Va, Vc per stage), got {}",
+                                              2 * d.stages.size(), d.initial.size()));
+    for (double x : d.initial)
+      if (std::abs(x) > d.v_limit)
+        w.child("initial").fail(*v, fmt::format("voltage {} V is beyond v_limit {} V", x, d.v_limit));
+  }
+  return d;
+}
+
+struct RawScenario {
+  std::optional<YAML::Node> start_sop;
+  Section drift, targets, device, polarimeter, calibration;
+  YAML::Mark mark = YAML::Mark::null_mark();
+};
+
+RawScenario raw_scenario(const YAML::Node& n, const Where& w) {
+  RawScenario r;
+  if (!n.IsDefined()) return r;
+  r.mark = n.Mark();
+  const Entries e = entries_of(n, w);
+  check_keys(e, {"start_sop", "drift", "targets", "device", "polarimeter", "calibration"}, w, "scenario");
+  if (const YAML::Node* x = find_entry(e, "start_sop")) r.start_sop = *x;
+  auto sec = [&](std::string_view key) {
+    const YAML::Node* x = find_entry(e, key);
+    return x ? section_of(*x, w.child(key)) : Section{};
+  };
+  r.drift = sec("drift");
+  r.targets = sec("targets");
+  r.device = sec("device");
+  r.polarimeter = sec("polarimeter");
+  r.calibration = sec("calibration");
+  return r;
+}
+
+RawScenario overlay_scenario(const RawScenario& base, const RawScenario& patch) {
+  RawScenario r = base;
+  if (patch.start_sop) r.start_sop = patch.start_sop;
+  r.drift = overlay_plugin(base.drift, patch.drift, "plant");
+  r.targets = overlay_plugin(base.targets, patch.targets, "plant");
+  r.device = overlay_section(base.device, patch.device);
+  r.polarimeter = overlay_section(base.polarimeter, patch.polarimeter);
+  r.calibration = overlay_section(base.calibration, patch.calibration);
+  return r;
+}
+
+// Builds a scenario. With `partial`, plugin sections that do not name their plant
+// are skipped instead of required: that checks a base scenario that variants
+// complete, at the base's own key paths.
+ScenarioSpec build_scenario(const RawScenario& r, const YAML::Mark& where_mark, const Where& w,
+                            const Registry& reg, bool partial = false) {
+  ScenarioSpec s;
+  if (r.start_sop) s.start_sop = parse_sop(*r.start_sop, w.child("start_sop"));
+  Section drift = r.drift, targets = r.targets;
+  if (!drift.present) drift.mark = where_mark;
+  if (!targets.present) targets.mark = where_mark;
+  auto named = [](const Section& x) { return x.present && find_entry(x.entries, "plant"); };
+  if (!partial || named(drift)) s.drift = build_plugin(drift, "plant", reg.drifts, w.child("drift"), s.drift_name);
+  if (!partial || named(targets))
+    s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
+  s.device = parse_device(r.device, w.child("device"));
+  if (r.polarimeter.present)
+    polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark,
+                               s.polarimeter, "polarimeter");
+  if (r.calibration.present)
+    calibration_schema().apply(r.calibration.entries, w.child("calibration"), r.calibration.mark,
+                               s.calibration, "calibration");
+  return s;
+}
+
+// One strategy entry, parsed with whatever sweep context `wi` carries.
+StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Registry& reg,
+                            const YAML::Node*& label_node) {
+  const Entries e = entries_of(item, wi);
+  const YAML::Node* name = find_entry(e, "strategy");
+  if (!name) wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
+  StrategySpec spec;
+  spec.name = parse_text(*name, wi.child("strategy"));
+  const Plugin<Strategy>& plugin = reg.strategies.find(spec.name, wi.child("strategy"), *name);
+  Entries params;
+  label_node = nullptr;
+  for (const auto& kv : e) {
+    if (kv.first.Scalar() == "strategy") continue;
+    if (kv.first.Scalar() == "label") {
+      label_node = &kv.second;
+      continue;
+    }
+    params.push_back(kv);
+  }
+  spec.built = plugin.build(params, wi, item.Mark());
+  if (label_node) {
+    spec.label = parse_text(*label_node, Where{wi.file, wi.path}.child("label"));
+    if (!valid_name(spec.label))
+      wi.child("label").fail(*label_node, fmt::format("'{}': {}", spec.label, kNameRule));
+  } else {
+    spec.label = spec.name + (spec.built.oracle && spec.name != "oracle" ? "[oracle]" : "");
+  }
+  return spec;
+}
+
+// The strategy list, each entry multiplied out over its own parameter sweeps.
+std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, const Registry& reg,
+                                           std::vector<std::string>& axis_names,
+                                           std::map<std::string, ExperimentConfig::AxisInfo>& axis_info) {
+  if (!n.IsSequence() || n.size() == 0)
+    w.fail(n, fmt::format("expected a non-empty list of strategies; valid: {}", join_names(reg.strategies.names())));
+  std::vector<StrategySpec> out;
+  std::set<std::string> labels;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const YAML::Node item = n[i];
+    SweepContext sweep;
+    const Where wi = w.index(i).with_sweep(&sweep);
+    const YAML::Node* label_node = nullptr;
+    const StrategySpec first = build_strategy(item, wi, reg, label_node);
+    const std::string base = label_node ? first.label : first.name;
+    std::vector<std::string> params, names;
+    for (const SweepAxis& a : sweep.axes()) {
+      params.push_back(a.path.substr(wi.path.size() + 1));
+      names.push_back(base + "." + params.back());
+      axis_info[names.back()] = {a.unit, a.scale};
+    }
+    for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+      StrategySpec spec = first;
+      if (!sweep.axes().empty()) {
+        const std::vector<std::size_t> c = sweep.combination(k);
+        sweep.assign(c);
+        spec = build_strategy(item, wi, reg, label_node);
+        for (std::size_t a = 0; a < c.size(); ++a) {
+          const std::string& v = sweep.axes()[a].texts[c[a]];
+          spec.axes.push_back({names[a], v});
+          spec.label += "[" + params[a] + "=" + v + "]";
+        }
+      }
+      if (!valid_name(spec.label))
+        wi.fail(item, fmt::format("the strategy label '{}' made from the sweep values is not valid: {}", spec.label, kNameRule));
+      if (!labels.insert(spec.label).second)
+        wi.child("label").fail(label_node ? *label_node : item,
+                               fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
+      out.push_back(std::move(spec));
+    }
+    for (const auto& nm : names)
+      if (std::find(axis_names.begin(), axis_names.end(), nm) == axis_names.end()) axis_names.push_back(nm);
+  }
+  return out;
+}
+
+// "variants[1].scenario.drift.speed" -> "drift.speed"; top-level keys keep their name.
+std::string scenario_axis_name(const std::string& path) {
+  const auto pos = path.rfind("scenario.");
+  return pos == std::string::npos ? path : path.substr(pos + 9);
+}
+
+// The sweep points of one variant: every combination of its scenario and clock axes.
+void build_points(const std::string& variant, const std::string& description, const Entries& top,
+                  const YAML::Mark& top_mark, const RawScenario& raw, const YAML::Mark& scen_mark,
+                  const Where& scen_where, const std::vector<StrategySpec>& strategies,
+                  const Registry& reg, ExperimentConfig& cfg) {
+  SweepContext sweep;
+  const Where wt = Where{scen_where.file, ""}.with_sweep(&sweep);
+  const Where ws = scen_where.with_sweep(&sweep);
+  auto build = [&](SweepPoint& p) {
+    ClockOptions clock;
+    clock_schema().apply(top, wt, top_mark, clock, "the experiment", top_level_keys());
+    p.clock.periods = clock.periods;
+    p.clock.period_s = clock.period;
+    p.scenario = build_scenario(raw, scen_mark, ws, reg);
+  };
+  SweepPoint first;
+  build(first);
+  for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+    SweepPoint p;
+    if (sweep.axes().empty()) {
+      p = first;
+    } else {
+      const std::vector<std::size_t> c = sweep.combination(k);
+      sweep.assign(c);
+      build(p);
+      for (std::size_t a = 0; a < c.size(); ++a) {
+        const SweepAxis& ax = sweep.axes()[a];
+        p.axes.push_back({scenario_axis_name(ax.path), ax.texts[c[a]]});
+        cfg.axis_info[p.axes.back().axis] = {ax.unit, ax.scale};
+      }
+    }
+    p.variant = variant;
+    p.description = description;
+    p.strategies = strategies;
+    for (const auto& av : p.axes)
+      if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), av.axis) == cfg.axis_names.end())
+        cfg.axis_names.push_back(av.axis);
+    cfg.points.push_back(std::move(p));
+  }
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+nlohmann::json sop_json(const Stokes& s) { return {s.x(), s.y(), s.z()}; }
+
+}  // namespace
+
+namespace {
+
+nlohmann::json axes_json(const std::vector<AxisValue>& axes) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& a : axes) j[a.axis] = a.value;
+  return j;
+}
+
+nlohmann::json point_json(const SweepPoint& p) {
+  nlohmann::json jv;
+  jv["variant"] = p.variant;
+  jv["axes"] = axes_json(p.axes);
+  jv["periods"] = p.clock.periods;
+  jv["period_s"] = p.clock.period_s;
+  const ScenarioSpec& s = p.scenario;
+  auto& js = jv["scenario"];
+  js["start_sop"] = sop_json(s.start_sop);
+  js["drift"] = s.drift.params;
+  js["drift"]["plant"] = s.drift_name;
+  js["targets"] = s.targets.params;
+  js["targets"]["plant"] = s.targets_name;
+  js["device"]["v_limit_V"] = s.device.v_limit;
+  js["device"]["initial_V"] = s.device.initial;
+  for (const auto& st : s.device.stages) js["device"]["stages"].push_back(stage_schema().to_json(st));
+  js["polarimeter"] = polarimeter_schema().to_json(s.polarimeter);
+  js["calibration"] = calibration_schema().to_json(s.calibration);
+  for (const auto& st : p.strategies) {
+    nlohmann::json q = st.built.params;
+    q["strategy"] = st.name;
+    q["label"] = st.label;
+    q["oracle"] = st.built.oracle;
+    q["axes"] = axes_json(st.axes);
+    jv["strategies"].push_back(q);
+  }
+  return jv;
+}
+
+}  // namespace
+
+void normalize(ExperimentConfig& cfg) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : cfg.points) points.push_back(point_json(p));
+  // The identity: everything that fixes a trial's numbers, and nothing else, so a
+  // store can be resumed or extended with more trials, another stopping rule or
+  // other traces, and is refused for anything else.
+  nlohmann::json id;
+  id["experiment"] = cfg.experiment;
+  id["seed"] = cfg.seed;
+  id["points"] = points;
+  cfg.identity = fmt::format("{:016x}", fnv1a(id.dump()));
+
+  nlohmann::json j;
+  j["experiment"] = cfg.experiment;
+  j["description"] = cfg.description;
+  j["seed"] = cfg.seed;
+  j["trials"] = cfg.trials;
+  j["traces"] = cfg.traces;
+  j["baseline"] = cfg.baseline;
+  j["axes"] = cfg.axis_names;
+  if (cfg.stop.enabled) j["stop"] = stop_schema().to_json(cfg.stop);
+  if (cfg.render.enabled) j["render"] = figure_schema().to_json(cfg.render);
+  j["points"] = points;
+  cfg.normalized = j;
+  cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
+}
+
+ExperimentConfig parse_experiment(const std::string& text, const std::string& file,
+                                  const Registry& reg, const Overrides& ov) {
+  const Where root{file, ""};
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    root.fail(e.mark, "not valid YAML: " + e.msg);
+  }
+  if (!doc.IsDefined() || doc.IsNull()) root.fail(YAML::Mark::null_mark(), "the file is empty");
+  const Entries e = entries_of(doc, root);
+
+  TopOptions top;
+  top_schema().apply(e, root, doc.Mark(), top, "the experiment", top_level_keys());
+  ExperimentConfig cfg;
+  cfg.file = file;
+  cfg.experiment = top.experiment;
+  cfg.description = top.description;
+  cfg.seed = static_cast<std::uint64_t>(top.seed);
+  cfg.trials = top.trials;
+  cfg.baseline = top.baseline;
+  if (ov.trials) {
+    if (*ov.trials < 1 || *ov.trials > 1000000000)
+      throw InputError(fmt::format("--trials: must be >= 1 and <= 1e9, got {}", *ov.trials));
+    cfg.trials = *ov.trials;
+  }
+  if (ov.seed) cfg.seed = *ov.seed;
+
+  if (const YAML::Node* t = find_entry(e, "traces")) {
+    const Where wt = root.child("traces");
+    if (!t->IsSequence()) wt.fail(*t, "expected a list of trial indices");
+    std::set<std::int64_t> seen;
+    for (std::size_t i = 0; i < t->size(); ++i) {
+      const std::int64_t k = parse_integer((*t)[i], wt.index(i), at_least(0));
+      if (seen.insert(k).second) cfg.traces.push_back(k);
+    }
+  }
+  if (const YAML::Node* rd = find_entry(e, "render")) {
+    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->Mark(), cfg.render, "render");
+    cfg.render.enabled = true;
+  }
+  if (const YAML::Node* st = find_entry(e, "stop")) {
+    stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->Mark(), cfg.stop, "stop");
+    cfg.stop.enabled = true;
+  }
+
+  const YAML::Node* scen = find_entry(e, "scenario");
+  const RawScenario base = scen ? raw_scenario(*scen, root.child("scenario")) : RawScenario{};
+  const YAML::Mark scen_mark = scen ? scen->Mark() : doc.Mark();
+  const YAML::Node* strategies = find_entry(e, "strategies");
+  const YAML::Node* variants = find_entry(e, "variants");
+  std::vector<std::string> strategy_axes;
+
+  if (!variants) {
+    if (!strategies) root.child("strategies").fail(doc, "missing required key");
+    const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
+    build_points("default", "", e, doc.Mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
+  } else {
+    {
+      // Errors in the base scenario are reported at its own key paths, not as a variant's.
+      SweepContext discover;
+      build_scenario(base, scen_mark, root.child("scenario").with_sweep(&discover), reg, true);
+    }
+    const Where wv = root.child("variants");
+    if (!variants->IsSequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < variants->size(); ++i) {
+      const YAML::Node item = (*variants)[i];
+      const Where wi = wv.index(i);
+      const Entries ve = entries_of(item, wi);
+      check_keys(ve, {"name", "description", "scenario", "strategies"}, wi, "a variant");
+      const YAML::Node* name = find_entry(ve, "name");
+      if (!name) wi.child("name").fail(item, "missing required key");
+      const std::string vname = parse_text(*name, wi.child("name"));
+      if (!valid_name(vname)) wi.child("name").fail(*name, fmt::format("'{}': {}", vname, kNameRule));
+      if (!names.insert(vname).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", vname));
+      std::string vdesc;
+      if (const YAML::Node* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
+      const YAML::Node* vs = find_entry(ve, "scenario");
+      const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
+      std::vector<StrategySpec> list;
+      if (const YAML::Node* vst = find_entry(ve, "strategies")) {
+        list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes, cfg.axis_info);
+      } else {
+        if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
+        list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
+      }
+      build_points(vname, vdesc, e, doc.Mark(), overlay_scenario(base, patch), item.Mark(), wi.child("scenario"),
+                   list, reg, cfg);
+    }
+  }
+  for (const auto& a : strategy_axes)
+    if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), a) == cfg.axis_names.end()) cfg.axis_names.push_back(a);
+  if (cfg.points.size() >= (1u << 24))
+    root.fail(doc, fmt::format("{} sweep points: at most 16777215 are supported", cfg.points.size()));
+
+  if (!cfg.baseline.empty()) {
+    for (const SweepPoint& p : cfg.points) {
+      bool found = false;
+      for (const auto& s : p.strategies) found = found || s.label == cfg.baseline;
+      if (!found) {
+        std::vector<std::string> labels;
+        for (const auto& s : p.strategies) labels.push_back(s.label);
+        root.child("baseline").fail(*find_entry(e, "baseline"),
+                                    fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}", cfg.baseline,
+                                                p.variant, join_names(labels)));
+      }
+    }
+  }
+  if (cfg.stop.enabled && cfg.stop.max_trials < cfg.trials)
+    root.child("stop").child("max_trials").fail(*find_entry(e, "stop"),
+                                                 fmt::format("must be >= trials ({})", cfg.trials));
+  normalize(cfg);
+  return cfg;
+}
+
+ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {
+  if (std::filesystem::is_directory(path))
+    throw InputError(fmt::format("{}: is a directory, not a configuration file", path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open the configuration file", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("{}: cannot read the configuration file", path));
+  return parse_experiment(ss.str(), path, reg, ov);
+}
+
+}  // namespace poltrack

@@ -1,0 +1,148 @@
+// Experiment configuration: the YAML schema, its validation, and the resolved
+// (normalized) form the runner and the manifests use. The schema is documented
+// in README.md ("Experiment configuration").
+//
+// A file holds one experiment; `variants` name versions of it that override parts
+// of `scenario` (key by key) or replace `strategies`. Without `variants` the
+// experiment has one variant called "default". Scalars may be sweeps (sweep.hpp):
+// scenario and clock axes multiply a variant into sweep points; strategy-parameter
+// axes multiply a strategy into several at every point. Loading validates every
+// value and throws InputError (file:line:col: key: message) before anything runs.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "framework/hardware/device.hpp"
+#include "framework/loop/plant.hpp"
+#include "framework/hardware/polarimeter.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/config/sweep.hpp"
+
+namespace poltrack {
+
+// Error of the strategy's estimated device parameters: each estimated parameter is
+// the true one plus error_mean + error_sd * N(0, 1), drawn from the calibration
+// stream (the reference code: 0.1 (N(0,1) - 0.5), i.e. mean -0.05 V, sd 0.1 V).
+struct CalibrationOptions {
+  double error_mean = -0.05;  // V
+  double error_sd = 0.1;      // V
+  std::string validate() const { return {}; }
+};
+
+struct DeviceOptions {
+  std::vector<StageParams> stages{StageParams{}};
+  double v_limit = 70.0;         // V
+  std::vector<double> initial;   // V, 2 per stage (Va, Vc); empty = all zero
+};
+
+struct ScenarioSpec {
+  Stokes start_sop{0.0, 0.0, 1.0};
+  std::string drift_name, targets_name;
+  Built<Drift> drift;
+  Built<TargetSchedule> targets;
+  DeviceOptions device;
+  PolarimeterOptions polarimeter;
+  CalibrationOptions calibration;
+};
+
+// The value of one sweep axis at a point or for a strategy.
+struct AxisValue {
+  std::string axis;   // axis name, e.g. "drift.speed" or "hybrid.eps"
+  std::string value;  // as written in outputs
+};
+
+struct StrategySpec {
+  std::string label;  // unique within a point; names the strategy in outputs
+  std::string name;   // registry name
+  Built<Strategy> built;
+  std::vector<AxisValue> axes;  // strategy-parameter sweep values
+};
+
+// One sweep point: a variant with one combination of its scenario axes. All
+// strategies at a point see the same trials (common random numbers); the point's
+// index keys the random streams.
+struct SweepPoint {
+  std::string variant;
+  std::string description;
+  std::vector<AxisValue> axes;  // scenario (and clock) sweep values
+  TrialClock clock;
+  ScenarioSpec scenario;
+  std::vector<StrategySpec> strategies;
+};
+
+// Optional stopping rule: after the first `trials` trials, add batches of
+// `batch` trials at a point while any strategy's 95% CI half-width of `metric`
+// exceeds `half_width`, up to `max_trials`.
+struct StopRule {
+  bool enabled = false;
+  std::string metric;
+  double half_width = 0.0;
+  std::int64_t batch = 50;
+  std::int64_t max_trials = 10000;
+  std::string validate() const { return {}; }
+};
+
+// Figures `poltrack run` draws at the end from the results folder (render/),
+// as `poltrack render` would. Not part of the configuration's identity.
+struct FigureOptions {
+  bool enabled = false;        // a `render:` section is present
+  bool sphere = true;          // one Poincaré sphere per traced trial
+  bool timeseries = true;      // the paper's time-series figure per traced trial
+  std::int64_t size = 800;     // pixels
+  double azimuth = 35.0;       // deg
+  double elevation = 25.0;     // deg
+  double point_size = 4.0;     // pixels
+  std::int64_t samples = 4;    // supersampling per axis
+  bool comparison = true;      // a metric against each sweep axis, 95% CI bands, per strategy
+  std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
+  bool ecdf = true;            // ECDF of periods-to-recover after target changes, per point
+  bool animation = false;      // an MP4 of each traced trial on the sphere (needs ffmpeg)
+  std::int64_t frames = 300;   // of each animation
+  std::int64_t fps = 30;       // frames per second
+  std::int64_t trail = 0;      // periods of trajectory shown behind the current one; 0 = all
+  std::string validate() const;
+};
+
+struct ExperimentConfig {
+  std::string file;
+  std::string experiment;
+  std::string description;
+  std::uint64_t seed = 1;
+  std::int64_t trials = 100;
+  std::vector<std::int64_t> traces;  // trial indices whose per-period traces are written
+  std::string baseline;              // label paired comparisons refer to ("" = first strategy)
+  StopRule stop;
+  FigureOptions render;
+  std::vector<SweepPoint> points;
+  std::vector<std::string> axis_names;  // every axis, in order of appearance
+  struct AxisInfo {
+    std::string unit;   // of the swept parameter ("" if unitless)
+    std::string scale;  // "list", "linear" or "log", as the config swept it
+  };
+  std::map<std::string, AxisInfo> axis_info;  // by axis name
+
+  nlohmann::json normalized;  // the resolved configuration, for manifests
+  std::string hash;           // FNV-1a 64 of normalized, hex
+  std::string identity;       // hash of what determines a trial's numbers (not trials, stop, traces)
+};
+
+struct Overrides {
+  std::optional<std::int64_t> trials;
+  std::optional<std::uint64_t> seed;
+};
+
+ExperimentConfig load_experiment(const std::string& path, const Registry& registry,
+                                 const Overrides& overrides = {});
+
+// The same from YAML text; `file` names it in messages.
+ExperimentConfig parse_experiment(const std::string& yaml_text, const std::string& file,
+                                  const Registry& registry, const Overrides& overrides = {});
+
+// Builds the normalized JSON and hash of cfg (done by the loaders).
+void normalize(ExperimentConfig& cfg);
+
+}  // namespace poltrack

@@ -1,0 +1,102 @@
+// Registries of strategies and plants by name. The config loader validates
+// against them and `poltrack list` prints them, so the two never disagree.
+//
+// A plugin is a name, a line of documentation, its parameters, and a build
+// function that validates a config section and returns a factory that makes a
+// fresh instance per trial. Registries are filled once at start-up and then
+// only read; reading is thread-safe.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "framework/loop/plant.hpp"
+#include "framework/config/schema.hpp"
+#include "framework/loop/strategy.hpp"
+
+namespace poltrack {
+
+template <class Product>
+struct Built {
+  std::function<std::unique_ptr<Product>(const StrategyContext&)> make;
+  nlohmann::json params;  // normalized parameters, for manifests
+  bool oracle = false;    // reads true state (oracle strategy or oracle gradient)
+};
+
+template <class Product>
+struct Plugin {
+  std::string name;
+  std::string doc;
+  std::vector<ParamInfo> params;
+  std::function<Built<Product>(const Entries&, const Where&, const YAML::Mark&)> build;
+};
+
+// A plugin from a Schema and a maker(options, context). `oracle_of` tells from the
+// options whether the product reads true state.
+template <class Product, class Opt, class Maker>
+Plugin<Product> make_plugin(std::string name, std::string doc, Schema<Opt> schema, Maker maker,
+                            std::function<bool(const Opt&)> oracle_of = {}) {
+  Plugin<Product> p;
+  p.name = name;
+  p.doc = std::move(doc);
+  p.params = schema.describe();
+  p.build = [schema, maker, oracle_of, name](const Entries& e, const Where& w,
+                                             const YAML::Mark& at) {
+    Opt opt{};
+    schema.apply(e, w, at, opt, "'" + name + "'");
+    Built<Product> b;
+    b.params = schema.to_json(opt);
+    b.oracle = oracle_of ? oracle_of(opt) : false;
+    b.make = [opt, maker](const StrategyContext& ctx) -> std::unique_ptr<Product> {
+      return maker(opt, ctx);
+    };
+    return b;
+  };
+  return p;
+}
+
+template <class Product>
+class PluginRegistry {
+ public:
+  explicit PluginRegistry(std::string kind) : kind_(std::move(kind)) {}
+
+  void add(Plugin<Product> p) {
+    const std::string name = p.name;
+    plugins_.insert_or_assign(name, std::move(p));
+  }
+
+  // The plugin called `name`, or an InputError listing the valid names.
+  const Plugin<Product>& find(const std::string& name, const Where& w, const YAML::Node& at) const {
+    auto it = plugins_.find(name);
+    if (it == plugins_.end()) {
+      const std::string near = closest_name(name, names());
+      w.fail(at, fmt::format("unknown {} '{}'{}; valid: {}", kind_, name,
+                             near.empty() ? "" : " (did you mean '" + near + "'?)",
+                             join_names(names())));
+    }
+    return it->second;
+  }
+
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& [n, _] : plugins_) out.push_back(n);
+    return out;
+  }
+  const std::map<std::string, Plugin<Product>>& all() const { return plugins_; }
+  const std::string& kind() const { return kind_; }
+
+ private:
+  std::string kind_;
+  std::map<std::string, Plugin<Product>> plugins_;
+};
+
+struct Registry {
+  PluginRegistry<Strategy> strategies{"strategy"};
+  PluginRegistry<Drift> drifts{"drift plant"};
+  PluginRegistry<TargetSchedule> targets{"target schedule"};
+};
+
+}  // namespace poltrack

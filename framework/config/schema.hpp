@@ -1,0 +1,318 @@
+// Schema<Options>: one description of an options struct that parses it from YAML
+// (unknown keys, types, ranges, choices, required keys), lists it for `poltrack
+// list`, and writes it back as normalized JSON for manifests.
+//
+//   struct HybridOptions { double eps = 0.1; std::string validate() const; };
+//   Schema<HybridOptions> s;
+//   s.number("eps", &HybridOptions::eps, "1", "switch to rotation above this chord", at_least(0));
+//
+// Options keep their defaults from the struct's member initializers. After all
+// keys are applied, Options::validate() (empty string = fine) checks relations
+// between fields. A Schema is immutable after construction; thread-safe to use.
+#pragma once
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "framework/config/input_error.hpp"
+#include "framework/config/sweep.hpp"
+#include "framework/core/stokes.hpp"
+
+namespace poltrack {
+
+// A YAML mapping's entries as (key node, value node), so overlays keep line numbers.
+// `layer` counts overlays: an entry from a variant outranks one from the base,
+// also when the two spell the same option differently (noise vs noise_deg).
+struct Entry {
+  YAML::Node first, second;
+  int layer = 0;
+};
+using Entries = std::vector<Entry>;
+
+inline Entries entries_of(const YAML::Node& map, const Where& where) {
+  Entries out;
+  if (!map.IsDefined() || map.IsNull()) return out;
+  if (!map.IsMap()) where.fail(map, "expected a mapping of keys to values");
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    for (const Entry& e : out)
+      if (it->first.IsScalar() && e.first.Scalar() == it->first.Scalar())
+        where.child(it->first.Scalar())
+            .fail(it->first, fmt::format("the key is given twice (first at line {})", e.first.Mark().line + 1));
+    out.push_back({it->first, it->second, 0});
+  }
+  return out;
+}
+
+// base with every key of patch replacing or adding to it.
+inline Entries overlay(Entries base, const Entries& patch) {
+  int layer = 0;
+  for (const auto& b : base) layer = std::max(layer, b.layer + 1);
+  for (const auto& p : patch) {
+    bool replaced = false;
+    for (auto& b : base)
+      if (b.first.Scalar() == p.first.Scalar()) {
+        b = {p.first, p.second, layer};
+        replaced = true;
+      }
+    if (!replaced) base.push_back({p.first, p.second, layer});
+  }
+  return base;
+}
+
+inline const YAML::Node* find_entry(const Entries& e, std::string_view key) {
+  for (const auto& x : e)
+    if (x.first.Scalar() == key) return &x.second;
+  return nullptr;
+}
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+  bool contains(double x) const {
+    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+  std::string describe() const {
+    std::string s;
+    if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", lo);
+    if (std::isfinite(hi)) s += fmt::format("{}{} {}", s.empty() ? "" : " and ", hi_open ? "<" : "<=", hi);
+    return s.empty() ? "finite" : s;
+  }
+};
+inline Range any_finite() { return {}; }
+inline Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+inline Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
+inline Range between(double lo, double hi) { return {lo, hi, false, false}; }
+
+struct ParamInfo {
+  std::string name, type, default_value, unit, doc;
+};
+
+// Parsing of single YAML scalars with located errors.
+double parse_number(const YAML::Node& n, const Where& w, const Range& r);
+std::int64_t parse_integer(const YAML::Node& n, const Where& w, const Range& r);
+bool parse_flag(const YAML::Node& n, const Where& w);
+std::string parse_text(const YAML::Node& n, const Where& w);
+std::string parse_choice(const YAML::Node& n, const Where& w, const std::vector<std::string>& choices);
+Stokes parse_sop(const YAML::Node& n, const Where& w);
+std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Range& r);
+
+// Rejects keys outside `known` with a "did you mean".
+void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w,
+                std::string_view what);
+
+template <class Opt>
+class Schema {
+ public:
+  using Member = std::variant<double Opt::*, std::int64_t Opt::*, bool Opt::*, std::string Opt::*,
+                              Stokes Opt::*, std::vector<Stokes> Opt::*, std::vector<std::string> Opt::*>;
+  struct Field {
+    std::string name;
+    Member member;
+    std::string unit;
+    std::string doc;
+    Range range;
+    std::vector<std::string> choices;
+    double scale = 1.0;  // value in the struct = value in the config * scale
+    bool alias = false;  // another spelling (unit) of an earlier field; not written back
+    bool required = false;
+
+    Field(std::string n, Member m, std::string u, std::string d, Range r = any_finite())
+        : name(std::move(n)), member(m), unit(std::move(u)), doc(std::move(d)), range(r) {}
+  };
+
+  Schema& number(std::string name, double Opt::*m, std::string unit, std::string doc,
+                 Range r = any_finite()) {
+    return add({std::move(name), m, std::move(unit), std::move(doc), r});
+  }
+  // The same member in another unit: config value * scale is stored; the range is
+  // stated in the alias's own unit.
+  Schema& number_alias(std::string name, double Opt::*m, std::string unit, double scale,
+                       std::string doc, Range r = any_finite()) {
+    Field f{std::move(name), m, std::move(unit), std::move(doc), r};
+    f.scale = scale;
+    f.alias = true;
+    return add(std::move(f));
+  }
+  Schema& integer(std::string name, std::int64_t Opt::*m, std::string unit, std::string doc,
+                  Range r = any_finite()) {
+    return add({std::move(name), m, std::move(unit), std::move(doc), r});
+  }
+  Schema& flag(std::string name, bool Opt::*m, std::string doc) {
+    return add({std::move(name), m, "", std::move(doc)});
+  }
+  Schema& choice(std::string name, std::string Opt::*m, std::vector<std::string> choices,
+                 std::string doc) {
+    Field f{std::move(name), m, "", std::move(doc)};
+    f.choices = std::move(choices);
+    return add(std::move(f));
+  }
+  // A non-empty list of names, each one of `choices` (a single name is a list of one).
+  Schema& choices(std::string name, std::vector<std::string> Opt::*m, std::vector<std::string> choices,
+                  std::string doc) {
+    Field f{std::move(name), m, "", std::move(doc)};
+    f.choices = std::move(choices);
+    return add(std::move(f));
+  }
+  Schema& text(std::string name, std::string Opt::*m, std::string doc) {
+    return add({std::move(name), m, "", std::move(doc)});
+  }
+  Schema& sop(std::string name, Stokes Opt::*m, std::string doc) {
+    return add({std::move(name), m, "", std::move(doc)});
+  }
+  Schema& sops(std::string name, std::vector<Stokes> Opt::*m, std::string doc) {
+    return add({std::move(name), m, "", std::move(doc)});
+  }
+  Schema& require(std::string_view name) {
+    for (auto& f : fields_)
+      if (f.name == name) f.required = true;
+    return *this;
+  }
+
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& f : fields_) out.push_back(f.name);
+    return out;
+  }
+
+  // Applies every entry to `opt`; `what` names the section in messages.
+  void apply(const Entries& entries, const Where& where, const YAML::Mark& section, Opt& opt,
+             std::string_view what, const std::vector<std::string>& also_known = {}) const {
+    std::vector<std::string> known = names();
+    for (const auto& k : also_known)
+      if (std::find(known.begin(), known.end(), k) == known.end()) known.push_back(k);
+    check_keys(entries, known, where, what);
+    std::vector<std::pair<const Field*, int>> seen;  // field set, and from which layer
+    for (const auto& [k, v, layer] : entries) {
+      const Field* f = field(k.Scalar());
+      if (!f) continue;  // one of also_known, handled by the caller
+      const Where w = where.child(f->name);
+      bool outranked = false;
+      for (const auto& [s, s_layer] : seen)
+        if (s->member == f->member) {
+          if (s_layer == layer) w.fail(k, fmt::format("sets the same value as '{}'", s->name));
+          outranked = outranked || s_layer > layer;
+        }
+      if (outranked) continue;
+      seen.emplace_back(f, layer);
+      set(*f, v, w, opt);
+    }
+    for (const auto& f : fields_)
+      if (f.required && !find_entry(entries, f.name))
+        where.child(f.name).fail(section, fmt::format("missing required key in {}", what));
+    if (const std::string err = opt.validate(); !err.empty()) where.fail(section, err);
+  }
+
+  std::vector<ParamInfo> describe() const {
+    const Opt defaults{};
+    std::vector<ParamInfo> out;
+    for (const auto& f : fields_) {
+      ParamInfo p{f.name, type_name(f), f.required ? "(required)" : json_of(f, defaults).dump(),
+                  f.unit, f.doc};
+      if (f.alias) p.default_value = "-";
+      if (!f.choices.empty())
+        p.type = (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +
+                 join_names(f.choices);
+      if (f.range.describe() != "finite" && (p.type == "number" || p.type == "integer"))
+        p.type += ", " + f.range.describe();
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+
+  nlohmann::json to_json(const Opt& o) const {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& f : fields_)
+      if (!f.alias) j[f.name] = json_of(f, o);
+    return j;
+  }
+
+ private:
+  Schema& add(Field f) {
+    fields_.push_back(std::move(f));
+    return *this;
+  }
+  const Field* field(std::string_view name) const {
+    for (const auto& f : fields_)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+
+  static std::string type_name(const Field& f) {
+    return std::visit(
+        [](auto m) -> std::string {
+          using T = std::remove_reference_t<decltype(std::declval<Opt>().*m)>;
+          if constexpr (std::is_same_v<T, double>) return "number";
+          else if constexpr (std::is_same_v<T, std::int64_t>) return "integer";
+          else if constexpr (std::is_same_v<T, bool>) return "boolean";
+          else if constexpr (std::is_same_v<T, std::string>) return "text";
+          else if constexpr (std::is_same_v<T, Stokes>) return "SOP [s1, s2, s3]";
+          else if constexpr (std::is_same_v<T, std::vector<std::string>>) return "list of names";
+          else return "list of SOPs";
+        },
+        f.member);
+  }
+
+  static nlohmann::json json_of(const Field& f, const Opt& o) {
+    return std::visit(
+        [&o](auto m) -> nlohmann::json {
+          const auto& x = o.*m;
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, Stokes>) return {x.x(), x.y(), x.z()};
+          else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
+            nlohmann::json a = nlohmann::json::array();
+            for (const auto& s : x) a.push_back({s.x(), s.y(), s.z()});
+            return a;
+          } else return x;
+        },
+        f.member);
+  }
+
+  static void set(const Field& f, const YAML::Node& v, const Where& w, Opt& o) {
+    std::visit(
+        [&](auto m) {
+          auto& x = o.*m;
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, double>) x = parse_number(v, w, f.range) * f.scale;
+          else if constexpr (std::is_same_v<T, std::int64_t>) x = parse_integer(v, w, f.range);
+          else if constexpr (std::is_same_v<T, bool>) x = parse_flag(v, w);
+          else if constexpr (std::is_same_v<T, Stokes>) x = parse_sop(v, w);
+          else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
+            if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
+            x.clear();
+            const Where plain{w.file, w.path};
+            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], plain.index(i)));
+          } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            x.clear();
+            const Where plain{w.file, w.path};
+            if (v.IsScalar()) {
+              x.push_back(parse_choice(v, plain, f.choices));
+            } else {
+              if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
+              for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_choice(v[i], plain.index(i), f.choices));
+            }
+          } else {
+            x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
+          }
+        },
+        f.member);
+    // An axis's unit, for outputs (after parsing: discovery creates the axis).
+    if (w.sweep && (std::holds_alternative<double Opt::*>(f.member) || std::holds_alternative<std::int64_t Opt::*>(f.member)))
+      w.sweep->note_unit(w.path, f.unit);
+  }
+
+  std::vector<Field> fields_;
+};
+
+}  // namespace poltrack

@@ -1,0 +1,107 @@
+#include "framework/config/sweep.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "framework/config/schema.hpp"
+
+namespace poltrack {
+
+bool SweepContext::is_sweep(const YAML::Node& n) {
+  if (n.IsSequence()) return true;
+  if (!n.IsMap()) return false;
+  return n["from"].IsDefined() || n["to"].IsDefined() || n["steps"].IsDefined();
+}
+
+namespace {
+
+SweepAxis make_axis(const YAML::Node& n, const Where& w) {
+  SweepAxis a;
+  a.path = w.path;
+  a.mark = n.Mark();
+  const Where plain{w.file, w.path};  // the range's own keys are not sweepable
+  if (n.IsSequence()) {
+    if (n.size() == 0) w.fail(n, "an empty list: a sweep needs at least one value");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const YAML::Node v = n[i];
+      if (!v.IsScalar()) plain.index(i).fail(v, "a sweep list holds single values");
+      a.values.push_back(v);
+      a.texts.push_back(v.Scalar());
+    }
+    return a;
+  }
+  const Entries e = entries_of(n, plain);
+  check_keys(e, {"from", "to", "steps", "scale"}, plain, "a range");
+  auto need = [&](const char* key) -> const YAML::Node& {
+    const YAML::Node* x = find_entry(e, key);
+    if (!x) plain.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
+    return *x;
+  };
+  const double from = parse_number(need("from"), plain.child("from"), any_finite());
+  const double to = parse_number(need("to"), plain.child("to"), any_finite());
+  const std::int64_t steps = parse_integer(need("steps"), plain.child("steps"), between(1, 100000));
+  std::string scale = "linear";
+  if (const YAML::Node* s = find_entry(e, "scale")) {
+    scale = parse_text(*s, plain.child("scale"));
+    if (scale != "linear" && scale != "log")
+      plain.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
+    if (scale == "log" && !(from > 0 && to > 0))
+      plain.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
+  }
+  a.scale = scale;
+  for (std::int64_t i = 0; i < steps; ++i) {
+    const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
+    double x = scale == "log" ? from * std::pow(to / from, f) : from + f * (to - from);
+    if (i == 0) x = from;
+    if (i == steps - 1 && steps > 1) x = to;
+    const std::string text = fmt::format("{}", x);
+    a.values.push_back(YAML::Node(text));
+    a.texts.push_back(text);
+  }
+  return a;
+}
+
+}  // namespace
+
+YAML::Node SweepContext::pick(const YAML::Node& n, const Where& w, YAML::Mark& mark) {
+  for (std::size_t i = 0; i < axes_.size(); ++i) {
+    if (axes_[i].path != w.path) continue;
+    const std::size_t k = assigning_ ? choice_[i] : 0;
+    const YAML::Node v = axes_[i].values[k];
+    mark = v.Mark().is_null() ? axes_[i].mark : v.Mark();
+    return v;
+  }
+  if (assigning_) w.fail(n, "internal error: a sweep axis appeared after discovery");
+  axes_.push_back(make_axis(n, w));
+  const YAML::Node v = axes_.back().values.front();
+  mark = v.Mark().is_null() ? axes_.back().mark : v.Mark();
+  return v;
+}
+
+void SweepContext::note_unit(const std::string& path, const std::string& unit) {
+  for (auto& a : axes_)
+    if (a.path == path) a.unit = unit;
+}
+
+void SweepContext::assign(const std::vector<std::size_t>& choice) {
+  choice_ = choice;
+  assigning_ = true;
+}
+
+std::size_t SweepContext::combinations() const {
+  std::size_t n = 1;
+  for (const auto& a : axes_) n *= a.values.size();
+  return n;
+}
+
+std::vector<std::size_t> SweepContext::combination(std::size_t k) const {
+  std::vector<std::size_t> c(axes_.size());
+  for (std::size_t i = axes_.size(); i-- > 0;) {
+    c[i] = k % axes_[i].values.size();
+    k /= axes_[i].values.size();
+  }
+  return c;
+}
+
+}  // namespace poltrack

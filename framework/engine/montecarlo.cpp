@@ -1,0 +1,133 @@
+#include "framework/engine/montecarlo.hpp"
+
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/parallel_pipeline.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+
+#include "framework/engine/atomic_file.hpp"
+#include "framework/engine/progress.hpp"
+#include "framework/engine/traces.hpp"
+#include "framework/stats/stats.hpp"
+
+namespace poltrack {
+namespace fs = std::filesystem;
+
+void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
+                const std::function<bool(const TrialKey&)>& trace,
+                const std::function<void(TrialResult&&)>& sink) {
+  if (keys.empty()) return;
+  const int n = threads > 0 ? threads : tbb::info::default_concurrency();
+  tbb::task_arena arena(n);
+  arena.execute([&] {
+    std::size_t next = 0;
+    tbb::parallel_pipeline(
+        static_cast<std::size_t>(4 * n),
+        tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
+                                         [&](tbb::flow_control& fc) -> TrialKey {
+                                           if (next == keys.size()) {
+                                             fc.stop();
+                                             return {};
+                                           }
+                                           return keys[next++];
+                                         }) &
+            tbb::make_filter<TrialKey, TrialResult>(
+                tbb::filter_mode::parallel, [&](const TrialKey& k) { return run_trial(cfg, k, trace(k)); }) &
+            tbb::make_filter<TrialResult, void>(tbb::filter_mode::serial_out_of_order,
+                                                [&](TrialResult r) { sink(std::move(r)); }));
+  });
+}
+
+namespace {
+
+// Whether a point needs more trials under the stopping rule.
+bool needs_more(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point, std::int64_t n) {
+  if (!cfg.stop.enabled || n >= cfg.stop.max_trials) return false;
+  Metric metric{};
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) metric = static_cast<Metric>(m);
+  for (const auto& values : store.metric(point, metric, n)) {
+    RunningMoments mom;
+    for (double v : values) mom.add(v);
+    const double h = mom.ci_half_width(0.95);
+    if (!(h <= cfg.stop.half_width)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir,
+                         const EngineOptions& opt, std::ostream& progress_out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RunReport report;
+  const auto npoints = static_cast<std::int32_t>(cfg.points.size());
+  std::vector<std::int64_t> have(cfg.points.size(), 0), want(cfg.points.size(), cfg.trials);
+  std::vector<char> settled(cfg.points.size(), 0);
+  ProgressBar bar(progress_out, opt.progress);
+
+  auto trace_missing = [&](const TrialKey& k) { return traced(cfg, k) && !fs::exists(dir / trace_path(cfg, k)); };
+  std::int64_t planned = 0;
+  for (;;) {
+    std::vector<TrialKey> keys;
+    std::int64_t reused = 0;
+    for (std::int32_t p = 0; p < npoints; ++p) {
+      if (settled[static_cast<std::size_t>(p)]) continue;
+      for (const TrialKey& k : trials_of(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)])) {
+        ++planned;
+        if (!store.has(k) || trace_missing(k)) keys.push_back(k);
+        else ++reused;
+      }
+      have[static_cast<std::size_t>(p)] = want[static_cast<std::size_t>(p)];
+    }
+    report.reused += reused;
+    bar.total(planned);
+    bar.add(reused);
+
+    std::vector<TrialResult> pending;
+    auto last_commit = std::chrono::steady_clock::now();
+    run_trials(
+        cfg, keys, opt.threads, trace_missing,
+        [&](TrialResult&& r) {
+          if (!r.trace.empty()) {
+            const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
+            const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
+            write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s, oracle));
+            r.trace.clear();
+            r.trace.shrink_to_fit();
+          }
+          if (!store.has(r.key)) pending.push_back(std::move(r));
+          ++report.computed;
+          bar.add(1);
+          const auto now = std::chrono::steady_clock::now();
+          if (std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
+            store.commit(pending);
+            pending.clear();
+            last_commit = now;
+          }
+        });
+    store.commit(pending);
+
+    bool more = false;
+    for (std::int32_t p = 0; p < npoints; ++p) {
+      auto& s = settled[static_cast<std::size_t>(p)];
+      if (s) continue;
+      if (needs_more(cfg, store, p, want[static_cast<std::size_t>(p)])) {
+        want[static_cast<std::size_t>(p)] = std::min(cfg.stop.max_trials, want[static_cast<std::size_t>(p)] + cfg.stop.batch);
+        more = true;
+      } else {
+        s = true;
+      }
+    }
+    if (!more) break;
+  }
+  bar.finish();
+  report.trials = want;
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace poltrack

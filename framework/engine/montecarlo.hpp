@@ -1,0 +1,44 @@
+// The Monte Carlo engine: runs the trials an experiment asks for, in parallel
+// (oneTBB), into the results store, skipping what the store already holds.
+//
+// run_trials() is the unit a distributed layer builds on: it takes any set of
+// trial keys and hands each result to a sink; results are the same bit for bit
+// for any thread count and any order of the keys. run_experiment() adds the
+// store, traces, batches of the stopping rule and the progress bar.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <vector>
+
+#include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
+#include "framework/engine/store.hpp"
+
+namespace poltrack {
+
+struct EngineOptions {
+  int threads = 0;                 // worker threads; 0 = all cores
+  bool progress = false;           // draw a progress bar
+  double commit_interval_s = 0.1;  // finished trials are committed at least this often
+};
+
+// Runs `keys` on `threads` threads (0 = all cores); `sink` receives each result
+// on one thread at a time, in completion order. `trace(key)` says whether to
+// keep the trial's per-period trace. Exceptions from trials propagate.
+void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
+                const std::function<bool(const TrialKey&)>& trace,
+                const std::function<void(TrialResult&&)>& sink);
+
+struct RunReport {
+  std::int64_t computed = 0;  // trials run now
+  std::int64_t reused = 0;    // trials found in the store
+  double seconds = 0.0;       // wall time
+  std::vector<std::int64_t> trials;  // trials per strategy at each point, as decided
+};
+
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const std::filesystem::path& dir,
+                         const EngineOptions& opt, std::ostream& progress_out);
+
+}  // namespace poltrack

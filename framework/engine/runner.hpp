@@ -1,0 +1,50 @@
+// Runs trials of an experiment. A trial is named by its key (sweep point,
+// strategy, trial index); its result depends only on that key and the
+// configuration, as every random stream is keyed by (seed, point, trial,
+// purpose) — the strategy is not in the key, so all strategies at a point see
+// the same drift, targets, noise and calibration (common random numbers).
+//
+// run_trial() is reentrant: trials may run in any order on any thread.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "framework/config/config.hpp"
+#include "framework/loop/metrics.hpp"
+#include "framework/loop/recorder.hpp"
+
+namespace poltrack {
+
+struct TrialKey {
+  std::int32_t point = 0;
+  std::int32_t strategy = 0;
+  std::int64_t trial = 0;
+  auto operator<=>(const TrialKey&) const = default;
+};
+
+struct TrialResult {
+  TrialKey key;
+  TrialMetrics metrics;
+  bool oracle_used = false;               // the strategy read true state
+  std::vector<StageParams> estimated;     // the strategy's calibrated parameters
+  ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
+  RecoveryHistogram recover_0p1, recover_0p01;  // recovery times after target changes
+  std::vector<TraceRow> trace;            // when the trial is traced
+  double seconds = 0.0;                   // wall time of the closed loop
+};
+
+// Trials [first, last) of every strategy at point p, in a fixed order.
+std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first,
+                                std::int64_t last);
+
+// `trace` asks for the per-period trace (otherwise none is kept).
+TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);
+
+// Whether the configuration asks for this trial's trace.
+bool traced(const ExperimentConfig& cfg, const TrialKey& key);
+
+// The estimated device of a trial: true parameters plus calibration error.
+std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key);
+
+}  // namespace poltrack

@@ -1,0 +1,329 @@
+#include "framework/engine/store.hpp"
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <cstring>
+
+#include "framework/engine/revision.hpp"
+#include <limits>
+
+namespace poltrack {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kSchemaVersion = 2;  // 2: recovery-time histograms
+
+// A prepared statement, finalized on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st_, nullptr) != SQLITE_OK)
+      throw StoreError(fmt::format("results store: {} (in: {})", sqlite3_errmsg(db), sql));
+  }
+  ~Statement() { sqlite3_finalize(st_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int i, std::int64_t v) {
+    sqlite3_bind_int64(st_, i, v);
+    return *this;
+  }
+  Statement& bind(int i, double v) {
+    if (std::isnan(v)) sqlite3_bind_null(st_, i);
+    else sqlite3_bind_double(st_, i, v);
+    return *this;
+  }
+  Statement& bind(int i, const std::string& v) {
+    sqlite3_bind_text(st_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& bind_blob(int i, const void* p, std::size_t n) {
+    sqlite3_bind_blob(st_, i, p, static_cast<int>(n), SQLITE_TRANSIENT);
+    return *this;
+  }
+  // Steps once; true while a row is available.
+  bool step() {
+    const int rc = sqlite3_step(st_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError(fmt::format("results store: {}", sqlite3_errmsg(db_)));
+  }
+  void run() {
+    step();
+    sqlite3_reset(st_);
+    sqlite3_clear_bindings(st_);
+  }
+  std::int64_t integer(int c) const { return sqlite3_column_int64(st_, c); }
+  double real(int c) const {
+    return sqlite3_column_type(st_, c) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
+                                                      : sqlite3_column_double(st_, c);
+  }
+  std::string text(int c) const {
+    const unsigned char* t = sqlite3_column_text(st_, c);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  const void* blob(int c, std::size_t& n) const {
+    n = static_cast<std::size_t>(sqlite3_column_bytes(st_, c));
+    return sqlite3_column_blob(st_, c);
+  }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* st_ = nullptr;
+};
+
+std::string metric_columns(const char* prefix) {
+  std::string s;
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    s += fmt::format("{}{}", prefix, metric_info(static_cast<Metric>(m)).name);
+  return s;
+}
+
+std::string estimated_json(const std::vector<StageParams>& est) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& p : est) j.push_back({p.v_pi, p.v0, p.va_bias, p.vc_bias});
+  return j.dump();
+}
+
+std::vector<StageParams> estimated_from(const std::string& text) {
+  std::vector<StageParams> out;
+  for (const auto& a : nlohmann::json::parse(text)) out.push_back({a[0], a[1], a[2], a[3]});
+  return out;
+}
+
+void remove_store_files(const fs::path& file) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(file.string() + suffix, ec);
+  fs::remove_all(file.parent_path() / "traces", ec);
+}
+
+}  // namespace
+
+void ResultStore::exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw StoreError(fmt::format("{}: {}", file_.string(), msg));
+  }
+}
+
+ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace) : file_(file_in(dir)) {
+  if (replace) remove_store_files(file_);
+  fs::create_directories(dir);
+  if (sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "cannot open";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw StoreError(fmt::format("{}: {}", file_.string(), msg));
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  try {
+    // WAL with synchronous=NORMAL: a commit survives a killed process (not
+    // necessarily a power cut), at a fraction of the cost of a full sync.
+    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    bool exists = false;
+    {
+      Statement q(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='experiment'");
+      exists = q.step() && q.integer(0) > 0;
+    }
+    if (exists) {
+      Statement q(db_, "SELECT identity, name, schema_version, code_revision FROM experiment");
+      if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
+      const std::string identity = q.text(0), name = q.text(1);
+      if (q.integer(2) != kSchemaVersion)
+        throw StoreMismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
+                                        "use --force to replace it or --out for another folder",
+                                        file_.string(), q.integer(2), kSchemaVersion));
+      if (q.text(3) != git_revision())
+        throw StoreMismatch(fmt::format(
+            "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
+            "this build's; use --force to replace them or --out for another folder",
+            file_.string(), q.text(3), git_revision()));
+      if (identity != cfg.identity)
+        throw StoreMismatch(fmt::format(
+            "{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
+            "use --force to replace them or --out for another folder",
+            file_.string(), name, identity, cfg.identity));
+    } else {
+      create(cfg);
+    }
+    {
+      Statement q(db_, "SELECT point, strategy, trial FROM trials");
+      while (q.step())
+        finished_.insert({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)});
+    }
+    for (std::size_t p = 0; p < cfg.points.size(); ++p)
+      for (std::size_t s = 0; s < cfg.points[p].strategies.size(); ++s)
+        hist_[{static_cast<std::int32_t>(p), static_cast<std::int32_t>(s)}];
+    Statement q(db_, "SELECT point, strategy, kind, counts FROM histograms");
+    while (q.step()) {
+      auto it = hist_.find({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1))});
+      std::size_t n = 0;
+      const void* b = q.blob(3, n);
+      if (it == hist_.end()) throw StoreError(fmt::format("{}: the store is corrupt (histogram)", file_.string()));
+      const std::string kind = q.text(2);
+      auto load = [&](auto& h) {
+        if (n != sizeof(std::int64_t) * h.counts().size())
+          throw StoreError(fmt::format("{}: the store is corrupt (histogram '{}')", file_.string(), kind));
+        std::memcpy(h.counts().data(), b, n);
+      };
+      Cell& c = it->second;
+      if (kind == "chord") load(c.chord);
+      else if (kind == "track_chord") load(c.track);
+      else if (kind == "recover_0p1") load(c.recover_0p1);
+      else if (kind == "recover_0p01") load(c.recover_0p01);
+      else throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
+    }
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+ResultStore::~ResultStore() {
+  if (db_) sqlite3_close(db_);
+}
+
+void ResultStore::create(const ExperimentConfig& cfg) {
+  exec("BEGIN");
+  exec(R"(CREATE TABLE experiment(
+            name TEXT NOT NULL, identity TEXT NOT NULL, config_json TEXT NOT NULL,
+            schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL, code_revision TEXT NOT NULL,
+            histogram_min_log2 INTEGER NOT NULL, histogram_bins_per_octave INTEGER NOT NULL,
+            histogram_bins INTEGER NOT NULL);
+          CREATE TABLE sweep_points(point INTEGER PRIMARY KEY, variant TEXT NOT NULL,
+            axes_json TEXT NOT NULL, periods INTEGER NOT NULL, period_s REAL NOT NULL);
+          CREATE TABLE strategies(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
+            label TEXT NOT NULL, name TEXT NOT NULL, oracle INTEGER NOT NULL,
+            axes_json TEXT NOT NULL, params_json TEXT NOT NULL, PRIMARY KEY(point, strategy));
+          CREATE TABLE histograms(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
+            kind TEXT NOT NULL, counts BLOB NOT NULL, PRIMARY KEY(point, strategy, kind));)");
+  std::string columns;
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    columns += fmt::format(", {} REAL", metric_info(static_cast<Metric>(m)).name);
+  exec(fmt::format("CREATE TABLE trials(point INTEGER NOT NULL, strategy INTEGER NOT NULL, trial INTEGER NOT NULL, "
+                   "oracle_used INTEGER NOT NULL, seconds REAL NOT NULL, estimated_json TEXT NOT NULL{}, "
+                   "PRIMARY KEY(point, strategy, trial))",
+                   columns)
+           .c_str());
+  {
+    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?)");
+    q.bind(1, cfg.experiment).bind(2, cfg.identity).bind(3, cfg.normalized.dump());
+    q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::string(git_revision()));
+    q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
+    q.bind(7, std::int64_t{16}).bind(8, std::int64_t{ErrorHistogram::kBins});
+    q.run();
+  }
+  Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");
+  Statement qs(db_, "INSERT INTO strategies VALUES(?,?,?,?,?,?,?)");
+  for (std::size_t p = 0; p < cfg.points.size(); ++p) {
+    const SweepPoint& pt = cfg.points[p];
+    nlohmann::json axes = nlohmann::json::object();
+    for (const auto& a : pt.axes) axes[a.axis] = a.value;
+    qp.bind(1, static_cast<std::int64_t>(p)).bind(2, pt.variant).bind(3, axes.dump());
+    qp.bind(4, pt.clock.periods).bind(5, pt.clock.period_s);
+    qp.run();
+    for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
+      const StrategySpec& st = pt.strategies[s];
+      nlohmann::json sa = nlohmann::json::object();
+      for (const auto& a : st.axes) sa[a.axis] = a.value;
+      qs.bind(1, static_cast<std::int64_t>(p)).bind(2, static_cast<std::int64_t>(s)).bind(3, st.label);
+      qs.bind(4, st.name).bind(5, std::int64_t{st.built.oracle}).bind(6, sa.dump()).bind(7, st.built.params.dump());
+      qs.run();
+    }
+  }
+  exec("COMMIT");
+}
+
+void ResultStore::commit(const std::vector<TrialResult>& batch) {
+  if (batch.empty()) return;
+  std::string sql = "INSERT INTO trials VALUES(?,?,?,?,?,?";
+  for (std::size_t m = 0; m < kMetricCount; ++m) sql += ",?";
+  sql += ")";
+  // Merged counts of the touched cells, applied to hist_ only if the transaction commits.
+  std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged;
+  exec("BEGIN");
+  try {
+    Statement q(db_, sql);
+    for (const TrialResult& r : batch) {
+      if (finished_.count(r.key)) continue;
+      q.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
+      q.bind(4, std::int64_t{r.oracle_used}).bind(5, r.seconds);
+      q.bind(6, estimated_json(r.estimated));
+      for (std::size_t m = 0; m < kMetricCount; ++m) q.bind(7 + static_cast<int>(m), r.metrics.values[m]);
+      q.run();
+      const std::pair<std::int32_t, std::int32_t> cell{r.key.point, r.key.strategy};
+      auto it = merged.find(cell);
+      if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
+      it->second.chord.merge(r.chord_hist);
+      it->second.track.merge(r.track_hist);
+      it->second.recover_0p1.merge(r.recover_0p1);
+      it->second.recover_0p01.merge(r.recover_0p01);
+    }
+    Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
+    for (const auto& [ps, h] : merged) {
+      auto put = [&](const char* kind, const auto& x) {
+        qh.bind(1, std::int64_t{ps.first}).bind(2, std::int64_t{ps.second}).bind(3, std::string(kind));
+        qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
+        qh.run();
+      };
+      put("chord", h.chord);
+      put("track_chord", h.track);
+      put("recover_0p1", h.recover_0p1);
+      put("recover_0p01", h.recover_0p01);
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  for (auto& [cell, h] : merged) hist_[cell] = h;
+  for (const TrialResult& r : batch) finished_.insert(r.key);
+}
+
+std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
+  Statement q(db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
+                               "WHERE point = ? ORDER BY strategy, trial",
+                               metric_columns(", ")));
+  q.bind(1, std::int64_t{point});
+  std::vector<StoredTrial> out;
+  while (q.step()) {
+    StoredTrial t;
+    t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
+    t.oracle_used = q.integer(3) != 0;
+    t.seconds = q.real(4);
+    t.estimated = estimated_from(q.text(5));
+    for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> ResultStore::metric(std::int32_t point, Metric m, std::int64_t n) const {
+  Statement q(db_, fmt::format("SELECT strategy, {} FROM trials WHERE point = ? AND trial < ? ORDER BY strategy, trial",
+                               metric_info(m).name));
+  q.bind(1, std::int64_t{point}).bind(2, n);
+  std::vector<std::vector<double>> out;
+  while (q.step()) {
+    const auto s = static_cast<std::size_t>(q.integer(0));
+    if (out.size() <= s) out.resize(s + 1);
+    out[s].push_back(q.real(1));
+  }
+  return out;
+}
+
+const ErrorHistogram& ResultStore::histogram(std::int32_t point, std::int32_t strategy, bool tracking) const {
+  const Cell& h = hist_.at({point, strategy});
+  return tracking ? h.track : h.chord;
+}
+
+const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, bool fine) const {
+  const Cell& h = hist_.at({point, strategy});
+  return fine ? h.recover_0p01 : h.recover_0p1;
+}
+
+}  // namespace poltrack

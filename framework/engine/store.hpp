@@ -1,0 +1,93 @@
+// The results store: one SQLite database, results.sqlite, in a run's folder.
+//
+// Tables (documented in README.md, "Results store"):
+//   experiment    one row: name, identity hash, normalized configuration, versions
+//   sweep_points  point index, variant, axis values, clock
+//   strategies    (point, strategy index): label, registry name, oracle flag, parameters
+//   trials        (point, strategy, trial): seed, oracle use, wall time, estimated
+//                 device parameters, and one REAL column per metric (NULL = undefined)
+//   histograms    (point, strategy, kind): merged chord-error histogram counts
+// Finished trials are committed in small transactions, each with its histogram
+// counts, so a killed run loses at most the last fraction of a second of work and
+// resumes exactly. Integer histogram counts make merging order-independent.
+//
+// A store belongs to one configuration identity (config.hpp); opening it with
+// another is refused unless replace is asked for. Not thread-safe: one owner.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "framework/config/config.hpp"
+#include "framework/stats/histogram.hpp"
+#include "framework/stats/recovery_histogram.hpp"
+#include "framework/engine/runner.hpp"
+
+struct sqlite3;
+
+namespace poltrack {
+
+struct StoreError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The folder holds results of another configuration.
+struct StoreMismatch : StoreError {
+  using StoreError::StoreError;
+};
+
+// A stored trial: its key and numbers (no histograms, no trace).
+struct StoredTrial {
+  TrialKey key;
+  TrialMetrics metrics;
+  bool oracle_used = false;
+  double seconds = 0.0;
+  std::vector<StageParams> estimated;
+};
+
+class ResultStore {
+ public:
+  // Opens or creates dir/results.sqlite for cfg. `replace` deletes a store of
+  // another configuration (and its traces) first.
+  ResultStore(const std::filesystem::path& dir, const ExperimentConfig& cfg, bool replace);
+  ~ResultStore();
+  ResultStore(const ResultStore&) = delete;
+  ResultStore& operator=(const ResultStore&) = delete;
+
+  static std::filesystem::path file_in(const std::filesystem::path& dir) { return dir / "results.sqlite"; }
+
+  bool has(const TrialKey& k) const { return finished_.count(k) > 0; }
+  std::size_t size() const { return finished_.size(); }
+
+  // Commits the trials in one transaction, with their histogram counts.
+  void commit(const std::vector<TrialResult>& batch);
+
+  // Stored trials of one point, ordered by (strategy, trial).
+  std::vector<StoredTrial> trials(std::int32_t point) const;
+  // Values of one metric at a point: [strategy][i] for trials 0..n-1 that are stored.
+  std::vector<std::vector<double>> metric(std::int32_t point, Metric m, std::int64_t n) const;
+
+  const ErrorHistogram& histogram(std::int32_t point, std::int32_t strategy, bool tracking) const;
+  // Merged recovery times to chord < 0.1 (`fine` false) or < 0.01 (`fine` true).
+  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, bool fine) const;
+
+ private:
+  void exec(const char* sql);
+  void create(const ExperimentConfig& cfg);
+
+  sqlite3* db_ = nullptr;
+  std::filesystem::path file_;
+  std::set<TrialKey> finished_;
+  // Merged counts of one (point, strategy).
+  struct Cell {
+    ErrorHistogram chord, track;
+    RecoveryHistogram recover_0p1, recover_0p01;
+  };
+  std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
+};
+
+}  // namespace poltrack

@@ -1,0 +1,19 @@
+// Per-period traces of chosen trials: the CSV text of one trial's trace and where
+// it goes in a results folder (traces/<point>-<variant>/<label>/trial_<k>.csv).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
+#include "framework/loop/recorder.hpp"
+
+namespace poltrack {
+
+// `oracle`: the trial's strategy read true state (a column of every row).
+std::string trace_csv(const std::vector<TraceRow>& trace, double period_s, bool oracle);
+// The relative path of a trial's trace within the results folder.
+std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key);
+
+}  // namespace poltrack

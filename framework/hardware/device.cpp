@@ -1,0 +1,51 @@
+#include "framework/hardware/device.hpp"
+
+#include <algorithm>
+#include <numbers>
+
+#include "framework/core/rotation.hpp"
+
+namespace poltrack {
+
+std::string StageParams::validate() const {
+  for (double x : {v_pi, v0, va_bias, vc_bias})
+    if (!std::isfinite(x)) return "stage parameters must be finite";
+  if (!(std::abs(v_pi) >= 1e-3 && std::abs(v_pi) <= 1e4)) return "|v_pi| must be between 1e-3 and 1e4 V";
+  if (!(std::abs(v0) >= 1e-3 && std::abs(v0) <= 1e4)) return "|v0| must be between 1e-3 and 1e4 V";
+  if (!(std::abs(va_bias) <= 1e4 && std::abs(vc_bias) <= 1e4)) return "biases must be within +-1e4 V";
+  return {};
+}
+
+bool Voltages::finite() const {
+  for (int i = 0; i < count; ++i)
+    if (!std::isfinite((*this)[i])) return false;
+  return true;
+}
+
+Device::Device(std::vector<StageParams> stages, double v_limit)
+    : stages_(std::move(stages)), v_limit_(v_limit) {}
+
+void Device::drive(int k, double alpha, double delta, Voltages& v) const {
+  const StageParams& p = stage(k);
+  const double s = 2.0 * p.v0 * delta * std::sin(alpha);
+  const double c = p.v_pi * delta * std::cos(alpha);
+  v[2 * k] = s - c + p.va_bias;
+  v[2 * k + 1] = s + c + p.vc_bias;
+}
+
+void Device::drive_rotation(int k, const Eigen::Vector3d& e, double theta, Voltages& v) const {
+  const StageParams& p = stage(k);
+  const double delta = theta / (2.0 * std::numbers::pi);
+  const double s = 2.0 * p.v0 * delta * e.y();
+  const double c = p.v_pi * delta * e.x();
+  v[2 * k] = s - c + p.va_bias;
+  v[2 * k + 1] = s + c + p.vc_bias;
+}
+
+Voltages Device::saturate(const Voltages& v) const {
+  Voltages out = v;
+  for (int i = 0; i < out.count; ++i) out[i] = std::clamp(out[i], -v_limit_, v_limit_);
+  return out;
+}
+
+}  // namespace poltrack

@@ -1,0 +1,103 @@
+// The LiNbO3 polarization controller (DESIGN.md §2): stages of linear retarders
+// in series, each driven by two electrode voltages (Va, Vc) with Vb grounded.
+//
+// A stage rotates the Stokes vector by |Gamma| about Gamma/|Gamma|, with the
+// retardation vector on the equator and linear in the voltages:
+//   Gamma1 = pi (D - C) / Vpi,   Gamma2 = pi (C + D) / (2 V0),   Gamma3 = 0,
+//   C = Va - Va_bias,  D = Vc - Vc_bias.
+// Its inverse are the drive equations for a waveplate of retardation 2 pi delta
+// whose eigenmode has Stokes azimuth alpha:
+//   Va = 2 V0 delta sin(alpha) - Vpi delta cos(alpha) + Va_bias
+//   Vc = 2 V0 delta sin(alpha) + Vpi delta cos(alpha) + Vc_bias
+// A Device is configuration only; it is safe to share between threads.
+#pragma once
+
+#include <array>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "framework/core/rotation.hpp"
+#include "framework/core/stokes.hpp"
+
+namespace poltrack {
+
+// Parameters of one stage, all in volts.
+struct StageParams {
+  double v_pi = -10.5;    // voltage for a 180 degree TE/TM phase shift
+  double v0 = 9.5;        // voltage converting all power TE -> TM
+  double va_bias = -0.5;  // bias of electrode A
+  double vc_bias = 0.5;   // bias of electrode C
+
+  // Empty when usable; otherwise what is wrong.
+  std::string validate() const;
+};
+
+inline constexpr int kMaxStages = 4;
+
+// The electrode voltages of all stages, (Va_k, Vc_k) for k = 0..stages-1, in V.
+// Fixed capacity so a control loop never allocates.
+struct Voltages {
+  std::array<double, 2 * kMaxStages> v{};
+  int count = 0;  // number of voltages, 2 per stage
+
+  static Voltages zeros(int stages) {
+    Voltages out;
+    out.count = 2 * stages;
+    return out;
+  }
+  int stages() const { return count / 2; }
+  double& operator[](int i) { return v[static_cast<std::size_t>(i)]; }
+  double operator[](int i) const { return v[static_cast<std::size_t>(i)]; }
+  double va(int stage) const { return (*this)[2 * stage]; }
+  double vc(int stage) const { return (*this)[2 * stage + 1]; }
+  bool finite() const;
+};
+
+class Device {
+ public:
+  Device() = default;
+  // v_limit: electrodes saturate at +-v_limit volts (the driver's range).
+  Device(std::vector<StageParams> stages, double v_limit);
+
+  int stages() const { return static_cast<int>(stages_.size()); }
+  const StageParams& stage(int k) const { return stages_[static_cast<std::size_t>(k)]; }
+  double v_limit() const { return v_limit_; }
+
+  // Retardation vector of stage k for voltages (va, vc), in rad.
+  Eigen::Vector3d retardation(int k, double va, double vc) const {
+    const StageParams& p = stage(k);
+    const double c = va - p.va_bias;
+    const double d = vc - p.vc_bias;
+    return {std::numbers::pi * (d - c) / p.v_pi, std::numbers::pi * (c + d) / (2.0 * p.v0), 0.0};
+  }
+  // The rotation of the whole device, R_N ... R_1. Inline (every closed-loop period
+  // and every oracle-gradient evaluation runs it); the first stage's rotation is
+  // taken as it is rather than multiplied onto the identity (the same numbers).
+  Eigen::Quaterniond rotation(const Voltages& v) const {
+    if (stages_.empty()) return Eigen::Quaterniond::Identity();
+    Eigen::Quaterniond q = rotation_from_vector(retardation(0, v.va(0), v.vc(0)));
+    for (int k = 1; k < stages(); ++k) q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
+    return q;
+  }
+  // s_out = R(v) s_in.
+  Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
+  // s_in = R(v)^-1 s_out: the state estimator of DESIGN.md §3.
+  Stokes invert(const Voltages& v, const Stokes& s_out) const { return rotation(v).conjugate() * s_out; }
+
+  // Drive equations of stage k: the voltages that make it a waveplate of
+  // retardation 2 pi delta (delta in waves) with Stokes azimuth alpha (rad).
+  void drive(int k, double alpha, double delta, Voltages& v) const;
+  // The same for a rotation of theta rad about the unit equatorial axis e
+  // (alpha = atan2(e2, e1), delta = theta / 2 pi), without the trigonometry.
+  void drive_rotation(int k, const Eigen::Vector3d& e, double theta, Voltages& v) const;
+
+  // Clamps every voltage to [-v_limit, v_limit], as the driver does.
+  Voltages saturate(const Voltages& v) const;
+
+ private:
+  std::vector<StageParams> stages_{StageParams{}};
+  double v_limit_ = 70.0;
+};
+
+}  // namespace poltrack

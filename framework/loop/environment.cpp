@@ -1,0 +1,53 @@
+#include "framework/loop/environment.hpp"
+
+#include <fmt/format.h>
+
+namespace poltrack {
+
+SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
+  s_in_ = s_.s_in0;
+  s_out_ = s_.true_device.apply(s_.initial_voltages, s_in_);
+  reading_.applied = s_.initial_voltages;
+  reading_.sop = s_out_;
+  s_.drift->start(s_.s_in0, s_.clock, s_.drift_rng);
+  s_.targets->start(s_.clock, s_.target_rng);
+  recorder_.start(s_.clock.periods, s_.trace);
+}
+
+const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
+  if (done()) return reading_;
+  if (v.count != s_.initial_voltages.count || !v.finite())
+    throw StrategyError(fmt::format("strategy emitted {} voltages at period {}",
+                                    v.count != s_.initial_voltages.count ? "the wrong number of"
+                                                                         : "non-finite",
+                                    period_ + 1));
+  reading_.applied = s_.true_device.saturate(v);
+  const std::int64_t k = ++period_;
+  const Stokes t = s_.targets->advance(k);
+  const bool moved = !has_target_ || t != target_;
+  target_ = t;
+  has_target_ = true;
+  const Stokes s_in = s_.drift->advance(k);
+  // Plants hold their states for many periods: a state equal to the one checked
+  // the period before is not checked again (k == 1 checks both).
+  const bool check = k == 1 || moved || s_in != s_in_;
+  s_in_ = s_in;
+  auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
+  if (check && (!unit(s_in_) || !unit(target_)))
+    throw PlantError(fmt::format("the {} is not a unit Stokes vector at period {}",
+                                 unit(s_in_) ? "target" : "input SOP", k));
+  s_out_ = s_.true_device.apply(reading_.applied, s_in_);
+  reading_.sop = s_.polarimeter.read(s_out_, s_.polarimeter_rng);
+  reading_.target = target_;
+  reading_.period = k;
+  recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied,
+                                   chord_error(s_out_, target_), phase, moved});
+  return reading_;
+}
+
+OracleView SimEnvironment::oracle() {
+  oracle_used_ = true;
+  return OracleView{&s_in_, &s_.true_device};
+}
+
+}  // namespace poltrack

@@ -1,0 +1,74 @@
+// The simulated environment: plant (drift, target schedule), true device,
+// polarimeter, clock and recorder behind the Port of port.hpp.
+//
+// One period, as measure(v, phase) runs it (the reference code's order, §5):
+//   if the trial is over: return the last reading
+//   applied = saturate(v)                 // the driver's range
+//   k = k + 1
+//   t = targets.advance(k)                // may switch the target
+//   s_in = drift.advance(k)               // may drift the input SOP
+//   s_out = R(applied; true device) s_in
+//   reading = polarimeter.read(s_out)     // noise from the polarimeter stream
+//   record chord |s_out - t| etc.         // the true error, before the strategy acts
+//   return reading
+// One environment per trial; not thread-safe.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+
+#include "framework/loop/plant.hpp"
+#include "framework/hardware/polarimeter.hpp"
+#include "framework/loop/port.hpp"
+#include "framework/loop/recorder.hpp"
+
+namespace poltrack {
+
+// A strategy broke the contract (e.g. emitted a non-finite voltage).
+struct StrategyError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A plant broke the contract (a non-finite or non-unit input SOP or target).
+struct PlantError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct EnvironmentSetup {
+  TrialClock clock;
+  Device true_device;
+  Device calibrated_device;  // what the strategy believes
+  Polarimeter polarimeter;
+  Stokes s_in0{0.0, 0.0, 1.0};
+  Voltages initial_voltages = Voltages::zeros(1);
+  std::unique_ptr<Drift> drift;
+  std::unique_ptr<TargetSchedule> targets;
+  RandomStream drift_rng, target_rng, polarimeter_rng;
+  bool trace = false;
+};
+
+class SimEnvironment final : public Port {
+ public:
+  explicit SimEnvironment(EnvironmentSetup setup);
+
+  const Reading& measure(const Voltages& v, Phase phase) override;
+  bool done() const override { return period_ >= s_.clock.periods; }
+  const Voltages& initial_voltages() const override { return s_.initial_voltages; }
+  const Device& calibrated_device() const override { return s_.calibrated_device; }
+  OracleView oracle() override;
+
+  bool oracle_used() const { return oracle_used_; }
+  std::int64_t period() const { return period_; }
+  Recorder& recorder() { return recorder_; }
+
+ private:
+  EnvironmentSetup s_;
+  Recorder recorder_;
+  Reading reading_;
+  Stokes s_in_, target_, s_out_;
+  bool has_target_ = false;
+  bool oracle_used_ = false;
+  std::int64_t period_ = 0;
+};
+
+}  // namespace poltrack

@@ -1,0 +1,49 @@
+#include "framework/loop/metrics.hpp"
+
+namespace poltrack {
+namespace {
+
+constexpr std::array<MetricInfo, kMetricCount> kInfo = {{
+    {"chord_mean", "1", "mean chord error |s_out - t| over all periods"},
+    {"chord_p50", "1", "median chord error over all periods"},
+    {"chord_p90", "1", "90th percentile of chord error over all periods"},
+    {"chord_p99", "1", "99th percentile of chord error over all periods"},
+    {"chord_max", "1", "largest chord error over all periods"},
+    {"angle_mean", "rad", "mean angle error 2 asin(chord/2) over all periods"},
+    {"angle_p50", "rad", "median angle error over all periods"},
+    {"angle_p90", "rad", "90th percentile of angle error over all periods"},
+    {"angle_p99", "rad", "99th percentile of angle error over all periods"},
+    {"angle_max", "rad", "largest angle error over all periods"},
+    {"track_chord_mean", "1", "mean chord error over tracking periods (all but each target change's own period)"},
+    {"track_chord_p50", "1", "median chord error over tracking periods"},
+    {"track_chord_p90", "1", "90th percentile of chord error over tracking periods"},
+    {"track_chord_p99", "1", "99th percentile of chord error over tracking periods"},
+    {"track_chord_max", "1", "largest chord error over tracking periods"},
+    {"track_angle_mean", "rad", "mean angle error over tracking periods"},
+    {"track_angle_p50", "rad", "median angle error over tracking periods"},
+    {"track_angle_p90", "rad", "90th percentile of angle error over tracking periods"},
+    {"track_angle_p99", "rad", "99th percentile of angle error over tracking periods"},
+    {"track_angle_max", "rad", "largest angle error over tracking periods"},
+    {"penalty_db_mean", "dB", "mean of -10 log10(1 - chord^2/4) over all periods: power lost behind a polarizer aligned with the target (capped at 160 dB)"},
+    {"frac_chord_gt_0p1", "1", "fraction of all periods with chord error > 0.1"},
+    {"target_changes", "count", "target changes that moved the target (period 1 counts)"},
+    {"recover_0p1_mean", "periods", "mean over target changes of the periods from the change (period 0) to the first chord < 0.1; changes that never recovered excluded"},
+    {"recover_0p1_max", "periods", "largest recovery time to chord < 0.1"},
+    {"recover_0p1_never", "count", "target changes with no period of chord < 0.1 before the next change or the trial's end"},
+    {"recover_0p01_mean", "periods", "mean recovery time to chord < 0.01, as recover_0p1_mean"},
+    {"recover_0p01_max", "periods", "largest recovery time to chord < 0.01"},
+    {"recover_0p01_never", "count", "target changes that never reached chord < 0.01 before the next change or the trial's end"},
+    {"rotation_periods", "periods", "periods whose voltages were set by a rotation step"},
+    {"sgd_periods", "periods", "periods whose voltages were set by a gradient (or optimizer) update"},
+    {"probe_periods", "periods", "periods spent on probes (finite-difference or optimizer evaluations)"},
+    {"hold_periods", "periods", "periods with voltages held (e.g. the initial voltages)"},
+    {"calibration_periods", "periods", "periods spent calibrating the device"},
+    {"v_min", "V", "lowest voltage the device received on any electrode"},
+    {"v_max", "V", "highest voltage the device received on any electrode"},
+}};
+
+}  // namespace
+
+const MetricInfo& metric_info(Metric m) { return kInfo[static_cast<std::size_t>(m)]; }
+
+}  // namespace poltrack

@@ -1,0 +1,154 @@
+#include "framework/loop/recorder.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace poltrack {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+void Recorder::Errors::add(double c, int bin, double angle) {
+  ++hist.counts()[static_cast<std::size_t>(bin)];
+  sum += c;
+  angle_sum += angle;
+  min = std::min(min, c);
+  max = std::max(max, c);
+  ++n;
+}
+
+// Mean, p50, p90, p99 and max of chord, and the same of angle; angle is a
+// monotone function of chord, so its percentiles are those of chord mapped.
+void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const {
+  auto put = [&m](Metric first, int offset, double x) {
+    m[static_cast<Metric>(static_cast<std::size_t>(first) + static_cast<std::size_t>(offset))] = x;
+  };
+  const double ps[] = {0.5, 0.9, 0.99};
+  double qs[3];
+  hist.quantiles(ps, 3, qs);
+  for (int i = 0; i < 5; ++i) {
+    double c = kNaN;
+    if (n > 0) c = i == 0 ? sum / static_cast<double>(n)
+                   : i == 4 ? max
+                            : std::clamp(qs[i - 1], min, max);
+    put(chord_first, i, c);
+    put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c));
+  }
+}
+
+void Recorder::Errors::reset() {
+  hist.clear();
+  sum = angle_sum = 0.0;
+  min = HUGE_VAL;
+  max = -HUGE_VAL;
+  n = 0;
+}
+
+void Recorder::Recovery::reset() {
+  since = -1;
+  done = false;
+  sum = max = 0.0;
+  count = never = 0;
+  hist.counts().fill(0);
+}
+
+void Recorder::Recovery::change(std::int64_t period) {
+  close();
+  since = period;
+  done = false;
+}
+
+void Recorder::Recovery::observe(std::int64_t period, double chord) {
+  if (since < 0 || done || !(chord < threshold)) return;
+  const double periods = static_cast<double>(period - since);
+  sum += periods;
+  max = std::max(max, periods);
+  ++count;
+  hist.add(period - since);
+  done = true;
+}
+
+void Recorder::Recovery::close() {
+  if (since >= 0 && !done) {
+    ++never;
+    hist.add_never();
+  }
+  since = -1;
+}
+
+void Recorder::start(std::int64_t periods, bool trace) {
+  const auto n = static_cast<std::size_t>(periods);
+  if (used_) {  // a fresh recorder is already zero: 42 kB less to clear per trial
+    all_.reset();
+    track_.reset();
+    rec_0p1_.reset();
+    rec_0p01_.reset();
+  }
+  used_ = true;
+  tracing_ = trace;
+  trace_.clear();
+  penalty_sum_ = 0.0;
+  above_0p1_ = changes_ = 0;
+  for (auto& c : phase_count_) c = 0;
+  v_min_ = HUGE_VAL;
+  v_max_ = -HUGE_VAL;
+  if (trace) trace_.reserve(n);
+}
+
+void Recorder::record(std::int64_t period, const PeriodRecord& r) {
+  const double c = r.chord;
+  const int bin = FineHistogram::bin(c);
+  const double angle = angle_from_chord(c);
+  all_.add(c, bin, angle);
+  if (r.target_moved) {
+    ++changes_;
+    rec_0p1_.change(period);
+    rec_0p01_.change(period);
+  } else {
+    track_.add(c, bin, angle);
+  }
+  rec_0p1_.observe(period, c);
+  rec_0p01_.observe(period, c);
+  penalty_sum_ += penalty_db_from_chord(c);
+  if (c > 0.1) ++above_0p1_;
+  ++phase_count_[static_cast<int>(r.phase)];
+  for (int i = 0; i < r.applied->count; ++i) {
+    v_min_ = std::min(v_min_, (*r.applied)[i]);
+    v_max_ = std::max(v_max_, (*r.applied)[i]);
+  }
+  if (tracing_)
+    trace_.push_back({period, *r.s_in, *r.s_out, *r.meas, *r.target, *r.applied, c, r.phase});
+}
+
+TrialMetrics Recorder::finish() {
+  TrialMetrics m;
+  const double n = static_cast<double>(all_.n);
+  all_.describe(m, Metric::chord_mean, Metric::angle_mean);
+  track_.describe(m, Metric::track_chord_mean, Metric::track_angle_mean);
+  m[Metric::penalty_db_mean] = n > 0 ? penalty_sum_ / n : kNaN;
+  m[Metric::frac_chord_gt_0p1] = n > 0 ? static_cast<double>(above_0p1_) / n : kNaN;
+  m[Metric::target_changes] = static_cast<double>(changes_);
+  rec_0p1_.close();
+  rec_0p01_.close();
+  auto recovery = [&m](const Recovery& r, Metric mean, Metric max, Metric never) {
+    m[mean] = r.count > 0 ? r.sum / static_cast<double>(r.count) : kNaN;
+    m[max] = r.count > 0 ? r.max : kNaN;
+    m[never] = static_cast<double>(r.never);
+  };
+  recovery(rec_0p1_, Metric::recover_0p1_mean, Metric::recover_0p1_max, Metric::recover_0p1_never);
+  recovery(rec_0p01_, Metric::recover_0p01_mean, Metric::recover_0p01_max,
+           Metric::recover_0p01_never);
+  m[Metric::rotation_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::rotation)]);
+  m[Metric::sgd_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::sgd)]);
+  m[Metric::probe_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::probe)]);
+  m[Metric::hold_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::hold)]);
+  m[Metric::calibration_periods] =
+      static_cast<double>(phase_count_[static_cast<int>(Phase::calibration)]);
+  m[Metric::v_min] = n > 0 ? v_min_ : kNaN;
+  m[Metric::v_max] = n > 0 ? v_max_ : kNaN;
+  return m;
+}
+
+}  // namespace poltrack

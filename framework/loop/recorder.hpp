@@ -1,0 +1,92 @@
+// Records one trial period by period and reduces it to TrialMetrics.
+//
+// Memory is flat in trial length: errors go into fixed-size histograms (means
+// and maxima are exact; percentiles come from the fine histogram, within 1.1%).
+// Only a traced trial keeps every period, reserved in start(), so recording a
+// period never allocates.
+// Not thread-safe: one recorder per trial.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "framework/hardware/device.hpp"
+#include "framework/stats/histogram.hpp"
+#include "framework/stats/recovery_histogram.hpp"
+#include "framework/loop/metrics.hpp"
+#include "framework/loop/port.hpp"
+#include "framework/core/stokes.hpp"
+
+namespace poltrack {
+
+struct TraceRow {
+  std::int64_t period = 0;
+  Stokes s_in, s_out, meas, target;
+  Voltages applied;
+  double chord = 0.0;
+  Phase phase = Phase::hold;
+};
+
+struct PeriodRecord {
+  const Stokes* s_in;
+  const Stokes* s_out;
+  const Stokes* meas;
+  const Stokes* target;
+  const Voltages* applied;
+  double chord;
+  Phase phase;
+  bool target_moved;  // the target changed at this period
+};
+
+class Recorder {
+ public:
+  void start(std::int64_t periods, bool trace);
+  void record(std::int64_t period, const PeriodRecord& r);
+  TrialMetrics finish();
+
+  const std::vector<TraceRow>& trace() const { return trace_; }
+  // Chord histograms of all periods and of tracking periods, for pooling.
+  ErrorHistogram chord_histogram() const { return coarsen(all_.hist); }
+  ErrorHistogram track_histogram() const { return coarsen(track_.hist); }
+  // Recovery times to chord < 0.1 and < 0.01 after each target change, complete after finish().
+  const RecoveryHistogram& recovery_0p1() const { return rec_0p1_.hist; }
+  const RecoveryHistogram& recovery_0p01() const { return rec_0p01_.hist; }
+
+ private:
+  struct Errors {
+    FineHistogram hist;
+    double sum = 0.0, angle_sum = 0.0, min = HUGE_VAL, max = -HUGE_VAL;
+    std::int64_t n = 0;
+    // chord with its fine-histogram bin and its angle, computed once per period
+    // for both the all-periods and the tracking-periods set.
+    void add(double chord, int bin, double angle);
+    void reset();  // in place: no 16 kB temporaries per trial
+    void describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const;
+  };
+
+  struct Recovery {
+    explicit Recovery(double t) : threshold(t) {}
+    double threshold;
+    std::int64_t since = -1;  // period of the open change, -1 when none open
+    bool done = false;
+    double sum = 0.0, max = 0.0;
+    std::int64_t count = 0, never = 0;
+    RecoveryHistogram hist;
+    void reset();  // as constructed, threshold kept
+    void change(std::int64_t period);
+    void observe(std::int64_t period, double chord);
+    void close();
+  };
+
+  Errors all_, track_;
+  std::vector<TraceRow> trace_;
+  bool tracing_ = false;
+  double penalty_sum_ = 0.0;
+  std::int64_t above_0p1_ = 0, changes_ = 0;
+  std::int64_t phase_count_[kPhaseCount] = {};
+  double v_min_ = HUGE_VAL, v_max_ = -HUGE_VAL;
+  Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
+  bool used_ = false;  // start() ran before: the histograms need clearing
+};
+
+}  // namespace poltrack

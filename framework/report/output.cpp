@@ -1,0 +1,288 @@
+#include "framework/report/output.hpp"
+
+#include "framework/engine/revision.hpp"
+
+#include <CLI/Version.hpp>
+#include <Eigen/Core>
+#include <boost/version.hpp>
+#include <fmt/format.h>
+#include <oneapi/tbb/version.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+
+namespace poltrack {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double x) { return fmt::format("{}", x); }
+
+std::size_t max_stages(const ExperimentConfig& cfg) {
+  std::size_t n = 0;
+  for (const auto& p : cfg.points) n = std::max(n, p.scenario.device.stages.size());
+  return n;
+}
+
+// "variant,point,<axis...>" values for a strategy at a point.
+std::string key_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const StrategySpec& st = pt.strategies[static_cast<std::size_t>(strategy)];
+  std::string out = fmt::format("{},{}", pt.variant, point);
+  for (const auto& name : cfg.axis_names) {
+    std::string v;
+    for (const auto& a : pt.axes)
+      if (a.axis == name) v = a.value;
+    for (const auto& a : st.axes)
+      if (a.axis == name) v = a.value;
+    out += "," + v;
+  }
+  return out;
+}
+
+std::string key_header(const ExperimentConfig& cfg) {
+  std::string out = "variant,point";
+  for (const auto& name : cfg.axis_names) out += "," + name;
+  return out;
+}
+
+}  // namespace
+
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+namespace {
+
+// The runtime distribution of recovery after target changes (an ECDF): per point,
+// strategy and threshold, the changes recovered within <= n periods. The first row
+// is at n = 0; further rows only where the count grows. Exact (RecoveryHistogram
+// bin edges are integers); a strategy with no target changes gets one row with
+// empty n and zero counts.
+void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const ResultStore& store, const std::string& keys,
+                    const std::vector<PointSummary>& summaries) {
+  out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
+    for (std::int32_t s = 0; s < static_cast<std::int32_t>(pt.strategies.size()); ++s) {
+      const StrategySpec& st = pt.strategies[static_cast<std::size_t>(s)];
+      bool oracle = st.built.oracle;
+      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
+        if (r.strategy == s) oracle = oracle || r.oracle;
+      const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
+      for (const bool fine : {false, true}) {
+        const RecoveryHistogram& h = store.recovery(p, s, fine);
+        const char* threshold = fine ? "0.01" : "0.1";
+        const std::int64_t events = h.events();
+        if (events == 0) {
+          out << head << fmt::format(",{},,0,0\n", threshold);
+          continue;
+        }
+        std::int64_t recovered = h.counts()[0];
+        out << head << fmt::format(",{},0,{},{}\n", threshold, recovered, events);
+        for (int b = 1; b < RecoveryHistogram::kTimed; ++b) {
+          const std::int64_t c = h.counts()[static_cast<std::size_t>(b)];
+          if (c == 0) continue;
+          recovered += c;
+          out << head << fmt::format(",{},{},{},{}\n", threshold, RecoveryHistogram::last_of(b), recovered, events);
+        }
+      }
+    }
+  }
+}
+
+void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
+                    const ExportResult& ex) {
+  nlohmann::json j;
+  j["tool"] = "poltrack";
+  j["experiment"] = cfg.experiment;
+  j["config_file"] = cfg.file;
+  j["config_hash"] = cfg.hash;
+  j["config_identity"] = cfg.identity;
+  j["config"] = cfg.normalized;
+  j["seed"] = cfg.seed;
+  j["git_revision"] = git_revision();
+  j["command_line"] = info.command_line;
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  j["host"] = host;
+  j["start_utc"] = info.start_utc;
+  j["end_utc"] = info.end_utc;
+  j["wall_seconds"] = info.wall_seconds;
+  j["threads"] = info.threads;
+  j["trials_run"] = report.computed;
+  j["trials_reused"] = report.reused;
+  j["compiler"] = std::string("g++ ") + __VERSION__;
+  j["libraries"] = {
+      {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
+      {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
+      {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+                                    NLOHMANN_JSON_VERSION_PATCH)},
+      {"cli11", CLI11_VERSION},
+      {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
+      {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
+      {"sqlite", sqlite3_libversion()},
+      {"yaml-cpp", POLTRACK_YAML_CPP_VERSION},
+      {"random123", "Philox4x32-10"}};
+  nlohmann::json strategies = nlohmann::json::array();
+  for (const PointSummary& ps : ex.points)
+    for (const SummaryRow& r : ps.rows) {
+      const SweepPoint& pt = cfg.points[static_cast<std::size_t>(r.point)];
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+      strategies.push_back({{"point", r.point},
+                            {"variant", pt.variant},
+                            {"strategy", s.label},
+                            {"strategy_name", s.name},
+                            {"oracle", r.oracle},
+                            {"trials", r.trials},
+                            {"periods_per_s", r.periods_per_s(cfg)}});
+    }
+  j["strategies"] = strategies;
+  nlohmann::json metrics = nlohmann::json::object();
+  for (std::size_t m = 0; m < kMetricCount; ++m) {
+    const MetricInfo& mi = metric_info(static_cast<Metric>(m));
+    metrics[std::string(mi.name)] = {{"unit", mi.unit}, {"definition", mi.definition}};
+  }
+  j["metrics"] = metrics;
+  nlohmann::json units = nlohmann::json::object(), scales = nlohmann::json::object();
+  for (const auto& name : cfg.axis_names) {
+    const auto it = cfg.axis_info.find(name);
+    units[name] = it == cfg.axis_info.end() ? "" : it->second.unit;
+    scales[name] = it == cfg.axis_info.end() ? "list" : it->second.scale;
+  }
+  j["axis_units"] = units;
+  j["axis_scales"] = scales;
+  j["files"] = ex.files;
+  write_file_atomic(dir / "manifest.json", j.dump(2) + "\n");
+}
+
+}  // namespace
+
+ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
+                            const RunInfo& info, const RunReport& report) {
+  ExportResult ex;
+  AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv"),
+      recovery(dir / "recovery.csv");
+  const std::size_t stages = max_stages(cfg);
+  const std::string keys = key_header(cfg);
+
+  auto& tr = trials.out();
+  tr << keys << ",strategy,strategy_name,oracle,trial,seed";
+  for (std::size_t k = 1; k <= stages; ++k)
+    tr << fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
+  for (std::size_t m = 0; m < kMetricCount; ++m) tr << "," << metric_info(static_cast<Metric>(m)).name;
+  tr << "\n";
+
+  auto& su = summary.out();
+  su << keys << ",strategy,strategy_name,oracle,trials,rank_chord_mean";
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    su << fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", metric_info(static_cast<Metric>(m)).name);
+  for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
+    for (const char* p : {"p50", "p90", "p99", "p999"}) su << fmt::format(",pooled_{}_{}", kind, p);
+  su << "\n";
+
+  auto& co = comparison.out();
+  co << keys << ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
+
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
+    const std::vector<StoredTrial> stored = store.trials(p);
+    for (const StoredTrial& t : stored) {
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(t.key.strategy)];
+      tr << key_columns(cfg, p, t.key.strategy)
+         << fmt::format(",{},{},{},{},{}", s.label, s.name, (s.built.oracle || t.oracle_used) ? 1 : 0, t.key.trial, cfg.seed);
+      for (std::size_t k = 0; k < stages; ++k) {
+        if (k < t.estimated.size()) {
+          const StageParams& e = t.estimated[k];
+          tr << fmt::format(",{},{},{},{}", num(e.v_pi), num(e.v0), num(e.va_bias), num(e.vc_bias));
+        } else {
+          tr << ",,,,";
+        }
+      }
+      for (double x : t.metrics.values) tr << "," << num(x);
+      tr << "\n";
+    }
+    PointSummary ps = summarize_point(cfg, store, p, stored);
+    for (const SummaryRow& r : ps.rows) {
+      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+      su << key_columns(cfg, p, r.strategy)
+         << fmt::format(",{},{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials, r.rank);
+      for (const RunningMoments& m : r.metrics) {
+        const double h = m.ci_half_width(0.95);
+        su << fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h), num(m.mean() + h), m.count());
+      }
+      for (int kind = 0; kind < 4; ++kind) {
+        const ErrorHistogram& h = kind % 2 ? r.track : r.chord;
+        for (double q : kPooledPercentiles) {
+          const double c = h.quantile(q);
+          su << "," << num(kind < 2 ? c : angle_from_chord(c));
+        }
+      }
+      su << "\n";
+    }
+    for (const ComparisonRow& c : ps.comparisons) {
+      const MetricInfo& mi = metric_info(c.metric);
+      const double h = c.diff.ci_half_width(0.95);
+      co << key_columns(cfg, p, c.strategy)
+         << fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
+                        pt.strategies[static_cast<std::size_t>(c.baseline)].label, mi.name, mi.unit, c.diff.count(),
+                        num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h), num(c.diff.mean() + h),
+                        num(c.wilcoxon_p));
+    }
+    ex.points.push_back(std::move(ps));
+  }
+  write_recovery(recovery.out(), cfg, store, keys, ex.points);
+  summary.commit();
+  comparison.commit();
+  trials.commit();
+  recovery.commit();
+  ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv", "recovery.csv"};
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
+    for (const TrialKey& k : trials_of(cfg, p, 0, report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)]))
+      if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) ex.files.push_back(trace_path(cfg, k));
+  ex.files.push_back("manifest.json");
+  write_manifest(dir, cfg, info, report, ex);
+  return ex;
+}
+
+std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point) {
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  std::size_t width = 8;
+  for (const auto& s : pt.strategies) width = std::max(width, s.label.size() + 8);
+  std::string axes;
+  for (const auto& a : pt.axes) axes += fmt::format(" {}={}", a.axis, a.value);
+  std::int64_t trials = 0;
+  for (const auto& r : ps.rows) trials = std::max(trials, r.trials);
+  std::string out = fmt::format("{} / {}{}{}{}: {} trials x {} periods of {} s\n", cfg.experiment, pt.variant,
+                                axes.empty() ? "" : " [" + axes.substr(1) + "]", pt.description.empty() ? "" : " — ",
+                                pt.description, trials, pt.clock.periods, pt.clock.period_s);
+  const std::int32_t b = baseline_of(cfg, point);
+  out += fmt::format("  {:>4}  {:<{}}  {:>21}  {:>15}  {:>10}  {:>15}  {:>24}  {:>9}\n", "rank", "strategy", width,
+                     "mean chord (95% CI)", "track p99 chord", "frac > 0.1", "recovery (per.)",
+                     "vs baseline: Δ chord (p)", "periods/s");
+  for (const SummaryRow& r : ps.rows) {
+    const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+    auto mean = [&r](Metric x) { return r.metrics[static_cast<std::size_t>(x)].mean(); };
+    const double h = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].ci_half_width(0.95);
+    std::string vs = "(baseline)";
+    for (const ComparisonRow& c : ps.comparisons)
+      if (c.strategy == r.strategy && c.metric == Metric::chord_mean)
+        vs = fmt::format("{:+.3g} (p={:.2g})", c.diff.mean(), c.wilcoxon_p);
+    if (r.strategy != b && vs == "(baseline)") vs = "-";
+    const bool marked = s.label == "oracle" || (s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0);
+    const std::string label = s.label + (r.oracle && !marked ? " [oracle]" : "");
+    out += fmt::format("  {:>4}  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", r.rank, label, width,
+                       mean(Metric::chord_mean), h, mean(Metric::track_chord_p99), mean(Metric::frac_chord_gt_0p1),
+                       mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
+  }
+  return out;
+}
+
+}  // namespace poltrack

@@ -1,0 +1,50 @@
+// Reduces the stored trials of each sweep point to one row per strategy — for
+// every metric the mean over trials, its standard deviation and 95% Student-t
+// confidence interval, plus pooled chord percentiles from the merged histograms —
+// and to paired comparisons of each strategy with the baseline on the same
+// trials: mean difference, its 95% CI and the Wilcoxon signed-rank p-value.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "framework/config/config.hpp"
+#include "framework/stats/stats.hpp"
+#include "framework/engine/store.hpp"
+
+namespace poltrack {
+
+struct SummaryRow {
+  std::int32_t point = 0, strategy = 0;
+  std::int64_t trials = 0;
+  bool oracle = false;  // declared by the strategy's options or observed in any trial
+  std::array<RunningMoments, kMetricCount> metrics;
+  ErrorHistogram chord, track;  // merged over the point's trials
+  double seconds = 0.0;         // closed-loop wall time summed over trials
+  int rank = 0;                 // 1 = lowest mean chord_mean at the point (ties share a rank)
+  double periods_per_s(const ExperimentConfig& cfg) const;
+};
+
+struct ComparisonRow {
+  std::int32_t point = 0, strategy = 0, baseline = 0;
+  Metric metric{};
+  RunningMoments diff;  // strategy minus baseline, per trial
+  double wilcoxon_p = 1.0;
+};
+
+struct PointSummary {
+  std::vector<SummaryRow> rows;           // one per strategy
+  std::vector<ComparisonRow> comparisons; // per non-baseline strategy and metric
+};
+
+// The baseline's strategy index at a point.
+std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point);
+
+PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
+                             const std::vector<StoredTrial>& trials);
+
+// Pooled percentiles reported in summary.csv.
+inline constexpr std::array<double, 4> kPooledPercentiles = {0.5, 0.9, 0.99, 0.999};
+
+}  // namespace poltrack
