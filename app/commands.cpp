@@ -19,13 +19,19 @@
 
 namespace poltrack {
 
+int report_error(const std::exception& e, const std::string& context, std::ostream& err) {
+  // poltrack's own errors name their file; anything else gets the folder it happened in.
+  const bool own = dynamic_cast<const Error*>(&e) != nullptr;
+  err << "poltrack: " << (own || context.empty() ? "" : context + ": ") << e.what() << "\n";
+  return exit_status(e);
+}
+
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err) {
   ExperimentConfig cfg;
   try {
     cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
-  } catch (const InputError& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 2;
+  } catch (const std::exception& e) {
+    return report_error(e, "", err);
   }
   const std::filesystem::path dir = cmd.out.empty() ? std::filesystem::path("results") / cfg.experiment
                                                     : std::filesystem::path(cmd.out);
@@ -72,18 +78,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
       rc.nothing_is_error = false;
       if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
     }
-  } catch (const StoreMismatch& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 2;
-  } catch (const PlantError& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 1;
-  } catch (const StrategyError& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 1;
   } catch (const std::exception& e) {
-    err << "poltrack: " << dir.string() << ": " << e.what() << "\n";
-    return 1;
+    return report_error(e, dir.string(), err);
   }
   return 0;
 }
@@ -91,9 +87,9 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {
   // Checked before any figure is written, so a bad option leaves nothing behind.
   if (cmd.animation && cmd.size % 2 != 0) {
-    err << fmt::format("poltrack: --size {} is odd: an animation (H.264, yuv420p) needs an even width and height\n",
-                       cmd.size);
-    return 2;
+    const Error odd(ErrorCategory::bad_input,
+                    fmt::format("--size {} is odd: an animation (H.264, yuv420p) needs an even width and height", cmd.size));
+    return report_error(odd, "", err);
   }
   render::RenderOptions opt;
   opt.trial = cmd.trial;
@@ -120,15 +116,8 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
     for (const auto& n : report.notes) out << "note: " << n << "\n";
     out << fmt::format("{} figure(s) in {:.2f} s\n", report.files.size(),
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  } catch (const render::ResultsError& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
-    err << "poltrack: " << e.what() << "\n";
-    return 1;
+    return report_error(e, "", err);
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -40,7 +41,11 @@ struct RenderCommand {
   bool nothing_is_error = true;        // false for the run's render: section
 };
 
-// Returns the process exit status: 0, 2 for bad input, 1 for other failures.
+// Prints "poltrack: [context: ]what" and returns the exit status of the error's
+// category (framework/core/error.hpp): the one place an error becomes a status.
+int report_error(const std::exception& e, const std::string& context, std::ostream& err);
+
+// Each returns the process exit status: 0, or report_error's.
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err);
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 int list_command(const Registry& registry, std::ostream& out);

@@ -74,7 +74,6 @@ int main(int argc, char** argv) {
   try {
     return poltrack::run_command(run, registry, std::cout, std::cerr);
   } catch (const std::exception& e) {
-    std::cerr << "poltrack: " << e.what() << "\n";
-    return 1;
+    return poltrack::report_error(e, "", std::cerr);
   }
 }

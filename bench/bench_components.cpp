@@ -1,6 +1,6 @@
 // Cost of the pieces of one loop period, each in ns per call:
 //   BM_DeviceForward/<stages>   Device::apply: voltages -> output SOP for an input SOP
-//                               (the stage equations of DESIGN.md §2, R_N ... R_1 s_in)
+//                               (the stage equations of docs/design.md §2, R_N ... R_1 s_in)
 //   BM_DeviceInvert/<stages>    Device::invert: the state estimator s_in = R(v)^-1 s_out
 //   BM_DeviceInverse/<stages>   voltages for a wanted rotation: equatorial_rotation(from, to)
 //                               + Device::drive_rotation on stage 1, the other stages set to

@@ -40,7 +40,7 @@ Quat stage_rotation(const Stage& p, double va, double vc) {
   return rotation_of(Vec3(kPi * (d - c) / p.v_pi, kPi * (c + d) / (2.0 * p.v0), 0.0));
 }
 
-// The rotation step of DESIGN.md §3: equatorial axis e and angle theta >= 0 carrying
+// The rotation step of docs/design.md §3: equatorial axis e and angle theta >= 0 carrying
 // `from` onto `to`, with the defined answers of the degenerate cases.
 struct Equatorial {
   Vec3 e;

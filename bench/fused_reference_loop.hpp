@@ -1,4 +1,4 @@
-// A hand-fused loop of the reference scenario (DESIGN.md §5, experiments/paper.yaml,
+// A hand-fused loop of the reference scenario (docs/design.md §5, experiments/paper.yaml,
 // reproduction variant), written plainly with no framework around it: the baseline
 // the framework's closed loop is benchmarked against (bench_closed_loop.cpp).
 //

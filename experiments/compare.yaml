@@ -1,4 +1,4 @@
-# Every strategy on the reference scenario (DESIGN.md §5) under the honest
+# Every strategy on the reference scenario (docs/design.md §5) under the honest
 # contract: measured gradients (every probe is a period and its error counts),
 # 0.25 deg polarimeter noise, calibration error as in the reference code — at drift
 # speeds of 1, 6, 30 and 100 krad/s. All strategies at a speed see the same trials,

@@ -1,5 +1,5 @@
 # How fast a drift does the paper's hybrid survive? The reference scenario
-# (DESIGN.md §5) with the drift speed swept log-spaced from 1 to 100 krad/s;
+# (docs/design.md §5) with the drift speed swept log-spaced from 1 to 100 krad/s;
 # the hybrid with the honest measured gradient against the reference code's
 # oracle gradient, on the same trials at each speed (paired comparison).
 experiment: drift_sweep

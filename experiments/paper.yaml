@@ -1,4 +1,4 @@
-# The paper's reference scenario (DESIGN.md §5), from the authors' code:
+# The paper's reference scenario (docs/design.md §5), from the authors' code:
 # one EOSpace-type stage, drift along random arcs at about 6.3 krad/s, a random
 # target from four equatorial states every 20 us, 1 us loop.
 experiment: paper

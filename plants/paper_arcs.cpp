@@ -1,4 +1,4 @@
-// `paper_arcs`: the reference drift of the authors' code (DESIGN.md §5).
+// `paper_arcs`: the reference drift of the authors' code (docs/design.md §5).
 //
 // Every `every` periods (from period 1) the input SOP turns by one step of
 // speed * every * T rad about a fixed equatorial axis, along an arc toward a

@@ -9,6 +9,7 @@
 // frame's writes (and a pending one consumed), so an ffmpeg that dies early gives
 // EPIPE here and its own error in the message, never a killed process.
 #include "animation.hpp"
+#include "framework/core/error.hpp"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -250,7 +251,7 @@ int animation_frame_count(const TraceFile& t, const AnimationOptions& opt) {
 std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& opt, int k) {
   const std::size_t n = static_cast<std::size_t>(animation_frame_count(t, opt));
   if (k < 0 || static_cast<std::size_t>(k) >= n)
-    throw std::invalid_argument("animation_frame_period: frame " + std::to_string(k) + " out of range [0, " +
+    throw Error(ErrorCategory::bad_input, "animation_frame_period: frame " + std::to_string(k) + " out of range [0, " +
                                 std::to_string(n) + ")");
   // Frame k ends at period floor((k+1) N / n) - 1: strictly increasing as n <= N.
   return (static_cast<std::size_t>(k) + 1) * periods_of(t) / n - 1;
@@ -258,7 +259,7 @@ std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& o
 
 Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, int k) {
   if (const std::string p = frame_problem(t, opt); !p.empty())
-    throw std::invalid_argument("render_animation_frame: " + p);
+    throw Error(ErrorCategory::bad_input, "render_animation_frame: " + p);
   const std::size_t last = animation_frame_period(t, opt, k);
   const std::size_t first =
       opt.trail > 0 && last > static_cast<std::size_t>(opt.trail) ? last - static_cast<std::size_t>(opt.trail) : 0;

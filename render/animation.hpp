@@ -44,7 +44,7 @@ std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& o
 // and output as discs three point sizes across with a darker rim, and the
 // trail's targets as black rings five point sizes across (drawn last, hollow:
 // the current output shows inside).
-// Throws std::invalid_argument for an empty or ragged trace, bad options or k
+// Throws poltrack::Error (bad_input) for an empty or ragged trace, bad options or k
 // out of range. Thread-safe.
 Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, int k);
 

@@ -1,4 +1,5 @@
 #include "comparison.hpp"
+#include "framework/core/error.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -96,9 +97,9 @@ std::optional<std::string> strategy_axis_tag(const std::string& label, const std
 std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
                                          const ComparisonOptions& opt, const fs::path& out_dir) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
-    throw std::invalid_argument(fmt::format("comparison figure size {}x{} out of range (200 .. 20000 px)", opt.width,
+    throw Error(ErrorCategory::bad_input, fmt::format("comparison figure size {}x{} out of range (200 .. 20000 px)", opt.width,
                                             opt.height));
-  if (opt.metrics.empty()) throw std::invalid_argument("no metric asked for the comparison figures");
+  if (opt.metrics.empty()) throw Error(ErrorCategory::bad_input, "no metric asked for the comparison figures");
 
   // Valid metrics: the manifest's definitions (else the summary's columns).
   const nlohmann::json* defs = nullptr;
@@ -108,7 +109,7 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
   auto check_metrics = [&](const std::vector<std::string>& valid) {
     for (const auto& m : opt.metrics)
       if (std::find(valid.begin(), valid.end(), m) == valid.end())
-        throw std::invalid_argument(fmt::format("unknown metric '{}'; valid: {}", m, metric_list(valid)));
+        throw Error(ErrorCategory::bad_input, fmt::format("unknown metric '{}'; valid: {}", m, metric_list(valid)));
   };
   if (defs) {
     std::vector<std::string> valid;
@@ -131,7 +132,7 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
   }
   for (const auto& a : opt.axes)
     if (std::find(axes.begin(), axes.end(), a) == axes.end())
-      throw std::invalid_argument(
+      throw Error(ErrorCategory::bad_input, 
           fmt::format("unknown sweep axis '{}'; axes of this run: {}", a, axes.empty() ? "none" : join(axes, ", ")));
   std::vector<std::size_t> axis_col;
   for (const auto& a : axes) axis_col.push_back(t.column(a));
@@ -261,7 +262,7 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         bool xlog = false;
         if (numeric && opt.x_scale == AxisScale::log) {
           if (xmin <= 0)
-            throw std::invalid_argument(
+            throw Error(ErrorCategory::bad_input, 
                 fmt::format("{}.png: a log x scale needs positive values of {} (it has {})", stem, axes[a], xmin));
           xlog = true;
         } else if (numeric && opt.x_scale == AxisScale::automatic) {
@@ -297,7 +298,7 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         bool ylog = false;
         if (opt.y_scale == AxisScale::log) {
           if (means.empty() || mean_min <= 0)
-            throw std::invalid_argument(fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, m.name,
+            throw Error(ErrorCategory::bad_input, fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, m.name,
                                                     means.empty() ? " (all undefined)" : fmt::format(" (it has {})", mean_min)));
           ylog = true;
         } else if (opt.y_scale == AxisScale::automatic && !means.empty() && mean_min > 0 &&

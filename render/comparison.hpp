@@ -45,7 +45,7 @@ struct ComparisonOptions {
 // no axis has two values. `manifest` is the folder's manifest.json: its "metrics" {name:
 // {unit, definition}} name the valid metrics and their units, "config.axes" the axis
 // columns and "axis_units" {axis: unit} (optional) the x labels' units.
-// Throws std::invalid_argument for an unknown metric (listing the valid ones) or axis, a bad size
+// Throws poltrack::Error (bad_input) for an unknown metric (listing the valid ones) or axis, a bad size
 // or a log scale forced on non-positive values; std::runtime_error "file:line: what" for
 // a missing or malformed summary.csv (a results-folder error), or "<png>: what" when a
 // figure cannot be written.

@@ -1,4 +1,5 @@
 #include "ecdf.hpp"
+#include "framework/core/error.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -54,12 +55,12 @@ std::string threshold_tag(double t) {
 std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::json& manifest, const EcdfOptions& opt,
                                    const fs::path& out_dir) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
-    throw std::invalid_argument(
+    throw Error(ErrorCategory::bad_input, 
         fmt::format("ECDF figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
-  if (opt.thresholds.empty()) throw std::invalid_argument("no recovery threshold asked for the ECDF figures");
+  if (opt.thresholds.empty()) throw Error(ErrorCategory::bad_input, "no recovery threshold asked for the ECDF figures");
   for (double th : opt.thresholds)
     if (!(th > 0) || !std::isfinite(th))
-      throw std::invalid_argument(fmt::format("recovery threshold {} is not a positive number", th));
+      throw Error(ErrorCategory::bad_input, fmt::format("recovery threshold {} is not a positive number", th));
 
   const CsvTable t = CsvTable::read(results_dir / "recovery.csv", "recovery table");
   const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
@@ -143,7 +144,7 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
                      [&](double x) { return same_threshold(x, th); })) {
       std::string list;
       for (double x : thresholds_in_file) list += (list.empty() ? "" : ", ") + fmt::format("{}", x);
-      throw std::invalid_argument(
+      throw Error(ErrorCategory::bad_input, 
           fmt::format("{}: no recovery threshold {}; it has {}", t.path().string(), th, list));
     }
 

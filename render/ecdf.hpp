@@ -41,7 +41,7 @@ struct EcdfOptions {
 
 // Writes the figures into out_dir (created if needed) and returns their paths (none when
 // no point has target changes). `manifest` (manifest.json) gives "axis_units" for the
-// subtitle (optional). Throws std::invalid_argument for a bad size or a threshold that
+// subtitle (optional). Throws poltrack::Error (bad_input) for a bad size or a threshold that
 // recovery.csv does not hold (listing those it does); std::runtime_error "file:line: what"
 // for a missing or malformed recovery.csv (recovered > events, counts that decrease,
 // periods not ascending or not a non-negative integer, ...), or "<png>: what" when a

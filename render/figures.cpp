@@ -1,4 +1,5 @@
 #include "figures.hpp"
+#include "framework/core/error.hpp"
 
 #include <fmt/format.h>
 
@@ -129,11 +130,11 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
       report.files.push_back(file);
     }
   }
-  // A malformed export is a malformed results folder; bad options stay std::invalid_argument.
+  // A malformed export is a malformed results folder; poltrack's own errors (bad options) pass.
   auto from_exports = [&](auto draw) {
     try {
       return draw();
-    } catch (const std::invalid_argument&) {
+    } catch (const Error&) {
       throw;
     } catch (const std::runtime_error& e) {
       throw ResultsError(e.what());

@@ -18,11 +18,13 @@
 #include "ecdf.hpp"
 #include "sphere.hpp"
 
+#include "framework/core/error.hpp"
+
 namespace poltrack::render {
 
 // The results folder is missing, malformed, or holds nothing to draw.
-struct ResultsError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct ResultsError : Error {
+  explicit ResultsError(const std::string& what) : Error(ErrorCategory::bad_input, what) {}
 };
 
 struct RenderOptions {

@@ -14,6 +14,7 @@
 //      point shows its exact color at its projected center pixel.
 // Labels are FreeType glyphs composited after the GL readback and downsampling.
 #include "sphere.hpp"
+#include "framework/core/error.hpp"
 
 #include <GL/osmesa.h>
 
@@ -172,15 +173,15 @@ Projected project(const SphereView& view, const Stokes& p) {
 }
 
 Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
-  if (view.width <= 0 || view.height <= 0) throw std::invalid_argument("render_sphere: width and height must be positive");
-  if (view.samples < 1) throw std::invalid_argument("render_sphere: samples must be at least 1");
+  if (view.width <= 0 || view.height <= 0) throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
+  if (view.samples < 1) throw Error(ErrorCategory::bad_input, "render_sphere: samples must be at least 1");
   if (static_cast<long>(view.width) * view.samples > 16384 || static_cast<long>(view.height) * view.samples > 16384)
-    throw std::invalid_argument("render_sphere: width*samples and height*samples must be at most 16384");
+    throw Error(ErrorCategory::bad_input, "render_sphere: width*samples and height*samples must be at most 16384");
   if (!(view.point_size > 0) || !std::isfinite(view.point_size))
-    throw std::invalid_argument("render_sphere: point_size must be positive");
+    throw Error(ErrorCategory::bad_input, "render_sphere: point_size must be positive");
   for (const auto& set : sets)
     if (!(set.size > 0) || !std::isfinite(set.size) || set.size > 64)
-      throw std::invalid_argument("render_sphere: a point set's size must be in (0, 64]");
+      throw Error(ErrorCategory::bad_input, "render_sphere: a point set's size must be in (0, 64]");
 
   const Frame f = make_frame(view);
   const int s = view.samples;

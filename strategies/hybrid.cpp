@@ -1,4 +1,4 @@
-// `hybrid`: the paper's algorithm (DESIGN.md §3). While the measured chord error
+// `hybrid`: the paper's algorithm (docs/design.md §3). While the measured chord error
 // exceeds eps, a rotation step: estimate the input SOP through the calibrated
 // device, then set the first stage to the equatorial rotation carrying it onto
 // the target (absolute setting; later stages to zero retardation). Otherwise one

@@ -2,7 +2,7 @@
 // NLopt's derivative-free algorithms, by its NLopt name (LN_* local trackers,
 // GN_* global acquisition).
 //
-// Time (DESIGN.md §4): every objective evaluation is one measurement period,
+// Time (docs/design.md §4): every objective evaluation is one measurement period,
 // port.measure(x, Phase::probe); its output error counts in the statistics like
 // any other period. The objective is the measured chord |normalize(reading) - t|
 // with the reading's own target t; a missing reading (non-finite or zero) is the

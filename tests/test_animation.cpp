@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "framework/core/error.hpp"
 #include "render/animation.hpp"
 #include "test_support.hpp"
 
@@ -142,8 +143,8 @@ TEST(AnimationFrames, SpreadEvenlyAndEndAtTheLastPeriod) {
   ASSERT_EQ(animation_frame_count(t, o), 30);
   EXPECT_EQ(animation_frame_period(t, o, 29), 99u);
   for (int k = 1; k < 30; ++k) EXPECT_GT(animation_frame_period(t, o, k), animation_frame_period(t, o, k - 1));
-  EXPECT_THROW(animation_frame_period(t, o, 30), std::invalid_argument);
-  EXPECT_THROW(animation_frame_period(t, o, -1), std::invalid_argument);
+  EXPECT_THROW(animation_frame_period(t, o, 30), poltrack::Error);
+  EXPECT_THROW(animation_frame_period(t, o, -1), poltrack::Error);
   // Fewer periods than frames: one frame per period.
   const TraceFile shorter = synthetic_trace(o.view, 12);
   ASSERT_EQ(animation_frame_count(shorter, o), 12);
@@ -193,9 +194,9 @@ TEST(AnimationFrame, IsAPrefixOfTheTraceWithTheCurrentPeriodMarked) {
               (Rgb{0, 0, 0}))
         << phi;
   // Out of range frames and bad options.
-  EXPECT_THROW(render_animation_frame(t, o, 12), std::invalid_argument);
+  EXPECT_THROW(render_animation_frame(t, o, 12), poltrack::Error);
   o.frames = 0;
-  EXPECT_THROW(render_animation_frame(t, o, 0), std::invalid_argument);
+  EXPECT_THROW(render_animation_frame(t, o, 0), poltrack::Error);
 }
 
 TEST(AnimationFrame, TrailDropsOldPeriods) {
@@ -334,6 +335,6 @@ TEST(AnimationErrors, BadOptionsAndEmptyTracesAreRejectedBeforeFfmpegRuns) {
   EXPECT_TRUE(contains(err, "threads")) << err;
   err = error_of(TraceFile{}, good, mp4);
   EXPECT_TRUE(contains(err, "the trace has no periods")) << err;
-  EXPECT_THROW(render_animation_frame(TraceFile{}, good, 0), std::invalid_argument);
+  EXPECT_THROW(render_animation_frame(TraceFile{}, good, 0), poltrack::Error);
   EXPECT_EQ(files_in(dir.path()), 0);
 }

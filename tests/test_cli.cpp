@@ -1,4 +1,4 @@
-// The CLI end to end (DESIGN.md §4, §6, §7): `poltrack run` on a small config, its
+// The CLI end to end (docs/design.md §4, §6, §7): `poltrack run` on a small config, its
 // summary table and output files, and — the key check — that every traced period
 // is physically consistent: s_out = R(V; true parameters) s_in, with the chord, the
 // unit norms and the phases as the contract says. Also overrides, determinism,

@@ -1,5 +1,5 @@
 // Bad input, end to end: every case runs the real `poltrack run` on a config in a
-// temporary folder and checks the contract of DESIGN.md §4/§7 and framework/input_error.hpp:
+// temporary folder and checks the contract of docs/design.md §4/§7 and framework/config/input_error.hpp:
 // exit status 2, exactly one line on stderr naming the file, the line and the dotted
 // key path, a message that says what is wrong (did-you-mean, valid names, the range),
 // nothing on stdout, and no results folder created (neither --out nor results/<name>).

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "framework/core/error.hpp"
 #include "render/comparison.hpp"
 #include "render/ecdf.hpp"
 #include "render/image.hpp"
@@ -121,8 +122,8 @@ TEST(ComparisonFigure, UnknownMetricNamesTheValidOnes) {
   opt.metrics = {"chord_mean", "chord_men"};
   try {
     render_comparisons(run.out, run.manifest, opt, figs.path());
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected poltrack::Error";
+  } catch (const poltrack::Error& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("chord_men"), std::string::npos) << what;
     EXPECT_NE(what.find("chord_mean, "), std::string::npos) << what;
@@ -343,8 +344,8 @@ TEST(EcdfFigure, ThresholdsAreSelectableAndUnknownOnesListTheOthers) {
   opt.thresholds = {0.05};
   try {
     render_ecdfs(dir.path(), kMinimalManifest, opt, dir / "figs");
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected poltrack::Error";
+  } catch (const poltrack::Error& e) {
     EXPECT_NE(std::string(e.what()).find("0.05"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("0.1, 0.01"), std::string::npos) << e.what();
   }

@@ -152,7 +152,12 @@ TEST(MonteCarlo, StoreOfAnotherConfigurationIsRefusedUnlessReplaced) {
   std::string text = kSweepConfig;
   text.replace(text.find("seed: 11"), 8, "seed: 12");
   const ExperimentConfig other = parse_experiment(text, "mc.yaml", registry());
-  EXPECT_THROW(ResultStore(dir.path(), other, false), StoreMismatch);
+  try {
+    ResultStore(dir.path(), other, false);
+    FAIL() << "a store of another configuration was opened";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::failed_precondition) << e.what();
+  }
   EXPECT_NO_THROW(ResultStore(dir.path(), other, true));
   // More trials, another stopping rule or other traces are the same identity: extendable.
   text = kSweepConfig;

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <thread>
 
+#include "framework/core/error.hpp"
 #include "render/image.hpp"
 #include "render/sphere.hpp"
 #include "test_support.hpp"
@@ -174,7 +175,7 @@ TEST(RenderSphere, PerSetPointSizesAndSmallPointsOnTopOfBigOnes) {
   EXPECT_EQ(pixel(render_sphere(v, {out, target}), q), kRed);
   PointSet bad = out;
   bad.size = 0;
-  EXPECT_THROW(render_sphere(v, {bad}), std::invalid_argument);
+  EXPECT_THROW(render_sphere(v, {bad}), poltrack::Error);
 }
 
 TEST(RenderSphere, RingMarkersShowWhatLiesInsideThem) {

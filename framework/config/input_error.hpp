@@ -1,5 +1,5 @@
 // Errors in what a user gave us (config files, command-line values), located by
-// file, line and key. The CLI prints the message alone and exits with status 2.
+// file, line and key: poltrack::Error of category bad_input (exit status 2).
 #pragma once
 
 #include <stdexcept>
@@ -9,10 +9,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "framework/core/error.hpp"
+
 namespace poltrack {
 
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct InputError : Error {
+  explicit InputError(const std::string& what) : Error(ErrorCategory::bad_input, what) {}
 };
 
 class SweepContext;

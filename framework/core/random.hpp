@@ -1,5 +1,5 @@
 // Counter-based random streams (Random123 Philox4x32-10), one per
-// (master seed, sweep point, trial, purpose) (DESIGN.md §6).
+// (master seed, sweep point, trial, purpose) (docs/design.md §6).
 //
 // A stream's numbers are a pure function of its key and position, so a trial's
 // results do not depend on thread count, MPI rank count, trial order or resume.

@@ -1,5 +1,5 @@
 // Rotations of the Poincaré sphere, and the paper's rotation step: the equatorial
-// axis and angle that carry one SOP onto another (DESIGN.md §3).
+// axis and angle that carry one SOP onto another (docs/design.md §3).
 //
 // Rotations are unit quaternions (Eigen::Quaterniond), right-handed. Every function
 // returns a finite result for every finite input, including all degenerate cases.
@@ -33,7 +33,7 @@ struct EquatorialRotation {
   Eigen::Quaterniond rotation() const;
 };
 
-// The rotation step of DESIGN.md §3: an equatorial axis e and angle theta with
+// The rotation step of docs/design.md §3: an equatorial axis e and angle theta with
 // R(theta, e) from -> to. Both inputs must be unit vectors. When (to - from) is
 // parallel to s3 every equatorial axis works; the one perpendicular to the
 // equatorial projection of `from` is taken (s1 if `from` is on a pole).

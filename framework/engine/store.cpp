@@ -15,6 +15,9 @@ namespace {
 
 constexpr int kSchemaVersion = 2;  // 2: recovery-time histograms
 
+// The folder holds results of another configuration, build or schema.
+StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
+
 // A prepared statement, finalized on scope exit.
 class Statement {
  public:
@@ -134,16 +137,16 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
       const std::string identity = q.text(0), name = q.text(1);
       if (q.integer(2) != kSchemaVersion)
-        throw StoreMismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
+        throw mismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
                                         "use --force to replace it or --out for another folder",
                                         file_.string(), q.integer(2), kSchemaVersion));
       if (q.text(3) != git_revision())
-        throw StoreMismatch(fmt::format(
+        throw mismatch(fmt::format(
             "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
             "this build's; use --force to replace them or --out for another folder",
             file_.string(), q.text(3), git_revision()));
       if (identity != cfg.identity)
-        throw StoreMismatch(fmt::format(
+        throw mismatch(fmt::format(
             "{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
             "use --force to replace them or --out for another folder",
             file_.string(), name, identity, cfg.identity));

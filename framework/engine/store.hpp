@@ -4,9 +4,10 @@
 //   experiment    one row: name, identity hash, normalized configuration, versions
 //   sweep_points  point index, variant, axis values, clock
 //   strategies    (point, strategy index): label, registry name, oracle flag, parameters
-//   trials        (point, strategy, trial): seed, oracle use, wall time, estimated
-//                 device parameters, and one REAL column per metric (NULL = undefined)
-//   histograms    (point, strategy, kind): merged chord-error histogram counts
+//   trials        (point, strategy, trial): oracle use, wall time, estimated device
+//                 parameters, and one REAL column per metric (NULL = undefined); the
+//                 master seed is the experiment's, so no row repeats it
+//   histograms    (point, strategy, kind): merged chord-error and recovery-time counts
 // Finished trials are committed in small transactions, each with its histogram
 // counts, so a killed run loses at most the last fraction of a second of work and
 // resumes exactly. Integer histogram counts make merging order-independent.
@@ -18,11 +19,11 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "framework/config/config.hpp"
+#include "framework/core/error.hpp"
 #include "framework/stats/histogram.hpp"
 #include "framework/stats/recovery_histogram.hpp"
 #include "framework/engine/runner.hpp"
@@ -31,13 +32,10 @@ struct sqlite3;
 
 namespace poltrack {
 
-struct StoreError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// The folder holds results of another configuration.
-struct StoreMismatch : StoreError {
-  using StoreError::StoreError;
+// A store that cannot be read or written is internal; one that belongs to another
+// configuration or build is a failed precondition (the user chooses --force or --out).
+struct StoreError : Error {
+  explicit StoreError(const std::string& what, ErrorCategory c = ErrorCategory::internal) : Error(c, what) {}
 };
 
 // A stored trial: its key and numbers (no histograms, no trace).

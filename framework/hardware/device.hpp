@@ -1,4 +1,4 @@
-// The LiNbO3 polarization controller (DESIGN.md §2): stages of linear retarders
+// The LiNbO3 polarization controller (docs/design.md §2): stages of linear retarders
 // in series, each driven by two electrode voltages (Va, Vc) with Vb grounded.
 //
 // A stage rotates the Stokes vector by |Gamma| about Gamma/|Gamma|, with the
@@ -82,7 +82,7 @@ class Device {
   }
   // s_out = R(v) s_in.
   Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
-  // s_in = R(v)^-1 s_out: the state estimator of DESIGN.md §3.
+  // s_in = R(v)^-1 s_out: the state estimator of docs/design.md §3.
   Stokes invert(const Voltages& v, const Stokes& s_out) const { return rotation(v).conjugate() * s_out; }
 
   // Drive equations of stage k: the voltages that make it a waveplate of

@@ -15,24 +15,14 @@
 #pragma once
 
 #include <memory>
-#include <stdexcept>
 
 #include "framework/loop/plant.hpp"
+#include "framework/loop/strategy.hpp"
 #include "framework/hardware/polarimeter.hpp"
 #include "framework/loop/port.hpp"
 #include "framework/loop/recorder.hpp"
 
 namespace poltrack {
-
-// A strategy broke the contract (e.g. emitted a non-finite voltage).
-struct StrategyError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// A plant broke the contract (a non-finite or non-unit input SOP or target).
-struct PlantError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 struct EnvironmentSetup {
   TrialClock clock;

@@ -2,9 +2,10 @@
 // CSV writers, the statistics and the documentation all read.
 //
 // Errors are those of the true output SOP against the target at each period,
-// before the strategy reacts (DESIGN.md §4). Percentiles interpolate linearly
-// between order statistics (Hyndman-Fan type 7). A metric with no data in a
-// trial (e.g. no recovery happened) is NaN.
+// before the strategy reacts (docs/design.md §4). Means and maxima are exact;
+// percentiles are read from the recorder's fine log histogram (64 bins per octave,
+// about 1.1% wide), interpolated geometrically within their bin and clamped to the
+// observed extremes. A metric with no data in a trial (e.g. no recovery happened) is NaN.
 #pragma once
 
 #include <array>

@@ -5,10 +5,17 @@
 
 #include <cstdint>
 
+#include "framework/core/error.hpp"
 #include "framework/core/random.hpp"
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
+
+// A plant broke the contract (a non-finite or non-unit input SOP or target), or
+// failed in a way that is not the user's: category internal. Plants may throw it.
+struct PlantError : Error {
+  explicit PlantError(const std::string& what) : Error(ErrorCategory::internal, what) {}
+};
 
 struct TrialClock {
   double period_s = 1e-6;       // loop period T, s

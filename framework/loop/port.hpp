@@ -1,4 +1,4 @@
-// The environment port: the only way a strategy touches the world (DESIGN.md §4).
+// The environment port: the only way a strategy touches the world (docs/design.md §4).
 //
 // Each call to measure() is exactly one loop period T: the voltages are applied
 // and held, the plant advances by T, the target schedule and drift move, the

@@ -6,10 +6,17 @@
 // true, must only emit finite voltages, and must not allocate per period.
 #pragma once
 
+#include "framework/core/error.hpp"
 #include "framework/loop/port.hpp"
 #include "framework/core/random.hpp"
 
 namespace poltrack {
+
+// A strategy broke the contract (e.g. emitted a non-finite voltage), or failed in a
+// way that is not the user's: category internal. Strategies may throw it from run().
+struct StrategyError : Error {
+  explicit StrategyError(const std::string& what) : Error(ErrorCategory::internal, what) {}
+};
 
 class Strategy {
  public:

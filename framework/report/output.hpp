@@ -1,6 +1,6 @@
-// Exports a run's outputs from the results store (DESIGN.md §7): summary.csv,
-// comparison.csv, trials.csv and manifest.json; traces are written as trials
-// finish. Every file is streamed to a temporary name and renamed into place, so
+// Exports a run's outputs from the results store (docs/design.md §7): summary.csv,
+// comparison.csv, trials.csv, recovery.csv and manifest.json (traces are written by
+// the engine as trials finish, engine/traces.hpp). Every file is streamed to a temporary name and renamed into place, so
 // a reader never sees a half-written file and a failed export leaves the
 // previous file intact.
 #pragma once
