@@ -29,6 +29,7 @@
 #include "framework/config/config.hpp"
 #include "framework/loop/environment.hpp"
 #include "framework/engine/runner.hpp"
+#include "framework/engine/trial_factory.hpp"
 #include "fused_reference_loop.hpp"
 
 using namespace poltrack;
@@ -81,48 +82,22 @@ strategies:
                           "bench-pairs.yaml", registry());
 }
 
-RandomStream stream(const ExperimentConfig& cfg, const TrialKey& key, Purpose p) {
-  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.point), static_cast<std::uint32_t>(key.trial), p});
-}
-
-// Trial `key` of cfg as run_trial() sets it up, `periods` long (runner.cpp does the
-// same; it does not expose the environment, and the benchmark needs its own length).
-std::unique_ptr<SimEnvironment> make_environment(const ExperimentConfig& cfg, const TrialKey& key, std::int64_t periods) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
-  const ScenarioSpec& sc = point.scenario;
-  const int stages = static_cast<int>(sc.device.stages.size());
-  const StrategyContext plant_ctx{stages, RandomStream{}};
-  EnvironmentSetup setup;
-  setup.clock = point.clock;
-  setup.clock.periods = periods;
-  setup.true_device = Device(sc.device.stages, sc.device.v_limit);
-  setup.calibrated_device = Device(calibrated_stages(cfg, key), sc.device.v_limit);
-  setup.polarimeter = Polarimeter(sc.polarimeter);
-  setup.s_in0 = sc.start_sop;
-  setup.initial_voltages = Voltages::zeros(stages);
-  for (std::size_t i = 0; i < sc.device.initial.size(); ++i) setup.initial_voltages[static_cast<int>(i)] = sc.device.initial[i];
-  setup.drift = sc.drift.make(plant_ctx);
-  setup.targets = sc.targets.make(plant_ctx);
-  setup.drift_rng = stream(cfg, key, Purpose::drift);
-  setup.target_rng = stream(cfg, key, Purpose::targets);
-  setup.polarimeter_rng = stream(cfg, key, Purpose::polarimeter);
-  return std::make_unique<SimEnvironment>(std::move(setup));
-}
-
-std::unique_ptr<Strategy> make_strategy(const ExperimentConfig& cfg, const TrialKey& key) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
-  const int stages = static_cast<int>(point.scenario.device.stages.size());
-  return point.strategies[static_cast<std::size_t>(key.strategy)].built.make(
-      StrategyContext{stages, stream(cfg, key, Purpose::strategy)});
+// Trial `key` of cfg, `periods` long, from the framework's trial factory.
+PreparedTrial make(const ExperimentConfig& cfg, const TrialKey& key, std::int64_t periods) {
+  return make_trial(cfg, key, TrialOptions{false, periods});
 }
 
 // The framework's closed loop in steady state: one trial of max_iterations periods.
 void closed_loop(benchmark::State& state, const ExperimentConfig& cfg, std::int32_t strategy) {
   const TrialKey key{0, strategy, 0};
-  make_strategy(cfg, key)->run(*make_environment(cfg, key, kWarmupPeriods));
+  {
+    PreparedTrial warm = make(cfg, key, kWarmupPeriods);
+    warm.strategy->run(*warm.environment);
+  }
   const std::int64_t periods = state.max_iterations;
-  const auto env = make_environment(cfg, key, periods);
-  const auto s = make_strategy(cfg, key);
+  PreparedTrial trial = make(cfg, key, periods);
+  SimEnvironment* env = trial.environment.get();
+  Strategy* s = trial.strategy.get();
   const long long before = bench::allocations();
   while (state.KeepRunningBatch(periods)) s->run(*env);
   const long long allocs = bench::allocations() - before;
@@ -195,10 +170,9 @@ void BM_ReferenceRatio(benchmark::State& state) {
     const auto seed = cfg.seed;
     const auto trial = static_cast<std::uint32_t>(key.trial);
     {
-      const auto env = make_environment(cfg, key, kSteady);
-      const auto s = make_strategy(cfg, key);
+      PreparedTrial t = make(cfg, key, kSteady);
       const double t0 = thread_seconds();
-      s->run(*env);
+      t.strategy->run(*t.environment);
       fw += thread_seconds() - t0;
     }
     for (bool record : {true, false}) {

@@ -136,21 +136,22 @@ BENCHMARK(BM_PolarimeterNoisy)->Name("BM_Polarimeter/noisy_0.25deg")->Unit(bench
 
 // A plant from the registry with its defaults.
 template <class Product>
-std::unique_ptr<Product> make_plant(const Plugin<Product>& plugin) {
+std::unique_ptr<Product> make_plant(const Plugin<Product>& plugin, Purpose purpose) {
+  TrialContext ctx;
+  ctx.rng = RandomStream(StreamKey{1, 0, 0, purpose});
   const YAML::Node none(YAML::NodeType::Map);
   const Where w{"bench", "plant"};
-  return plugin.build(entries_of(none, w), w, none.Mark()).make(StrategyContext{1, RandomStream{}});
+  return plugin.build(entries_of(none, w), w, none.Mark()).make(ctx);
 }
 
 void drift_advance(benchmark::State& state, const Plugin<Drift>& plugin) {
   std::unique_ptr<Drift> drift;
   try {
-    drift = make_plant(plugin);
+    drift = make_plant(plugin, Purpose::drift);
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());  // a plant without usable defaults
     return;
   }
-  drift->start(Stokes(0, 0, 1), TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::drift}));
   std::int64_t k = 0;
   per_call(state, [&](std::size_t) {
     Stokes s = drift->advance(++k);
@@ -161,12 +162,11 @@ void drift_advance(benchmark::State& state, const Plugin<Drift>& plugin) {
 void target_advance(benchmark::State& state, const Plugin<TargetSchedule>& plugin) {
   std::unique_ptr<TargetSchedule> targets;
   try {
-    targets = make_plant(plugin);
+    targets = make_plant(plugin, Purpose::targets);
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
   }
-  targets->start(TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::targets}));
   std::int64_t k = 0;
   per_call(state, [&](std::size_t) {
     Stokes t = targets->advance(++k);

@@ -23,7 +23,7 @@ void run_strategy(benchmark::State& state, const std::string& name, const std::s
   const YAML::Node n = YAML::Load(params);
   const Where w{"bench", "strategy"};
   const Built<Strategy> b = registry().strategies.find(name, w, n).build(entries_of(n, w), w, n.Mark());
-  auto strategy = b.make(StrategyContext{1, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
+  auto strategy = b.make(TrialContext{1, TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
   bench::ZeroCostPort warm(10000, near);
   strategy->run(warm);
   const std::int64_t periods = state.max_iterations;

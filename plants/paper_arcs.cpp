@@ -29,14 +29,8 @@ Stokes uniform_on_sphere(RandomStream& rng) {
 
 class PaperArcs final : public Drift {
  public:
-  explicit PaperArcs(const PaperArcsOptions& o) : opt_(o) {}
-
-  void start(const Stokes& s0, const TrialClock& clock, RandomStream rng) override {
-    s_ = s0;
-    rng_ = rng;
-    step_ = opt_.speed * static_cast<double>(opt_.every) * clock.period_s;
-    left_ = 0;
-  }
+  PaperArcs(const PaperArcsOptions& o, const TrialContext& ctx)
+      : opt_(o), rng_(ctx.rng), s_(ctx.start_sop), step_(o.speed * static_cast<double>(o.every) * ctx.clock.period_s) {}
 
   Stokes advance(std::int64_t period) override {
     if ((period - 1) % opt_.every != 0 || step_ == 0.0) return s_;
@@ -77,7 +71,7 @@ void register_paper_arcs(Registry& r) {
       .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)", at_least(1));
   r.drifts.add(make_plugin<Drift>(
       "paper_arcs", "the reference code's drift: arcs toward random points, stepped every few periods", s,
-      [](const PaperArcsOptions& o, const StrategyContext&) { return std::make_unique<PaperArcs>(o); }));
+      [](const PaperArcsOptions& o, const TrialContext& ctx) { return std::make_unique<PaperArcs>(o, ctx); }));
 }
 
 }  // namespace poltrack

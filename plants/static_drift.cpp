@@ -10,7 +10,7 @@ struct StaticOptions {
 
 class StaticDrift final : public Drift {
  public:
-  void start(const Stokes& s0, const TrialClock&, RandomStream) override { s_ = s0; }
+  explicit StaticDrift(const TrialContext& ctx) : s_(ctx.start_sop) {}
   Stokes advance(std::int64_t) override { return s_; }
 
  private:
@@ -22,7 +22,7 @@ class StaticDrift final : public Drift {
 void register_static_drift(Registry& r) {
   r.drifts.add(make_plugin<Drift>(
       "static", "no drift: the input SOP stays at scenario.start_sop", Schema<StaticOptions>{},
-      [](const StaticOptions&, const StrategyContext&) { return std::make_unique<StaticDrift>(); }));
+      [](const StaticOptions&, const TrialContext& ctx) { return std::make_unique<StaticDrift>(ctx); }));
 }
 
 }  // namespace poltrack

@@ -14,7 +14,6 @@ struct FixedOptions {
 class FixedTarget final : public TargetSchedule {
  public:
   explicit FixedTarget(const FixedOptions& o) : t_(o.state) {}
-  void start(const TrialClock&, RandomStream) override {}
   Stokes advance(std::int64_t) override { return t_; }
 
  private:
@@ -30,11 +29,7 @@ struct SwitchingOptions {
 
 class SwitchingTarget final : public TargetSchedule {
  public:
-  explicit SwitchingTarget(const SwitchingOptions& o) : opt_(o) {}
-  void start(const TrialClock&, RandomStream rng) override {
-    rng_ = rng;
-    next_ = 0;
-  }
+  SwitchingTarget(const SwitchingOptions& o, const TrialContext& ctx) : opt_(o), rng_(ctx.rng) {}
   Stokes advance(std::int64_t period) override {
     if ((period - 1) % opt_.every == 0) {
       const auto n = static_cast<std::uint32_t>(opt_.states.size());
@@ -58,7 +53,7 @@ void register_target_schedules(Registry& r) {
   f.sop("state", &FixedOptions::state, "the target SOP [s1, s2, s3]");
   r.targets.add(make_plugin<TargetSchedule>(
       "fixed", "one target SOP for the whole trial", f,
-      [](const FixedOptions& o, const StrategyContext&) { return std::make_unique<FixedTarget>(o); }));
+      [](const FixedOptions& o, const TrialContext&) { return std::make_unique<FixedTarget>(o); }));
 
   Schema<SwitchingOptions> s;
   s.sops("states", &SwitchingOptions::states, "the target SOPs to switch between")
@@ -67,7 +62,7 @@ void register_target_schedules(Registry& r) {
               "random: uniform with replacement; sequence: in list order, cycling");
   r.targets.add(make_plugin<TargetSchedule>(
       "switching", "a new target every K periods, from a list of states", s,
-      [](const SwitchingOptions& o, const StrategyContext&) { return std::make_unique<SwitchingTarget>(o); }));
+      [](const SwitchingOptions& o, const TrialContext& ctx) { return std::make_unique<SwitchingTarget>(o, ctx); }));
 }
 
 }  // namespace poltrack

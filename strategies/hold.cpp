@@ -21,7 +21,7 @@ class HoldStrategy final : public Strategy {
 void register_hold(Registry& r) {
   r.strategies.add(make_plugin<Strategy>(
       "hold", "keeps the initial voltages: the uncontrolled reference", Schema<HoldOptions>{},
-      [](const HoldOptions&, const StrategyContext&) { return std::make_unique<HoldStrategy>(); }));
+      [](const HoldOptions&, const TrialContext&) { return std::make_unique<HoldStrategy>(); }));
 }
 
 }  // namespace poltrack

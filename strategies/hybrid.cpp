@@ -81,7 +81,7 @@ void register_hybrid(Registry& r) {
   add_spsa_fields(s, "spsa_");
   r.strategies.add(make_plugin<Strategy>(
       "hybrid", "the paper's rotation step + stochastic gradient stabilization, switched by the error eps", s,
-      [](const HybridOptions& o, const StrategyContext& ctx) { return std::make_unique<HybridStrategy>(o, ctx.rng); },
+      [](const HybridOptions& o, const TrialContext& ctx) { return std::make_unique<HybridStrategy>(o, ctx.rng); },
       std::function<bool(const HybridOptions&)>(
           [](const HybridOptions& o) { return o.gradient == "oracle" && o.stabilizer == "sgd"; })));
 }

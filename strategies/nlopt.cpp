@@ -129,7 +129,7 @@ constexpr double kWorstChord = 2.0;
 
 class NloptStrategy final : public Strategy {
  public:
-  NloptStrategy(const NloptOptions& o, const StrategyContext& ctx)
+  NloptStrategy(const NloptOptions& o, const TrialContext& ctx)
       : opt_(o), algorithm_(nlopt_algorithm_from_string(o.algorithm.c_str())), rng_(ctx.rng) {}
 
   void run(Port& port) override {
@@ -367,7 +367,7 @@ void register_nlopt(Registry& r) {
       "nlopt",
       "an NLopt derivative-free algorithm; every evaluation is one probe period; restarts from the best "
       "point on budget, schedule, error rise and target change",
-      s, [](const NloptOptions& o, const StrategyContext& ctx) { return std::make_unique<NloptStrategy>(o, ctx); }));
+      s, [](const NloptOptions& o, const TrialContext& ctx) { return std::make_unique<NloptStrategy>(o, ctx); }));
 }
 
 }  // namespace poltrack

@@ -39,7 +39,7 @@ void register_oracle(Registry& r) {
   r.strategies.add(make_plugin<Strategy>(
       "oracle", "exact voltages from the true input SOP and true device each period: the lower bound",
       Schema<OracleOptions>{},
-      [](const OracleOptions&, const StrategyContext&) { return std::make_unique<OracleStrategy>(); },
+      [](const OracleOptions&, const TrialContext&) { return std::make_unique<OracleStrategy>(); },
       std::function<bool(const OracleOptions&)>([](const OracleOptions&) { return true; })));
 }
 

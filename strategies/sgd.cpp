@@ -33,7 +33,7 @@ void register_sgd(Registry& r) {
   add_start_fields(s);
   r.strategies.add(make_plugin<Strategy>(
       "sgd", "finite-difference stochastic gradient descent on all voltages, no rotation step", s,
-      [](const SgdStrategyOptions& o, const StrategyContext& ctx) { return std::make_unique<SgdStrategy>(o, ctx.rng); },
+      [](const SgdStrategyOptions& o, const TrialContext& ctx) { return std::make_unique<SgdStrategy>(o, ctx.rng); },
       std::function<bool(const SgdStrategyOptions&)>([](const SgdStrategyOptions& o) { return o.gradient == "oracle"; })));
 }
 

@@ -55,7 +55,7 @@ std::unique_ptr<Strategy> make_strategy(const std::string& yaml, int stages = 1)
   const YAML::Node n = YAML::Load(yaml);
   const Where w{"test", "strategy"};
   const Built<Strategy> b = registry().strategies.find("hybrid", w, n).build(entries_of(n, w), w, n.Mark());
-  return b.make(StrategyContext{stages, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
+  return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
 }
 }  // namespace
 

@@ -139,7 +139,7 @@ std::unique_ptr<Strategy> make_nlopt(const std::string& yaml, int stages = 1, st
   const YAML::Node n = YAML::Load(yaml);
   const Where w{"test", "strategy"};
   const Built<Strategy> b = registry().strategies.find("nlopt", w, n).build(entries_of(n, w), w, n.Mark());
-  return b.make(StrategyContext{stages, RandomStream(StreamKey{1, 0, trial, Purpose::strategy})});
+  return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{1, 0, trial, Purpose::strategy})});
 }
 
 // Readings broken in every way a real polarimeter can fail (as in test_closed_loop.cpp).

@@ -22,7 +22,7 @@ std::unique_ptr<Strategy> make_strategy(const std::string& name, const std::stri
   const YAML::Node n = YAML::Load(params.empty() ? "{}" : params);
   const Where w{"test", "strategy"};
   const Built<Strategy> b = registry().strategies.find(name, w, n).build(entries_of(n, w), w, n.Mark());
-  return b.make(StrategyContext{stages, RandomStream(StreamKey{9, 0, 0, Purpose::strategy})});
+  return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{9, 0, 0, Purpose::strategy})});
 }
 
 std::string fmt_sop(const Stokes& s) { return fmt::format("[{:.17g}, {:.17g}, {:.17g}]", s.x(), s.y(), s.z()); }

@@ -21,7 +21,7 @@ namespace poltrack {
 
 template <class Product>
 struct Built {
-  std::function<std::unique_ptr<Product>(const StrategyContext&)> make;
+  std::function<std::unique_ptr<Product>(const TrialContext&)> make;
   nlohmann::json params;  // normalized parameters, for manifests
   bool oracle = false;    // reads true state (oracle strategy or oracle gradient)
 };
@@ -50,7 +50,7 @@ Plugin<Product> make_plugin(std::string name, std::string doc, Schema<Opt> schem
     Built<Product> b;
     b.params = schema.to_json(opt);
     b.oracle = oracle_of ? oracle_of(opt) : false;
-    b.make = [opt, maker](const StrategyContext& ctx) -> std::unique_ptr<Product> {
+    b.make = [opt, maker](const TrialContext& ctx) -> std::unique_ptr<Product> {
       return maker(opt, ctx);
     };
     return b;

@@ -11,17 +11,11 @@
 #include <vector>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/trial_factory.hpp"
 #include "framework/loop/metrics.hpp"
 #include "framework/loop/recorder.hpp"
 
 namespace poltrack {
-
-struct TrialKey {
-  std::int32_t point = 0;
-  std::int32_t strategy = 0;
-  std::int64_t trial = 0;
-  auto operator<=>(const TrialKey&) const = default;
-};
 
 struct TrialResult {
   TrialKey key;
@@ -44,7 +38,5 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
 // Whether the configuration asks for this trial's trace.
 bool traced(const ExperimentConfig& cfg, const TrialKey& key);
 
-// The estimated device of a trial: true parameters plus calibration error.
-std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key);
 
 }  // namespace poltrack

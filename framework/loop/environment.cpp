@@ -9,8 +9,6 @@ SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
   s_out_ = s_.true_device.apply(s_.initial_voltages, s_in_);
   reading_.applied = s_.initial_voltages;
   reading_.sop = s_out_;
-  s_.drift->start(s_.s_in0, s_.clock, s_.drift_rng);
-  s_.targets->start(s_.clock, s_.target_rng);
   recorder_.start(s_.clock.periods, s_.trace);
 }
 

@@ -31,9 +31,9 @@ struct EnvironmentSetup {
   Polarimeter polarimeter;
   Stokes s_in0{0.0, 0.0, 1.0};
   Voltages initial_voltages = Voltages::zeros(1);
-  std::unique_ptr<Drift> drift;
-  std::unique_ptr<TargetSchedule> targets;
-  RandomStream drift_rng, target_rng, polarimeter_rng;
+  std::unique_ptr<Drift> drift;             // built with the trial's drift stream
+  std::unique_ptr<TargetSchedule> targets;  // built with the trial's targets stream
+  RandomStream polarimeter_rng;
   bool trace = false;
 };
 

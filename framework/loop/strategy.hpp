@@ -1,14 +1,15 @@
 // A control strategy: drives one trial through the environment port.
 //
-// A strategy is created fresh for each trial and owns all its per-trial state;
-// its random numbers come only from `rng` (the trial's strategy stream), so a
-// trial replays exactly from its key. run() must return once port.done() is
+// A strategy is created fresh for each trial from its options and the trial's
+// TrialContext, and owns all its per-trial state; its random numbers come only from
+// the context's stream (the trial's strategy stream), so a trial replays exactly
+// from its key. run() must return once port.done() is
 // true, must only emit finite voltages, and must not allocate per period.
 #pragma once
 
 #include "framework/core/error.hpp"
 #include "framework/loop/port.hpp"
-#include "framework/core/random.hpp"
+#include "framework/loop/trial_context.hpp"
 
 namespace poltrack {
 
@@ -22,11 +23,6 @@ class Strategy {
  public:
   virtual ~Strategy() = default;
   virtual void run(Port& port) = 0;
-};
-
-struct StrategyContext {
-  int stages = 1;
-  RandomStream rng;
 };
 
 }  // namespace poltrack

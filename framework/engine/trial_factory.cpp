@@ -1,0 +1,56 @@
+#include "framework/engine/trial_factory.hpp"
+
+namespace poltrack {
+
+RandomStream trial_stream(const ExperimentConfig& cfg, const TrialKey& key, Purpose purpose) {
+  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.point), static_cast<std::uint32_t>(key.trial),
+                                purpose});
+}
+
+std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key) {
+  const ScenarioSpec& sc = cfg.points[static_cast<std::size_t>(key.point)].scenario;
+  RandomStream rng = trial_stream(cfg, key, Purpose::calibration);
+  const double mean = sc.calibration.error_mean, sd = sc.calibration.error_sd;
+  std::vector<StageParams> est = sc.device.stages;
+  for (StageParams& p : est)
+    for (double* x : {&p.v_pi, &p.v0, &p.va_bias, &p.vc_bias}) *x += mean + sd * rng.normal();
+  return est;
+}
+
+PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const TrialOptions& opt) {
+  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const ScenarioSpec& sc = point.scenario;
+  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
+
+  TrialContext ctx;
+  ctx.stages = static_cast<int>(sc.device.stages.size());
+  ctx.clock = point.clock;
+  if (opt.periods) ctx.clock.periods = *opt.periods;
+  ctx.start_sop = sc.start_sop;
+  auto with_stream = [&](Purpose p) {
+    TrialContext c = ctx;
+    c.rng = trial_stream(cfg, key, p);
+    return c;
+  };
+
+  PreparedTrial t;
+  t.estimated = calibrated_stages(cfg, key);
+  EnvironmentSetup setup;
+  setup.clock = ctx.clock;
+  setup.true_device = Device(sc.device.stages, sc.device.v_limit);
+  setup.calibrated_device = Device(t.estimated, sc.device.v_limit);
+  setup.polarimeter = Polarimeter(sc.polarimeter);
+  setup.s_in0 = sc.start_sop;
+  setup.initial_voltages = Voltages::zeros(ctx.stages);
+  for (std::size_t i = 0; i < sc.device.initial.size(); ++i)
+    setup.initial_voltages[static_cast<int>(i)] = sc.device.initial[i];
+  setup.drift = sc.drift.make(with_stream(Purpose::drift));
+  setup.targets = sc.targets.make(with_stream(Purpose::targets));
+  setup.polarimeter_rng = trial_stream(cfg, key, Purpose::polarimeter);
+  setup.trace = opt.trace;
+  t.environment = std::make_unique<SimEnvironment>(std::move(setup));
+  t.strategy = spec.built.make(with_stream(Purpose::strategy));
+  return t;
+}
+
+}  // namespace poltrack
