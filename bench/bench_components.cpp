@@ -139,9 +139,8 @@ template <class Product>
 std::unique_ptr<Product> make_plant(const Plugin<Product>& plugin, Purpose purpose) {
   TrialContext ctx;
   ctx.rng = RandomStream(StreamKey{1, 0, 0, purpose});
-  const YAML::Node none(YAML::NodeType::Map);
   const Where w{"bench", "plant"};
-  return plugin.build(entries_of(none, w), w, none.Mark()).make(ctx);
+  return plugin.build({}, w, Mark{}).make(ctx);
 }
 
 void drift_advance(benchmark::State& state, const Plugin<Drift>& plugin) {

@@ -6,6 +6,7 @@
 // bench/alloc_counter.hpp.
 #include <benchmark/benchmark.h>
 
+#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "zero_cost_port.hpp"
@@ -20,9 +21,7 @@ const Registry& registry() {
 }
 
 void run_strategy(benchmark::State& state, const std::string& name, const std::string& params, bool near) {
-  const YAML::Node n = YAML::Load(params);
-  const Where w{"bench", "strategy"};
-  const Built<Strategy> b = registry().strategies.find(name, w, n).build(entries_of(n, w), w, n.Mark());
+  const Built<Strategy> b = registry().strategies.build(name, parse_yaml(params, "bench"), Where{"bench", "strategy"});
   auto strategy = b.make(TrialContext{1, TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
   bench::ZeroCostPort warm(10000, near);
   strategy->run(warm);

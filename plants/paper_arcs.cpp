@@ -17,7 +17,6 @@ namespace {
 struct PaperArcsOptions {
   double speed = 2.0 * std::numbers::pi / 200.0 / 5e-6;  // rad/s: 2 pi/200 per 5 us
   std::int64_t every = 5;                                 // periods between drift steps
-  std::string validate() const { return {}; }
 };
 
 Stokes uniform_on_sphere(RandomStream& rng) {

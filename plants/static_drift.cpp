@@ -5,7 +5,6 @@ namespace poltrack {
 namespace {
 
 struct StaticOptions {
-  std::string validate() const { return {}; }
 };
 
 class StaticDrift final : public Drift {

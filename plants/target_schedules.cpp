@@ -8,7 +8,6 @@ namespace {
 
 struct FixedOptions {
   Stokes state{1.0, 0.0, 0.0};
-  std::string validate() const { return {}; }
 };
 
 class FixedTarget final : public TargetSchedule {
@@ -24,7 +23,6 @@ struct SwitchingOptions {
   std::vector<Stokes> states{{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
   std::int64_t every = 20;
   std::string order = "random";
-  std::string validate() const { return {}; }
 };
 
 class SwitchingTarget final : public TargetSchedule {

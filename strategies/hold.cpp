@@ -5,7 +5,6 @@ namespace poltrack {
 namespace {
 
 struct HoldOptions {
-  std::string validate() const { return {}; }
 };
 
 class HoldStrategy final : public Strategy {

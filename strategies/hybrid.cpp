@@ -22,7 +22,6 @@ namespace {
 struct HybridOptions : SgdOptions, SpsaOptions {
   double eps = 0.1;
   std::string stabilizer = "sgd";
-  std::string validate() const { return {}; }
 };
 
 class HybridStrategy final : public Strategy {

@@ -10,7 +10,6 @@ namespace poltrack {
 namespace {
 
 struct OracleOptions {
-  std::string validate() const { return {}; }
 };
 
 class OracleStrategy final : public Strategy {

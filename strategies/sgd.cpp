@@ -10,7 +10,6 @@ namespace poltrack {
 namespace {
 
 struct SgdStrategyOptions : SgdOptions, StartOptions {
-  std::string validate() const { return {}; }
 };
 
 class SgdStrategy final : public Strategy {

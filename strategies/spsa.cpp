@@ -13,7 +13,6 @@ namespace {
 struct SpsaStrategyOptions : SpsaOptions, StartOptions {
   double gain = 3.0;    // V^2 per unit chord (proportional gains)
   double offset = 0.1;  // V^2
-  std::string validate() const { return {}; }
 };
 
 class SpsaStrategy final : public Strategy {

@@ -28,7 +28,6 @@ struct SgdOptions {
   double rate = 0.5;                     // V^2, the constant step
   double momentum = 0.0;                 // heavy-ball factor in [0, 1)
   std::string gradient = "measured";     // measured | oracle (true model, no time cost)
-  std::string validate() const { return {}; }
 };
 
 // Simultaneous-perturbation stochastic approximation (Spall): two measurements
@@ -41,7 +40,6 @@ struct SpsaOptions {
   double A = 10.0;                     // iterations
   double alpha = 0.602;
   double gamma = 0.101;
-  std::string validate() const { return {}; }
 };
 
 class Stabilizer {

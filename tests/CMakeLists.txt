@@ -23,7 +23,8 @@ set(POLTRACK_TEST_SOURCES
   test_timeseries.cpp
   test_figures2d.cpp
   test_fused_baseline.cpp
-  test_byte_identity.cpp)
+  test_byte_identity.cpp
+  test_tree.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
@@ -42,3 +43,9 @@ add_test(NAME Layering.CheckerFindsAViolation
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/tests/fixtures/layering_violation
                  -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
 set_tests_properties(Layering.CheckerFindsAViolation PROPERTIES PASS_REGULAR_EXPRESSION "core/bad.hpp: includes framework/engine/store.hpp.*render/bad.hpp: includes framework/loop/port.hpp")
+
+# No plugin translation unit includes a YAML or JSON header (their compile
+# commands, from compile_commands.json, asked for their headers).
+add_test(NAME Layering.PluginsIncludeNoYamlOrJson
+         COMMAND ${CMAKE_COMMAND} -DCOMPILE_COMMANDS=${CMAKE_BINARY_DIR}/compile_commands.json
+                 -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_plugin_includes.cmake)

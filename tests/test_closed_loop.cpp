@@ -5,6 +5,7 @@
 #include <new>
 #include <random>
 
+#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
@@ -52,9 +53,7 @@ Stokes random_sop(std::mt19937_64& g) {
 }
 
 std::unique_ptr<Strategy> make_strategy(const std::string& yaml, int stages = 1) {
-  const YAML::Node n = YAML::Load(yaml);
-  const Where w{"test", "strategy"};
-  const Built<Strategy> b = registry().strategies.find("hybrid", w, n).build(entries_of(n, w), w, n.Mark());
+  const Built<Strategy> b = registry().strategies.build("hybrid", parse_yaml(yaml, "test"), Where{"test", "strategy"});
   return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{1, 0, 0, Purpose::strategy})});
 }
 }  // namespace

@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 
+#include "framework/config/tree_json.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
@@ -61,12 +62,12 @@ TEST(Sweep, ScenarioAxesMakePointsAndStrategyAxesMakeStrategies) {
     ASSERT_EQ(pt.axes.size(), 1u);
     EXPECT_EQ(pt.axes[0].axis, "drift.speed");
     EXPECT_EQ(pt.axes[0].value, p == 0 ? "3000" : "30000");
-    EXPECT_EQ(pt.scenario.drift.params["speed"], p == 0 ? 3000.0 : 30000.0);
+    EXPECT_EQ(to_json(pt.scenario.drift.params)["speed"], p == 0 ? 3000.0 : 30000.0);
     ASSERT_EQ(pt.strategies.size(), 3u);
     EXPECT_EQ(pt.strategies[0].label, "hybrid[oracle]");
     EXPECT_EQ(pt.strategies[1].label, "h[eps=0.05]");
     EXPECT_EQ(pt.strategies[2].label, "h[eps=0.2]");
-    EXPECT_EQ(pt.strategies[2].built.params["eps"], 0.2);
+    EXPECT_EQ(to_json(pt.strategies[2].built.params)["eps"], 0.2);
     EXPECT_EQ(pt.strategies[1].axes[0].axis, "h.eps");
   }
 }
@@ -79,7 +80,7 @@ TEST(Sweep, LogRangeIsGeometricWithExactEnds) {
   ASSERT_EQ(cfg.points.size(), 5u);
   EXPECT_EQ(cfg.axis_info.at("drift.speed").scale, "log");
   std::vector<double> v;
-  for (const auto& p : cfg.points) v.push_back(p.scenario.drift.params["speed"].get<double>());
+  for (const auto& p : cfg.points) v.push_back(to_json(p.scenario.drift.params)["speed"].get<double>());
   EXPECT_EQ(v.front(), 1000.0);
   EXPECT_EQ(v.back(), 100000.0);
   for (std::size_t i = 1; i < v.size(); ++i) EXPECT_NEAR(v[i] / v[i - 1], std::sqrt(10.0), 1e-12);

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
@@ -136,9 +137,7 @@ TEST(Nlopt, GlobalAlgorithmsAcquireOnStaticInput) {
 namespace {
 
 std::unique_ptr<Strategy> make_nlopt(const std::string& yaml, int stages = 1, std::uint32_t trial = 0) {
-  const YAML::Node n = YAML::Load(yaml);
-  const Where w{"test", "strategy"};
-  const Built<Strategy> b = registry().strategies.find("nlopt", w, n).build(entries_of(n, w), w, n.Mark());
+  const Built<Strategy> b = registry().strategies.build("nlopt", parse_yaml(yaml, "test"), Where{"test", "strategy"});
   return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{1, 0, trial, Purpose::strategy})});
 }
 

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
@@ -19,9 +20,7 @@ const Registry& registry() {
 }
 
 std::unique_ptr<Strategy> make_strategy(const std::string& name, const std::string& params, int stages = 1) {
-  const YAML::Node n = YAML::Load(params.empty() ? "{}" : params);
-  const Where w{"test", "strategy"};
-  const Built<Strategy> b = registry().strategies.find(name, w, n).build(entries_of(n, w), w, n.Mark());
+  const Built<Strategy> b = registry().strategies.build(name, parse_yaml(params, "test"), Where{"test", "strategy"});
   return b.make(TrialContext{stages, TrialClock{}, RandomStream(StreamKey{9, 0, 0, Purpose::strategy})});
 }
 
@@ -116,11 +115,11 @@ TEST(Strategies, EveryStrategySurvivesBrokenReadings) {
   for (const auto& [name, plugin] : registry().strategies.all()) {
     for (const char* params : {"{}", "{start: random}", "{gradient: oracle}", "{stabilizer: spsa}", "{eps: 0}"}) {
       // Only parameter sets the strategy has.
-      const YAML::Node n = YAML::Load(params);
+      const Tree n = parse_yaml(params, "test");
       bool applies = true;
-      for (auto it = n.begin(); it != n.end(); ++it) {
+      for (std::size_t i = 0; i < n.size(); ++i) {
         bool has = false;
-        for (const ParamInfo& p : plugin.params) has = has || p.name == it->first.Scalar();
+        for (const ParamInfo& p : plugin.params) has = has || p.name == n.key(i).text();
         applies = applies && has;
       }
       if (!applies) continue;

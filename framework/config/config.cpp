@@ -1,5 +1,7 @@
 #include "framework/config/config.hpp"
 
+#include "framework/config/tree_json.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/loop/metrics.hpp"
 
 #include <filesystem>
@@ -61,7 +63,6 @@ const Schema<TopOptions>& top_schema() {
 struct ClockOptions {
   std::int64_t periods = 1000;
   double period = 1e-6;
-  std::string validate() const { return {}; }
 };
 
 const Schema<ClockOptions>& clock_schema() {
@@ -162,15 +163,15 @@ std::vector<std::string> top_level_keys() {
 
 struct Section {
   Entries entries;
-  YAML::Mark mark = YAML::Mark::null_mark();
+  Mark mark = Mark{};
   bool present = false;
 };
 
-Section section_of(const YAML::Node& n, const Where& w) {
+Section section_of(const Tree& n, const Where& w) {
   Section s;
-  if (!n.IsDefined()) return s;
+  if (!n.defined()) return s;
   s.entries = entries_of(n, w);
-  s.mark = n.Mark();
+  s.mark = n.mark();
   s.present = true;
   return s;
 }
@@ -185,9 +186,9 @@ Section overlay_section(const Section& base, const Section& patch) {
 // A variant naming another plugin starts from that plugin's defaults.
 Section overlay_plugin(const Section& base, const Section& patch, std::string_view key) {
   if (patch.present && base.present) {
-    const YAML::Node* a = find_entry(base.entries, key);
-    const YAML::Node* b = find_entry(patch.entries, key);
-    if (a && b && a->IsScalar() && b->IsScalar() && a->Scalar() != b->Scalar()) return patch;
+    const Tree* a = find_entry(base.entries, key);
+    const Tree* b = find_entry(patch.entries, key);
+    if (a && b && a->is_scalar() && b->is_scalar() && a->text() != b->text()) return patch;
   }
   return overlay_section(base, patch);
 }
@@ -196,13 +197,13 @@ template <class Product>
 Built<Product> build_plugin(const Section& s, std::string_view key, const PluginRegistry<Product>& reg,
                             const Where& w, std::string& name_out) {
   if (!s.present) w.fail(s.mark, fmt::format("missing required section (give '{}: NAME')", key));
-  const YAML::Node* name = find_entry(s.entries, key);
+  const Tree* name = find_entry(s.entries, key);
   if (!name) w.child(key).fail(s.mark, fmt::format("missing required key; valid: {}", join_names(reg.names())));
   name_out = parse_text(*name, w.child(key));
   const Plugin<Product>& plugin = reg.find(name_out, w.child(key), *name);
   Entries params;
   for (const auto& e : s.entries)
-    if (e.first.Scalar() != key) params.push_back(e);
+    if (e.first.text() != key) params.push_back(e);
   return plugin.build(params, w, s.mark);
 }
 
@@ -210,21 +211,21 @@ DeviceOptions parse_device(const Section& s, const Where& w) {
   DeviceOptions d;
   if (!s.present) return d;
   check_keys(s.entries, {"stages", "v_limit", "initial"}, w, "device");
-  if (const YAML::Node* st = find_entry(s.entries, "stages")) {
+  if (const Tree* st = find_entry(s.entries, "stages")) {
     const Where ws = w.child("stages");
-    if (!st->IsSequence() || st->size() == 0 || st->size() > static_cast<std::size_t>(kMaxStages))
+    if (!st->is_sequence() || st->size() == 0 || st->size() > static_cast<std::size_t>(kMaxStages))
       ws.fail(*st, fmt::format("expected a list of 1 to {} stages", kMaxStages));
     d.stages.clear();
     for (std::size_t i = 0; i < st->size(); ++i) {
-      const YAML::Node n = (*st)[i];
+      const Tree n = (*st)[i];
       StageParams p;
-      stage_schema().apply(entries_of(n, ws.index(i)), ws.index(i), n.Mark(), p, "a stage");
+      stage_schema().apply(entries_of(n, ws.index(i)), ws.index(i), n.mark(), p, "a stage");
       d.stages.push_back(p);
     }
   }
-  if (const YAML::Node* v = find_entry(s.entries, "v_limit"))
+  if (const Tree* v = find_entry(s.entries, "v_limit"))
     d.v_limit = parse_number(*v, w.child("v_limit"), Range{0.0, 1e4, true, false});
-  if (const YAML::Node* v = find_entry(s.entries, "initial")) {
+  if (const Tree* v = find_entry(s.entries, "initial")) {
     d.initial = parse_numbers(*v, w.child("initial"), any_finite());
     if (d.initial.size() != 2 * d.stages.size())
       w.child("initial").fail(*v, fmt::format("expected {} voltages (Va, Vc per stage), got {}",
@@ -237,20 +238,20 @@ DeviceOptions parse_device(const Section& s, const Where& w) {
 }
 
 struct RawScenario {
-  std::optional<YAML::Node> start_sop;
+  std::optional<Tree> start_sop;
   Section drift, targets, device, polarimeter, calibration;
-  YAML::Mark mark = YAML::Mark::null_mark();
+  Mark mark = Mark{};
 };
 
-RawScenario raw_scenario(const YAML::Node& n, const Where& w) {
+RawScenario raw_scenario(const Tree& n, const Where& w) {
   RawScenario r;
-  if (!n.IsDefined()) return r;
-  r.mark = n.Mark();
+  if (!n.defined()) return r;
+  r.mark = n.mark();
   const Entries e = entries_of(n, w);
   check_keys(e, {"start_sop", "drift", "targets", "device", "polarimeter", "calibration"}, w, "scenario");
-  if (const YAML::Node* x = find_entry(e, "start_sop")) r.start_sop = *x;
+  if (const Tree* x = find_entry(e, "start_sop")) r.start_sop = *x;
   auto sec = [&](std::string_view key) {
-    const YAML::Node* x = find_entry(e, key);
+    const Tree* x = find_entry(e, key);
     return x ? section_of(*x, w.child(key)) : Section{};
   };
   r.drift = sec("drift");
@@ -275,7 +276,7 @@ RawScenario overlay_scenario(const RawScenario& base, const RawScenario& patch) 
 // Builds a scenario. With `partial`, plugin sections that do not name their plant
 // are skipped instead of required: that checks a base scenario that variants
 // complete, at the base's own key paths.
-ScenarioSpec build_scenario(const RawScenario& r, const YAML::Mark& where_mark, const Where& w,
+ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const Where& w,
                             const Registry& reg, bool partial = false) {
   ScenarioSpec s;
   if (r.start_sop) s.start_sop = parse_sop(*r.start_sop, w.child("start_sop"));
@@ -297,10 +298,10 @@ ScenarioSpec build_scenario(const RawScenario& r, const YAML::Mark& where_mark, 
 }
 
 // One strategy entry, parsed with whatever sweep context `wi` carries.
-StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Registry& reg,
-                            const YAML::Node*& label_node) {
+StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& reg,
+                            const Tree*& label_node) {
   const Entries e = entries_of(item, wi);
-  const YAML::Node* name = find_entry(e, "strategy");
+  const Tree* name = find_entry(e, "strategy");
   if (!name) wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
   StrategySpec spec;
   spec.name = parse_text(*name, wi.child("strategy"));
@@ -308,14 +309,14 @@ StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Regis
   Entries params;
   label_node = nullptr;
   for (const auto& kv : e) {
-    if (kv.first.Scalar() == "strategy") continue;
-    if (kv.first.Scalar() == "label") {
+    if (kv.first.text() == "strategy") continue;
+    if (kv.first.text() == "label") {
       label_node = &kv.second;
       continue;
     }
     params.push_back(kv);
   }
-  spec.built = plugin.build(params, wi, item.Mark());
+  spec.built = plugin.build(params, wi, item.mark());
   if (label_node) {
     spec.label = parse_text(*label_node, Where{wi.file, wi.path}.child("label"));
     if (!valid_name(spec.label))
@@ -327,18 +328,18 @@ StrategySpec build_strategy(const YAML::Node& item, const Where& wi, const Regis
 }
 
 // The strategy list, each entry multiplied out over its own parameter sweeps.
-std::vector<StrategySpec> build_strategies(const YAML::Node& n, const Where& w, const Registry& reg,
+std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const Registry& reg,
                                            std::vector<std::string>& axis_names,
                                            std::map<std::string, ExperimentConfig::AxisInfo>& axis_info) {
-  if (!n.IsSequence() || n.size() == 0)
+  if (!n.is_sequence() || n.size() == 0)
     w.fail(n, fmt::format("expected a non-empty list of strategies; valid: {}", join_names(reg.strategies.names())));
   std::vector<StrategySpec> out;
   std::set<std::string> labels;
   for (std::size_t i = 0; i < n.size(); ++i) {
-    const YAML::Node item = n[i];
+    const Tree item = n[i];
     SweepContext sweep;
     const Where wi = w.index(i).with_sweep(&sweep);
-    const YAML::Node* label_node = nullptr;
+    const Tree* label_node = nullptr;
     const StrategySpec first = build_strategy(item, wi, reg, label_node);
     const std::string base = label_node ? first.label : first.name;
     std::vector<std::string> params, names;
@@ -380,7 +381,7 @@ std::string scenario_axis_name(const std::string& path) {
 
 // The sweep points of one variant: every combination of its scenario and clock axes.
 void build_points(const std::string& variant, const std::string& description, const Entries& top,
-                  const YAML::Mark& top_mark, const RawScenario& raw, const YAML::Mark& scen_mark,
+                  const Mark& top_mark, const RawScenario& raw, const Mark& scen_mark,
                   const Where& scen_where, const std::vector<StrategySpec>& strategies,
                   const Registry& reg, ExperimentConfig& cfg) {
   SweepContext sweep;
@@ -449,17 +450,17 @@ nlohmann::json point_json(const SweepPoint& p) {
   const ScenarioSpec& s = p.scenario;
   auto& js = jv["scenario"];
   js["start_sop"] = sop_json(s.start_sop);
-  js["drift"] = s.drift.params;
+  js["drift"] = to_json(s.drift.params);
   js["drift"]["plant"] = s.drift_name;
-  js["targets"] = s.targets.params;
+  js["targets"] = to_json(s.targets.params);
   js["targets"]["plant"] = s.targets_name;
   js["device"]["v_limit_V"] = s.device.v_limit;
   js["device"]["initial_V"] = s.device.initial;
-  for (const auto& st : s.device.stages) js["device"]["stages"].push_back(stage_schema().to_json(st));
-  js["polarimeter"] = polarimeter_schema().to_json(s.polarimeter);
-  js["calibration"] = calibration_schema().to_json(s.calibration);
+  for (const auto& st : s.device.stages) js["device"]["stages"].push_back(to_json(stage_schema().to_tree(st)));
+  js["polarimeter"] = to_json(polarimeter_schema().to_tree(s.polarimeter));
+  js["calibration"] = to_json(calibration_schema().to_tree(s.calibration));
   for (const auto& st : p.strategies) {
-    nlohmann::json q = st.built.params;
+    nlohmann::json q = to_json(st.built.params);
     q["strategy"] = st.name;
     q["label"] = st.label;
     q["oracle"] = st.built.oracle;
@@ -491,8 +492,8 @@ void normalize(ExperimentConfig& cfg) {
   j["traces"] = cfg.traces;
   j["baseline"] = cfg.baseline;
   j["axes"] = cfg.axis_names;
-  if (cfg.stop.enabled) j["stop"] = stop_schema().to_json(cfg.stop);
-  if (cfg.render.enabled) j["render"] = figure_schema().to_json(cfg.render);
+  if (cfg.stop.enabled) j["stop"] = to_json(stop_schema().to_tree(cfg.stop));
+  if (cfg.render.enabled) j["render"] = to_json(figure_schema().to_tree(cfg.render));
   j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
@@ -501,17 +502,12 @@ void normalize(ExperimentConfig& cfg) {
 ExperimentConfig parse_experiment(const std::string& text, const std::string& file,
                                   const Registry& reg, const Overrides& ov) {
   const Where root{file, ""};
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    root.fail(e.mark, "not valid YAML: " + e.msg);
-  }
-  if (!doc.IsDefined() || doc.IsNull()) root.fail(YAML::Mark::null_mark(), "the file is empty");
+  const Tree doc = parse_yaml(text, file);
+  if (!doc.defined() || doc.is_null()) root.fail(Mark{}, "the file is empty");
   const Entries e = entries_of(doc, root);
 
   TopOptions top;
-  top_schema().apply(e, root, doc.Mark(), top, "the experiment", top_level_keys());
+  top_schema().apply(e, root, doc.mark(), top, "the experiment", top_level_keys());
   ExperimentConfig cfg;
   cfg.file = file;
   cfg.experiment = top.experiment;
@@ -526,35 +522,35 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
   }
   if (ov.seed) cfg.seed = *ov.seed;
 
-  if (const YAML::Node* t = find_entry(e, "traces")) {
+  if (const Tree* t = find_entry(e, "traces")) {
     const Where wt = root.child("traces");
-    if (!t->IsSequence()) wt.fail(*t, "expected a list of trial indices");
+    if (!t->is_sequence()) wt.fail(*t, "expected a list of trial indices");
     std::set<std::int64_t> seen;
     for (std::size_t i = 0; i < t->size(); ++i) {
       const std::int64_t k = parse_integer((*t)[i], wt.index(i), at_least(0));
       if (seen.insert(k).second) cfg.traces.push_back(k);
     }
   }
-  if (const YAML::Node* rd = find_entry(e, "render")) {
-    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->Mark(), cfg.render, "render");
+  if (const Tree* rd = find_entry(e, "render")) {
+    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->mark(), cfg.render, "render");
     cfg.render.enabled = true;
   }
-  if (const YAML::Node* st = find_entry(e, "stop")) {
-    stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->Mark(), cfg.stop, "stop");
+  if (const Tree* st = find_entry(e, "stop")) {
+    stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->mark(), cfg.stop, "stop");
     cfg.stop.enabled = true;
   }
 
-  const YAML::Node* scen = find_entry(e, "scenario");
+  const Tree* scen = find_entry(e, "scenario");
   const RawScenario base = scen ? raw_scenario(*scen, root.child("scenario")) : RawScenario{};
-  const YAML::Mark scen_mark = scen ? scen->Mark() : doc.Mark();
-  const YAML::Node* strategies = find_entry(e, "strategies");
-  const YAML::Node* variants = find_entry(e, "variants");
+  const Mark scen_mark = scen ? scen->mark() : doc.mark();
+  const Tree* strategies = find_entry(e, "strategies");
+  const Tree* variants = find_entry(e, "variants");
   std::vector<std::string> strategy_axes;
 
   if (!variants) {
     if (!strategies) root.child("strategies").fail(doc, "missing required key");
     const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
-    build_points("default", "", e, doc.Mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
+    build_points("default", "", e, doc.mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
   } else {
     {
       // Errors in the base scenario are reported at its own key paths, not as a variant's.
@@ -562,30 +558,30 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       build_scenario(base, scen_mark, root.child("scenario").with_sweep(&discover), reg, true);
     }
     const Where wv = root.child("variants");
-    if (!variants->IsSequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
+    if (!variants->is_sequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
     std::set<std::string> names;
     for (std::size_t i = 0; i < variants->size(); ++i) {
-      const YAML::Node item = (*variants)[i];
+      const Tree item = (*variants)[i];
       const Where wi = wv.index(i);
       const Entries ve = entries_of(item, wi);
       check_keys(ve, {"name", "description", "scenario", "strategies"}, wi, "a variant");
-      const YAML::Node* name = find_entry(ve, "name");
+      const Tree* name = find_entry(ve, "name");
       if (!name) wi.child("name").fail(item, "missing required key");
       const std::string vname = parse_text(*name, wi.child("name"));
       if (!valid_name(vname)) wi.child("name").fail(*name, fmt::format("'{}': {}", vname, kNameRule));
       if (!names.insert(vname).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", vname));
       std::string vdesc;
-      if (const YAML::Node* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
-      const YAML::Node* vs = find_entry(ve, "scenario");
+      if (const Tree* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
+      const Tree* vs = find_entry(ve, "scenario");
       const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
       std::vector<StrategySpec> list;
-      if (const YAML::Node* vst = find_entry(ve, "strategies")) {
+      if (const Tree* vst = find_entry(ve, "strategies")) {
         list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes, cfg.axis_info);
       } else {
         if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
         list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
       }
-      build_points(vname, vdesc, e, doc.Mark(), overlay_scenario(base, patch), item.Mark(), wi.child("scenario"),
+      build_points(vname, vdesc, e, doc.mark(), overlay_scenario(base, patch), item.mark(), wi.child("scenario"),
                    list, reg, cfg);
     }
   }

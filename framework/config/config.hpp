@@ -20,6 +20,7 @@
 #include "framework/loop/plant.hpp"
 #include "framework/hardware/polarimeter.hpp"
 #include "framework/config/registry.hpp"
+#include "framework/config/tree_json.hpp"
 #include "framework/config/sweep.hpp"
 
 namespace poltrack {
@@ -30,7 +31,6 @@ namespace poltrack {
 struct CalibrationOptions {
   double error_mean = -0.05;  // V
   double error_sd = 0.1;      // V
-  std::string validate() const { return {}; }
 };
 
 struct DeviceOptions {
@@ -83,7 +83,6 @@ struct StopRule {
   double half_width = 0.0;
   std::int64_t batch = 50;
   std::int64_t max_trials = 10000;
-  std::string validate() const { return {}; }
 };
 
 // Figures `poltrack run` draws at the end from the results folder (render/),

@@ -6,15 +6,13 @@
 
 namespace poltrack {
 
-void Where::fail(const YAML::Mark& m, std::string_view message) const {
+void Where::fail(const Mark& m, std::string_view message) const {
   std::string loc = file;
-  if (!m.is_null()) loc += fmt::format(":{}:{}", m.line + 1, m.column + 1);
+  if (m.known()) loc += fmt::format(":{}:{}", m.line + 1, m.column + 1);
   throw InputError(fmt::format("{}: {}{}{}", loc, path, path.empty() ? "" : ": ", message));
 }
 
-void Where::fail(const YAML::Node& at, std::string_view message) const {
-  fail(at.IsDefined() ? at.Mark() : YAML::Mark::null_mark(), message);
-}
+void Where::fail(const Tree& at, std::string_view message) const { fail(at.mark(), message); }
 
 namespace {
 std::size_t edit_distance(std::string_view a, std::string_view b) {

@@ -7,8 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
+#include "framework/config/tree.hpp"
 #include "framework/core/error.hpp"
 
 namespace poltrack {
@@ -33,8 +32,8 @@ struct Where {
   Where with_sweep(SweepContext* s) const { return {file, path, s}; }
 
   // "file:line:col: key: message" (line and column when the node has them).
-  [[noreturn]] void fail(const YAML::Node& at, std::string_view message) const;
-  [[noreturn]] void fail(const YAML::Mark& at, std::string_view message) const;
+  [[noreturn]] void fail(const Tree& at, std::string_view message) const;
+  [[noreturn]] void fail(const Mark& at, std::string_view message) const;
 };
 
 // The closest candidate to `word` if it is a plausible misspelling, else "".

@@ -22,7 +22,7 @@ namespace poltrack {
 template <class Product>
 struct Built {
   std::function<std::unique_ptr<Product>(const TrialContext&)> make;
-  nlohmann::json params;  // normalized parameters, for manifests
+  Tree params;            // normalized parameters, for manifests
   bool oracle = false;    // reads true state (oracle strategy or oracle gradient)
 };
 
@@ -31,7 +31,7 @@ struct Plugin {
   std::string name;
   std::string doc;
   std::vector<ParamInfo> params;
-  std::function<Built<Product>(const Entries&, const Where&, const YAML::Mark&)> build;
+  std::function<Built<Product>(const Entries&, const Where&, const Mark&)> build;
 };
 
 // A plugin from a Schema and a maker(options, context). `oracle_of` tells from the
@@ -44,11 +44,11 @@ Plugin<Product> make_plugin(std::string name, std::string doc, Schema<Opt> schem
   p.doc = std::move(doc);
   p.params = schema.describe();
   p.build = [schema, maker, oracle_of, name](const Entries& e, const Where& w,
-                                             const YAML::Mark& at) {
+                                             const Mark& at) {
     Opt opt{};
     schema.apply(e, w, at, opt, "'" + name + "'");
     Built<Product> b;
-    b.params = schema.to_json(opt);
+    b.params = schema.to_tree(opt);
     b.oracle = oracle_of ? oracle_of(opt) : false;
     b.make = [opt, maker](const TrialContext& ctx) -> std::unique_ptr<Product> {
       return maker(opt, ctx);
@@ -69,7 +69,7 @@ class PluginRegistry {
   }
 
   // The plugin called `name`, or an InputError listing the valid names.
-  const Plugin<Product>& find(const std::string& name, const Where& w, const YAML::Node& at) const {
+  const Plugin<Product>& find(const std::string& name, const Where& w, const Tree& at) const {
     auto it = plugins_.find(name);
     if (it == plugins_.end()) {
       const std::string near = closest_name(name, names());
@@ -78,6 +78,12 @@ class PluginRegistry {
                              join_names(names())));
     }
     return it->second;
+  }
+
+  // The plugin `name` built from a mapping of its parameters (a missing or null tree
+  // means all defaults): what front ends, tests and benchmarks use.
+  Built<Product> build(const std::string& name, const Tree& params, const Where& w) const {
+    return find(name, w, params).build(entries_of(params, w), w, params.mark());
   }
 
   std::vector<std::string> names() const {

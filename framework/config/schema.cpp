@@ -1,16 +1,47 @@
 #include "framework/config/schema.hpp"
 
+#include <unordered_map>
+
 #include "framework/config/sweep.hpp"
+#include "framework/config/tree_json.hpp"
 
 namespace poltrack {
+
+Entries entries_of(const Tree& map, const Where& where) {
+  Entries out;
+  if (!map.defined() || map.is_null()) return out;
+  if (!map.is_mapping()) where.fail(map, "expected a mapping of keys to values");
+  out.reserve(map.size());
+  std::unordered_map<std::string, std::size_t> first;  // key text -> entry
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    const Tree& k = map.key(i);
+    if (k.is_scalar()) {
+      const auto [it, fresh] = first.emplace(k.text(), i);
+      if (!fresh)
+        where.child(k.text())
+            .fail(k, fmt::format("the key is given twice (first at line {})", map.key(it->second).mark().line + 1));
+    }
+    out.push_back({k, map[i], 0});
+  }
+  return out;
+}
+
+Tree sop_tree(const Stokes& s) {
+  Tree t = Tree::sequence();
+  for (int i = 0; i < 3; ++i) t.push_back(Tree::number(s[i]));
+  return t;
+}
+
+std::string describe_value(const Tree& t) { return to_json(t).dump(); }
+
 namespace {
 
 // The scalar to parse at `n`: a sweep's current value when `n` is a list or range
 // and sweeps are allowed here. `mark` tells where errors about it point.
-YAML::Node resolve(const YAML::Node& n, const Where& w, std::string_view expected, YAML::Mark& mark) {
-  mark = n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
-  if (!n.IsDefined() || n.IsNull()) w.fail(mark, fmt::format("missing value: expected {}", expected));
-  if (n.IsScalar()) return n;
+Tree resolve(const Tree& n, const Where& w, std::string_view expected, Mark& mark) {
+  mark = n.defined() ? n.mark() : Mark{};
+  if (!n.defined() || n.is_null()) w.fail(mark, fmt::format("missing value: expected {}", expected));
+  if (n.is_scalar()) return n;
   if (w.sweep && SweepContext::is_sweep(n)) return w.sweep->pick(n, w, mark);
   if (SweepContext::is_sweep(n))
     w.fail(mark, fmt::format("expected {}; this value cannot be swept (a list or range)", expected));
@@ -19,43 +50,43 @@ YAML::Node resolve(const YAML::Node& n, const Where& w, std::string_view expecte
 
 }  // namespace
 
-double parse_number(const YAML::Node& node, const Where& w, const Range& r) {
-  YAML::Mark at;
-  const YAML::Node n = resolve(node, w, "a number", at);
+double parse_number(const Tree& node, const Where& w, const Range& r) {
+  Mark at;
+  const Tree n = resolve(node, w, "a number", at);
   double x;
-  if (!YAML::convert<double>::decode(n, x)) w.fail(at, fmt::format("expected a number, got '{}'", n.Scalar()));
-  if (!std::isfinite(x)) w.fail(at, fmt::format("must be finite, got '{}'", n.Scalar()));
-  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
+  if (!scalar_to_double(n.scalar(), x)) w.fail(at, fmt::format("expected a number, got '{}'", n.text()));
+  if (!std::isfinite(x)) w.fail(at, fmt::format("must be finite, got '{}'", n.text()));
+  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
   return x;
 }
 
-std::int64_t parse_integer(const YAML::Node& node, const Where& w, const Range& r) {
-  YAML::Mark at;
-  const YAML::Node n = resolve(node, w, "an integer", at);
+std::int64_t parse_integer(const Tree& node, const Where& w, const Range& r) {
+  Mark at;
+  const Tree n = resolve(node, w, "an integer", at);
   double x;
-  if (!YAML::convert<double>::decode(n, x) || !std::isfinite(x) || x != std::floor(x) ||
+  if (!scalar_to_double(n.scalar(), x) || !std::isfinite(x) || x != std::floor(x) ||
       std::abs(x) > 9.007199254740992e15)
-    w.fail(at, fmt::format("expected an integer, got '{}'", n.Scalar()));
-  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.Scalar()));
+    w.fail(at, fmt::format("expected an integer, got '{}'", n.text()));
+  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
   return static_cast<std::int64_t>(x);
 }
 
-bool parse_flag(const YAML::Node& node, const Where& w) {
-  YAML::Mark at;
-  const YAML::Node n = resolve(node, w, "true or false", at);
+bool parse_flag(const Tree& node, const Where& w) {
+  Mark at;
+  const Tree n = resolve(node, w, "true or false", at);
   bool b;
-  if (!YAML::convert<bool>::decode(n, b)) w.fail(at, fmt::format("expected true or false, got '{}'", n.Scalar()));
+  if (!scalar_to_flag(n.scalar(), b)) w.fail(at, fmt::format("expected true or false, got '{}'", n.text()));
   return b;
 }
 
-std::string parse_text(const YAML::Node& node, const Where& w) {
-  YAML::Mark at;
-  return resolve(node, w, "a text value", at).Scalar();
+std::string parse_text(const Tree& node, const Where& w) {
+  Mark at;
+  return resolve(node, w, "a text value", at).text();
 }
 
-std::string parse_choice(const YAML::Node& node, const Where& w, const std::vector<std::string>& choices) {
-  YAML::Mark at;
-  const std::string x = resolve(node, w, "a text value", at).Scalar();
+std::string parse_choice(const Tree& node, const Where& w, const std::vector<std::string>& choices) {
+  Mark at;
+  const std::string x = resolve(node, w, "a text value", at).text();
   if (std::find(choices.begin(), choices.end(), x) == choices.end()) {
     const std::string near = closest_name(x, choices);
     w.fail(at, fmt::format("unknown value '{}'{}; valid: {}", x, near.empty() ? "" : " (did you mean '" + near + "'?)",
@@ -64,8 +95,8 @@ std::string parse_choice(const YAML::Node& node, const Where& w, const std::vect
   return x;
 }
 
-Stokes parse_sop(const YAML::Node& n, const Where& w) {
-  if (!n.IsSequence() || n.size() != 3) w.fail(n, "expected an SOP [s1, s2, s3]");
+Stokes parse_sop(const Tree& n, const Where& w) {
+  if (!n.is_sequence() || n.size() != 3) w.fail(n, "expected an SOP [s1, s2, s3]");
   Stokes s;
   const Where plain{w.file, w.path};  // an SOP's components are not sweep axes
   for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], plain.index(static_cast<std::size_t>(i)), any_finite());
@@ -76,8 +107,8 @@ Stokes parse_sop(const YAML::Node& n, const Where& w) {
   return s / norm;
 }
 
-std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Range& r) {
-  if (!n.IsSequence()) w.fail(n, "expected a list of numbers");
+std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r) {
+  if (!n.is_sequence()) w.fail(n, "expected a list of numbers");
   std::vector<double> out;
   const Where plain{w.file, w.path};
   for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_number(n[i], plain.index(i), r));
@@ -87,9 +118,9 @@ std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Ran
 void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w,
                 std::string_view what) {
   for (std::size_t i = 0; i < e.size(); ++i) {
-    const YAML::Node& k = e[i].first;
-    if (!k.IsScalar()) w.fail(k, "keys must be plain names");
-    const std::string& name = k.Scalar();
+    const Tree& k = e[i].first;
+    if (!k.is_scalar()) w.fail(k, "keys must be plain names");
+    const std::string& name = k.text();
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       if (known.empty()) w.child(name).fail(k, fmt::format("unknown key: {} takes no parameters", what));
       const std::string near = closest_name(name, known);

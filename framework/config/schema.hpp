@@ -1,24 +1,24 @@
-// Schema<Options>: one description of an options struct that parses it from YAML
-// (unknown keys, types, ranges, choices, required keys), lists it for `poltrack
-// list`, and writes it back as normalized JSON for manifests.
+// Schema<Options>: one description of an options struct that parses it from a
+// configuration tree (config/tree.hpp — whatever the source format: unknown keys,
+// types, ranges, choices, required keys), lists it for `poltrack list` and the
+// command line, and writes it back as a normalized tree for manifests.
 //
-//   struct HybridOptions { double eps = 0.1; std::string validate() const; };
+//   struct HybridOptions { double eps = 0.1; };
 //   Schema<HybridOptions> s;
 //   s.number("eps", &HybridOptions::eps, "1", "switch to rotation above this chord", at_least(0));
 //
 // Options keep their defaults from the struct's member initializers. After all
-// keys are applied, Options::validate() (empty string = fine) checks relations
-// between fields. A Schema is immutable after construction; thread-safe to use.
+// keys are applied, Options::validate(), if the struct has one (empty string =
+// fine), checks relations between fields. A Schema is immutable after
+// construction; thread-safe to use.
 #pragma once
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -31,28 +31,17 @@
 
 namespace poltrack {
 
-// A YAML mapping's entries as (key node, value node), so overlays keep line numbers.
+// A mapping's entries as (key node, value node), so overlays keep line numbers.
 // `layer` counts overlays: an entry from a variant outranks one from the base,
 // also when the two spell the same option differently (noise vs noise_deg).
 struct Entry {
-  YAML::Node first, second;
+  Tree first, second;
   int layer = 0;
 };
 using Entries = std::vector<Entry>;
 
-inline Entries entries_of(const YAML::Node& map, const Where& where) {
-  Entries out;
-  if (!map.IsDefined() || map.IsNull()) return out;
-  if (!map.IsMap()) where.fail(map, "expected a mapping of keys to values");
-  for (auto it = map.begin(); it != map.end(); ++it) {
-    for (const Entry& e : out)
-      if (it->first.IsScalar() && e.first.Scalar() == it->first.Scalar())
-        where.child(it->first.Scalar())
-            .fail(it->first, fmt::format("the key is given twice (first at line {})", e.first.Mark().line + 1));
-    out.push_back({it->first, it->second, 0});
-  }
-  return out;
-}
+// A key given twice is an error naming both places.
+Entries entries_of(const Tree& map, const Where& where);
 
 // base with every key of patch replacing or adding to it.
 inline Entries overlay(Entries base, const Entries& patch) {
@@ -61,7 +50,7 @@ inline Entries overlay(Entries base, const Entries& patch) {
   for (const auto& p : patch) {
     bool replaced = false;
     for (auto& b : base)
-      if (b.first.Scalar() == p.first.Scalar()) {
+      if (b.first.text() == p.first.text()) {
         b = {p.first, p.second, layer};
         replaced = true;
       }
@@ -70,9 +59,9 @@ inline Entries overlay(Entries base, const Entries& patch) {
   return base;
 }
 
-inline const YAML::Node* find_entry(const Entries& e, std::string_view key) {
+inline const Tree* find_entry(const Entries& e, std::string_view key) {
   for (const auto& x : e)
-    if (x.first.Scalar() == key) return &x.second;
+    if (x.first.text() == key) return &x.second;
   return nullptr;
 }
 
@@ -95,18 +84,23 @@ inline Range positive() { return {0.0, std::numeric_limits<double>::infinity(), 
 inline Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
 inline Range between(double lo, double hi) { return {lo, hi, false, false}; }
 
+// [s1, s2, s3] as a sequence of numbers.
+Tree sop_tree(const Stokes& s);
+// A normalized value as `poltrack list` shows defaults (JSON-like: 0.1, "sgd", [1, 0, 0]).
+std::string describe_value(const Tree& t);
+
 struct ParamInfo {
   std::string name, type, default_value, unit, doc;
 };
 
-// Parsing of single YAML scalars with located errors.
-double parse_number(const YAML::Node& n, const Where& w, const Range& r);
-std::int64_t parse_integer(const YAML::Node& n, const Where& w, const Range& r);
-bool parse_flag(const YAML::Node& n, const Where& w);
-std::string parse_text(const YAML::Node& n, const Where& w);
-std::string parse_choice(const YAML::Node& n, const Where& w, const std::vector<std::string>& choices);
-Stokes parse_sop(const YAML::Node& n, const Where& w);
-std::vector<double> parse_numbers(const YAML::Node& n, const Where& w, const Range& r);
+// Parsing of single scalars with located errors.
+double parse_number(const Tree& n, const Where& w, const Range& r);
+std::int64_t parse_integer(const Tree& n, const Where& w, const Range& r);
+bool parse_flag(const Tree& n, const Where& w);
+std::string parse_text(const Tree& n, const Where& w);
+std::string parse_choice(const Tree& n, const Where& w, const std::vector<std::string>& choices);
+Stokes parse_sop(const Tree& n, const Where& w);
+std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r);
 
 // Rejects keys outside `known` with a "did you mean".
 void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w,
@@ -187,7 +181,7 @@ class Schema {
   }
 
   // Applies every entry to `opt`; `what` names the section in messages.
-  void apply(const Entries& entries, const Where& where, const YAML::Mark& section, Opt& opt,
+  void apply(const Entries& entries, const Where& where, const Mark& section, Opt& opt,
              std::string_view what, const std::vector<std::string>& also_known = {}) const {
     std::vector<std::string> known = names();
     for (const auto& k : also_known)
@@ -195,7 +189,7 @@ class Schema {
     check_keys(entries, known, where, what);
     std::vector<std::pair<const Field*, int>> seen;  // field set, and from which layer
     for (const auto& [k, v, layer] : entries) {
-      const Field* f = field(k.Scalar());
+      const Field* f = field(k.text());
       if (!f) continue;  // one of also_known, handled by the caller
       const Where w = where.child(f->name);
       bool outranked = false;
@@ -211,14 +205,15 @@ class Schema {
     for (const auto& f : fields_)
       if (f.required && !find_entry(entries, f.name))
         where.child(f.name).fail(section, fmt::format("missing required key in {}", what));
-    if (const std::string err = opt.validate(); !err.empty()) where.fail(section, err);
+    if constexpr (requires(const Opt& x) { x.validate(); })
+      if (const std::string err = opt.validate(); !err.empty()) where.fail(section, err);
   }
 
   std::vector<ParamInfo> describe() const {
     const Opt defaults{};
     std::vector<ParamInfo> out;
     for (const auto& f : fields_) {
-      ParamInfo p{f.name, type_name(f), f.required ? "(required)" : json_of(f, defaults).dump(),
+      ParamInfo p{f.name, type_name(f), f.required ? "(required)" : describe_value(tree_of(f, defaults)),
                   f.unit, f.doc};
       if (f.alias) p.default_value = "-";
       if (!f.choices.empty())
@@ -231,11 +226,12 @@ class Schema {
     return out;
   }
 
-  nlohmann::json to_json(const Opt& o) const {
-    nlohmann::json j = nlohmann::json::object();
+  // The options as a normalized tree: every field but aliases, typed.
+  Tree to_tree(const Opt& o) const {
+    Tree t = Tree::mapping();
     for (const auto& f : fields_)
-      if (!f.alias) j[f.name] = json_of(f, o);
-    return j;
+      if (!f.alias) t.add(f.name, tree_of(f, o));
+    return t;
   }
 
  private:
@@ -264,22 +260,29 @@ class Schema {
         f.member);
   }
 
-  static nlohmann::json json_of(const Field& f, const Opt& o) {
+  static Tree tree_of(const Field& f, const Opt& o) {
     return std::visit(
-        [&o](auto m) -> nlohmann::json {
+        [&o](auto m) -> Tree {
           const auto& x = o.*m;
           using T = std::decay_t<decltype(x)>;
-          if constexpr (std::is_same_v<T, Stokes>) return {x.x(), x.y(), x.z()};
+          if constexpr (std::is_same_v<T, Stokes>) return sop_tree(x);
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
-            nlohmann::json a = nlohmann::json::array();
-            for (const auto& s : x) a.push_back({s.x(), s.y(), s.z()});
+            Tree a = Tree::sequence();
+            for (const auto& s : x) a.push_back(sop_tree(s));
             return a;
-          } else return x;
+          } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            Tree a = Tree::sequence();
+            for (const auto& s : x) a.push_back(Tree::text(s));
+            return a;
+          } else if constexpr (std::is_same_v<T, double>) return Tree::number(x);
+          else if constexpr (std::is_same_v<T, std::int64_t>) return Tree::integer(x);
+          else if constexpr (std::is_same_v<T, bool>) return Tree::flag(x);
+          else return Tree::text(x);
         },
         f.member);
   }
 
-  static void set(const Field& f, const YAML::Node& v, const Where& w, Opt& o) {
+  static void set(const Field& f, const Tree& v, const Where& w, Opt& o) {
     std::visit(
         [&](auto m) {
           auto& x = o.*m;
@@ -289,17 +292,17 @@ class Schema {
           else if constexpr (std::is_same_v<T, bool>) x = parse_flag(v, w);
           else if constexpr (std::is_same_v<T, Stokes>) x = parse_sop(v, w);
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
-            if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
+            if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
             x.clear();
             const Where plain{w.file, w.path};
             for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], plain.index(i)));
           } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
             x.clear();
             const Where plain{w.file, w.path};
-            if (v.IsScalar()) {
+            if (v.is_scalar()) {
               x.push_back(parse_choice(v, plain, f.choices));
             } else {
-              if (!v.IsSequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
+              if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
               for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_choice(v[i], plain.index(i), f.choices));
             }
           } else {

@@ -8,33 +8,33 @@
 
 namespace poltrack {
 
-bool SweepContext::is_sweep(const YAML::Node& n) {
-  if (n.IsSequence()) return true;
-  if (!n.IsMap()) return false;
-  return n["from"].IsDefined() || n["to"].IsDefined() || n["steps"].IsDefined();
+bool SweepContext::is_sweep(const Tree& n) {
+  if (n.is_sequence()) return true;
+  if (!n.is_mapping()) return false;
+  return n.find("from") || n.find("to") || n.find("steps");
 }
 
 namespace {
 
-SweepAxis make_axis(const YAML::Node& n, const Where& w) {
+SweepAxis make_axis(const Tree& n, const Where& w) {
   SweepAxis a;
   a.path = w.path;
-  a.mark = n.Mark();
+  a.mark = n.mark();
   const Where plain{w.file, w.path};  // the range's own keys are not sweepable
-  if (n.IsSequence()) {
+  if (n.is_sequence()) {
     if (n.size() == 0) w.fail(n, "an empty list: a sweep needs at least one value");
     for (std::size_t i = 0; i < n.size(); ++i) {
-      const YAML::Node v = n[i];
-      if (!v.IsScalar()) plain.index(i).fail(v, "a sweep list holds single values");
+      const Tree v = n[i];
+      if (!v.is_scalar()) plain.index(i).fail(v, "a sweep list holds single values");
       a.values.push_back(v);
-      a.texts.push_back(v.Scalar());
+      a.texts.push_back(v.text());
     }
     return a;
   }
   const Entries e = entries_of(n, plain);
   check_keys(e, {"from", "to", "steps", "scale"}, plain, "a range");
-  auto need = [&](const char* key) -> const YAML::Node& {
-    const YAML::Node* x = find_entry(e, key);
+  auto need = [&](const char* key) -> const Tree& {
+    const Tree* x = find_entry(e, key);
     if (!x) plain.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
     return *x;
   };
@@ -42,7 +42,7 @@ SweepAxis make_axis(const YAML::Node& n, const Where& w) {
   const double to = parse_number(need("to"), plain.child("to"), any_finite());
   const std::int64_t steps = parse_integer(need("steps"), plain.child("steps"), between(1, 100000));
   std::string scale = "linear";
-  if (const YAML::Node* s = find_entry(e, "scale")) {
+  if (const Tree* s = find_entry(e, "scale")) {
     scale = parse_text(*s, plain.child("scale"));
     if (scale != "linear" && scale != "log")
       plain.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
@@ -56,7 +56,7 @@ SweepAxis make_axis(const YAML::Node& n, const Where& w) {
     if (i == 0) x = from;
     if (i == steps - 1 && steps > 1) x = to;
     const std::string text = fmt::format("{}", x);
-    a.values.push_back(YAML::Node(text));
+    a.values.push_back(Tree::text(text));
     a.texts.push_back(text);
   }
   return a;
@@ -64,18 +64,18 @@ SweepAxis make_axis(const YAML::Node& n, const Where& w) {
 
 }  // namespace
 
-YAML::Node SweepContext::pick(const YAML::Node& n, const Where& w, YAML::Mark& mark) {
+Tree SweepContext::pick(const Tree& n, const Where& w, Mark& mark) {
   for (std::size_t i = 0; i < axes_.size(); ++i) {
     if (axes_[i].path != w.path) continue;
     const std::size_t k = assigning_ ? choice_[i] : 0;
-    const YAML::Node v = axes_[i].values[k];
-    mark = v.Mark().is_null() ? axes_[i].mark : v.Mark();
+    const Tree v = axes_[i].values[k];
+    mark = v.mark().known() ? v.mark() : axes_[i].mark;
     return v;
   }
   if (assigning_) w.fail(n, "internal error: a sweep axis appeared after discovery");
   axes_.push_back(make_axis(n, w));
-  const YAML::Node v = axes_.back().values.front();
-  mark = v.Mark().is_null() ? axes_.back().mark : v.Mark();
+  const Tree v = axes_.back().values.front();
+  mark = v.mark().known() ? v.mark() : axes_.back().mark;
   return v;
 }
 

@@ -8,7 +8,6 @@
 // every value of every axis is parsed and validated by the ordinary parsers.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
 
 #include <cstddef>
 #include <map>
@@ -21,9 +20,9 @@ namespace poltrack {
 
 struct SweepAxis {
   std::string path;                 // key path of the swept value in the file
-  std::vector<YAML::Node> values;   // one scalar node per value
+  std::vector<Tree> values;   // one scalar node per value
   std::vector<std::string> texts;   // the values as written in outputs
-  YAML::Mark mark;                  // where the list or range is
+  Mark mark;                  // where the list or range is
   std::string scale = "list";       // "list", or a range's "linear" or "log"
   std::string unit;                 // of the swept parameter, from its schema ("" if none)
 };
@@ -31,11 +30,11 @@ struct SweepAxis {
 class SweepContext {
  public:
   // A list or a range map at a scalar position?
-  static bool is_sweep(const YAML::Node& n);
+  static bool is_sweep(const Tree& n);
 
   // The scalar to parse for the sweep node `n` at `w`; `mark` is set to where
   // errors about that value should point.
-  YAML::Node pick(const YAML::Node& n, const Where& w, YAML::Mark& mark);
+  Tree pick(const Tree& n, const Where& w, Mark& mark);
 
   const std::vector<SweepAxis>& axes() const { return axes_; }
   // Records the unit of the value parsed at `path`, if that value is an axis.

@@ -235,7 +235,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
       nlohmann::json sa = nlohmann::json::object();
       for (const auto& a : st.axes) sa[a.axis] = a.value;
       qs.bind(1, static_cast<std::int64_t>(p)).bind(2, static_cast<std::int64_t>(s)).bind(3, st.label);
-      qs.bind(4, st.name).bind(5, std::int64_t{st.built.oracle}).bind(6, sa.dump()).bind(7, st.built.params.dump());
+      qs.bind(4, st.name).bind(5, std::int64_t{st.built.oracle}).bind(6, sa.dump()).bind(7, to_json(st.built.params).dump());
       qs.run();
     }
   }
