@@ -61,20 +61,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     if (cfg.render.enabled) {
       RenderCommand rc;
       rc.results = dir.string();
-      rc.size = static_cast<int>(cfg.render.size);
-      rc.azimuth = cfg.render.azimuth;
-      rc.elevation = cfg.render.elevation;
-      rc.point_size = cfg.render.point_size;
-      rc.samples = static_cast<int>(cfg.render.samples);
-      rc.sphere = cfg.render.sphere;
-      rc.timeseries = cfg.render.timeseries;
-      rc.comparison = cfg.render.comparison;
-      rc.metrics = cfg.render.metrics;
-      rc.ecdf = cfg.render.ecdf;
-      rc.animation = cfg.render.animation;
-      rc.frames = static_cast<int>(cfg.render.frames);
-      rc.fps = static_cast<int>(cfg.render.fps);
-      rc.trail = cfg.render.trail;
+      rc.figures = cfg.render;
       rc.nothing_is_error = false;
       if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
     }
@@ -85,30 +72,25 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
 }
 
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {
-  // Checked before any figure is written, so a bad option leaves nothing behind.
-  if (cmd.animation && cmd.size % 2 != 0) {
-    const Error odd(ErrorCategory::bad_input,
-                    fmt::format("--size {} is odd: an animation (H.264, yuv420p) needs an even width and height", cmd.size));
-    return report_error(odd, "", err);
-  }
   render::RenderOptions opt;
   opt.trial = cmd.trial;
   opt.out = cmd.out;
-  opt.view.width = opt.view.height = cmd.size;
-  opt.view.azimuth_deg = cmd.azimuth;
-  opt.view.elevation_deg = cmd.elevation;
-  opt.view.point_size = cmd.point_size;
-  opt.view.samples = cmd.samples;
-  opt.sphere = cmd.sphere;
-  opt.timeseries = cmd.timeseries;
-  opt.comparison = cmd.comparison;
-  opt.comparison_options.metrics = cmd.metrics;
-  opt.ecdf = cmd.ecdf;
+  const FigureOptions& fig = cmd.figures;
+  opt.view.width = opt.view.height = static_cast<int>(fig.size);
+  opt.view.azimuth_deg = fig.azimuth;
+  opt.view.elevation_deg = fig.elevation;
+  opt.view.point_size = fig.point_size;
+  opt.view.samples = static_cast<int>(fig.samples);
+  opt.sphere = fig.sphere;
+  opt.timeseries = fig.timeseries;
+  opt.comparison = fig.comparison;
+  opt.comparison_options.metrics = fig.metrics;
+  opt.ecdf = fig.ecdf;
   opt.nothing_is_error = cmd.nothing_is_error;
-  opt.animation = cmd.animation;
-  opt.animation_options.frames = cmd.frames;
-  opt.animation_options.fps = cmd.fps;
-  opt.animation_options.trail = static_cast<int>(std::min<std::int64_t>(cmd.trail, 1000000000));
+  opt.animation = fig.animation;
+  opt.animation_options.frames = static_cast<int>(fig.frames);
+  opt.animation_options.fps = static_cast<int>(fig.fps);
+  opt.animation_options.trail = static_cast<int>(std::min<std::int64_t>(fig.trail, 1000000000));
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const render::RenderReport report = render::render_results(cmd.results, opt);

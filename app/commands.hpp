@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/config/registry.hpp"
+#include "framework/config/config.hpp"
 
 namespace poltrack {
 
@@ -24,21 +24,11 @@ struct RunCommand {
 };
 
 struct RenderCommand {
-  std::string results;                 // the results folder
-  std::optional<std::int64_t> trial;   // only this trial
-  std::string out;                     // default: RESULTS/figures
-  int size = 800;                      // pixels
-  double azimuth = 35.0, elevation = 25.0;  // deg
-  double point_size = 4.0;             // pixels
-  int samples = 4;                     // supersampling per axis
-  bool sphere = true, timeseries = true;
-  bool comparison = true;              // metrics against sweep axes
-  std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};
-  bool ecdf = true;                    // periods-to-recover ECDF
-  bool animation = false;              // MP4 per traced trial
-  int frames = 300, fps = 30;
-  std::int64_t trail = 0;              // periods, 0 = all
-  bool nothing_is_error = true;        // false for the run's render: section
+  std::string results;                // the results folder
+  std::optional<std::int64_t> trial;  // only this trial
+  std::string out;                    // default: RESULTS/figures
+  FigureOptions figures;              // what to draw and how (the render: section's schema)
+  bool nothing_is_error = true;       // false for the run's render: section
 };
 
 // Prints "poltrack: [context: ]what" and returns the exit status of the error's

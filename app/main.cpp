@@ -1,9 +1,77 @@
-// poltrack: run experiment configurations and list what can be configured.
+// poltrack: run experiment configurations, list what can be configured, draw figures.
+//
+// The options that also exist in a configuration file (run's --trials and --seed,
+// every flag of render) are generated from the schema that reads the file, so their
+// names, ranges, defaults and messages cannot differ between the two.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <map>
 
 #include "commands.hpp"
+#include "framework/config/config.hpp"
 #include "registrations.hpp"
+
+namespace {
+
+using poltrack::ParamInfo;
+using poltrack::Tree;
+
+std::string dashed(std::string s) {
+  for (char& c : s)
+    if (c == '_') c = '-';
+  return s;
+}
+
+// The values given on the command line, by option name, for the schema to apply.
+using Given = std::map<std::string, Tree>;
+
+Tree as_mapping(const Given& given) {
+  Tree t = Tree::mapping();
+  for (const auto& [name, value] : given) t.add(name, value);
+  return t;
+}
+
+// One flag per option of a schema: --name VALUE checked by the schema's own parser;
+// a flag option becomes --name (default false) or --no-name (default true); a list of
+// names a repeatable option.
+void add_schema_flags(CLI::App* cmd, const std::vector<ParamInfo>& params, Given& given) {
+  for (const ParamInfo& p : params) {
+    if (p.alias || p.kind == ParamInfo::Kind::sop || p.kind == ParamInfo::Kind::sops) continue;
+    const std::string name = p.name, flag = "--" + dashed(p.cli.empty() ? p.name : p.cli);
+    const std::string unit = p.unit.empty() || p.unit == "1" ? "" : ", " + p.unit;
+    if (p.kind == ParamInfo::Kind::flag) {
+      const bool to = !p.default_flag;
+      cmd->add_flag_callback(to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
+                             (to ? "" : "skip: ") + p.doc);
+      continue;
+    }
+    const CLI::Validator check([p](std::string& s) { return poltrack::check_value(p, s); }, "");
+    const char* type = p.kind == ParamInfo::Kind::number    ? "NUMBER"
+                       : p.kind == ParamInfo::Kind::integer ? "INT"
+                       : p.kind == ParamInfo::Kind::text    ? "TEXT"
+                                                            : "NAME";
+    const std::string help = p.doc + " (default " + p.default_value + unit + ")";
+    if (p.kind == ParamInfo::Kind::choices) {
+      cmd->add_option_function<std::vector<std::string>>(
+             flag,
+             [&given, name](const std::vector<std::string>& v) {
+               Tree list = Tree::sequence();
+               for (const auto& x : v) list.push_back(Tree::text(x));
+               given[name] = list;
+             },
+             help + " (repeatable)")
+          ->check(check)
+          ->type_name(type);
+    } else {
+      cmd->add_option_function<std::string>(
+             flag, [&given, name](const std::string& v) { given[name] = Tree::text(v); }, help)
+          ->check(check)
+          ->type_name(type);
+    }
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
@@ -13,43 +81,25 @@ int main(int argc, char** argv) {
   });
 
   poltrack::RunCommand run;
-  std::int64_t trials = 0;
-  std::uint64_t seed = 0;
+  Given run_given;
   auto* run_cmd = app.add_subcommand("run", "run an experiment configuration");
   run_cmd->add_option("CONFIG", run.config, "experiment YAML file")->required();
-  auto* trials_opt = run_cmd->add_option("--trials", trials, "trials per strategy and variant (overrides the config)")
-                         ->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
-  auto* seed_opt = run_cmd->add_option("--seed", seed, "master seed (overrides the config)")
-                       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{9007199254740991}));
+  add_schema_flags(run_cmd, poltrack::override_params(), run_given);
   run_cmd->add_option("--out", run.out, "results folder (default results/<experiment>/)");
-  run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+  run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
   auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
 
   poltrack::RenderCommand render;
+  Given render_given;
   std::int64_t render_trial = 0;
   auto* render_cmd = app.add_subcommand("render", "draw figures from a results folder (never re-runs a simulation)");
   render_cmd->add_option("RESULTS_DIR", render.results, "results folder of a run")->required();
-  auto* render_trial_opt = render_cmd->add_option("--trial", render_trial, "only this traced trial")->check(CLI::NonNegativeNumber);
+  auto* render_trial_opt =
+      render_cmd->add_option("--trial", render_trial, "only this traced trial")->check(CLI::NonNegativeNumber);
   render_cmd->add_option("--out", render.out, "figures folder (default RESULTS_DIR/figures)");
-  render_cmd->add_option("--size", render.size, "image width and height in pixels")->check(CLI::Range(64, 8192));
-  render_cmd->add_option("--azimuth", render.azimuth, "view azimuth from +S1 toward +S2, deg")->check(CLI::Range(-360.0, 360.0));
-  render_cmd->add_option("--elevation", render.elevation, "view elevation above the equator, deg")->check(CLI::Range(-90.0, 90.0));
-  render_cmd->add_option("--point-size", render.point_size, "diameter of a plotted SOP, pixels")->check(CLI::Range(0.5, 64.0));
-  render_cmd->add_option("--samples", render.samples, "supersampling per axis (1 = none)")->check(CLI::Range(1, 8));
-  bool no_sphere = false, no_timeseries = false, no_comparison = false, no_ecdf = false;
-  render_cmd->add_flag("--no-sphere", no_sphere, "skip the Poincaré-sphere figures");
-  render_cmd->add_flag("--no-timeseries", no_timeseries, "skip the time-series figures");
-  render_cmd->add_flag("--no-comparison", no_comparison, "skip the metric-vs-sweep-axis figures");
-  render_cmd->add_option("--metric", render.metrics, "metric of the comparison figures (repeatable; default chord_mean, track_chord_p99)");
-  render_cmd->add_flag("--no-ecdf", no_ecdf, "skip the periods-to-recover ECDF figures");
-  render_cmd->add_flag("--animation", render.animation, "also an MP4 of each traced trial on the sphere (needs ffmpeg)");
-  render_cmd->add_option("--frames", render.frames, "frames of each animation")->check(CLI::Range(1, 100000));
-  render_cmd->add_option("--fps", render.fps, "animation frames per second")->check(CLI::Range(1, 240));
-  render_cmd->add_option("--trail", render.trail, "periods of trajectory behind the current one (0 = all)")
-      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000000}));
+  add_schema_flags(render_cmd, poltrack::figure_schema().describe(), render_given);
 
   try {
     app.parse(argc, argv);
@@ -58,20 +108,23 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
-  const poltrack::Registry registry = poltrack::make_registry();
-  if (*list_cmd) return poltrack::list_command(registry, std::cout);
-  if (*render_cmd) {
-    if (*render_trial_opt) render.trial = render_trial;
-    render.sphere = !no_sphere;
-    render.timeseries = !no_timeseries;
-    render.comparison = !no_comparison;
-    render.ecdf = !no_ecdf;
-    return poltrack::render_command(render, std::cout, std::cerr);
-  }
-  if (*trials_opt) run.trials = trials;
-  if (*seed_opt) run.seed = seed;
-  for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   try {
+    const poltrack::Registry registry = poltrack::make_registry();
+    if (*list_cmd) return poltrack::list_command(registry, std::cout);
+    if (*render_cmd) {
+      if (*render_trial_opt) render.trial = render_trial;
+      const Tree given = as_mapping(render_given);
+      const poltrack::Where cli{"poltrack render", ""};
+      poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render.figures,
+                                      "the command line", {}, true);
+      return poltrack::render_command(render, std::cout, std::cerr);
+    }
+    for (const auto& [name, value] : run_given) {
+      const poltrack::Where cli{"poltrack run", "--" + name};
+      if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
+      if (name == "seed") run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
+    }
+    for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     return poltrack::run_command(run, registry, std::cout, std::cerr);
   } catch (const std::exception& e) {
     return poltrack::report_error(e, "", std::cerr);

@@ -2,6 +2,12 @@
 // errors for a folder that is missing, malformed or holds nothing to draw.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "framework/config/config.hpp"
 #include "render/image.hpp"
 #include "test_support.hpp"
 
@@ -161,4 +167,34 @@ TEST(RenderCli, AnimationOfATracedTrialAsAnMp4) {
   EXPECT_EQ(odd.status, 2) << odd.out << odd.err;
   EXPECT_NE(odd.err.find("97"), std::string::npos) << odd.err;
   EXPECT_FALSE(fs::exists(r.dir / "odd" / "animation-0-default-hybrid-measured-trial1.mp4"));
+}
+
+// The flags of `poltrack render` are generated from the render: section's schema, so
+// every numeric option refuses the same out-of-range value with the same words on
+// the command line and in a config file, and `--help` shows the schema's default.
+TEST(RenderCli, FlagsAndTheRenderSectionShareOneDescription) {
+  TempDir dir;
+  const auto help = run_poltrack("render --help", dir.path());
+  ASSERT_EQ(help.status, 0) << help.err;
+  int checked = 0;
+  for (const poltrack::ParamInfo& p : poltrack::figure_schema().describe()) {
+    if (p.kind != poltrack::ParamInfo::Kind::number && p.kind != poltrack::ParamInfo::Kind::integer) continue;
+    std::string flag = "--" + p.name;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    EXPECT_NE(help.out.find(flag), std::string::npos) << flag << " missing from --help";
+    EXPECT_NE(help.out.find("default " + p.default_value), std::string::npos) << p.name;
+    ASSERT_TRUE(std::isfinite(p.range.lo)) << p.name << " has no lower bound to test";
+    const std::string below = fmt::format("{}", p.range.lo - 1);
+    const std::string words = poltrack::check_value(p, below);
+    ASSERT_FALSE(words.empty()) << p.name << " accepts " << below;
+    const auto cli = run_poltrack("render out " + flag + " " + below, dir.path());
+    EXPECT_EQ(cli.status, 2) << cli.err;
+    EXPECT_NE(cli.err.find(flag + ": " + words), std::string::npos) << cli.err;
+    write_text(dir / (p.name + ".yaml"), small_config(1, 20) + "render: {" + p.name + ": " + below + "}\n");
+    const auto yaml = run_poltrack("run " + p.name + ".yaml --out o --quiet", dir.path());
+    EXPECT_EQ(yaml.status, 2) << yaml.err;
+    EXPECT_NE(yaml.err.find("render." + p.name + ": " + words), std::string::npos) << yaml.err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 8);
 }

@@ -130,29 +130,6 @@ std::vector<std::string> metric_names() {
   return out;
 }
 
-const Schema<FigureOptions>& figure_schema() {
-  static const Schema<FigureOptions> s = [] {
-    Schema<FigureOptions> s;
-    s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
-        .flag("timeseries", &FigureOptions::timeseries, "the paper's time-series figure per traced trial")
-        .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
-        .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
-        .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
-        .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
-        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
-        .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
-        .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
-        .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
-        .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
-        .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
-        .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
-        .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
-                 between(0, 1e9));
-    return s;
-  }();
-  return s;
-}
-
 // Every key the top level of an experiment file may hold.
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = top_schema().names();
@@ -433,6 +410,37 @@ nlohmann::json sop_json(const Stokes& s) { return {s.x(), s.y(), s.z()}; }
 
 }  // namespace
 
+const Schema<FigureOptions>& figure_schema() {
+  static const Schema<FigureOptions> s = [] {
+    Schema<FigureOptions> s;
+    s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
+        .flag("timeseries", &FigureOptions::timeseries, "the paper's time-series figure per traced trial")
+        .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
+        .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
+        .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
+        .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
+        .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
+        .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
+        .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
+        .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
+        .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
+        .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
+        .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
+        .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
+                 between(0, 1e9))
+        .cli_name("metrics", "metric");
+    return s;
+  }();
+  return s;
+}
+
+std::vector<ParamInfo> override_params() {
+  std::vector<ParamInfo> out;
+  for (ParamInfo& p : top_schema().describe())
+    if (p.name == "trials" || p.name == "seed") out.push_back(std::move(p));
+  return out;
+}
+
 namespace {
 
 nlohmann::json axes_json(const std::vector<AxisValue>& axes) {
@@ -515,12 +523,16 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
   cfg.seed = static_cast<std::uint64_t>(top.seed);
   cfg.trials = top.trials;
   cfg.baseline = top.baseline;
-  if (ov.trials) {
-    if (*ov.trials < 1 || *ov.trials > 1000000000)
-      throw InputError(fmt::format("--trials: must be >= 1 and <= 1e9, got {}", *ov.trials));
-    cfg.trials = *ov.trials;
+  if (ov.trials || ov.seed) {
+    // Command-line values go through the same schema as the file's.
+    Tree given = Tree::mapping();
+    if (ov.trials) given.add("trials", Tree::integer(*ov.trials));
+    if (ov.seed) given.add("seed", Tree::integer(static_cast<std::int64_t>(*ov.seed)));
+    const Where cli{"the command line", ""};
+    top_schema().apply(entries_of(given, cli), cli, Mark{}, top, "the command line", {}, true);
+    cfg.trials = top.trials;
+    cfg.seed = static_cast<std::uint64_t>(top.seed);
   }
-  if (ov.seed) cfg.seed = *ov.seed;
 
   if (const Tree* t = find_entry(e, "traces")) {
     const Where wt = root.child("traces");

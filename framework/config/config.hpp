@@ -129,6 +129,13 @@ struct ExperimentConfig {
   std::string identity;       // hash of what determines a trial's numbers (not trials, stop, traces)
 };
 
+// The schema of a config's `render:` section — also the flags of `poltrack render`.
+const Schema<FigureOptions>& figure_schema();
+
+// The top-level options the command line of `poltrack run` may override (trials,
+// seed), as their schema describes them.
+std::vector<ParamInfo> override_params();
+
 struct Overrides {
   std::optional<std::int64_t> trials;
   std::optional<std::uint64_t> seed;

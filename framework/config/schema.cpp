@@ -34,6 +34,29 @@ Tree sop_tree(const Stokes& s) {
 
 std::string describe_value(const Tree& t) { return to_json(t).dump(); }
 
+std::string check_value(const ParamInfo& p, const std::string& text) {
+  using K = ParamInfo::Kind;
+  const Tree v = Tree::text(text);
+  const Where w{"", ""};
+  try {
+    switch (p.kind) {
+      case K::number: parse_number(v, w, p.range); break;
+      case K::integer: parse_integer(v, w, p.range); break;
+      case K::flag: parse_flag(v, w); break;
+      case K::choice:
+      case K::choices: parse_choice(v, w, p.choices); break;
+      case K::text: break;
+      case K::sop:
+      case K::sops: return "an SOP cannot be given on the command line";
+    }
+  } catch (const InputError& e) {
+    // Where{"", ""} puts ": " before the message.
+    const std::string m = e.what();
+    return m.rfind(": ", 0) == 0 ? m.substr(2) : m;
+  }
+  return "";
+}
+
 namespace {
 
 // The scalar to parse at `n`: a sweep's current value when `n` is a list or range

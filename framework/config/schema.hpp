@@ -89,9 +89,22 @@ Tree sop_tree(const Stokes& s);
 // A normalized value as `poltrack list` shows defaults (JSON-like: 0.1, "sgd", [1, 0, 0]).
 std::string describe_value(const Tree& t);
 
+// One option as `poltrack list` and the command line see it.
 struct ParamInfo {
+  enum class Kind { number, integer, flag, text, choice, choices, sop, sops };
   std::string name, type, default_value, unit, doc;
+  Kind kind = Kind::text;
+  Range range;                       // numbers and integers, in the option's own unit
+  std::vector<std::string> choices;  // choice and choices
+  bool alias = false;                // another spelling (unit) of an earlier option
+  bool required = false;
+  bool default_flag = false;         // a flag's default
+  std::string cli;                   // its command-line name when not its own (e.g. metric for metrics)
 };
+
+// Checks one value given as text (a command-line argument) as the schema would
+// check it in a file: "" when it is fine, else what is wrong with it.
+std::string check_value(const ParamInfo& p, const std::string& text);
 
 // Parsing of single scalars with located errors.
 double parse_number(const Tree& n, const Where& w, const Range& r);
@@ -121,6 +134,7 @@ class Schema {
     double scale = 1.0;  // value in the struct = value in the config * scale
     bool alias = false;  // another spelling (unit) of an earlier field; not written back
     bool required = false;
+    std::string cli;     // command-line name, when not `name`
 
     Field(std::string n, Member m, std::string u, std::string d, Range r = any_finite())
         : name(std::move(n)), member(m), unit(std::move(u)), doc(std::move(d)), range(r) {}
@@ -168,6 +182,12 @@ class Schema {
   Schema& sops(std::string name, std::vector<Stokes> Opt::*m, std::string doc) {
     return add({std::move(name), m, "", std::move(doc)});
   }
+  // The option's name on the command line, when not its own.
+  Schema& cli_name(std::string_view name, std::string cli) {
+    for (auto& f : fields_)
+      if (f.name == name) f.cli = cli;
+    return *this;
+  }
   Schema& require(std::string_view name) {
     for (auto& f : fields_)
       if (f.name == name) f.required = true;
@@ -180,9 +200,11 @@ class Schema {
     return out;
   }
 
-  // Applies every entry to `opt`; `what` names the section in messages.
+  // Applies every entry to `opt`; `what` names the section in messages. With
+  // `partial` (values that overlay a complete section, e.g. from the command line)
+  // required keys may be missing.
   void apply(const Entries& entries, const Where& where, const Mark& section, Opt& opt,
-             std::string_view what, const std::vector<std::string>& also_known = {}) const {
+             std::string_view what, const std::vector<std::string>& also_known = {}, bool partial = false) const {
     std::vector<std::string> known = names();
     for (const auto& k : also_known)
       if (std::find(known.begin(), known.end(), k) == known.end()) known.push_back(k);
@@ -203,7 +225,7 @@ class Schema {
       set(*f, v, w, opt);
     }
     for (const auto& f : fields_)
-      if (f.required && !find_entry(entries, f.name))
+      if (f.required && !partial && !find_entry(entries, f.name))
         where.child(f.name).fail(section, fmt::format("missing required key in {}", what));
     if constexpr (requires(const Opt& x) { x.validate(); })
       if (const std::string err = opt.validate(); !err.empty()) where.fail(section, err);
@@ -216,6 +238,14 @@ class Schema {
       ParamInfo p{f.name, type_name(f), f.required ? "(required)" : describe_value(tree_of(f, defaults)),
                   f.unit, f.doc};
       if (f.alias) p.default_value = "-";
+      p.kind = kind_of(f);
+      p.range = f.range;
+      p.choices = f.choices;
+      p.alias = f.alias;
+      p.required = f.required;
+      p.cli = f.cli;
+      if (const bool* b = std::get_if<bool>(&tree_of(f, defaults).scalar()); b && p.kind == ParamInfo::Kind::flag)
+        p.default_flag = *b;
       if (!f.choices.empty())
         p.type = (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +
                  join_names(f.choices);
@@ -243,6 +273,22 @@ class Schema {
     for (const auto& f : fields_)
       if (f.name == name) return &f;
     return nullptr;
+  }
+
+  static ParamInfo::Kind kind_of(const Field& f) {
+    using K = ParamInfo::Kind;
+    return std::visit(
+        [&f](auto m) -> K {
+          using T = std::remove_reference_t<decltype(std::declval<Opt>().*m)>;
+          if constexpr (std::is_same_v<T, double>) return K::number;
+          else if constexpr (std::is_same_v<T, std::int64_t>) return K::integer;
+          else if constexpr (std::is_same_v<T, bool>) return K::flag;
+          else if constexpr (std::is_same_v<T, std::string>) return f.choices.empty() ? K::text : K::choice;
+          else if constexpr (std::is_same_v<T, Stokes>) return K::sop;
+          else if constexpr (std::is_same_v<T, std::vector<std::string>>) return K::choices;
+          else return K::sops;
+        },
+        f.member);
   }
 
   static std::string type_name(const Field& f) {
