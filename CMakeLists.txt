@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(POLTRACK_TESTS "Build the test suite" ON)
 option(POLTRACK_BENCH "Build the benchmarks (bench/)" ON)
+option(POLTRACK_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED CONFIG)
@@ -29,9 +30,24 @@ find_package(Freetype REQUIRED)
 
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(random123 INTERFACE)
-target_include_directories(random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
+# Exported as poltrack::random123; an installed poltrackConfig.cmake finds the
+# headers again (cmake/poltrackConfig.cmake.in), so the package stays relocatable.
+target_include_directories(random123 SYSTEM INTERFACE $<BUILD_INTERFACE:${RANDOM123_INCLUDE_DIR}>)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The version a plugin is built against and must match at load time (app/plugins.cpp):
+# the project version plus an ABI tag. Bump the tag whenever a header of the plugin
+# layers (core .. config) changes in a way that breaks plugins built before.
+set(POLTRACK_PLUGIN_ABI_TAG "abi1")
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
+               ${CMAKE_BINARY_DIR}/generated/framework/core/version.hpp @ONLY)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(POLTRACK_WERROR)
+  add_compile_options(-Werror)
+endif()
 # g++ 12 reports std::variant/std::string internals inlined at -O2 as array-bounds,
 # restrict and maybe-uninitialized problems that are not there (GCC bugs 105329, 105651).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -48,6 +64,8 @@ add_custom_target(poltrack_revision
   COMMENT "Recording git revision")
 
 add_subdirectory(framework)
+# poltrack_add_plugin(): a shared library of strategies and plants (also installed).
+include(${PROJECT_SOURCE_DIR}/cmake/PoltrackPlugin.cmake)
 add_subdirectory(plants)
 add_subdirectory(strategies)
 add_subdirectory(render)
@@ -55,6 +73,22 @@ add_subdirectory(app)
 if(POLTRACK_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The installed package: headers, the framework's libraries, the poltrack program and
+# poltrackConfig.cmake with the poltrack:: targets and poltrack_add_plugin().
+set(POLTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/poltrack)
+install(TARGETS random123 EXPORT poltrackTargets)
+install(EXPORT poltrackTargets NAMESPACE poltrack:: DESTINATION ${POLTRACK_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/poltrackConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/poltrackConfig.cmake
+                              INSTALL_DESTINATION ${POLTRACK_CMAKE_DIR})
+# Plugins must match the program's version exactly (the loader checks); a request for
+# 0.1 finds any 0.1.x package.
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/poltrackConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/poltrackConfig.cmake ${CMAKE_BINARY_DIR}/poltrackConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/PoltrackPlugin.cmake ${PROJECT_SOURCE_DIR}/cmake/poltrack_plugin_entry.cpp.in
+        DESTINATION ${POLTRACK_CMAKE_DIR})
 
 if(POLTRACK_TESTS)
   enable_testing()

@@ -34,7 +34,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+# POLTRACK_WERROR=ON (as .ci/run sets it) makes every compiler warning an error.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
 if [ "$mode" = run ]; then
   cmake --build build -j"$jobs" --target poltrack   # the tests are not needed to run
 elif [ "$mode" = bench ]; then

@@ -56,6 +56,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
            "change to chord < 0.1;\n  vs baseline: paired mean difference of mean chord to '"
         << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
         << "' on the same trials, Wilcoxon signed-rank p.\n";
+    out << stop_report(cfg, report);
     out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
                        report.reused, info.wall_seconds);
     if (cfg.render.enabled) {

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "framework/config/config.hpp"
+#include "plugins.hpp"
 #include "registrations.hpp"
 
 namespace {
@@ -89,7 +90,14 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
+  std::vector<std::string> run_plugins, list_plugins;
+  run_cmd->add_option("--plugin", run_plugins, "load strategies and plants from this plugin library (repeatable)")
+      ->type_name("PATH")
+      ->allow_extra_args(false);
   auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
+  list_cmd->add_option("--plugin", list_plugins, "also list this plugin library's strategies and plants (repeatable)")
+      ->type_name("PATH")
+      ->allow_extra_args(false);
 
   poltrack::RenderCommand render;
   Given render_given;
@@ -109,8 +117,12 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const poltrack::Registry registry = poltrack::make_registry();
-    if (*list_cmd) return poltrack::list_command(registry, std::cout);
+    poltrack::Registry registry = poltrack::make_registry();
+    poltrack::PluginLoader plugins(registry);
+    if (*list_cmd) {
+      for (const auto& p : list_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack list"));
+      return poltrack::list_command(registry, std::cout);
+    }
     if (*render_cmd) {
       if (*render_trial_opt) render.trial = render_trial;
       const Tree given = as_mapping(render_given);
@@ -125,6 +137,9 @@ int main(int argc, char** argv) {
       if (name == "seed") run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
     }
     for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+    // Plugins first, so that the configuration can name their strategies and plants.
+    for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
+    plugins.load(poltrack::config_plugins(run.config));
     return poltrack::run_command(run, registry, std::cout, std::cerr);
   } catch (const std::exception& e) {
     return poltrack::report_error(e, "", std::cerr);

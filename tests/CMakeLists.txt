@@ -24,7 +24,10 @@ set(POLTRACK_TEST_SOURCES
   test_figures2d.cpp
   test_fused_baseline.cpp
   test_byte_identity.cpp
-  test_tree.cpp)
+  test_tree.cpp
+  test_properties.cpp
+  test_plugins.cpp
+  test_stop_report.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
@@ -49,3 +52,30 @@ set_tests_properties(Layering.CheckerFindsAViolation PROPERTIES PASS_REGULAR_EXP
 add_test(NAME Layering.PluginsIncludeNoYamlOrJson
          COMMAND ${CMAKE_COMMAND} -DCOMPILE_COMMANDS=${CMAKE_BINARY_DIR}/compile_commands.json
                  -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_plugin_includes.cmake)
+
+# Plugins (app/plugins.cpp, cmake/PoltrackPlugin.cmake). Test plugins built in-tree:
+# the example plugin's sources (examples/plugin), one claiming another version, one
+# registering a built-in name, and a shared library without entry points.
+poltrack_add_plugin(poltrack_test_example
+  SOURCES ${CMAKE_SOURCE_DIR}/examples/plugin/example_dither.cpp ${CMAKE_SOURCE_DIR}/examples/plugin/example_precession.cpp
+  REGISTER register_example_dither register_example_precession)
+poltrack_add_plugin(poltrack_test_other_version SOURCES plugins/other_version.cpp REGISTER register_other_version)
+target_compile_definitions(poltrack_test_other_version PRIVATE POLTRACK_TEST_PLUGIN_VERSION="0.0.1+abi0")
+poltrack_add_plugin(poltrack_test_clash SOURCES plugins/clash_hold.cpp REGISTER register_clash_hold)
+add_library(poltrack_test_not_a_plugin MODULE plugins/not_a_plugin.cpp)
+add_dependencies(poltrack_tests poltrack_test_example poltrack_test_other_version poltrack_test_clash
+                 poltrack_test_not_a_plugin)
+target_compile_definitions(poltrack_tests PRIVATE
+  POLTRACK_TEST_PLUGIN_EXAMPLE="$<TARGET_FILE:poltrack_test_example>"
+  POLTRACK_TEST_PLUGIN_OTHER_VERSION="$<TARGET_FILE:poltrack_test_other_version>"
+  POLTRACK_TEST_PLUGIN_CLASH="$<TARGET_FILE:poltrack_test_clash>"
+  POLTRACK_TEST_PLUGIN_NOT_A_PLUGIN="$<TARGET_FILE:poltrack_test_not_a_plugin>")
+
+# What CI does with examples/plugin: install this build into a temporary prefix,
+# build the example out of tree against it, run the installed poltrack with it.
+add_test(NAME Plugins.ExampleBuildsAndRunsAgainstTheInstall
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/plugin-example-test -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DGENERATOR=${CMAKE_GENERATOR}" -DBUILD_TYPE=$<CONFIG>
+                 -P ${CMAKE_SOURCE_DIR}/tests/plugins/example_test.cmake)
+set_tests_properties(Plugins.ExampleBuildsAndRunsAgainstTheInstall PROPERTIES TIMEOUT 300)

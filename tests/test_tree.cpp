@@ -53,15 +53,18 @@ TEST(Tree, ScalarsReadAsYamlCppReadsThem) {
     const bool want = YAML::convert<double>::decode(node, want_x);
     const bool got = scalar_to_double(Tree::Scalar(std::in_place_index<0>, text), got_x);
     ASSERT_EQ(got, want) << "'" << text << "'";
-    if (want) {
-      if (std::isnan(want_x)) EXPECT_TRUE(std::isnan(got_x)) << text;
-      else EXPECT_EQ(got_x, want_x) << text;
+    if (want && std::isnan(want_x)) {
+      EXPECT_TRUE(std::isnan(got_x)) << text;
+    } else if (want) {
+      EXPECT_EQ(got_x, want_x) << text;
     }
     bool want_b = false, got_b = false;
     const bool wb = YAML::convert<bool>::decode(node, want_b);
     const bool gb = scalar_to_flag(Tree::Scalar(std::in_place_index<0>, text), got_b);
     ASSERT_EQ(gb, wb) << "'" << text << "'";
-    if (wb) EXPECT_EQ(got_b, want_b) << text;
+    if (wb) {
+      EXPECT_EQ(got_b, want_b) << text;
+    }
   }
 }
 

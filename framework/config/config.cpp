@@ -134,7 +134,7 @@ std::vector<std::string> metric_names() {
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = top_schema().names();
   for (const auto& c : clock_schema().names()) k.push_back(c);
-  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render"}) k.emplace_back(x);
+  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render", "plugins"}) k.emplace_back(x);
   return k;
 }
 
@@ -502,6 +502,7 @@ void normalize(ExperimentConfig& cfg) {
   j["axes"] = cfg.axis_names;
   if (cfg.stop.enabled) j["stop"] = to_json(stop_schema().to_tree(cfg.stop));
   if (cfg.render.enabled) j["render"] = to_json(figure_schema().to_tree(cfg.render));
+  if (!cfg.plugins.empty()) j["plugins"] = cfg.plugins;
   j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
@@ -541,6 +542,15 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
     for (std::size_t i = 0; i < t->size(); ++i) {
       const std::int64_t k = parse_integer((*t)[i], wt.index(i), at_least(0));
       if (seen.insert(k).second) cfg.traces.push_back(k);
+    }
+  }
+  if (const Tree* pl = find_entry(e, "plugins")) {
+    // Loaded by the front end before this (app/plugins.cpp); recorded here.
+    const Where wp = root.child("plugins");
+    if (!pl->is_sequence()) wp.fail(*pl, "expected a list of plugin library files (relative to this file's folder)");
+    for (std::size_t i = 0; i < pl->size(); ++i) {
+      cfg.plugins.push_back(parse_text((*pl)[i], wp.index(i)));
+      if (cfg.plugins.back().empty()) wp.index(i).fail((*pl)[i], "a plugin file name must not be empty");
     }
   }
   if (const Tree* rd = find_entry(e, "render")) {

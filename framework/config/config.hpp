@@ -116,6 +116,7 @@ struct ExperimentConfig {
   std::string baseline;              // label paired comparisons refer to ("" = first strategy)
   StopRule stop;
   FigureOptions render;
+  std::vector<std::string> plugins;  // plugin libraries as `plugins:` names them (relative to the file's folder)
   std::vector<SweepPoint> points;
   std::vector<std::string> axis_names;  // every axis, in order of appearance
   struct AxisInfo {

@@ -24,6 +24,7 @@ struct Built {
   std::function<std::unique_ptr<Product>(const TrialContext&)> make;
   Tree params;            // normalized parameters, for manifests
   bool oracle = false;    // reads true state (oracle strategy or oracle gradient)
+  std::vector<PropertyInfo> properties;  // what the product reports per trial
 };
 
 template <class Product>
@@ -32,6 +33,8 @@ struct Plugin {
   std::string doc;
   std::vector<ParamInfo> params;
   std::function<Built<Product>(const Entries&, const Where&, const Mark&)> build;
+  // The per-trial properties its products report (loop/properties.hpp); set before add().
+  std::vector<PropertyInfo> properties;
 };
 
 // A plugin from a Schema and a maker(options, context). `oracle_of` tells from the
@@ -63,9 +66,29 @@ class PluginRegistry {
  public:
   explicit PluginRegistry(std::string kind) : kind_(std::move(kind)) {}
 
+  // Registers `p`; what it builds carries its declared properties. A name already
+  // registered, or a property name that is not lower-case letters, digits and '_' or
+  // is declared twice, is a plugin's mistake: Error (internal).
   void add(Plugin<Product> p) {
+    for (std::size_t i = 0; i < p.properties.size(); ++i) {
+      const std::string& n = p.properties[i].name;
+      bool ok = !n.empty();
+      for (char c : n) ok = ok && ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_');
+      for (std::size_t j = 0; j < i; ++j) ok = ok && p.properties[j].name != n;
+      if (!ok)
+        throw Error(ErrorCategory::internal,
+                    fmt::format("{} '{}' declares the property '{}': names are unique and made of a-z, 0-9 and '_'",
+                                kind_, p.name, n));
+    }
+    p.build = [inner = std::move(p.build), props = p.properties](const Entries& e, const Where& w, const Mark& m) {
+      Built<Product> b = inner(e, w, m);
+      b.properties = props;
+      return b;
+    };
+    if (plugins_.count(p.name))
+      throw Error(ErrorCategory::internal, fmt::format("the {} '{}' is registered twice", kind_, p.name));
     const std::string name = p.name;
-    plugins_.insert_or_assign(name, std::move(p));
+    plugins_.emplace(name, std::move(p));
   }
 
   // The plugin called `name`, or an InputError listing the valid names.

@@ -235,16 +235,20 @@ class Schema {
     const Opt defaults{};
     std::vector<ParamInfo> out;
     for (const auto& f : fields_) {
-      ParamInfo p{f.name, type_name(f), f.required ? "(required)" : describe_value(tree_of(f, defaults)),
-                  f.unit, f.doc};
-      if (f.alias) p.default_value = "-";
+      const Tree default_value = tree_of(f, defaults);
+      ParamInfo p;
+      p.name = f.name;
+      p.type = type_name(f);
+      p.default_value = f.alias ? "-" : f.required ? "(required)" : describe_value(default_value);
+      p.unit = f.unit;
+      p.doc = f.doc;
       p.kind = kind_of(f);
       p.range = f.range;
       p.choices = f.choices;
       p.alias = f.alias;
       p.required = f.required;
       p.cli = f.cli;
-      if (const bool* b = std::get_if<bool>(&tree_of(f, defaults).scalar()); b && p.kind == ParamInfo::Kind::flag)
+      if (const bool* b = std::get_if<bool>(&default_value.scalar()); b && p.kind == ParamInfo::Kind::flag)
         p.default_flag = *b;
       if (!f.choices.empty())
         p.type = (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +

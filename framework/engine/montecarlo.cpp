@@ -7,6 +7,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 #include "framework/engine/atomic_file.hpp"
 #include "framework/engine/progress.hpp"
@@ -43,19 +45,34 @@ void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, 
 
 namespace {
 
-// Whether a point needs more trials under the stopping rule.
-bool needs_more(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point, std::int64_t n) {
-  if (!cfg.stop.enabled || n >= cfg.stop.max_trials) return false;
+// The stopping rule at a point with n trials: the widest half-width and whose it is
+// (NaN — too few defined values — counts as wider than any). Capped once n reaches
+// max_trials with that half-width above the target.
+StopOutcome stop_outcome(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point, std::int64_t n) {
   Metric metric{};
   for (std::size_t m = 0; m < kMetricCount; ++m)
     if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) metric = static_cast<Metric>(m);
+  StopOutcome out;
+  double widest = -1.0;  // NaN ranks as +inf
+  std::int32_t s = 0;
   for (const auto& values : store.metric(point, metric, n)) {
     RunningMoments mom;
     for (double v : values) mom.add(v);
     const double h = mom.ci_half_width(0.95);
-    if (!(h <= cfg.stop.half_width)) return true;
+    const double rank = std::isnan(h) ? std::numeric_limits<double>::infinity() : h;
+    if (rank > widest) {
+      widest = rank;
+      out.widest_half_width = h;
+      out.limiting_strategy = s;
+    }
+    ++s;
   }
-  return false;
+  out.capped = n >= cfg.stop.max_trials && !(out.widest_half_width <= cfg.stop.half_width);
+  return out;
+}
+
+bool needs_more(const ExperimentConfig& cfg, const StopOutcome& o, std::int64_t n) {
+  return cfg.stop.enabled && n < cfg.stop.max_trials && !(o.widest_half_width <= cfg.stop.half_width);
 }
 
 }  // namespace
@@ -68,6 +85,7 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
   std::vector<std::int64_t> have(cfg.points.size(), 0), want(cfg.points.size(), cfg.trials);
   std::vector<char> settled(cfg.points.size(), 0);
   ProgressBar bar(progress_out, opt.progress);
+  if (cfg.stop.enabled) report.stop.resize(cfg.points.size());
 
   auto trace_missing = [&](const TrialKey& k) { return traced(cfg, k) && !fs::exists(dir / trace_path(cfg, k)); };
   std::int64_t planned = 0;
@@ -115,7 +133,13 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     for (std::int32_t p = 0; p < npoints; ++p) {
       auto& s = settled[static_cast<std::size_t>(p)];
       if (s) continue;
-      if (needs_more(cfg, store, p, want[static_cast<std::size_t>(p)])) {
+      if (!cfg.stop.enabled) {
+        s = true;
+        continue;
+      }
+      const StopOutcome o = stop_outcome(cfg, store, p, want[static_cast<std::size_t>(p)]);
+      report.stop[static_cast<std::size_t>(p)] = o;
+      if (needs_more(cfg, o, want[static_cast<std::size_t>(p)])) {
         want[static_cast<std::size_t>(p)] = std::min(cfg.stop.max_trials, want[static_cast<std::size_t>(p)] + cfg.stop.batch);
         more = true;
       } else {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "framework/loop/environment.hpp"
 
@@ -18,6 +19,58 @@ std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point,
 
 bool traced(const ExperimentConfig& cfg, const TrialKey& key) {
   return std::find(cfg.traces.begin(), cfg.traces.end(), key.trial) != cfg.traces.end();
+}
+
+namespace {
+
+void add_columns(std::vector<PropertyColumn>& out, const std::vector<PropertyInfo>& infos, const char* role) {
+  for (const PropertyInfo& i : infos) {
+    const std::string column = std::string(role) + "_" + i.name;
+    bool seen = false;
+    for (const auto& c : out) seen = seen || c.column == column;
+    if (!seen) out.push_back({column, i});
+  }
+}
+
+// The values a plugin reported, as columns; every declared property once (NaN if unset).
+template <class Who>
+void collect(const std::vector<PropertyInfo>& declared, const TrialProperties& reported, const char* role,
+             const Who& who, std::vector<std::pair<std::string, double>>& out) {
+  for (const auto& [name, value] : reported.values()) {
+    bool known = false;
+    for (const PropertyInfo& d : declared) known = known || d.name == name;
+    if (!known)
+      throw Error(ErrorCategory::internal,
+                  fmt::format("{} reported the property '{}', which it does not declare", who(), name));
+  }
+  for (const PropertyInfo& d : declared) {
+    double v = std::numeric_limits<double>::quiet_NaN();
+    for (const auto& [name, value] : reported.values())
+      if (name == d.name) v = value;
+    out.emplace_back(std::string(role) + "_" + d.name, v);
+  }
+}
+
+}  // namespace
+
+std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
+  const SweepPoint& p = cfg.points[static_cast<std::size_t>(point)];
+  std::vector<PropertyColumn> out;
+  add_columns(out, p.scenario.drift.properties, "drift");
+  add_columns(out, p.scenario.targets.properties, "targets");
+  add_columns(out, p.strategies[static_cast<std::size_t>(strategy)].built.properties, "strategy");
+  return out;
+}
+
+std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg) {
+  std::vector<PropertyColumn> out;
+  for (const SweepPoint& p : cfg.points) {
+    add_columns(out, p.scenario.drift.properties, "drift");
+    add_columns(out, p.scenario.targets.properties, "targets");
+  }
+  for (const SweepPoint& p : cfg.points)
+    for (const StrategySpec& s : p.strategies) add_columns(out, s.built.properties, "strategy");
+  return out;
 }
 
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace) {
@@ -55,6 +108,22 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   result.recover_0p1 = env.recorder().recovery_0p1();
   result.recover_0p01 = env.recorder().recovery_0p01();
   result.trace = env.recorder().trace();
+  // Named for a message only when one is needed (no string work per trial otherwise).
+  auto who = [&](const char* role, const std::string& name) {
+    return [&, role] {
+      return fmt::format("point {} ({}), strategy '{}', trial {}: the {} '{}'", key.point, point.variant, spec.label,
+                         key.trial, role, name);
+    };
+  };
+  TrialProperties drift, targets, own;
+  env.drift().report(drift);
+  env.targets().report(targets);
+  strategy.report(own);
+  collect(point.scenario.drift.properties, drift, "drift", who("drift plant", point.scenario.drift_name),
+          result.properties);
+  collect(point.scenario.targets.properties, targets, "targets", who("target schedule", point.scenario.targets_name),
+          result.properties);
+  collect(spec.built.properties, own, "strategy", who("strategy", spec.name), result.properties);
   return result;
 }
 

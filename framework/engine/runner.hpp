@@ -25,6 +25,9 @@ struct TrialResult {
   ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
   RecoveryHistogram recover_0p1, recover_0p01;  // recovery times after target changes
   std::vector<TraceRow> trace;            // when the trial is traced
+  // The plugins' per-trial properties, by output column (`<role>_<name>`); declared
+  // ones left unset are NaN.
+  std::vector<std::pair<std::string, double>> properties;
   double seconds = 0.0;                   // wall time of the closed loop
 };
 
@@ -34,6 +37,17 @@ std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point,
 
 // `trace` asks for the per-period trace (otherwise none is kept).
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);
+
+// A per-trial property as outputs name it.
+struct PropertyColumn {
+  std::string column;  // `<role>_<name>`, role strategy, drift or targets
+  PropertyInfo info;
+};
+// Every property any plugin of the experiment declares, in a fixed order (points in
+// order; drift, targets, then strategies), each column once.
+std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg);
+// The property columns of one (point, strategy).
+std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy);
 
 // Whether the configuration asks for this trial's trace.
 bool traced(const ExperimentConfig& cfg, const TrialKey& key);

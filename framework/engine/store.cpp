@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSchemaVersion = 2;  // 2: recovery-time histograms
+constexpr int kSchemaVersion = 3;  // 2: recovery-time histograms; 3: trial properties
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
@@ -204,7 +204,10 @@ void ResultStore::create(const ExperimentConfig& cfg) {
             label TEXT NOT NULL, name TEXT NOT NULL, oracle INTEGER NOT NULL,
             axes_json TEXT NOT NULL, params_json TEXT NOT NULL, PRIMARY KEY(point, strategy));
           CREATE TABLE histograms(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
-            kind TEXT NOT NULL, counts BLOB NOT NULL, PRIMARY KEY(point, strategy, kind));)");
+            kind TEXT NOT NULL, counts BLOB NOT NULL, PRIMARY KEY(point, strategy, kind));
+          CREATE TABLE trial_properties(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
+            trial INTEGER NOT NULL, name TEXT NOT NULL, value REAL,
+            PRIMARY KEY(point, strategy, trial, name));)");
   std::string columns;
   for (std::size_t m = 0; m < kMetricCount; ++m)
     columns += fmt::format(", {} REAL", metric_info(static_cast<Metric>(m)).name);
@@ -252,8 +255,14 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   exec("BEGIN");
   try {
     Statement q(db_, sql);
+    Statement qp(db_, "INSERT INTO trial_properties VALUES(?,?,?,?,?)");
     for (const TrialResult& r : batch) {
       if (finished_.count(r.key)) continue;
+      for (const auto& [name, value] : r.properties) {
+        qp.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
+        qp.bind(4, name).bind(5, value);
+        qp.run();
+      }
       q.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
       q.bind(4, std::int64_t{r.oracle_used}).bind(5, r.seconds);
       q.bind(6, estimated_json(r.estimated));
@@ -302,6 +311,18 @@ std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
     t.estimated = estimated_from(q.text(5));
     for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
     out.push_back(std::move(t));
+  }
+  // Properties in one pass over the point's rows, matched to the ordered trials.
+  Statement qp(db_, "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
+                    "ORDER BY strategy, trial, rowid");
+  qp.bind(1, std::int64_t{point});
+  std::size_t i = 0;
+  while (qp.step()) {
+    const TrialKey k{point, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
+    while (i < out.size() && out[i].key < k) ++i;
+    if (i == out.size() || !(out[i].key == k))
+      throw StoreError(fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
+    out[i].properties.emplace_back(qp.text(2), qp.real(3));
   }
   return out;
 }

@@ -8,6 +8,7 @@
 //                 parameters, and one REAL column per metric (NULL = undefined); the
 //                 master seed is the experiment's, so no row repeats it
 //   histograms    (point, strategy, kind): merged chord-error and recovery-time counts
+//   trial_properties (point, strategy, trial, name): the plugins' per-trial properties
 // Finished trials are committed in small transactions, each with its histogram
 // counts, so a killed run loses at most the last fraction of a second of work and
 // resumes exactly. Integer histogram counts make merging order-independent.
@@ -45,6 +46,7 @@ struct StoredTrial {
   bool oracle_used = false;
   double seconds = 0.0;
   std::vector<StageParams> estimated;
+  std::vector<std::pair<std::string, double>> properties;  // by column, as reported (NaN = undefined)
 };
 
 class ResultStore {

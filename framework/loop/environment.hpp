@@ -48,6 +48,8 @@ class SimEnvironment final : public Port {
   OracleView oracle() override;
 
   bool oracle_used() const { return oracle_used_; }
+  const Drift& drift() const { return *s_.drift; }
+  const TargetSchedule& targets() const { return *s_.targets; }
   std::int64_t period() const { return period_; }
   Recorder& recorder() { return recorder_; }
 

@@ -8,6 +8,7 @@
 
 #include "framework/core/error.hpp"
 #include "framework/core/stokes.hpp"
+#include "framework/loop/properties.hpp"
 #include "framework/loop/trial_context.hpp"
 
 namespace poltrack {
@@ -25,6 +26,8 @@ class Drift {
   // Moves to the next control instant (period k = 1, 2, ...) and returns s_in there.
   // A plant may integrate in long stretches and sample here (dense output).
   virtual Stokes advance(std::int64_t period) = 0;
+  // After the trial: the plant's declared per-trial properties (loop/properties.hpp).
+  virtual void report(TrialProperties& /*out*/) const {}
 };
 
 // The target SOP the controller must reach.
@@ -33,6 +36,8 @@ class TargetSchedule {
   virtual ~TargetSchedule() = default;
   // The target in force at period k = 1, 2, ... (called in order).
   virtual Stokes advance(std::int64_t period) = 0;
+  // After the trial: the plant's declared per-trial properties (loop/properties.hpp).
+  virtual void report(TrialProperties& /*out*/) const {}
 };
 
 }  // namespace poltrack

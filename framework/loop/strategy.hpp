@@ -9,6 +9,7 @@
 
 #include "framework/core/error.hpp"
 #include "framework/loop/port.hpp"
+#include "framework/loop/properties.hpp"
 #include "framework/loop/trial_context.hpp"
 
 namespace poltrack {
@@ -23,6 +24,8 @@ class Strategy {
  public:
   virtual ~Strategy() = default;
   virtual void run(Port& port) = 0;
+  // After run(): the strategy's declared per-trial properties (loop/properties.hpp).
+  virtual void report(TrialProperties& /*out*/) const {}
 };
 
 }  // namespace poltrack

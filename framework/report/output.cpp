@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <thread>
 #include <ctime>
 
 namespace poltrack {
@@ -65,7 +67,23 @@ namespace {
 // strategy and threshold, the changes recovered within <= n periods. The first row
 // is at n = 0; further rows only where the count grows. Exact (RecoveryHistogram
 // bin edges are integers); a strategy with no target changes gets one row with
-// empty n and zero counts.
+// empty n and zero counts. These are the rows of one histogram after the key columns `head`.
+void write_ecdf(std::ostream& out, const std::string& head, const char* threshold, const RecoveryHistogram& h) {
+  const std::int64_t events = h.events();
+  if (events == 0) {
+    out << head << fmt::format(",{},,0,0\n", threshold);
+    return;
+  }
+  std::int64_t recovered = h.counts()[0];
+  out << head << fmt::format(",{},0,{},{}\n", threshold, recovered, events);
+  for (int b = 1; b < RecoveryHistogram::kTimed; ++b) {
+    const std::int64_t c = h.counts()[static_cast<std::size_t>(b)];
+    if (c == 0) continue;
+    recovered += c;
+    out << head << fmt::format(",{},{},{},{}\n", threshold, RecoveryHistogram::last_of(b), recovered, events);
+  }
+}
+
 void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const ResultStore& store, const std::string& keys,
                     const std::vector<PointSummary>& summaries) {
   out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
@@ -74,28 +92,34 @@ void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const Result
     for (std::int32_t s = 0; s < static_cast<std::int32_t>(pt.strategies.size()); ++s) {
       const StrategySpec& st = pt.strategies[static_cast<std::size_t>(s)];
       bool oracle = st.built.oracle;
-      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
-        if (r.strategy == s) oracle = oracle || r.oracle;
+      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows) oracle = oracle || (r.strategy == s && r.oracle);
       const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
-      for (const bool fine : {false, true}) {
-        const RecoveryHistogram& h = store.recovery(p, s, fine);
-        const char* threshold = fine ? "0.01" : "0.1";
-        const std::int64_t events = h.events();
-        if (events == 0) {
-          out << head << fmt::format(",{},,0,0\n", threshold);
-          continue;
-        }
-        std::int64_t recovered = h.counts()[0];
-        out << head << fmt::format(",{},0,{},{}\n", threshold, recovered, events);
-        for (int b = 1; b < RecoveryHistogram::kTimed; ++b) {
-          const std::int64_t c = h.counts()[static_cast<std::size_t>(b)];
-          if (c == 0) continue;
-          recovered += c;
-          out << head << fmt::format(",{},{},{},{}\n", threshold, RecoveryHistogram::last_of(b), recovered, events);
-        }
-      }
+      write_ecdf(out, head, "0.1", store.recovery(p, s, false));
+      write_ecdf(out, head, "0.01", store.recovery(p, s, true));
     }
   }
+}
+
+// The compiler that built this file (the whole program is built with one).
+std::string compiler_name() {
+#if defined(__clang__)
+  return std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  return std::string("g++ ") + __VERSION__;
+#else
+  return "unknown";
+#endif
+}
+
+// "model name" of /proc/cpuinfo (Linux), or "unknown".
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+    }
+  return "unknown";
 }
 
 void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
@@ -119,7 +143,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["threads"] = info.threads;
   j["trials_run"] = report.computed;
   j["trials_reused"] = report.reused;
-  j["compiler"] = std::string("g++ ") + __VERSION__;
+  j["compiler"] = compiler_name();
+  j["cpu"] = {{"model", cpu_model()}, {"logical_cores", std::thread::hardware_concurrency()}};
   j["libraries"] = {
       {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
       {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
@@ -151,11 +176,32 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
     metrics[std::string(mi.name)] = {{"unit", mi.unit}, {"definition", mi.definition}};
   }
   j["metrics"] = metrics;
+  nlohmann::json properties = nlohmann::json::object();
+  for (const PropertyColumn& c : property_columns(cfg))
+    properties[c.column] = {{"unit", c.info.unit}, {"definition", c.info.definition}};
+  j["properties"] = properties;
   nlohmann::json units = nlohmann::json::object(), scales = nlohmann::json::object();
   for (const auto& name : cfg.axis_names) {
     const auto it = cfg.axis_info.find(name);
     units[name] = it == cfg.axis_info.end() ? "" : it->second.unit;
     scales[name] = it == cfg.axis_info.end() ? "list" : it->second.scale;
+  }
+  if (cfg.stop.enabled) {
+    nlohmann::json stop = nlohmann::json::array();
+    for (std::size_t p = 0; p < report.stop.size(); ++p) {
+      const StopOutcome& o = report.stop[p];
+      const SweepPoint& pt = cfg.points[p];
+      stop.push_back({{"point", p},
+                      {"variant", pt.variant},
+                      {"trials", report.trials.empty() ? cfg.trials : report.trials[p]},
+                      {"outcome", o.capped ? "capped" : "converged"},
+                      {"metric", cfg.stop.metric},
+                      {"target_half_width", cfg.stop.half_width},
+                      {"widest_half_width", std::isnan(o.widest_half_width) ? nlohmann::json(nullptr)
+                                                                            : nlohmann::json(o.widest_half_width)},
+                      {"limiting_strategy", pt.strategies[static_cast<std::size_t>(o.limiting_strategy)].label}});
+    }
+    j["stop"] = stop;
   }
   j["axis_units"] = units;
   j["axis_scales"] = scales;
@@ -165,91 +211,166 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
 
 }  // namespace
 
+namespace {
+
+// The rows of trials.csv, summary.csv and comparison.csv, one function a row kind.
+class CsvRows {
+ public:
+  explicit CsvRows(const ExperimentConfig& cfg)
+      : cfg_(cfg), stages_(max_stages(cfg)), keys_(key_header(cfg)), properties_(property_columns(cfg)) {}
+
+  const std::string& keys() const { return keys_; }
+
+  std::string trials_header() const {
+    std::string h = keys_ + ",strategy,strategy_name,oracle,trial,seed";
+    for (std::size_t k = 1; k <= stages_; ++k)
+      h += fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
+    for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + std::string(metric_info(static_cast<Metric>(m)).name);
+    for (const PropertyColumn& c : properties_) h += "," + c.column;
+    return h + "\n";
+  }
+
+  std::string summary_header() const {
+    std::string h = keys_ + ",strategy,strategy_name,oracle,trials,rank_chord_mean";
+    for (std::size_t m = 0; m < kMetricCount; ++m) h += moments_header(metric_info(static_cast<Metric>(m)).name);
+    for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
+      for (const char* p : {"p50", "p90", "p99", "p999"}) h += fmt::format(",pooled_{}_{}", kind, p);
+    for (const PropertyColumn& c : properties_) h += moments_header(c.column);
+    return h + "\n";
+  }
+
+  std::string comparison_header() const {
+    return keys_ + ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
+  }
+
+  std::string trial_row(std::int32_t p, const StoredTrial& t) const {
+    const StrategySpec& s = cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(t.key.strategy)];
+    std::string row = key_columns(cfg_, p, t.key.strategy) +
+                      fmt::format(",{},{},{},{},{}", s.label, s.name, (s.built.oracle || t.oracle_used) ? 1 : 0,
+                                  t.key.trial, cfg_.seed);
+    for (std::size_t k = 0; k < stages_; ++k) {
+      if (k >= t.estimated.size()) {
+        row += ",,,,";
+        continue;
+      }
+      const StageParams& e = t.estimated[k];
+      row += fmt::format(",{},{},{},{}", num(e.v_pi), num(e.v0), num(e.va_bias), num(e.vc_bias));
+    }
+    for (double x : t.metrics.values) row += "," + num(x);
+    // Empty where the trial's plugins do not declare the property, nan where it is undefined.
+    for (const PropertyColumn& c : properties_) {
+      row += ",";
+      for (const auto& [column, value] : t.properties)
+        if (column == c.column) row += num(value);
+    }
+    return row + "\n";
+  }
+
+  std::string summary_row(std::int32_t p, const SummaryRow& r) const {
+    const StrategySpec& s = cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(r.strategy)];
+    std::string row = key_columns(cfg_, p, r.strategy) +
+                      fmt::format(",{},{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials, r.rank);
+    for (const RunningMoments& m : r.metrics) row += moments(m);
+    for (int kind = 0; kind < 4; ++kind) {
+      const ErrorHistogram& h = kind % 2 ? r.track : r.chord;
+      for (double q : kPooledPercentiles) {
+        const double c = h.quantile(q);
+        row += "," + num(kind < 2 ? c : angle_from_chord(c));
+      }
+    }
+    for (const PropertyColumn& c : properties_) {
+      const auto it = r.properties.find(c.column);
+      row += it == r.properties.end() ? ",,,,," : moments(it->second);
+    }
+    return row + "\n";
+  }
+
+  std::string comparison_row(std::int32_t p, const ComparisonRow& c) const {
+    const SweepPoint& pt = cfg_.points[static_cast<std::size_t>(p)];
+    const MetricInfo& mi = metric_info(c.metric);
+    const double h = c.diff.ci_half_width(0.95);
+    return key_columns(cfg_, p, c.strategy) +
+           fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
+                       pt.strategies[static_cast<std::size_t>(c.baseline)].label, mi.name, mi.unit, c.diff.count(),
+                       num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h), num(c.diff.mean() + h),
+                       num(c.wilcoxon_p));
+  }
+
+ private:
+  static std::string moments_header(std::string_view name) {
+    return fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", name);
+  }
+  // mean, sd, the 95% Student-t interval of the mean, n
+  static std::string moments(const RunningMoments& m) {
+    const double h = m.ci_half_width(0.95);
+    return fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h), num(m.mean() + h), m.count());
+  }
+
+  const ExperimentConfig& cfg_;
+  std::size_t stages_;
+  std::string keys_;
+  std::vector<PropertyColumn> properties_;
+};
+
+// The traces the run asked for that exist in the folder.
+void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunReport& report, std::vector<std::string>& files) {
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+    const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)];
+    for (const TrialKey& k : trials_of(cfg, p, 0, n))
+      if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) files.push_back(trace_path(cfg, k));
+  }
+}
+
+}  // namespace
+
 ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
                             const RunInfo& info, const RunReport& report) {
   ExportResult ex;
   AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv"),
       recovery(dir / "recovery.csv");
-  const std::size_t stages = max_stages(cfg);
-  const std::string keys = key_header(cfg);
-
-  auto& tr = trials.out();
-  tr << keys << ",strategy,strategy_name,oracle,trial,seed";
-  for (std::size_t k = 1; k <= stages; ++k)
-    tr << fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
-  for (std::size_t m = 0; m < kMetricCount; ++m) tr << "," << metric_info(static_cast<Metric>(m)).name;
-  tr << "\n";
-
-  auto& su = summary.out();
-  su << keys << ",strategy,strategy_name,oracle,trials,rank_chord_mean";
-  for (std::size_t m = 0; m < kMetricCount; ++m)
-    su << fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", metric_info(static_cast<Metric>(m)).name);
-  for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
-    for (const char* p : {"p50", "p90", "p99", "p999"}) su << fmt::format(",pooled_{}_{}", kind, p);
-  su << "\n";
-
-  auto& co = comparison.out();
-  co << keys << ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
-
+  const CsvRows rows(cfg);
+  trials.out() << rows.trials_header();
+  summary.out() << rows.summary_header();
+  comparison.out() << rows.comparison_header();
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
-    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
     const std::vector<StoredTrial> stored = store.trials(p);
-    for (const StoredTrial& t : stored) {
-      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(t.key.strategy)];
-      tr << key_columns(cfg, p, t.key.strategy)
-         << fmt::format(",{},{},{},{},{}", s.label, s.name, (s.built.oracle || t.oracle_used) ? 1 : 0, t.key.trial, cfg.seed);
-      for (std::size_t k = 0; k < stages; ++k) {
-        if (k < t.estimated.size()) {
-          const StageParams& e = t.estimated[k];
-          tr << fmt::format(",{},{},{},{}", num(e.v_pi), num(e.v0), num(e.va_bias), num(e.vc_bias));
-        } else {
-          tr << ",,,,";
-        }
-      }
-      for (double x : t.metrics.values) tr << "," << num(x);
-      tr << "\n";
-    }
+    for (const StoredTrial& t : stored) trials.out() << rows.trial_row(p, t);
     PointSummary ps = summarize_point(cfg, store, p, stored);
-    for (const SummaryRow& r : ps.rows) {
-      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
-      su << key_columns(cfg, p, r.strategy)
-         << fmt::format(",{},{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials, r.rank);
-      for (const RunningMoments& m : r.metrics) {
-        const double h = m.ci_half_width(0.95);
-        su << fmt::format(",{},{},{},{},{}", num(m.mean()), num(m.sd()), num(m.mean() - h), num(m.mean() + h), m.count());
-      }
-      for (int kind = 0; kind < 4; ++kind) {
-        const ErrorHistogram& h = kind % 2 ? r.track : r.chord;
-        for (double q : kPooledPercentiles) {
-          const double c = h.quantile(q);
-          su << "," << num(kind < 2 ? c : angle_from_chord(c));
-        }
-      }
-      su << "\n";
-    }
-    for (const ComparisonRow& c : ps.comparisons) {
-      const MetricInfo& mi = metric_info(c.metric);
-      const double h = c.diff.ci_half_width(0.95);
-      co << key_columns(cfg, p, c.strategy)
-         << fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
-                        pt.strategies[static_cast<std::size_t>(c.baseline)].label, mi.name, mi.unit, c.diff.count(),
-                        num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h), num(c.diff.mean() + h),
-                        num(c.wilcoxon_p));
-    }
+    for (const SummaryRow& r : ps.rows) summary.out() << rows.summary_row(p, r);
+    for (const ComparisonRow& c : ps.comparisons) comparison.out() << rows.comparison_row(p, c);
     ex.points.push_back(std::move(ps));
   }
-  write_recovery(recovery.out(), cfg, store, keys, ex.points);
+  write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points);
   summary.commit();
   comparison.commit();
   trials.commit();
   recovery.commit();
   ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv", "recovery.csv"};
-  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
-    for (const TrialKey& k : trials_of(cfg, p, 0, report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)]))
-      if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) ex.files.push_back(trace_path(cfg, k));
+  list_traces(dir, cfg, report, ex.files);
   ex.files.push_back("manifest.json");
   write_manifest(dir, cfg, info, report, ex);
   return ex;
+}
+
+std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {
+  if (!cfg.stop.enabled) return "";
+  const MetricInfo* mi = nullptr;
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) mi = &metric_info(static_cast<Metric>(m));
+  const std::string unit = mi && mi->unit != "1" ? " " + std::string(mi->unit) : "";
+  std::string out = fmt::format("stopping rule: 95% CI half-width of mean {} <= {}{}, batches of {}, at most {} trials\n",
+                                cfg.stop.metric, cfg.stop.half_width, unit, cfg.stop.batch, cfg.stop.max_trials);
+  for (std::size_t p = 0; p < report.stop.size(); ++p) {
+    const StopOutcome& o = report.stop[p];
+    const SweepPoint& pt = cfg.points[p];
+    const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[p];
+    const std::string& who = pt.strategies[static_cast<std::size_t>(o.limiting_strategy)].label;
+    out += o.capped ? fmt::format("  point {} ({}): CAPPED at {} trials, half-width {:.3g}{} > {} (widest: '{}')\n", p,
+                                  pt.variant, n, o.widest_half_width, unit, cfg.stop.half_width, who)
+                    : fmt::format("  point {} ({}): converged at {} trials, widest half-width {:.3g}{} ('{}')\n", p,
+                                  pt.variant, n, o.widest_half_width, unit, who);
+  }
+  return out;
 }
 
 std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point) {

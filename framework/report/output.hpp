@@ -37,6 +37,10 @@ ExportResult export_results(const std::filesystem::path& dir, const ExperimentCo
 // The human-readable table of one sweep point, as the CLI prints it.
 std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point);
 
+// One line per sweep point on how the stopping rule ended (converged or capped,
+// the widest half-width and whose); "" without a rule.
+std::string stop_report(const ExperimentConfig& cfg, const RunReport& report);
+
 // "2026-12-14T01:02:03Z"
 std::string utc_now();
 

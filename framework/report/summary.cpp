@@ -39,6 +39,7 @@ PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& sto
     r.oracle = r.oracle || t.oracle_used;
     r.seconds += t.seconds;
     for (std::size_t m = 0; m < kMetricCount; ++m) r.metrics[m].add(t.metrics.values[m]);
+    for (const auto& [column, value] : t.properties) r.properties[column].add(value);
     by_trial[static_cast<std::size_t>(t.key.strategy)][t.key.trial] = &t.metrics;
   }
   for (SummaryRow& r : out.rows) {

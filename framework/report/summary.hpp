@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@ struct SummaryRow {
   std::int64_t trials = 0;
   bool oracle = false;  // declared by the strategy's options or observed in any trial
   std::array<RunningMoments, kMetricCount> metrics;
+  std::map<std::string, RunningMoments> properties;  // by column (engine/runner.hpp)
   ErrorHistogram chord, track;  // merged over the point's trials
   double seconds = 0.0;         // closed-loop wall time summed over trials
   int rank = 0;                 // 1 = lowest mean chord_mean at the point (ties share a rank)
