@@ -5,11 +5,11 @@
 #include <ostream>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/montecarlo.hpp"
+#include "framework/engine/runner.hpp"
+#include "framework/engine/store.hpp"
 #include "framework/loop/environment.hpp"
 #include "framework/report/output.hpp"
-#include "framework/engine/runner.hpp"
-#include "framework/engine/montecarlo.hpp"
-#include "framework/engine/store.hpp"
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
 
@@ -33,8 +33,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   } catch (const std::exception& e) {
     return report_error(e, "", err);
   }
-  const std::filesystem::path dir = cmd.out.empty() ? std::filesystem::path("results") / cfg.experiment
-                                                    : std::filesystem::path(cmd.out);
+  const std::filesystem::path dir =
+      cmd.out.empty() ? std::filesystem::path("results") / cfg.experiment : std::filesystem::path(cmd.out);
   RunInfo info;
   info.command_line = cmd.command_line;
   info.start_utc = utc_now();

@@ -16,8 +16,8 @@ struct RunCommand {
   std::string config;
   std::optional<std::int64_t> trials;
   std::optional<std::uint64_t> seed;
-  std::string out;   // empty: results/<experiment>/
-  int threads = 0;   // 0: all cores
+  std::string out;  // empty: results/<experiment>/
+  int threads = 0;  // 0: all cores
   bool quiet = false;
   bool force = false;  // replace a store of another configuration
   std::string command_line;

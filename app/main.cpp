@@ -42,8 +42,9 @@ void add_schema_flags(CLI::App* cmd, const std::vector<ParamInfo>& params, Given
     const std::string unit = p.unit.empty() || p.unit == "1" ? "" : ", " + p.unit;
     if (p.kind == ParamInfo::Kind::flag) {
       const bool to = !p.default_flag;
-      cmd->add_flag_callback(to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
-                             (to ? "" : "skip: ") + p.doc);
+      cmd->add_flag_callback(
+          to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
+          (to ? "" : "skip: ") + p.doc);
       continue;
     }
     const CLI::Validator check([p](std::string& s) { return poltrack::check_value(p, s); }, "");
@@ -134,7 +135,8 @@ int main(int argc, char** argv) {
     for (const auto& [name, value] : run_given) {
       const poltrack::Where cli{"poltrack run", "--" + name};
       if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
-      if (name == "seed") run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
+      if (name == "seed")
+        run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
     }
     for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     // Plugins first, so that the configuration can name their strategies and plants.

@@ -33,10 +33,10 @@ namespace poltrack {
 
 // One plugin library to load, and where it was asked for (for messages).
 struct PluginRequest {
-  std::string given;               // the path as written
-  std::filesystem::path path;      // resolved: absolute
-  Where where;                     // {config file, "plugins[i]"} or {"poltrack run", "--plugin"}
-  Mark mark;                       // its place in the config file, when known
+  std::string given;           // the path as written
+  std::filesystem::path path;  // resolved: absolute
+  Where where;                 // {config file, "plugins[i]"} or {"poltrack run", "--plugin"}
+  Mark mark;                   // its place in the config file, when known
 };
 
 // A --plugin PATH of the command `command` ("poltrack run"), resolved against the

@@ -27,9 +27,9 @@
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
-#include "framework/loop/environment.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/trial_factory.hpp"
+#include "framework/loop/environment.hpp"
 #include "fused_reference_loop.hpp"
 
 using namespace poltrack;
@@ -118,7 +118,9 @@ void fused_steady(benchmark::State& state, bool record) {
   const long long allocs = bench::allocations() - before;
   benchmark::DoNotOptimize(loop.chord_sum());
   bench::report_period(state, allocs, static_cast<double>(periods));
-  if (record) state.counters["rotation_share"] = static_cast<double>(loop.finish().rotation_periods) / static_cast<double>(periods);
+  if (record)
+    state.counters["rotation_share"] =
+        static_cast<double>(loop.finish().rotation_periods) / static_cast<double>(periods);
 }
 void BM_ReferenceFused(benchmark::State& state) { fused_steady(state, true); }
 void BM_ReferenceFusedBare(benchmark::State& state) { fused_steady(state, false); }
@@ -183,11 +185,13 @@ void BM_ReferenceRatio(benchmark::State& state) {
       benchmark::DoNotOptimize(loop.chord_sum());
     }
     double t0 = thread_seconds();
-    for (int j = 0; j < 10; ++j) benchmark::DoNotOptimize(run_trial(cfg, TrialKey{0, 0, (10 * i + j) % cfg.trials}).metrics.values[0]);
+    for (int j = 0; j < 10; ++j)
+      benchmark::DoNotOptimize(run_trial(cfg, TrialKey{0, 0, (10 * i + j) % cfg.trials}).metrics.values[0]);
     fw_trial += thread_seconds() - t0;
     t0 = thread_seconds();
     for (int j = 0; j < 10; ++j)
-      benchmark::DoNotOptimize(fused::run_trial(seed, static_cast<std::uint32_t>((10 * i + j) % cfg.trials)).chord_mean);
+      benchmark::DoNotOptimize(
+          fused::run_trial(seed, static_cast<std::uint32_t>((10 * i + j) % cfg.trials)).chord_mean);
     fused_trial += thread_seconds() - t0;
     periods += kSteady;
     ++i;
@@ -198,8 +202,8 @@ void BM_ReferenceRatio(benchmark::State& state) {
   state.counters["fused_bare_ns"] = 1e9 * fused_bare / p;
   state.counters["framework_trial_ns"] = 1e9 * fw_trial / p;
   state.counters["fused_trial_ns"] = 1e9 * fused_trial / p;
-  state.counters["ratio"] = fw / fused_rec;              // framework / fused, with recording
-  state.counters["ratio_bare"] = fw / fused_bare;        // framework / fused without recording
+  state.counters["ratio"] = fw / fused_rec;                // framework / fused, with recording
+  state.counters["ratio_bare"] = fw / fused_bare;          // framework / fused without recording
   state.counters["ratio_trial"] = fw_trial / fused_trial;  // whole trials, setup and reduction included
 }
 
@@ -217,8 +221,9 @@ int main(int argc, char** argv) {
     const ExperimentConfig& cfg = configs.back();
     const auto& strategies = cfg.points[0].strategies;
     for (std::size_t s = 0; s < strategies.size(); ++s)
-      benchmark::RegisterBenchmark(fmt::format("BM_ClosedLoop/{}/{}", drift, strategies[s].label).c_str(),
-                                   [&cfg, s](benchmark::State& st) { closed_loop(st, cfg, static_cast<std::int32_t>(s)); })
+      benchmark::RegisterBenchmark(
+          fmt::format("BM_ClosedLoop/{}/{}", drift, strategies[s].label).c_str(),
+          [&cfg, s](benchmark::State& st) { closed_loop(st, cfg, static_cast<std::int32_t>(s)); })
           ->Unit(benchmark::kNanosecond);
   }
   benchmark::RegisterBenchmark("BM_Reference/framework", BM_ReferenceFramework)->Unit(benchmark::kNanosecond);

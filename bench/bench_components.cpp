@@ -22,9 +22,9 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "framework/core/rotation.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/polarimeter.hpp"
-#include "framework/core/rotation.hpp"
 
 using namespace poltrack;
 
@@ -38,8 +38,8 @@ const Registry& registry() {
 constexpr std::size_t kTable = 256;  // inputs cycled through, so no call sees constant inputs
 
 struct Inputs {
-  std::vector<Voltages> v;             // electrode voltages in [-20, 20] V
-  std::vector<Stokes> from, to;        // random unit SOPs
+  std::vector<Voltages> v;              // electrode voltages in [-20, 20] V
+  std::vector<Stokes> from, to;         // random unit SOPs
   std::vector<EquatorialRotation> rot;  // rotations from[i] -> to[i]
 };
 
@@ -152,10 +152,13 @@ void drift_advance(benchmark::State& state, const Plugin<Drift>& plugin) {
     return;
   }
   std::int64_t k = 0;
-  per_call(state, [&](std::size_t) {
-    Stokes s = drift->advance(++k);
-    benchmark::DoNotOptimize(s);
-  }, true);
+  per_call(
+      state,
+      [&](std::size_t) {
+        Stokes s = drift->advance(++k);
+        benchmark::DoNotOptimize(s);
+      },
+      true);
 }
 
 void target_advance(benchmark::State& state, const Plugin<TargetSchedule>& plugin) {
@@ -167,10 +170,13 @@ void target_advance(benchmark::State& state, const Plugin<TargetSchedule>& plugi
     return;
   }
   std::int64_t k = 0;
-  per_call(state, [&](std::size_t) {
-    Stokes t = targets->advance(++k);
-    benchmark::DoNotOptimize(t);
-  }, true);
+  per_call(
+      state,
+      [&](std::size_t) {
+        Stokes t = targets->advance(++k);
+        benchmark::DoNotOptimize(t);
+      },
+      true);
 }
 
 }  // namespace
@@ -179,13 +185,13 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   for (const auto& [name, plugin] : registry().drifts.all())
-    benchmark::RegisterBenchmark(fmt::format("BM_DriftAdvance/{}", name).c_str(),
-                                 [&plugin](benchmark::State& s) { drift_advance(s, plugin); })
-        ->Unit(benchmark::kNanosecond);
+    benchmark::RegisterBenchmark(fmt::format("BM_DriftAdvance/{}", name).c_str(), [&plugin](benchmark::State& s) {
+      drift_advance(s, plugin);
+    })->Unit(benchmark::kNanosecond);
   for (const auto& [name, plugin] : registry().targets.all())
-    benchmark::RegisterBenchmark(fmt::format("BM_TargetAdvance/{}", name).c_str(),
-                                 [&plugin](benchmark::State& s) { target_advance(s, plugin); })
-        ->Unit(benchmark::kNanosecond);
+    benchmark::RegisterBenchmark(fmt::format("BM_TargetAdvance/{}", name).c_str(), [&plugin](benchmark::State& s) {
+      target_advance(s, plugin);
+    })->Unit(benchmark::kNanosecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -32,20 +32,23 @@ const ExperimentConfig& reference() {
 void allocation_counters(benchmark::State& state, long long allocs, std::int64_t periods) {
   const double p = static_cast<double>(periods);
   state.counters["allocs_per_period"] = static_cast<double>(allocs) / p;
-  state.counters["allocs_per_trial"] = static_cast<double>(allocs) / (p / static_cast<double>(reference().points[0].clock.periods));
+  state.counters["allocs_per_trial"] =
+      static_cast<double>(allocs) / (p / static_cast<double>(reference().points[0].clock.periods));
 }
 
 void BM_MonteCarloThroughput(benchmark::State& state) {
   const ExperimentConfig& cfg = reference();
   const std::vector<TrialKey> keys = trials_of(cfg, 0, 0, cfg.trials);
   const int threads = static_cast<int>(state.range(0));
-  run_trials(cfg, std::vector<TrialKey>(keys.begin(), keys.begin() + 4), threads, [](const TrialKey&) { return false; },
-             [](TrialResult&&) {});  // warm-up
+  run_trials(
+      cfg, std::vector<TrialKey>(keys.begin(), keys.begin() + 4), threads, [](const TrialKey&) { return false; },
+      [](TrialResult&&) {});  // warm-up
   std::int64_t periods = 0;
   const long long before = bench::allocations();
   for (auto _ : state) {
-    run_trials(cfg, keys, threads, [](const TrialKey&) { return false; },
-               [&](TrialResult&& r) { benchmark::DoNotOptimize(r.metrics.values[0]); });
+    run_trials(
+        cfg, keys, threads, [](const TrialKey&) { return false; },
+        [&](TrialResult&& r) { benchmark::DoNotOptimize(r.metrics.values[0]); });
     periods += static_cast<std::int64_t>(keys.size()) * cfg.points[0].clock.periods;
   }
   allocation_counters(state, bench::allocations() - before, periods);

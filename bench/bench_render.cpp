@@ -87,8 +87,8 @@ void BM_Animation(benchmark::State& state) {
   for (auto _ : state) render_animation(t, opt, mp4);
   std::error_code ec;
   std::filesystem::remove(mp4, ec);
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(opt.frames) * static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      static_cast<double>(opt.frames) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel("800x800, 300 frames of a 1000-period trace, samples " + std::to_string(opt.view.samples) +
                  ", H.264 encode included");
 }

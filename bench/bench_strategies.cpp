@@ -6,9 +6,9 @@
 // bench/alloc_counter.hpp.
 #include <benchmark/benchmark.h>
 
-#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "zero_cost_port.hpp"
 
 using namespace poltrack;
@@ -33,17 +33,17 @@ void run_strategy(benchmark::State& state, const std::string& name, const std::s
   bench::report_period(state, allocs, static_cast<double>(periods));
 }
 
-#define STRATEGY_BENCH(id, name, params, near)                                   \
+#define STRATEGY_BENCH(id, name, params, near)                               \
   void BM_##id(benchmark::State& s) { run_strategy(s, name, params, near); } \
   BENCHMARK(BM_##id)->Unit(benchmark::kNanosecond)
 
-STRATEGY_BENCH(HybridRotation, "hybrid", "{}", false);                       // rotation step + state estimator
-STRATEGY_BENCH(HybridSgdMeasured, "hybrid", "{}", true);                     // SGD with measured probes
-STRATEGY_BENCH(HybridSgdOracle, "hybrid", "{gradient: oracle}", true);       // SGD on the true model
+STRATEGY_BENCH(HybridRotation, "hybrid", "{}", false);                  // rotation step + state estimator
+STRATEGY_BENCH(HybridSgdMeasured, "hybrid", "{}", true);                // SGD with measured probes
+STRATEGY_BENCH(HybridSgdOracle, "hybrid", "{gradient: oracle}", true);  // SGD on the true model
 STRATEGY_BENCH(HybridSpsa, "hybrid", "{stabilizer: spsa}", true);
 STRATEGY_BENCH(Sgd, "sgd", "{}", true);
 STRATEGY_BENCH(Spsa, "spsa", "{}", true);
-STRATEGY_BENCH(NloptCobyla, "nlopt", "{algorithm: LN_COBYLA}", true);    // per evaluation, restarts included
+STRATEGY_BENCH(NloptCobyla, "nlopt", "{algorithm: LN_COBYLA}", true);  // per evaluation, restarts included
 STRATEGY_BENCH(NloptBobyqa, "nlopt", "{algorithm: LN_BOBYQA}", true);
 STRATEGY_BENCH(NloptNelderMead, "nlopt", "{algorithm: LN_NELDERMEAD}", true);
 STRATEGY_BENCH(NloptSbplx, "nlopt", "{algorithm: LN_SBPLX}", true);

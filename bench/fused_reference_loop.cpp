@@ -10,13 +10,13 @@ namespace poltrack::fused {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kVLimit = 70.0;                             // V, driver saturation
+constexpr double kVLimit = 70.0;                                      // V, driver saturation
 constexpr double kEps = 0.1, kDd = 0.2, kGain = 10.0, kOffset = 0.1;  // the paper's hybrid
-constexpr double kDriftSpeed = 6283.185307179586;            // rad/s (2 pi/200 per 5 us)
-constexpr double kPeriodS = 1e-6;                            // s
-constexpr std::int64_t kDriftEvery = 5, kTargetEvery = 20;   // periods
-constexpr double kCalMean = -0.05, kCalSd = 0.1;             // V
-constexpr std::uint32_t kDrift = 1, kTargets = 3, kCalibration = 6;  // stream purposes
+constexpr double kDriftSpeed = 6283.185307179586;                     // rad/s (2 pi/200 per 5 us)
+constexpr double kPeriodS = 1e-6;                                     // s
+constexpr std::int64_t kDriftEvery = 5, kTargetEvery = 20;            // periods
+constexpr double kCalMean = -0.05, kCalSd = 0.1;                      // V
+constexpr std::uint32_t kDrift = 1, kTargets = 3, kCalibration = 6;   // stream purposes
 const Vec3 kStates[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
 
 // The rotation by |g| about g (series near zero).

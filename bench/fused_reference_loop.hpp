@@ -44,15 +44,15 @@ struct Quat {
   double w, x, y, z;
 };
 
-inline constexpr int kFineBins = 1 + 31 * 64;      // bin 0: [0, 2^-30); 64 per octave to 2
-inline constexpr int kCoarseBins = 1 + 31 * 16;    // 16 per octave, as the results store keeps
+inline constexpr int kFineBins = 1 + 31 * 64;           // bin 0: [0, 2^-30); 64 per octave to 2
+inline constexpr int kCoarseBins = 1 + 31 * 16;         // 16 per octave, as the results store keeps
 inline constexpr int kRecoveryBins = 64 + 16 * 34 + 1;  // 0..63 exact, 16 per octave to 2^40, never
 
 // A trial's statistics, as the framework's TrialMetrics and TrialResult histograms.
 struct Stats {
   double chord_mean = 0, chord_p50 = 0, chord_p90 = 0, chord_p99 = 0, chord_max = 0, angle_mean = 0;
-  double track_chord_mean = 0, track_chord_p50 = 0, track_chord_p90 = 0, track_chord_p99 = 0,
-         track_chord_max = 0, track_angle_mean = 0;
+  double track_chord_mean = 0, track_chord_p50 = 0, track_chord_p90 = 0, track_chord_p99 = 0, track_chord_max = 0,
+         track_angle_mean = 0;
   double penalty_db_mean = 0, frac_chord_gt_0p1 = 0;
   std::int64_t target_changes = 0;
   double recover_0p1_mean = 0, recover_0p1_max = 0, recover_0p01_mean = 0, recover_0p01_max = 0;

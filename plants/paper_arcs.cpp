@@ -16,7 +16,7 @@ namespace {
 
 struct PaperArcsOptions {
   double speed = 2.0 * std::numbers::pi / 200.0 / 5e-6;  // rad/s: 2 pi/200 per 5 us
-  std::int64_t every = 5;                                 // periods between drift steps
+  std::int64_t every = 5;                                // periods between drift steps
 };
 
 Stokes uniform_on_sphere(RandomStream& rng) {
@@ -67,7 +67,8 @@ class PaperArcs final : public Drift {
 void register_paper_arcs(Registry& r) {
   Schema<PaperArcsOptions> s;
   s.number("speed", &PaperArcsOptions::speed, "rad/s", "angular speed of the input SOP on the sphere", between(0, 1e12))
-      .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)", at_least(1));
+      .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)",
+               at_least(1));
   r.drifts.add(make_plugin<Drift>(
       "paper_arcs", "the reference code's drift: arcs toward random points, stepped every few periods", s,
       [](const PaperArcsOptions& o, const TrialContext& ctx) { return std::make_unique<PaperArcs>(o, ctx); }));

@@ -4,8 +4,7 @@
 namespace poltrack {
 namespace {
 
-struct StaticOptions {
-};
+struct StaticOptions {};
 
 class StaticDrift final : public Drift {
  public:

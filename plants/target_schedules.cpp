@@ -55,7 +55,8 @@ void register_target_schedules(Registry& r) {
 
   Schema<SwitchingOptions> s;
   s.sops("states", &SwitchingOptions::states, "the target SOPs to switch between")
-      .integer("every", &SwitchingOptions::every, "periods", "periods between target draws (from period 1)", at_least(1))
+      .integer("every", &SwitchingOptions::every, "periods", "periods between target draws (from period 1)",
+               at_least(1))
       .choice("order", &SwitchingOptions::order, {"random", "sequence"},
               "random: uniform with replacement; sequence: in list order, cycling");
   r.targets.add(make_plugin<TargetSchedule>(

@@ -99,7 +99,7 @@ std::vector<Stokes> marker(const SphereView& view, const Stokes& p, double diame
   const double scale = right.norm();
   right /= scale;
   up /= scale;
-  const double r = 0.5 * view.point_size;     // one point's radius, px
+  const double r = 0.5 * view.point_size;      // one point's radius, px
   const double reach = 0.5 * diameter_px - r;  // outermost ring of centres, px
   std::vector<Stokes> pts;
   if (!ring || reach <= 0) pts.push_back(p);
@@ -130,7 +130,7 @@ std::optional<fs::path> find_on_path(const std::string& name) {
     if (end == std::string::npos) end = path.size();
     const std::string dir = path.substr(start, end - start);
     const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
-    struct stat st{};
+    struct stat st {};
     if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(candidate.c_str(), X_OK) == 0)
       return candidate;
     start = end + 1;
@@ -251,8 +251,8 @@ int animation_frame_count(const TraceFile& t, const AnimationOptions& opt) {
 std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& opt, int k) {
   const std::size_t n = static_cast<std::size_t>(animation_frame_count(t, opt));
   if (k < 0 || static_cast<std::size_t>(k) >= n)
-    throw Error(ErrorCategory::bad_input, "animation_frame_period: frame " + std::to_string(k) + " out of range [0, " +
-                                std::to_string(n) + ")");
+    throw Error(ErrorCategory::bad_input,
+                "animation_frame_period: frame " + std::to_string(k) + " out of range [0, " + std::to_string(n) + ")");
   // Frame k ends at period floor((k+1) N / n) - 1: strictly increasing as n <= N.
   return (static_cast<std::size_t>(k) + 1) * periods_of(t) / n - 1;
 }
@@ -265,10 +265,14 @@ Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, in
       opt.trail > 0 && last > static_cast<std::size_t>(opt.trail) ? last - static_cast<std::size_t>(opt.trail) : 0;
 
   const SphereView& v = opt.view;
-  PointSet in{{t.s_in.begin() + static_cast<std::ptrdiff_t>(first), t.s_in.begin() + static_cast<std::ptrdiff_t>(last) + 1},
-              kInputColor, true};
-  PointSet out{{t.s_out.begin() + static_cast<std::ptrdiff_t>(first), t.s_out.begin() + static_cast<std::ptrdiff_t>(last) + 1},
-               kOutputColor, false};
+  PointSet in{
+      {t.s_in.begin() + static_cast<std::ptrdiff_t>(first), t.s_in.begin() + static_cast<std::ptrdiff_t>(last) + 1},
+      kInputColor,
+      true};
+  PointSet out{
+      {t.s_out.begin() + static_cast<std::ptrdiff_t>(first), t.s_out.begin() + static_cast<std::ptrdiff_t>(last) + 1},
+      kOutputColor,
+      false};
   const double current_px = kCurrentScale * v.point_size, rim_px = current_px + 3.0;
   auto current = [&](const Stokes& p, double px, Rgb c) {
     return PointSet{all_finite(p) ? marker(v, p, px, false) : std::vector<Stokes>{}, c, false};
@@ -283,9 +287,9 @@ Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, in
     const auto m = marker(v, g, target_px, true);
     targets.points.insert(targets.points.end(), m.begin(), m.end());
   }
-  return render_sphere(v, {in, out, current(t.s_in[last], rim_px, kInputRim),
-                           current(t.s_in[last], current_px, kInputColor), current(t.s_out[last], rim_px, kOutputRim),
-                           current(t.s_out[last], current_px, kOutputColor), targets});
+  return render_sphere(
+      v, {in, out, current(t.s_in[last], rim_px, kInputRim), current(t.s_in[last], current_px, kInputColor),
+          current(t.s_out[last], rim_px, kOutputRim), current(t.s_out[last], current_px, kOutputColor), targets});
 }
 
 void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs::path& mp4) {
@@ -319,9 +323,10 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   const std::string size = std::to_string(opt.view.width) + "x" + std::to_string(opt.view.height);
   const std::string fps = std::to_string(opt.fps);
   const std::vector<std::string> args = {
-      ffmpeg->string(), "-hide_banner", "-nostdin", "-loglevel", "error", "-f", "rawvideo", "-pixel_format", "rgb24",
-      "-video_size", size, "-framerate", fps, "-i", "pipe:0", "-an", "-c:v", "libx264", "-preset", "medium",
-      "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", "-y", tmp.string()};
+      ffmpeg->string(), "-hide_banner", "-nostdin", "-loglevel",  "error", "-f",        "rawvideo", "-pixel_format",
+      "rgb24",          "-video_size",  size,       "-framerate", fps,     "-i",        "pipe:0",   "-an",
+      "-c:v",           "libx264",      "-preset",  "medium",     "-crf",  "18",        "-pix_fmt", "yuv420p",
+      "-movflags",      "+faststart",   "-f",       "mp4",        "-y",    tmp.string()};
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -361,29 +366,28 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
     arena.execute([&] {
       int next = 0;
       tbb::parallel_pipeline(
-          tokens,
-          tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
-                                      [&](tbb::flow_control& fc) {
-                                        if (next >= frames) {
-                                          fc.stop();
-                                          return 0;
-                                        }
-                                        return next++;
-                                      }) &
-              tbb::make_filter<int, std::vector<std::uint8_t>>(
-                  tbb::filter_mode::parallel,
-                  [&](int k) {
-                    const Image img = render_animation_frame(t, opt, k);
-                    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(img.width) * img.height * 3);
-                    for (std::size_t i = 0, n = rgb.size() / 3; i < n; ++i)
-                      std::memcpy(&rgb[3 * i], &img.rgba[4 * i], 3);
-                    return rgb;
-                  }) &
-              tbb::make_filter<std::vector<std::uint8_t>, void>(tbb::filter_mode::serial_in_order,
-                                                                [&](const std::vector<std::uint8_t>& rgb) {
-                                                                  write_all(write_end.fd, rgb);
-                                                                  ++written;
-                                                                }));
+          tokens, tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                              [&](tbb::flow_control& fc) {
+                                                if (next >= frames) {
+                                                  fc.stop();
+                                                  return 0;
+                                                }
+                                                return next++;
+                                              }) &
+                      tbb::make_filter<int, std::vector<std::uint8_t>>(
+                          tbb::filter_mode::parallel,
+                          [&](int k) {
+                            const Image img = render_animation_frame(t, opt, k);
+                            std::vector<std::uint8_t> rgb(static_cast<std::size_t>(img.width) * img.height * 3);
+                            for (std::size_t i = 0, n = rgb.size() / 3; i < n; ++i)
+                              std::memcpy(&rgb[3 * i], &img.rgba[4 * i], 3);
+                            return rgb;
+                          }) &
+                      tbb::make_filter<std::vector<std::uint8_t>, void>(tbb::filter_mode::serial_in_order,
+                                                                        [&](const std::vector<std::uint8_t>& rgb) {
+                                                                          write_all(write_end.fd, rgb);
+                                                                          ++written;
+                                                                        }));
     });
   } catch (const InputClosed&) {
     input_closed = true;

@@ -22,7 +22,15 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // cmap0 layout of the comparison figures.
-enum : int { kWhite = 0, kBlack = 1, kGrey = 2, kGridGrey = 3, kLegendBg = 4, kLine0 = 5, kBand0 = kLine0 + kPaletteSize };
+enum : int {
+  kWhite = 0,
+  kBlack = 1,
+  kGrey = 2,
+  kGridGrey = 3,
+  kLegendBg = 4,
+  kLine0 = 5,
+  kBand0 = kLine0 + kPaletteSize
+};
 const char* const kSymbols[] = {"●", "■", "▲", "◆", "▼", "⬟"};
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
@@ -82,7 +90,8 @@ struct Frame {
 // The "[param=value]" tag the strategy axis `axis` put into `label` (labels of a
 // strategy swept over its parameter `param` are "BASE[param=value]..." and the axis is
 // "BASE.param"), or nullopt when the axis is not one of this strategy's.
-std::optional<std::string> strategy_axis_tag(const std::string& label, const std::string& axis, const std::string& value) {
+std::optional<std::string> strategy_axis_tag(const std::string& label, const std::string& axis,
+                                             const std::string& value) {
   if (value.empty()) return std::nullopt;
   for (std::size_t dot = axis.find('.'); dot != std::string::npos; dot = axis.find('.', dot + 1)) {
     const std::string base = axis.substr(0, dot);
@@ -97,8 +106,8 @@ std::optional<std::string> strategy_axis_tag(const std::string& label, const std
 std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
                                          const ComparisonOptions& opt, const fs::path& out_dir) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
-    throw Error(ErrorCategory::bad_input, fmt::format("comparison figure size {}x{} out of range (200 .. 20000 px)", opt.width,
-                                            opt.height));
+    throw Error(ErrorCategory::bad_input,
+                fmt::format("comparison figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
   if (opt.metrics.empty()) throw Error(ErrorCategory::bad_input, "no metric asked for the comparison figures");
 
   // Valid metrics: the manifest's definitions (else the summary's columns).
@@ -132,8 +141,8 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
   }
   for (const auto& a : opt.axes)
     if (std::find(axes.begin(), axes.end(), a) == axes.end())
-      throw Error(ErrorCategory::bad_input, 
-          fmt::format("unknown sweep axis '{}'; axes of this run: {}", a, axes.empty() ? "none" : join(axes, ", ")));
+      throw Error(ErrorCategory::bad_input, fmt::format("unknown sweep axis '{}'; axes of this run: {}", a,
+                                                        axes.empty() ? "none" : join(axes, ", ")));
   std::vector<std::size_t> axis_col;
   for (const auto& a : axes) axis_col.push_back(t.column(a));
   const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
@@ -262,7 +271,8 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         bool xlog = false;
         if (numeric && opt.x_scale == AxisScale::log) {
           if (xmin <= 0)
-            throw Error(ErrorCategory::bad_input, 
+            throw Error(
+                ErrorCategory::bad_input,
                 fmt::format("{}.png: a log x scale needs positive values of {} (it has {})", stem, axes[a], xmin));
           xlog = true;
         } else if (numeric && opt.x_scale == AxisScale::automatic) {
@@ -294,12 +304,14 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         // y scale and range.
         const double mean_min = means.empty() ? kNaN : *std::min_element(means.begin(), means.end());
         const double lo_min = los.empty() ? kNaN : *std::min_element(los.begin(), los.end());
-        double ylo = means.empty() ? 0.0 : mean_min, yhi = means.empty() ? 1.0 : *std::max_element(means.begin(), means.end());
+        double ylo = means.empty() ? 0.0 : mean_min,
+               yhi = means.empty() ? 1.0 : *std::max_element(means.begin(), means.end());
         bool ylog = false;
         if (opt.y_scale == AxisScale::log) {
           if (means.empty() || mean_min <= 0)
-            throw Error(ErrorCategory::bad_input, fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, m.name,
-                                                    means.empty() ? " (all undefined)" : fmt::format(" (it has {})", mean_min)));
+            throw Error(ErrorCategory::bad_input,
+                        fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, m.name,
+                                    means.empty() ? " (all undefined)" : fmt::format(" (it has {})", mean_min)));
           ylog = true;
         } else if (opt.y_scale == AxisScale::automatic && !means.empty() && mean_min > 0 &&
                    (los.empty() || lo_min > 0)) {
@@ -482,8 +494,8 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         const std::string ylabel = m.name + (m.unit.empty() || m.unit == "1" ? "" : " (" + m.unit + ")");
         pls.mtex("b", 3.4, 0.5, 0.5, pl_text(xlabel).c_str());
         pls.mtex("l", ylog && !y_own ? 4.2 : 5.2, 0.5, 0.5, pl_text(ylabel).c_str());
-        const std::string title = fmt::format("{} vs {}{}", m.name, axes[a],
-                                              variants.size() > 1 || variant != "default" ? " — variant " + variant : "");
+        const std::string title = fmt::format(
+            "{} vs {}{}", m.name, axes[a], variants.size() > 1 || variant != "default" ? " — variant " + variant : "");
         std::string trials_text;
         if (trials_min >= 0)
           trials_text = trials_min == trials_max ? fmt::format(" of {} trials", trials_min)

@@ -55,7 +55,8 @@ bool read_line(std::ifstream& in, std::string& line) {
 }  // namespace
 
 CsvReader::CsvReader(fs::path path, std::string what) : path_(std::move(path)), what_(std::move(what)), in_(path_) {
-  if (!in_ || fs::is_directory(path_)) throw std::runtime_error(fmt::format("{}: cannot open the {}", path_.string(), what_));
+  if (!in_ || fs::is_directory(path_))
+    throw std::runtime_error(fmt::format("{}: cannot open the {}", path_.string(), what_));
   std::string line;
   if (!read_line(in_, line) || line.empty())
     throw std::runtime_error(fmt::format("{}:1: the {} is empty", path_.string(), what_));
@@ -75,7 +76,8 @@ bool CsvReader::next() {
     ++line_;
     if (line.empty()) continue;
     cells_ = split_csv_line(line);
-    if (cells_.size() != header_.size()) fail(fmt::format("{} fields, the header has {}", cells_.size(), header_.size()));
+    if (cells_.size() != header_.size())
+      fail(fmt::format("{} fields, the header has {}", cells_.size(), header_.size()));
     return true;
   }
   cells_.clear();

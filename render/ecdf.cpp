@@ -55,8 +55,8 @@ std::string threshold_tag(double t) {
 std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::json& manifest, const EcdfOptions& opt,
                                    const fs::path& out_dir) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
-    throw Error(ErrorCategory::bad_input, 
-        fmt::format("ECDF figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
+    throw Error(ErrorCategory::bad_input,
+                fmt::format("ECDF figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
   if (opt.thresholds.empty()) throw Error(ErrorCategory::bad_input, "no recovery threshold asked for the ECDF figures");
   for (double th : opt.thresholds)
     if (!(th > 0) || !std::isfinite(th))
@@ -126,7 +126,8 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
         t.fail(r, fmt::format("a row without periods must be the only one of its strategy and threshold (see line {})",
                               t.line(it->first_row)));
       if (n <= it->steps.back().first)
-        t.fail(r, fmt::format("periods {} not after {} (rows must be in ascending periods)", n, it->steps.back().first));
+        t.fail(r,
+               fmt::format("periods {} not after {} (rows must be in ascending periods)", n, it->steps.back().first));
       if (recovered < it->steps.back().second)
         t.fail(r, fmt::format("the cumulative count decreases from {} to {}", it->steps.back().second, recovered));
     }
@@ -144,8 +145,8 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
                      [&](double x) { return same_threshold(x, th); })) {
       std::string list;
       for (double x : thresholds_in_file) list += (list.empty() ? "" : ", ") + fmt::format("{}", x);
-      throw Error(ErrorCategory::bad_input, 
-          fmt::format("{}: no recovery threshold {}; it has {}", t.path().string(), th, list));
+      throw Error(ErrorCategory::bad_input,
+                  fmt::format("{}: no recovery threshold {}; it has {}", t.path().string(), th, list));
     }
 
   std::map<std::string, std::string> axis_units;
@@ -218,7 +219,9 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
       for (const Curve* c : cs) {
         if (c == ref) continue;
         LegendEntry e;
-        e.text = c->label + (c->oracle && c->label.find("[oracle]") == std::string::npos && c->label != "oracle" ? " (oracle)" : "");
+        e.text =
+            c->label +
+            (c->oracle && c->label.find("[oracle]") == std::string::npos && c->label != "oracle" ? " (oracle)" : "");
         e.line_color = kLine0 + k % kPaletteSize;
         e.line_style = 1 + (k / kPaletteSize) % 8;
         e.line_width = 2.0 * lw;

@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json read_manifest(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw ResultsError(fmt::format("{}: not a results folder (no such folder)", dir.string()));
+  if (!fs::is_directory(dir))
+    throw ResultsError(fmt::format("{}: not a results folder (no such folder)", dir.string()));
   const fs::path file = dir / "manifest.json";
   std::ifstream in(file);
   if (!in) throw ResultsError(fmt::format("{}: not a results folder (no manifest.json)", dir.string()));

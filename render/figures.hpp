@@ -31,14 +31,14 @@ struct RenderOptions {
   std::optional<std::int64_t> trial;  // only this trial's figures (no comparison or ECDF)
   std::filesystem::path out;          // default: RESULTS_DIR/figures
   SphereView view;
-  bool sphere = true;       // one Poincaré sphere per traced trial
-  bool timeseries = true;   // the paper's time-series figure per traced trial
+  bool sphere = true;                                    // one Poincaré sphere per traced trial
+  bool timeseries = true;                                // the paper's time-series figure per traced trial
   int timeseries_width = 900, timeseries_height = 1100;  // pixels
-  bool comparison = true;   // metrics against sweep axes (when an axis has >= 2 values)
+  bool comparison = true;                                // metrics against sweep axes (when an axis has >= 2 values)
   ComparisonOptions comparison_options;
-  bool ecdf = true;         // periods-to-recover ECDF per sweep point (when targets change)
+  bool ecdf = true;  // periods-to-recover ECDF per sweep point (when targets change)
   EcdfOptions ecdf_options;
-  bool animation = false;   // an MP4 per traced trial (ffmpeg); its view is `view`
+  bool animation = false;  // an MP4 per traced trial (ffmpeg); its view is `view`
   AnimationOptions animation_options;
   bool nothing_is_error = true;  // a folder with nothing to draw throws (the run's render: section only notes it)
 };

@@ -35,10 +35,10 @@ bool device_available(plstream& pls, const char* name) {
 }
 
 // Tableau 10 without its grey, then darker and brighter hues that stay apart from them.
-constexpr PlColor kPalette[kPaletteSize] = {
-    {31, 119, 180},  {255, 127, 14}, {44, 160, 44},  {214, 39, 40},  {148, 103, 189}, {140, 86, 75},
-    {227, 119, 194}, {188, 189, 34}, {23, 190, 207}, {20, 20, 120},  {0, 95, 45},     {160, 0, 110},
-    {230, 171, 2},   {0, 128, 128},  {100, 60, 10},  {120, 170, 255}};
+constexpr PlColor kPalette[kPaletteSize] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+                                            {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {188, 189, 34},
+                                            {23, 190, 207},  {20, 20, 120},  {0, 95, 45},     {160, 0, 110},
+                                            {230, 171, 2},   {0, 128, 128},  {100, 60, 10},   {120, 170, 255}};
 
 }  // namespace
 
@@ -155,14 +155,32 @@ namespace {
 void extent(const LegendBox& b, double& x0, double& x1, double& y0, double& y1) {
   const double w = b.width + kLegendOffset + 0.025, h = b.height + kLegendOffset + 0.025;  // + markers
   switch (b.pos) {
-    case LegendPos::top_right: case LegendPos::bottom_right: case LegendPos::right: x0 = 1.0 - w, x1 = 1.0; break;
-    case LegendPos::top_left: case LegendPos::bottom_left: case LegendPos::left: x0 = 0.0, x1 = w; break;
-    default: x0 = 0.5 - w / 2, x1 = 0.5 + w / 2;
+    case LegendPos::top_right:
+    case LegendPos::bottom_right:
+    case LegendPos::right:
+      x0 = 1.0 - w, x1 = 1.0;
+      break;
+    case LegendPos::top_left:
+    case LegendPos::bottom_left:
+    case LegendPos::left:
+      x0 = 0.0, x1 = w;
+      break;
+    default:
+      x0 = 0.5 - w / 2, x1 = 0.5 + w / 2;
   }
   switch (b.pos) {
-    case LegendPos::top_right: case LegendPos::top_left: case LegendPos::top: y0 = 1.0 - h, y1 = 1.0; break;
-    case LegendPos::bottom_right: case LegendPos::bottom_left: case LegendPos::bottom: y0 = 0.0, y1 = h; break;
-    default: y0 = 0.5 - h / 2, y1 = 0.5 + h / 2;
+    case LegendPos::top_right:
+    case LegendPos::top_left:
+    case LegendPos::top:
+      y0 = 1.0 - h, y1 = 1.0;
+      break;
+    case LegendPos::bottom_right:
+    case LegendPos::bottom_left:
+    case LegendPos::bottom:
+      y0 = 0.0, y1 = h;
+      break;
+    default:
+      y0 = 0.5 - h / 2, y1 = 0.5 + h / 2;
   }
 }
 
@@ -170,9 +188,9 @@ void extent(const LegendBox& b, double& x0, double& x1, double& y0, double& y1) 
 
 LegendBox place_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale,
                        const std::vector<std::pair<double, double>>& points) {
-  const LegendPos order[8] = {LegendPos::top_right, LegendPos::top_left, LegendPos::bottom_right,
+  const LegendPos order[8] = {LegendPos::top_right,   LegendPos::top_left, LegendPos::bottom_right,
                               LegendPos::bottom_left, LegendPos::right,    LegendPos::left,
-                              LegendPos::top,       LegendPos::bottom};
+                              LegendPos::top,         LegendPos::bottom};
   LegendBox best;
   best.covered = -1;
   for (int columns = 1; columns <= 3; ++columns) {
@@ -231,25 +249,40 @@ void draw_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, const 
   }
   PLINT position = PL_POSITION_INSIDE | PL_POSITION_VIEWPORT;
   switch (box.pos) {
-    case LegendPos::top_right: position |= PL_POSITION_TOP | PL_POSITION_RIGHT; break;
-    case LegendPos::top_left: position |= PL_POSITION_TOP | PL_POSITION_LEFT; break;
-    case LegendPos::bottom_right: position |= PL_POSITION_BOTTOM | PL_POSITION_RIGHT; break;
-    case LegendPos::bottom_left: position |= PL_POSITION_BOTTOM | PL_POSITION_LEFT; break;
-    case LegendPos::right: position |= PL_POSITION_RIGHT; break;
-    case LegendPos::left: position |= PL_POSITION_LEFT; break;
-    case LegendPos::top: position |= PL_POSITION_TOP; break;
-    case LegendPos::bottom: position |= PL_POSITION_BOTTOM; break;
+    case LegendPos::top_right:
+      position |= PL_POSITION_TOP | PL_POSITION_RIGHT;
+      break;
+    case LegendPos::top_left:
+      position |= PL_POSITION_TOP | PL_POSITION_LEFT;
+      break;
+    case LegendPos::bottom_right:
+      position |= PL_POSITION_BOTTOM | PL_POSITION_RIGHT;
+      break;
+    case LegendPos::bottom_left:
+      position |= PL_POSITION_BOTTOM | PL_POSITION_LEFT;
+      break;
+    case LegendPos::right:
+      position |= PL_POSITION_RIGHT;
+      break;
+    case LegendPos::left:
+      position |= PL_POSITION_LEFT;
+      break;
+    case LegendPos::top:
+      position |= PL_POSITION_TOP;
+      break;
+    case LegendPos::bottom:
+      position |= PL_POSITION_BOTTOM;
+      break;
   }
   const PLINT rows = (n + box.columns - 1) / box.columns;
   PLFLT w = 0, h = 0;
   const bool middle_x = box.pos == LegendPos::top || box.pos == LegendPos::bottom;
   const bool middle_y = box.pos == LegendPos::left || box.pos == LegendPos::right;
   out->legend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, middle_x ? 0.0 : kLegendOffset,
-              middle_y ? 0.0 : kLegendOffset,
-              kLegendLineFrac, bg_color, frame_color, 1, rows, box.columns, n, opts.data(), 1.0, text_scale,
-              kLegendSpacing, 0.0, text_colors.data(), text_p.data(), box_colors.data(), box_patterns.data(),
-              box_scales.data(), box_widths.data(), line_colors.data(), line_styles.data(), line_widths.data(),
-              symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_p.data());
+              middle_y ? 0.0 : kLegendOffset, kLegendLineFrac, bg_color, frame_color, 1, rows, box.columns, n,
+              opts.data(), 1.0, text_scale, kLegendSpacing, 0.0, text_colors.data(), text_p.data(), box_colors.data(),
+              box_patterns.data(), box_scales.data(), box_widths.data(), line_colors.data(), line_styles.data(),
+              line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_p.data());
 }
 
 void draw_titles(PlplotPng& out, double scale, const std::string& title, const std::vector<std::string>& parts) {
@@ -259,7 +292,8 @@ void draw_titles(PlplotPng& out, double scale, const std::string& title, const s
   out->gvpd(vx0, vx1, vy0, vy1);
   // Centred on the viewport, within the page.
   const double centre = 0.5 * (vx0 + vx1);
-  const double width_mm = std::min((vx1 - vx0) * 1.06, 2.0 * std::min(centre, 1.0 - centre) * 0.97) * out.page_width_mm();
+  const double width_mm =
+      std::min((vx1 - vx0) * 1.06, 2.0 * std::min(centre, 1.0 - centre) * 0.97) * out.page_width_mm();
   const double base_mm = def_mm * scale;
   auto join = [&](std::size_t from, std::size_t to) {
     std::string s;
@@ -328,12 +362,11 @@ double PlplotPng::text_length_mm(const std::string& text) {
   // (DejaVu Sans) at an em of about 1.35 character heights: sum its advance widths
   // (font units of 2048 per em) for printable ASCII, a digit's width otherwise.
   static constexpr short kAdvance[95] = {
-      651,  821,  942,  1716, 1303, 1946, 1597, 563,  799,  799,  1024, 1716, 651,  739,  651,  690,
-      1303, 1303, 1303, 1303, 1303, 1303, 1303, 1303, 1303, 1303, 690,  690,  1716, 1716, 1716, 1087,
-      2048, 1401, 1405, 1430, 1577, 1294, 1178, 1587, 1540, 604,  604,  1343, 1141, 1767, 1532, 1612,
-      1235, 1612, 1423, 1300, 1251, 1499, 1401, 2025, 1403, 1251, 1403, 799,  690,  799,  1716, 1024,
-      1024, 1255, 1300, 1126, 1300, 1260, 721,  1300, 1298, 569,  569,  1186, 569,  1995, 1298, 1253,
-      1300, 1300, 842,  1067, 803,  1298, 1212, 1675, 1212, 1212, 1075, 1303, 690,  1303, 1716};
+      651,  821,  942,  1716, 1303, 1946, 1597, 563,  799,  799,  1024, 1716, 651,  739,  651,  690,  1303, 1303, 1303,
+      1303, 1303, 1303, 1303, 1303, 1303, 1303, 690,  690,  1716, 1716, 1716, 1087, 2048, 1401, 1405, 1430, 1577, 1294,
+      1178, 1587, 1540, 604,  604,  1343, 1141, 1767, 1532, 1612, 1235, 1612, 1423, 1300, 1251, 1499, 1401, 2025, 1403,
+      1251, 1403, 799,  690,  799,  1716, 1024, 1024, 1255, 1300, 1126, 1300, 1260, 721,  1300, 1298, 569,  569,  1186,
+      569,  1995, 1298, 1253, 1300, 1300, 842,  1067, 803,  1298, 1212, 1675, 1212, 1212, 1075, 1303, 690,  1303, 1716};
   PLFLT def = 0, ht = 0;
   pls_->gchr(def, ht);
   double units = 0;

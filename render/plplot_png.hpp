@@ -83,8 +83,8 @@ struct LegendEntry {
   std::string text;
   int line_color = 1, line_style = 1;  // cmap0 index, PLplot line style (1 solid)
   double line_width = 2.0;
-  int box_color = -1;   // cmap0 index of a translucent box behind the line; -1 none
-  std::string symbol;   // drawn with plstring on the line sample; empty none
+  int box_color = -1;     // cmap0 index of a translucent box behind the line; -1 none
+  std::string symbol;     // drawn with plstring on the line sample; empty none
   int symbol_color = -1;  // -1: the line color
 };
 

@@ -113,8 +113,7 @@ struct Batch {
 
 // Splits the eye-space segment a-b at the view plane z = 0 into its back (z <= 0)
 // and front (z > 0) parts.
-void split_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half, Rgb c, Batch& back,
-                   Batch& front) {
+void split_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half, Rgb c, Batch& back, Batch& front) {
   const bool fa = a.z() > 0, fb = b.z() > 0;
   if (fa == fb) {
     (fa ? front : back).segment(a, b, half, c);
@@ -173,7 +172,8 @@ Projected project(const SphereView& view, const Stokes& p) {
 }
 
 Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
-  if (view.width <= 0 || view.height <= 0) throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
+  if (view.width <= 0 || view.height <= 0)
+    throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
   if (view.samples < 1) throw Error(ErrorCategory::bad_input, "render_sphere: samples must be at least 1");
   if (static_cast<long>(view.width) * view.samples > 16384 || static_cast<long>(view.height) * view.samples > 16384)
     throw Error(ErrorCategory::bad_input, "render_sphere: width*samples and height*samples must be at most 16384");
@@ -190,15 +190,19 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
 
   // --- geometry ---------------------------------------------------------------
   Batch back, sphere, front;
-  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60}, outline_color{140, 148, 160};
+  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60},
+      outline_color{140, 148, 160};
   const double circle_half = 0.5 * 1.0 * px, axis_half = 0.5 * 1.2 * px;
   constexpr int kCircleSegments = 360;
   for (int plane = 0; plane < 3; ++plane) {
     auto at = [plane](double t) -> Stokes {
       switch (plane) {
-        case 0: return {std::cos(t), std::sin(t), 0.0};  // equator, s1-s2
-        case 1: return {std::cos(t), 0.0, std::sin(t)};  // s1-s3 meridian
-        default: return {0.0, std::cos(t), std::sin(t)}; // s2-s3 meridian
+        case 0:
+          return {std::cos(t), std::sin(t), 0.0};  // equator, s1-s2
+        case 1:
+          return {std::cos(t), 0.0, std::sin(t)};  // s1-s3 meridian
+        default:
+          return {0.0, std::cos(t), std::sin(t)};  // s2-s3 meridian
       }
     };
     // Back halves lighter and thinner than the front ones: a depth cue.
@@ -240,8 +244,10 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
       if (!all_finite(p)) continue;
       const Eigen::Vector3d e = f.eye(p);
       Batch& b = e.z() > 0 ? front : back;
-      if (set->ring) b.ring(e, point_radius, ring_width, disc_segments, set->color);
-      else b.disc(e, point_radius, disc_segments, set->color);
+      if (set->ring)
+        b.ring(e, point_radius, ring_width, disc_segments, set->color);
+      else
+        b.disc(e, point_radius, disc_segments, set->color);
     }
   }
 

@@ -20,21 +20,21 @@
 namespace poltrack::render {
 
 struct SphereView {
-  int width = 800, height = 800;   // pixels
+  int width = 800, height = 800;  // pixels
   double azimuth_deg = 35.0;
   double elevation_deg = 25.0;
-  double point_size = 4.0;         // pixels, diameter of a plotted SOP
-  int samples = 4;                 // supersampling factor per axis (1 = none)
+  double point_size = 4.0;  // pixels, diameter of a plotted SOP
+  int samples = 4;          // supersampling factor per axis (1 = none)
   std::array<std::uint8_t, 3> background{255, 255, 255};
-  bool labels = true;              // S1, S2, S3 at the axis ends
+  bool labels = true;  // S1, S2, S3 at the axis ends
 };
 
 struct PointSet {
   std::vector<Stokes> points;
   std::array<std::uint8_t, 3> color{0, 0, 0};
-  bool line = false;               // also join consecutive points
-  double size = 1.0;               // point diameter in units of SphereView::point_size
-  bool ring = false;               // hollow markers, drawn over the discs of every set
+  bool line = false;  // also join consecutive points
+  double size = 1.0;  // point diameter in units of SphereView::point_size
+  bool ring = false;  // hollow markers, drawn over the discs of every set
 };
 
 // Pixel (x right, y down) where the Stokes point p is drawn, and whether p is on

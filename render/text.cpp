@@ -20,8 +20,7 @@ std::filesystem::path find_label_font() {
   if (const char* env = std::getenv("POLTRACK_FONT"); env && *env) tried.emplace_back(env);
   for (const char* p : {POLTRACK_FONT_PATH, "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
                         "/usr/share/fonts/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf",
-                        "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf",
-                        "/usr/local/share/fonts/DejaVuSans.ttf"})
+                        "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf", "/usr/local/share/fonts/DejaVuSans.ttf"})
     tried.emplace_back(p);
   std::string list;
   for (const auto& p : tried) {
@@ -42,7 +41,8 @@ struct Glyph {
 };
 
 Glyph load(FT_Face face, char c, int px) {
-  if (FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(px)) != 0) throw std::runtime_error("render: FreeType cannot set size");
+  if (FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(px)) != 0)
+    throw std::runtime_error("render: FreeType cannot set size");
   if (FT_Load_Char(face, static_cast<FT_ULong>(static_cast<unsigned char>(c)), FT_LOAD_RENDER) != 0)
     throw std::runtime_error(std::string("render: FreeType cannot render glyph '") + c + "'");
   const FT_GlyphSlot g = face->glyph;

@@ -28,15 +28,13 @@ struct Panel {
 
 }  // namespace
 
-void render_timeseries(const TraceFile& t, double eps, const std::filesystem::path& png, int width,
-                       int height) {
+void render_timeseries(const TraceFile& t, double eps, const std::filesystem::path& png, int width, int height) {
   if (width < 200 || height < 200 || width > 20000 || height > 20000)
     fail(png, "image size " + std::to_string(width) + "x" + std::to_string(height) + " out of range");
   if (!(eps > 0.0) || !std::isfinite(eps)) fail(png, "eps must be positive and finite");
   const std::size_t n = t.t_s.size();
   if (n == 0) fail(png, "the trace has no periods");
-  if (t.chord.size() != n || t.s_out.size() != n || t.target.size() != n ||
-      (!t.phase.empty() && t.phase.size() != n))
+  if (t.chord.size() != n || t.s_out.size() != n || t.target.size() != n || (!t.phase.empty() && t.phase.size() != n))
     fail(png, "the trace columns have different lengths");
 
   // Data in PLplot's units: time in µs.
@@ -65,8 +63,14 @@ void render_timeseries(const TraceFile& t, double eps, const std::filesystem::pa
 
   {
     PlplotPng out(png, width, height,
-                  {{255, 255, 255}, {0, 0, 0}, {220, 30, 30}, {20, 160, 40}, {30, 80, 230}, {110, 110, 110},
-                   {200, 200, 200}, {255, 255, 255}});
+                  {{255, 255, 255},
+                   {0, 0, 0},
+                   {220, 30, 30},
+                   {20, 160, 40},
+                   {30, 80, 230},
+                   {110, 110, 110},
+                   {200, 200, 200},
+                   {255, 255, 255}});
     plstream* pls = &out.pls();
 
     const Panel panels[5] = {{-1.15, 1.15, "s#d1#u"},

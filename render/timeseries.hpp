@@ -20,7 +20,6 @@ namespace poltrack::render {
 // Writes `png` (width × height pixels) atomically: a temporary name in the same folder,
 // then a rename. Throws std::runtime_error naming the file on failure (bad size, empty
 // or inconsistent trace, eps not positive, folder not writable, pngcairo unavailable).
-void render_timeseries(const TraceFile& t, double eps, const std::filesystem::path& png, int width,
-                       int height);
+void render_timeseries(const TraceFile& t, double eps, const std::filesystem::path& png, int width, int height);
 
 }  // namespace poltrack::render

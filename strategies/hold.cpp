@@ -4,8 +4,7 @@
 namespace poltrack {
 namespace {
 
-struct HoldOptions {
-};
+struct HoldOptions {};
 
 class HoldStrategy final : public Strategy {
  public:
@@ -18,9 +17,9 @@ class HoldStrategy final : public Strategy {
 }  // namespace
 
 void register_hold(Registry& r) {
-  r.strategies.add(make_plugin<Strategy>(
-      "hold", "keeps the initial voltages: the uncontrolled reference", Schema<HoldOptions>{},
-      [](const HoldOptions&, const TrialContext&) { return std::make_unique<HoldStrategy>(); }));
+  r.strategies.add(
+      make_plugin<Strategy>("hold", "keeps the initial voltages: the uncontrolled reference", Schema<HoldOptions>{},
+                            [](const HoldOptions&, const TrialContext&) { return std::make_unique<HoldStrategy>(); }));
 }
 
 }  // namespace poltrack

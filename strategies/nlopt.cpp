@@ -101,23 +101,22 @@ namespace {
 // subsidiary optimizer (MLSL, AUGLAG), and LN_NEWUOA_BOUND, whose bound-constrained
 // subproblem mallocs hundreds of times per evaluation.
 const std::vector<std::string>& algorithm_names() {
-  static const std::vector<std::string> names{
-      "LN_COBYLA",   "LN_BOBYQA",        "LN_NELDERMEAD", "LN_SBPLX",
-      "LN_PRAXIS",   "GN_DIRECT",        "GN_DIRECT_L",   "GN_DIRECT_L_RAND",
-      "GN_CRS2_LM",  "GN_ISRES",         "GN_ESCH"};
+  static const std::vector<std::string> names{"LN_COBYLA",  "LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX",
+                                              "LN_PRAXIS",  "GN_DIRECT", "GN_DIRECT_L",   "GN_DIRECT_L_RAND",
+                                              "GN_CRS2_LM", "GN_ISRES",  "GN_ESCH"};
   return names;
 }
 
 struct NloptOptions {
   std::string algorithm = "LN_COBYLA";  // of the five local ones, the best tracker of the paper's drift
-  std::int64_t budget = 40;         // evaluations (periods) per optimizer run
-  std::int64_t restart_every = 0;   // restart at every K-th evaluation of the trial; 0 = off
-  double restart_above = 0.03;      // chord: restart when a reading exceeds the run's best by this
-                                    // beyond what its voltage distance explains; 0 = off
-  double step = 1.0;                // V: initial step of local algorithms
-  double xtol = 1e-3;               // V: absolute tolerance on every voltage (> 0)
-  bool unwrap = true;               // restarts start from the same rotation with |Gamma| <= pi per stage
-  std::string box = "limits";       // search box: limits = +-v_limit; principal = around |Gamma| <= pi
+  std::int64_t budget = 40;             // evaluations (periods) per optimizer run
+  std::int64_t restart_every = 0;       // restart at every K-th evaluation of the trial; 0 = off
+  double restart_above = 0.03;          // chord: restart when a reading exceeds the run's best by this
+                                        // beyond what its voltage distance explains; 0 = off
+  double step = 1.0;                    // V: initial step of local algorithms
+  double xtol = 1e-3;                   // V: absolute tolerance on every voltage (> 0)
+  bool unwrap = true;                   // restarts start from the same rotation with |Gamma| <= pi per stage
+  std::string box = "limits";           // search box: limits = +-v_limit; principal = around |Gamma| <= pi
   std::string validate() const {
     if (nlopt_algorithm_from_string(algorithm.c_str()) < 0)
       return "algorithm '" + algorithm + "' is not known to the linked NLopt library";
@@ -145,13 +144,13 @@ class NloptStrategy final : public Strategy {
     lipschitz_max_ = 0.0;
     for (int k = 0; k < n / 2; ++k) {
       const StageParams& p = dev.stage(std::min(k, dev.stages() - 1));
-      const double l = std::sqrt(2.0) * std::numbers::pi *
-                       std::max(1.0 / std::abs(p.v_pi), 1.0 / (2.0 * std::abs(p.v0)));
+      const double l =
+          std::sqrt(2.0) * std::numbers::pi * std::max(1.0 / std::abs(p.v_pi), 1.0 / (2.0 * std::abs(p.v0)));
       lipschitz_[idx(k)] = std::isfinite(l) ? l : std::numeric_limits<double>::infinity();
       lipschitz_max_ = std::max(lipschitz_max_, lipschitz_[idx(k)]);
     }
     std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> handle(nlopt_create(algorithm_, static_cast<unsigned>(n)),
-                                                            &nlopt_destroy);
+                                                             &nlopt_destroy);
     if (!handle) throw std::bad_alloc();
     h_ = handle.get();
     for (int i = 0; i < n; ++i) {
@@ -278,7 +277,8 @@ class NloptStrategy final : public Strategy {
   double explained(const Voltages& v) const {
     double sum = 0.0;
     for (int k = 0; k < v.count / 2; ++k)
-      sum += lipschitz_[idx(k)] * std::hypot(v[2 * k] - run_best_[idx(2 * k)], v[2 * k + 1] - run_best_[idx(2 * k + 1)]);
+      sum +=
+          lipschitz_[idx(k)] * std::hypot(v[2 * k] - run_best_[idx(2 * k)], v[2 * k + 1] - run_best_[idx(2 * k + 1)]);
     return sum;
   }
 
@@ -318,7 +318,7 @@ class NloptStrategy final : public Strategy {
   nlopt_opt h_ = nullptr;
   double limit_ = 70.0;
   std::array<double, 2 * kMaxStages> lower_{}, upper_{};  // V, the search box
-  std::array<double, kMaxStages> lipschitz_{};  // rad/V per stage, from the calibrated device
+  std::array<double, kMaxStages> lipschitz_{};            // rad/V per stage, from the calibrated device
   double lipschitz_max_ = 0.0;
   Voltages current_;  // the voltages of the last measurement
   Stokes target_{1.0, 0.0, 0.0};

@@ -9,8 +9,7 @@
 namespace poltrack {
 namespace {
 
-struct OracleOptions {
-};
+struct OracleOptions {};
 
 class OracleStrategy final : public Strategy {
  public:

@@ -9,8 +9,7 @@
 namespace poltrack {
 namespace {
 
-struct SgdStrategyOptions : SgdOptions, StartOptions {
-};
+struct SgdStrategyOptions : SgdOptions, StartOptions {};
 
 class SgdStrategy final : public Strategy {
  public:
@@ -33,7 +32,8 @@ void register_sgd(Registry& r) {
   r.strategies.add(make_plugin<Strategy>(
       "sgd", "finite-difference stochastic gradient descent on all voltages, no rotation step", s,
       [](const SgdStrategyOptions& o, const TrialContext& ctx) { return std::make_unique<SgdStrategy>(o, ctx.rng); },
-      std::function<bool(const SgdStrategyOptions&)>([](const SgdStrategyOptions& o) { return o.gradient == "oracle"; })));
+      std::function<bool(const SgdStrategyOptions&)>(
+          [](const SgdStrategyOptions& o) { return o.gradient == "oracle"; })));
 }
 
 }  // namespace poltrack

@@ -45,7 +45,9 @@ void register_spsa(Registry& r) {
   add_start_fields(s);
   r.strategies.add(make_plugin<Strategy>(
       "spsa", "simultaneous-perturbation stochastic approximation: two probes per gradient, no rotation step", s,
-      [](const SpsaStrategyOptions& o, const TrialContext& ctx) { return std::make_unique<SpsaStrategy>(o, ctx.rng); }));
+      [](const SpsaStrategyOptions& o, const TrialContext& ctx) {
+        return std::make_unique<SpsaStrategy>(o, ctx.rng);
+      }));
 }
 
 }  // namespace poltrack

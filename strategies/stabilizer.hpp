@@ -11,23 +11,23 @@
 #include <memory>
 #include <string>
 
-#include "framework/loop/port.hpp"
-#include "framework/core/random.hpp"
 #include "framework/config/schema.hpp"
+#include "framework/core/random.hpp"
+#include "framework/loop/port.hpp"
 
 namespace poltrack {
 
 // Finite-difference stochastic gradient descent on all voltages.
 struct SgdOptions {
-  double dd = 0.2;                       // V, perturbation of each voltage
-  std::int64_t m = 1;                    // evaluations averaged per difference
-  std::string differences = "central";   // central | forward
-  std::string step = "proportional";     // proportional: gain*error + offset; constant: rate
-  double gain = 10.0;                    // V^2 per unit chord
-  double offset = 0.1;                   // V^2
-  double rate = 0.5;                     // V^2, the constant step
-  double momentum = 0.0;                 // heavy-ball factor in [0, 1)
-  std::string gradient = "measured";     // measured | oracle (true model, no time cost)
+  double dd = 0.2;                      // V, perturbation of each voltage
+  std::int64_t m = 1;                   // evaluations averaged per difference
+  std::string differences = "central";  // central | forward
+  std::string step = "proportional";    // proportional: gain*error + offset; constant: rate
+  double gain = 10.0;                   // V^2 per unit chord
+  double offset = 0.1;                  // V^2
+  double rate = 0.5;                    // V^2, the constant step
+  double momentum = 0.0;                // heavy-ball factor in [0, 1)
+  std::string gradient = "measured";    // measured | oracle (true model, no time cost)
 };
 
 // Simultaneous-perturbation stochastic approximation (Spall): two measurements
@@ -57,14 +57,18 @@ std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& pr
 // derive from them; `prefix` is put before the SPSA names.
 template <class Opt>
 void add_sgd_fields(Schema<Opt>& s) {
-  s.number("dd", static_cast<double Opt::*>(&SgdOptions::dd), "V", "finite-difference perturbation of each voltage", positive())
-      .integer("m", static_cast<std::int64_t Opt::*>(&SgdOptions::m), "count", "evaluations averaged per finite difference", between(1, 1000))
+  s.number("dd", static_cast<double Opt::*>(&SgdOptions::dd), "V", "finite-difference perturbation of each voltage",
+           positive())
+      .integer("m", static_cast<std::int64_t Opt::*>(&SgdOptions::m), "count",
+               "evaluations averaged per finite difference", between(1, 1000))
       .choice("differences", static_cast<std::string Opt::*>(&SgdOptions::differences), {"central", "forward"},
               "central: 2 probes per voltage; forward: 1 probe per voltage, the current reading as base")
       .choice("step", static_cast<std::string Opt::*>(&SgdOptions::step), {"proportional", "constant"},
               "proportional: gain * error + offset (the paper's); constant: rate")
-      .number("gain", static_cast<double Opt::*>(&SgdOptions::gain), "V^2", "step = gain * error + offset, times the gradient (1/V)")
-      .number("offset", static_cast<double Opt::*>(&SgdOptions::offset), "V^2", "constant part of the proportional step")
+      .number("gain", static_cast<double Opt::*>(&SgdOptions::gain), "V^2",
+              "step = gain * error + offset, times the gradient (1/V)")
+      .number("offset", static_cast<double Opt::*>(&SgdOptions::offset), "V^2",
+              "constant part of the proportional step")
       .number("rate", static_cast<double Opt::*>(&SgdOptions::rate), "V^2", "the constant step", positive())
       .number("momentum", static_cast<double Opt::*>(&SgdOptions::momentum), "1", "heavy-ball momentum factor",
               Range{0.0, 1.0, false, true})
@@ -74,13 +78,19 @@ void add_sgd_fields(Schema<Opt>& s) {
 
 template <class Opt>
 void add_spsa_fields(Schema<Opt>& s, const std::string& prefix) {
-  s.choice(prefix + "gains", static_cast<std::string Opt::*>(&SpsaOptions::gains), {"proportional", "constant", "decaying"},
-           "proportional: a_k = gain * error + offset; constant: a_k = a, c_k = c; decaying: Spall's a/(k+1+A)^alpha, c/(k+1)^gamma")
-      .number(prefix + "a", static_cast<double Opt::*>(&SpsaOptions::a), "V^2", "step gain a (constant and decaying gains)", positive())
+  s.choice(prefix + "gains", static_cast<std::string Opt::*>(&SpsaOptions::gains),
+           {"proportional", "constant", "decaying"},
+           "proportional: a_k = gain * error + offset; constant: a_k = a, c_k = c; decaying: Spall's a/(k+1+A)^alpha, "
+           "c/(k+1)^gamma")
+      .number(prefix + "a", static_cast<double Opt::*>(&SpsaOptions::a), "V^2",
+              "step gain a (constant and decaying gains)", positive())
       .number(prefix + "c", static_cast<double Opt::*>(&SpsaOptions::c), "V", "perturbation size c", positive())
-      .number(prefix + "A", static_cast<double Opt::*>(&SpsaOptions::A), "iterations", "stability constant A of the decaying gains", at_least(0))
-      .number(prefix + "alpha", static_cast<double Opt::*>(&SpsaOptions::alpha), "1", "decay exponent of a_k", between(0, 2))
-      .number(prefix + "gamma", static_cast<double Opt::*>(&SpsaOptions::gamma), "1", "decay exponent of c_k", between(0, 2));
+      .number(prefix + "A", static_cast<double Opt::*>(&SpsaOptions::A), "iterations",
+              "stability constant A of the decaying gains", at_least(0))
+      .number(prefix + "alpha", static_cast<double Opt::*>(&SpsaOptions::alpha), "1", "decay exponent of a_k",
+              between(0, 2))
+      .number(prefix + "gamma", static_cast<double Opt::*>(&SpsaOptions::gamma), "1", "decay exponent of c_k",
+              between(0, 2));
 }
 
 // The loop of a stabilizer-only strategy (sgd, spsa): measure `start`, then one

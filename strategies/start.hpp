@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <string>
 
-#include "framework/loop/port.hpp"
-#include "framework/core/random.hpp"
 #include "framework/config/schema.hpp"
+#include "framework/core/random.hpp"
+#include "framework/loop/port.hpp"
 
 namespace poltrack {
 

@@ -23,13 +23,27 @@ class BrokenPort final : public Port {
     r_.applied = v;
     const double nan = std::nan("");
     switch (measured % 7) {
-      case 0: r_.sop = Stokes(nan, nan, nan); break;
-      case 1: r_.sop = Stokes(0, 0, 0); break;
-      case 2: r_.sop = Stokes(HUGE_VAL, 0, 0); break;
-      case 3: r_.sop = Stokes(1e-320, 0, 0); break;
-      case 4: r_.sop = Stokes(0.2, 0.3, nan); break;
-      case 5: r_.sop = Stokes(-HUGE_VAL, HUGE_VAL, 0); break;
-      default: r_.sop = Stokes(0, 0, 1); break;
+      case 0:
+        r_.sop = Stokes(nan, nan, nan);
+        break;
+      case 1:
+        r_.sop = Stokes(0, 0, 0);
+        break;
+      case 2:
+        r_.sop = Stokes(HUGE_VAL, 0, 0);
+        break;
+      case 3:
+        r_.sop = Stokes(1e-320, 0, 0);
+        break;
+      case 4:
+        r_.sop = Stokes(0.2, 0.3, nan);
+        break;
+      case 5:
+        r_.sop = Stokes(-HUGE_VAL, HUGE_VAL, 0);
+        break;
+      default:
+        r_.sop = Stokes(0, 0, 1);
+        break;
     }
     r_.target = Stokes(1, 0, 0);
     r_.period = measured;

@@ -55,7 +55,8 @@ TraceFile synthetic_trace(const SphereView& v, int n) {
     const double phi = 2 * std::numbers::pi * i / n;
     t.period.push_back(i + 1);
     t.t_s.push_back((i + 1) * 1e-6);
-    t.s_in.push_back((f.dir + 0.5 * f.right + 1.6 * (-0.5 + static_cast<double>(i) / std::max(1, n - 1)) * f.up).normalized());
+    t.s_in.push_back(
+        (f.dir + 0.5 * f.right + 1.6 * (-0.5 + static_cast<double>(i) / std::max(1, n - 1)) * f.up).normalized());
     t.s_out.push_back((target + 0.3 * (std::cos(phi) * f.right + std::sin(phi) * f.up)).normalized());
     t.meas.push_back(t.s_out.back());
     t.target.push_back(target);
@@ -169,7 +170,8 @@ TEST(AnimationFrame, IsAPrefixOfTheTraceWithTheCurrentPeriodMarked) {
     ASSERT_TRUE(out.front);
     EXPECT_EQ(pixel(img, out), kRed) << "frame " << k;
     EXPECT_EQ(pixel(img, in), kGreen) << "frame " << k;
-    for (int i = 0; i < k; ++i) EXPECT_EQ(pixel(img, project(o.view, t.s_out[i])), kRed) << "frame " << k << " period " << i;
+    for (int i = 0; i < k; ++i)
+      EXPECT_EQ(pixel(img, project(o.view, t.s_out[i])), kRed) << "frame " << k << " period " << i;
     // Later periods are not drawn: the empty sphere shows there.
     for (int i = k + 1; i < 12; ++i) {
       const Projected later = project(o.view, t.s_out[i]);
@@ -190,8 +192,9 @@ TEST(AnimationFrame, IsAPrefixOfTheTraceWithTheCurrentPeriodMarked) {
   const Projected g = project(o.view, t.target[0]);
   EXPECT_EQ(pixel(last, g), pixel(empty, g));
   for (double phi : {0.0, 1.0, 2.5, 4.0})
-    EXPECT_EQ(pixel(last, {g.x + 2 * o.view.point_size * std::cos(phi), g.y + 2 * o.view.point_size * std::sin(phi), true}),
-              (Rgb{0, 0, 0}))
+    EXPECT_EQ(
+        pixel(last, {g.x + 2 * o.view.point_size * std::cos(phi), g.y + 2 * o.view.point_size * std::sin(phi), true}),
+        (Rgb{0, 0, 0}))
         << phi;
   // Out of range frames and bad options.
   EXPECT_THROW(render_animation_frame(t, o, 12), poltrack::Error);
@@ -231,12 +234,15 @@ TEST(AnimationVideo, WritesAnH264Mp4WithTheAskedFramesAndSize) {
   render_animation(t, o, mp4);
   ASSERT_TRUE(fs::exists(mp4));
   EXPECT_EQ(files_in(dir.path()), 1) << "a temporary file was left behind";
-  const std::string probe = run_capture("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                                        "stream=nb_read_frames,width,height,codec_name -of csv=p=0 '" +
-                                        mp4.string() + "'");
+  const std::string probe = run_capture(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames,width,height,codec_name -of csv=p=0 '" +
+      mp4.string() + "'");
   EXPECT_EQ(probe, "h264,160,128,30");
-  const std::string format = run_capture("ffprobe -v error -select_streams v:0 -show_entries "
-                                         "stream=pix_fmt,r_frame_rate -of csv=p=0 '" + mp4.string() + "'");
+  const std::string format = run_capture(
+      "ffprobe -v error -select_streams v:0 -show_entries "
+      "stream=pix_fmt,r_frame_rate -of csv=p=0 '" +
+      mp4.string() + "'");
   EXPECT_EQ(format, "yuv420p,30/1");
 }
 
@@ -250,7 +256,8 @@ TEST(AnimationVideo, FramesReachFfmpegInOrderWhateverTheThreads) {
   std::string expected;
   for (int k = 0; k < 30; ++k) {
     const Image img = render_animation_frame(t, o, k);
-    for (std::size_t i = 0; i < img.rgba.size(); i += 4) expected.append(reinterpret_cast<const char*>(&img.rgba[i]), 3);
+    for (std::size_t i = 0; i < img.rgba.size(); i += 4)
+      expected.append(reinterpret_cast<const char*>(&img.rgba[i]), 3);
   }
   ASSERT_EQ(expected.size(), 30u * 128u * 128u * 3u);
   for (int threads : {1, 2}) {

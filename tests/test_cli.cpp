@@ -239,12 +239,11 @@ TEST(CliRun, ManifestRecordsTheRun) {
   const CliRun& r = default_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const auto m = nlohmann::json::parse(read_text(r.out / "manifest.json"));
-  for (const char* key : {"config_hash", "config", "seed", "git_revision", "compiler", "host", "start_utc",
-                          "end_utc", "strategies"})
+  for (const char* key :
+       {"config_hash", "config", "seed", "git_revision", "compiler", "host", "start_utc", "end_utc", "strategies"})
     EXPECT_TRUE(m.contains(key)) << "manifest lacks " << key;
   ASSERT_TRUE(m["config_hash"].is_string());
-  EXPECT_TRUE(std::regex_match(m["config_hash"].get<std::string>(), std::regex("[0-9a-f]{8,}")))
-      << m["config_hash"];
+  EXPECT_TRUE(std::regex_match(m["config_hash"].get<std::string>(), std::regex("[0-9a-f]{8,}"))) << m["config_hash"];
   ASSERT_TRUE(m["config"].is_object());
   EXPECT_EQ(m["config"]["experiment"], "small");
   EXPECT_EQ(m["config"]["trials"], kTrials);
@@ -320,14 +319,15 @@ TEST(CliTrace, EveryPeriodIsConsistentWithTheTrueDevice) {
       ASSERT_TRUE(fs::exists(p)) << p;
       const Csv c = read_csv(p);
       for (const char* col : {"period", "t_s", "s_in1", "s_in2", "s_in3", "va_1", "vc_1", "s_out1", "s_out2", "s_out3",
-                              "meas1", "meas2", "meas3", "target1", "target2", "target3", "chord", "angle",
-                              "phase"})
+                              "meas1", "meas2", "meas3", "target1", "target2", "target3", "chord", "angle", "phase"})
         ASSERT_GE(c.col(col), 0);
       ASSERT_EQ(c.rows.size(), static_cast<std::size_t>(kPeriods));
 
       std::map<std::string, int> phase_count;
       int s_in_moves = 0;
-      const auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
+      const auto failures = [] {
+        return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+      };
       const int failures_before = failures();
       for (std::size_t i = 0; i < c.rows.size(); ++i) {
         if (failures() > failures_before + 12) {
@@ -498,7 +498,8 @@ TEST(CliList, NamesEveryPluginAndTheHybridParameters) {
   const std::string after = r.out.substr(start);
   for (const char* p : {"eps", "dd", "m", "gain", "offset", "gradient"})
     EXPECT_TRUE(std::regex_search(after, std::regex(std::string("(^|\\n)\\s+") + p + "\\s")))
-        << "list does not show hybrid parameter '" << p << "':\n" << r.out;
+        << "list does not show hybrid parameter '" << p << "':\n"
+        << r.out;
   EXPECT_NE(after.find("oracle"), std::string::npos) << "the gradient's choices are listed";
   EXPECT_FALSE(fs::exists(dir / "results"));
 }

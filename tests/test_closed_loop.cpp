@@ -5,11 +5,11 @@
 #include <new>
 #include <random>
 
-#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
 #include "framework/config/config.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc-backed new, free-backed delete: consistent
@@ -66,8 +66,9 @@ TEST(ClosedLoop, OneRotationStepLandsWithTrueParameters) {
     if (i == 1) s = Stokes(0, 0, 1), t = Stokes(0, 0, 1);
     if (i == 2) s = Stokes(0.6, 0, 0.8), t = Stokes(0.6, 0, -0.8);
     for (const char* gradient : {"oracle", "measured"}) {
-      const ExperimentConfig cfg = parse_experiment(
-          static_config(s, t, fmt::format("{{strategy: hybrid, gradient: {}, eps: 0}}", gradient)), "t.yaml", registry());
+      const ExperimentConfig cfg =
+          parse_experiment(static_config(s, t, fmt::format("{{strategy: hybrid, gradient: {}, eps: 0}}", gradient)),
+                           "t.yaml", registry());
       const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
       ASSERT_EQ(r.trace.size(), 30u);
       // Period 1 reads the initial voltages; period 2 holds the rotation step's setting.

@@ -17,9 +17,9 @@
 
 namespace fs = std::filesystem;
 using poltrack::test::Run;
-using poltrack::test::TempDir;
 using poltrack::test::run_poltrack;
 using poltrack::test::small_config;
+using poltrack::test::TempDir;
 using poltrack::test::write_text;
 
 namespace {
@@ -104,12 +104,11 @@ int message_line(const Rejection& r) {
 void expect_located(const Rejection& r, int lo, int hi, const std::string& key) {
   EXPECT_TRUE(contains(r.message, r.file)) << "message does not name the file " << r.file << ":\n" << r.message;
   const int line = message_line(r);
-  EXPECT_GE(line, lo) << "expected '" << r.file << ":LINE:' with LINE in [" << lo << ", " << hi << "]:\n"
-                      << r.message;
+  EXPECT_GE(line, lo) << "expected '" << r.file << ":LINE:' with LINE in [" << lo << ", " << hi << "]:\n" << r.message;
   EXPECT_LE(line, hi) << r.message;
   if (!key.empty()) {
-    EXPECT_TRUE(contains(r.message, ": " + key + ": "))
-        << "message does not name the key path '" << key << "':\n" << r.message;
+    EXPECT_TRUE(contains(r.message, ": " + key + ": ")) << "message does not name the key path '" << key << "':\n"
+                                                        << r.message;
   }
 }
 void expect_located(const Rejection& r, int line, const std::string& key) { expect_located(r, line, line, key); }
@@ -121,7 +120,8 @@ void expect_says(const Rejection& r, const std::vector<std::string>& parts) {
 // Every valid name is listed, e.g. after "valid: ".
 void expect_lists(const Rejection& r, const std::vector<std::string>& names) {
   ASSERT_FALSE(names.empty());
-  for (const auto& n : names) EXPECT_TRUE(contains(r.message, n)) << "valid name '" << n << "' not listed:\n" << r.message;
+  for (const auto& n : names)
+    EXPECT_TRUE(contains(r.message, n)) << "valid name '" << n << "' not listed:\n" << r.message;
 }
 
 const poltrack::Registry& registry() {
@@ -290,7 +290,8 @@ TEST(ConfigErrorsMissing, Experiment) {
 }
 
 TEST(ConfigErrorsMissing, Strategies) {
-  const std::string cfg = edit(edit(edit(kBase, "strategies:\n", ""), kOracleEntry + "\n", ""), kMeasuredEntry + "\n", "");
+  const std::string cfg =
+      edit(edit(edit(kBase, "strategies:\n", ""), kOracleEntry + "\n", ""), kMeasuredEntry + "\n", "");
   const Rejection r = reject(cfg);
   expect_located(r, 1, 20, "strategies");
   expect_says(r, {"missing"});
@@ -408,11 +409,13 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"noise_negative", "noise: 0}", "noise: -1}", "noise: -1", "scenario.polarimeter.noise", ">= 0"},
         RangeCase{"drift_every_zero", "every: 5}", "every: 0}", "every: 0}", "scenario.drift.every", ">= 1"},
         RangeCase{"targets_every_zero", "every: 20,", "every: 0,", "every: 0,", "scenario.targets.every", ">= 1"},
-        RangeCase{"speed_negative", "speed: 6283.185307179586", "speed: -1", "speed: -1", "scenario.drift.speed", ">= 0"},
+        RangeCase{"speed_negative", "speed: 6283.185307179586", "speed: -1", "speed: -1", "scenario.drift.speed",
+                  ">= 0"},
         RangeCase{"v_limit_zero", "v_limit: 70", "v_limit: 0", "v_limit: 0", "scenario.device.v_limit", "> 0"},
         RangeCase{"seed_negative", "seed: 7", "seed: -1", "seed: -1", "seed", ">= 0"},
         RangeCase{"trace_index_negative", "traces: [0, 1]", "traces: [0, -1]", "traces:", "traces[1]", ">= 0"},
-        RangeCase{"calibration_sd_negative", "error_sd: 0.1", "error_sd: -0.1", "error_sd", "scenario.calibration.error_sd", ">= 0"}),
+        RangeCase{"calibration_sd_negative", "error_sd: 0.1", "error_sd: -0.1", "error_sd",
+                  "scenario.calibration.error_sd", ">= 0"}),
     [](const ::testing::TestParamInfo<RangeCase>& i) { return std::string(i.param.name); });
 
 TEST(ConfigErrorsRangeRelation, ZeroVPiIsRejected) {
@@ -443,7 +446,8 @@ TEST(ConfigErrorsCommandLine, TrialsZero) {
   expect_says(r, {"--trials"});
   EXPECT_TRUE(contains(r.message, ">= 1") || contains(r.message, "at least 1") || contains(r.message, "positive") ||
               contains(r.message, "range 1 to"))
-      << "the message must state the valid range:\n" << r.message;
+      << "the message must state the valid range:\n"
+      << r.message;
 }
 
 TEST(ConfigErrorsCommandLine, TrialsNotANumber) {
@@ -505,8 +509,7 @@ TEST(ConfigErrorsName, BadLabel) {
 // ---------------------------------------------------------------- SOPs
 
 TEST(ConfigErrorsSop, NonUnitStateInTargets) {
-  const std::string cfg =
-      edit(kBase, "{plant: switching,", "{plant: switching, states: [[1, 0, 0], [0, 0.5, 0]],");
+  const std::string cfg = edit(kBase, "{plant: switching,", "{plant: switching, states: [[1, 0, 0], [0, 0.5, 0]],");
   const Rejection r = reject(cfg);
   expect_located(r, line_of(cfg, "states:"), "scenario.targets.states[1]");
   expect_says(r, {"unit", "0.5"});
@@ -527,8 +530,8 @@ TEST(ConfigErrorsSop, NonUnitStartSop) {
 }
 
 TEST(ConfigErrorsSop, NonUnitFixedTarget) {
-  const std::string cfg = edit(kBase, "targets: {plant: switching, every: 20, order: random}",
-                               "targets: {plant: fixed, state: [1, 1, 0]}");
+  const std::string cfg =
+      edit(kBase, "targets: {plant: switching, every: 20, order: random}", "targets: {plant: fixed, state: [1, 1, 0]}");
   const Rejection r = reject(cfg);
   expect_located(r, line_of(cfg, "state:"), "scenario.targets.state");
   expect_says(r, {"unit"});
@@ -539,8 +542,7 @@ TEST(ConfigErrorsSop, NonUnitFixedTarget) {
 TEST(ConfigErrorsDuplicate, DefaultLabels) {
   const std::string cfg = edit(kBase, "label: hybrid-measured, gradient: measured", "gradient: oracle");
   const Rejection r = reject(cfg);
-  expect_located(r, line_of(cfg, "  - {strategy: hybrid, gradient: oracle}"),
-                 "strategies[1].label");
+  expect_located(r, line_of(cfg, "  - {strategy: hybrid, gradient: oracle}"), "strategies[1].label");
   expect_says(r, {"hybrid[oracle]", "twice"});
 }
 

@@ -90,8 +90,8 @@ TEST(Device, StageRotatesAboutItsRetardationVector) {
 TEST(Device, StagesComposeInOrder) {
   const Device dev({kRef, StageParams{-9.0, 11.0, 0.2, -0.3}}, 70.0);
   Voltages v = Voltages::zeros(2);
-  dev.drive(0, 0.0, 0.25, v);         // s2 -> s3 about s1
-  dev.drive(1, kPi / 2.0, 0.25, v);   // then s3 -> s1 about s2
+  dev.drive(0, 0.0, 0.25, v);        // s2 -> s3 about s1
+  dev.drive(1, kPi / 2.0, 0.25, v);  // then s3 -> s1 about s2
   EXPECT_LT((dev.apply(v, Stokes(0, 1, 0)) - Stokes(1, 0, 0)).norm(), 1e-14);
 }
 

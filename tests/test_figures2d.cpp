@@ -186,10 +186,9 @@ TEST(ComparisonFigure, StrategyAxesAndOtherAxesMakeTheLines) {
     ++point;
   }
   write_text(dir / "summary.csv", csv);
-  const nlohmann::json manifest = {
-      {"config", {{"axes", {"drift.speed", "h.eps"}}}},
-      {"axis_units", {{"drift.speed", "rad/s"}}},
-      {"metrics", {{"chord_mean", {{"unit", "1"}, {"definition", "mean chord error"}}}}}};
+  const nlohmann::json manifest = {{"config", {{"axes", {"drift.speed", "h.eps"}}}},
+                                   {"axis_units", {{"drift.speed", "rad/s"}}},
+                                   {"metrics", {{"chord_mean", {{"unit", "1"}, {"definition", "mean chord error"}}}}}};
   ComparisonOptions opt;
   opt.metrics = {"chord_mean"};
   const auto files = render_comparisons(dir.path(), manifest, opt, dir / "figs");
@@ -223,19 +222,22 @@ TEST(ComparisonFigure, ForcedLogScalesNeedPositiveValues) {
   opt.metrics = {"frac"};
   EXPECT_EQ(render_comparisons(dir.path(), manifest, opt, dir / "figs").size(), 1u);  // automatic: linear
   opt.x_scale = AxisScale::log;
-  EXPECT_NE(error_of([&] { render_comparisons(dir.path(), manifest, opt, dir / "figs"); })
-                .find("log x scale needs positive values of polarimeter.noise"),
+  EXPECT_NE(error_of([&] {
+              render_comparisons(dir.path(), manifest, opt, dir / "figs");
+            }).find("log x scale needs positive values of polarimeter.noise"),
             std::string::npos);
   opt.x_scale = AxisScale::linear;
   opt.y_scale = AxisScale::log;
-  EXPECT_NE(error_of([&] { render_comparisons(dir.path(), manifest, opt, dir / "figs"); })
-                .find("log y scale needs positive means of frac"),
+  EXPECT_NE(error_of([&] {
+              render_comparisons(dir.path(), manifest, opt, dir / "figs");
+            }).find("log y scale needs positive means of frac"),
             std::string::npos);
 }
 
 namespace {
 
-const char* kRecoveryHeader = "variant,point,drift.speed,strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
+const char* kRecoveryHeader =
+    "variant,point,drift.speed,strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
 
 // Point 0: "fast" recovers every change within 1 period, "slow" only after 5..200
 // periods and 5 changes never, the oracle 38 of 40 at once. Point 1: no target changes.
@@ -263,8 +265,8 @@ const nlohmann::json kMinimalManifest = {{"axis_units", {{"drift.speed", "rad/s"
 std::pair<int, int> ecdf_pixel(const Image& img, double n, double y, double nmax) {
   const double wx1 = (1.0 + kEcdfXMargin) * std::log10(std::max(nmax, 10.0));
   const double fx = kEcdfViewport[0] + std::log10(n) / wx1 * (kEcdfViewport[1] - kEcdfViewport[0]);
-  const double fy = kEcdfViewport[2] + (y - kEcdfYRange[0]) / (kEcdfYRange[1] - kEcdfYRange[0]) *
-                                           (kEcdfViewport[3] - kEcdfViewport[2]);
+  const double fy = kEcdfViewport[2] +
+                    (y - kEcdfYRange[0]) / (kEcdfYRange[1] - kEcdfYRange[0]) * (kEcdfViewport[3] - kEcdfViewport[2]);
   return {static_cast<int>(std::lround(fx * img.width)), static_cast<int>(std::lround((1.0 - fy) * img.height))};
 }
 

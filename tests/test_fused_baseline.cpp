@@ -51,13 +51,27 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
       {"track_chord_p99", Metric::track_chord_p99, [](const fused::Stats& s) { return s.track_chord_p99; }, {}, {}},
       {"angle_mean", Metric::angle_mean, [](const fused::Stats& s) { return s.angle_mean; }, {}, {}},
       {"penalty_db_mean", Metric::penalty_db_mean, [](const fused::Stats& s) { return s.penalty_db_mean; }, {}, {}},
-      {"frac_chord_gt_0p1", Metric::frac_chord_gt_0p1, [](const fused::Stats& s) { return s.frac_chord_gt_0p1; }, {}, {}},
-      {"target_changes", Metric::target_changes,
-       [](const fused::Stats& s) { return static_cast<double>(s.target_changes); }, {}, {}},
+      {"frac_chord_gt_0p1",
+       Metric::frac_chord_gt_0p1,
+       [](const fused::Stats& s) { return s.frac_chord_gt_0p1; },
+       {},
+       {}},
+      {"target_changes",
+       Metric::target_changes,
+       [](const fused::Stats& s) { return static_cast<double>(s.target_changes); },
+       {},
+       {}},
       {"recover_0p1_mean", Metric::recover_0p1_mean, [](const fused::Stats& s) { return s.recover_0p1_mean; }, {}, {}},
-      {"rotation_periods", Metric::rotation_periods,
-       [](const fused::Stats& s) { return static_cast<double>(s.rotation_periods); }, {}, {}},
-      {"sgd_periods", Metric::sgd_periods, [](const fused::Stats& s) { return static_cast<double>(s.sgd_periods); }, {}, {}},
+      {"rotation_periods",
+       Metric::rotation_periods,
+       [](const fused::Stats& s) { return static_cast<double>(s.rotation_periods); },
+       {},
+       {}},
+      {"sgd_periods",
+       Metric::sgd_periods,
+       [](const fused::Stats& s) { return static_cast<double>(s.sgd_periods); },
+       {},
+       {}},
       {"v_max", Metric::v_max, [](const fused::Stats& s) { return s.v_max; }, {}, {}},
   };
   int same_trials = 0;
@@ -69,8 +83,8 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
       c.fu.push_back(c.fused(s));
     }
     if (std::abs(r.metrics[Metric::chord_mean] - s.chord_mean) < 1e-9 &&
-        r.metrics[Metric::rotation_periods] == static_cast<double>(s.rotation_periods) && r.chord_hist.counts() == s.chord_hist &&
-        r.recover_0p1.counts() == s.recover_0p1_hist)
+        r.metrics[Metric::rotation_periods] == static_cast<double>(s.rotation_periods) &&
+        r.chord_hist.counts() == s.chord_hist && r.recover_0p1.counts() == s.recover_0p1_hist)
       ++same_trials;
   }
   for (const Compared& c : rows) {

@@ -5,12 +5,12 @@
 #include <map>
 #include <random>
 
-#include "framework/config/tree_json.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
+#include "framework/config/tree_json.hpp"
 #include "framework/engine/montecarlo.hpp"
-#include "framework/stats/stats.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/stats/stats.hpp"
 #include "test_support.hpp"
 
 using namespace poltrack;
@@ -41,8 +41,9 @@ struct Collected {
 
 Collected run_all(const ExperimentConfig& cfg, std::vector<TrialKey> keys, int threads) {
   Collected c;
-  run_trials(cfg, keys, threads, [](const TrialKey&) { return false; },
-             [&](TrialResult&& r) { c.by_key.emplace(r.key, std::move(r)); });
+  run_trials(
+      cfg, keys, threads, [](const TrialKey&) { return false; },
+      [&](TrialResult&& r) { c.by_key.emplace(r.key, std::move(r)); });
   return c;
 }
 
@@ -122,7 +123,7 @@ TEST(MonteCarlo, StrategiesAtAPointSeeTheSameTrials) {
   EXPECT_NE(a[0].v_pi, c[0].v_pi);
   const TrialResult r0 = run_trial(cfg, TrialKey{0, 0, 3}, true), r1 = run_trial(cfg, TrialKey{0, 1, 3}, true);
   for (std::size_t i = 0; i < r0.trace.size(); ++i) {
-    ASSERT_EQ(r0.trace[i].s_in, r1.trace[i].s_in) << i;     // same drift
+    ASSERT_EQ(r0.trace[i].s_in, r1.trace[i].s_in) << i;      // same drift
     ASSERT_EQ(r0.trace[i].target, r1.trace[i].target) << i;  // same targets
   }
 }
@@ -167,8 +168,8 @@ TEST(MonteCarlo, StoreOfAnotherConfigurationIsRefusedUnlessReplaced) {
 }
 
 TEST(MonteCarlo, StoppingRuleAddsBatchesUntilTheIntervalIsNarrow) {
-  const std::string text = std::string(kSweepConfig) +
-                           "stop: {metric: chord_mean, half_width: 0.004, batch: 8, max_trials: 60}\n";
+  const std::string text =
+      std::string(kSweepConfig) + "stop: {metric: chord_mean, half_width: 0.004, batch: 8, max_trials: 60}\n";
   const ExperimentConfig cfg = parse_experiment(text, "mc.yaml", registry());
   test::TempDir dir;
   ResultStore store(dir.path(), cfg, false);

@@ -12,12 +12,12 @@
 #include <thread>
 #include <vector>
 
-#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/config/input_error.hpp"
 #include "framework/config/registry.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
 
 using namespace poltrack;
@@ -31,9 +31,9 @@ const Registry& registry() {
 
 const std::vector<std::string> kLocal{"LN_COBYLA", "LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_PRAXIS"};
 const std::vector<std::string> kGlobal{"GN_DIRECT_L", "GN_CRS2_LM"};
-const std::vector<std::string> kAll{"LN_COBYLA",   "LN_BOBYQA",        "LN_NELDERMEAD", "LN_SBPLX",
-                                    "LN_PRAXIS",   "GN_DIRECT",        "GN_DIRECT_L",   "GN_DIRECT_L_RAND",
-                                    "GN_CRS2_LM",  "GN_ISRES",         "GN_ESCH"};
+const std::vector<std::string> kAll{"LN_COBYLA",  "LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX",
+                                    "LN_PRAXIS",  "GN_DIRECT", "GN_DIRECT_L",   "GN_DIRECT_L_RAND",
+                                    "GN_CRS2_LM", "GN_ISRES",  "GN_ESCH"};
 
 std::string sop_text(const Stokes& s) { return fmt::format("[{:.17g}, {:.17g}, {:.17g}]", s.x(), s.y(), s.z()); }
 
@@ -156,12 +156,24 @@ class NloptBrokenPort final : public Port {
     r_.applied = v;
     const double nan = std::nan("");
     switch (periods % 6) {
-      case 0: r_.sop = Stokes(nan, nan, nan); break;
-      case 1: r_.sop = Stokes(0, 0, 0); break;
-      case 2: r_.sop = Stokes(HUGE_VAL, 0, 0); break;
-      case 3: r_.sop = Stokes(1e-320, 0, 0); break;
-      case 4: r_.sop = Stokes(0.2, 0.3, nan); break;
-      default: r_.sop = Stokes(0, 0, 1); break;
+      case 0:
+        r_.sop = Stokes(nan, nan, nan);
+        break;
+      case 1:
+        r_.sop = Stokes(0, 0, 0);
+        break;
+      case 2:
+        r_.sop = Stokes(HUGE_VAL, 0, 0);
+        break;
+      case 3:
+        r_.sop = Stokes(1e-320, 0, 0);
+        break;
+      case 4:
+        r_.sop = Stokes(0.2, 0.3, nan);
+        break;
+      default:
+        r_.sop = Stokes(0, 0, 1);
+        break;
     }
     r_.target = Stokes(1, 0, 0);
     r_.period = periods;
@@ -254,7 +266,8 @@ TEST(Nlopt, SurvivesNanAndZeroReadingsWithFiniteVoltages) {
 TEST(Nlopt, RunsEndExactlyAtTheLastPeriod) {
   for (const auto& a : kAll)
     for (long periods : {1L, 2L, 137L})
-      for (const char* extra : {"budget: 1", "budget: 7", "budget: 40", "budget: 1000, xtol: 1e-12", "restart_every: 5"})
+      for (const char* extra :
+           {"budget: 1", "budget: 7", "budget: 40", "budget: 1000, xtol: 1e-12", "restart_every: 5"})
         for (int stages : {1, 2}) {
           SimPort port(periods, stages, Stokes(0, 0, 1), Stokes(1, 0, 0));
           port.target_change_at = 60;
@@ -300,20 +313,20 @@ TEST(Nlopt, RestartsOnScheduleAndTargetChangeFromTheBestPoint) {
   SimPort port(120, 1, Stokes(0, 0, 1), Stokes(1, 0, 0));
   port.target_change_at = 55;  // the reading of period 55 shows the new target
   port.new_target = Stokes(0, -1, 0);
-  make_nlopt("{algorithm: LN_NELDERMEAD, restart_every: 10, budget: 1000, xtol: 1e-12, restart_above: 0, unwrap: false}")
+  make_nlopt(
+      "{algorithm: LN_NELDERMEAD, restart_every: 10, budget: 1000, xtol: 1e-12, restart_above: 0, unwrap: false}")
       ->run(port);
   ASSERT_EQ(port.log.size(), 120u);
   // Runs: periods 1-10, 11-20, ..., 51-55 (ended by the target change), 56-60, 61-70, ...
   struct Run {
     std::size_t first, last;  // 1-based periods of the run, inclusive; the best excludes a target-change reading
   };
-  for (const Run r : {Run{1, 10}, Run{11, 20}, Run{21, 30}, Run{41, 50}, Run{51, 54}, Run{56, 60}, Run{61, 70},
-                      Run{101, 110}}) {
+  for (const Run r :
+       {Run{1, 10}, Run{11, 20}, Run{21, 30}, Run{41, 50}, Run{51, 54}, Run{56, 60}, Run{61, 70}, Run{101, 110}}) {
     const std::size_t next = r.first == 51 ? 56 : r.last + 1;
     const std::size_t b = best_of(port, r.first - 1, r.last);
     EXPECT_TRUE(same_voltages(port.log[next - 1].v, port.log[b].v))
-        << "the run after periods " << r.first << "-" << r.last << " starts at its best point (period " << b + 1
-        << ")";
+        << "the run after periods " << r.first << "-" << r.last << " starts at its best point (period " << b + 1 << ")";
   }
 }
 
@@ -328,7 +341,8 @@ TEST(Nlopt, ErrorRiseRestartsAndRecovers) {
     SimPort port(1000, 1, Stokes(0, 0, 1), Stokes(1, 0, 0));
     port.jump_at = 400;
     port.jump_to = Eigen::AngleAxisd(0.3, Stokes(0.6, 0.8, 0)) * Stokes(0, 0, 1);
-    make_nlopt(fmt::format("{{algorithm: LN_COBYLA, budget: 1000000, xtol: 1e-12, restart_above: {}}}", rule ? 0.03 : 0.0))
+    make_nlopt(
+        fmt::format("{{algorithm: LN_COBYLA, budget: 1000000, xtol: 1e-12, restart_above: {}}}", rule ? 0.03 : 0.0))
         ->run(port);
     ASSERT_LT(port.log[398].chord, 0.01) << "converged before the jump";
     ASSERT_GT(port.log[399].chord, 0.1) << "the jump is visible";
@@ -339,8 +353,8 @@ TEST(Nlopt, ErrorRiseRestartsAndRecovers) {
       EXPECT_TRUE(same_voltages(port.log[400].v, port.log[best_of(port, 0, 399)].v));
     }
   }
-  std::printf("  recovery below 0.01 after the jump: %ld periods with the rule, %ld without (0 = never)\n",
-              recovery[1], recovery[0]);
+  std::printf("  recovery below 0.01 after the jump: %ld periods with the rule, %ld without (0 = never)\n", recovery[1],
+              recovery[0]);
   EXPECT_GT(recovery[1], 0);
   EXPECT_LE(recovery[1], 100);
 }
@@ -380,9 +394,8 @@ TEST(Nlopt, StochasticAlgorithmsDependOnlyOnTheTrial) {
 
 namespace {
 long long allocations_for(const std::string& strategy, int periods, bool static_input) {
-  const std::string text = static_input
-                               ? static_config(Stokes(0, 0, 1), Stokes(0, 1, 0), 5.0, -5.0, periods, strategy)
-                               : alloc_reference_config(strategy, periods);
+  const std::string text = static_input ? static_config(Stokes(0, 0, 1), Stokes(0, 1, 0), 5.0, -5.0, periods, strategy)
+                                        : alloc_reference_config(strategy, periods);
   return trial_allocations(parse_experiment(text, "alloc.yaml", registry()));
 }
 }  // namespace
@@ -404,7 +417,8 @@ TEST(Nlopt, NoHeapAllocationPerPeriod) {
       EXPECT_EQ(short_run, long_run) << s << (static_input ? " static" : " paper drift");
     }
   }
-  const std::string rare = "{strategy: nlopt, algorithm: LN_NELDERMEAD, budget: 1000000, restart_above: 0, xtol: 1e-12}";
+  const std::string rare =
+      "{strategy: nlopt, algorithm: LN_NELDERMEAD, budget: 1000000, restart_above: 0, xtol: 1e-12}";
   EXPECT_EQ(allocations_for(rare, 1000, true), allocations_for(rare, 20000, true));
 }
 
@@ -420,9 +434,9 @@ TEST(Nlopt, UnknownAlgorithmIsAConfigErrorListingTheValidOnes) {
     EXPECT_NE(msg.find("algorithm"), std::string::npos) << msg;
     EXPECT_NE(msg.find("did you mean 'LN_COBYLA'"), std::string::npos) << msg;
   }
-  EXPECT_THROW(parse_experiment(static_config(Stokes(0, 0, 1), Stokes(1, 0, 0), 0, 0, 10,
-                                              "{strategy: nlopt, algorithm: LD_MMA}"),
-                                "t.yaml", registry()),
+  EXPECT_THROW(parse_experiment(
+                   static_config(Stokes(0, 0, 1), Stokes(1, 0, 0), 0, 0, 10, "{strategy: nlopt, algorithm: LD_MMA}"),
+                   "t.yaml", registry()),
                InputError);  // gradient-based algorithms are not on offer: there is no gradient
   for (const char* bad : {"{strategy: nlopt, budget: 0}", "{strategy: nlopt, xtol: 0}", "{strategy: nlopt, step: 0}",
                           "{strategy: nlopt, box: everything}", "{strategy: nlopt, restart_above: -1}"})

@@ -26,10 +26,10 @@ using poltrack::test::write_text;
 
 namespace {
 
-const fs::path kExample = POLTRACK_TEST_PLUGIN_EXAMPLE;              // examples/plugin, built in-tree
-const fs::path kClash = POLTRACK_TEST_PLUGIN_CLASH;                  // registers `hold`
-const fs::path kOtherVersion = POLTRACK_TEST_PLUGIN_OTHER_VERSION;   // built as version 0.0.1+abi0
-const fs::path kNotAPlugin = POLTRACK_TEST_PLUGIN_NOT_A_PLUGIN;      // a shared library without entry points
+const fs::path kExample = POLTRACK_TEST_PLUGIN_EXAMPLE;             // examples/plugin, built in-tree
+const fs::path kClash = POLTRACK_TEST_PLUGIN_CLASH;                 // registers `hold`
+const fs::path kOtherVersion = POLTRACK_TEST_PLUGIN_OTHER_VERSION;  // built as version 0.0.1+abi0
+const fs::path kNotAPlugin = POLTRACK_TEST_PLUGIN_NOT_A_PLUGIN;     // a shared library without entry points
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -38,8 +38,12 @@ std::string plugin_config(const std::string& plugins_line, int trials = 4, int p
   std::ostringstream s;
   s << "experiment: plugins\n"
        "seed: 11\n"
-       "trials: " << trials << "\n"
-       "periods: " << periods << "\n"
+       "trials: "
+    << trials
+    << "\n"
+       "periods: "
+    << periods
+    << "\n"
        "period: 1.0e-6\n"
     << plugins_line
     << "traces: [0]\n"
@@ -173,8 +177,9 @@ TEST(Plugins, ExamplePrecessionFollowsItsClosedFormAndDitherTracks) {
 TEST(Plugins, MissingFileIsRefused) {
   TempDir dir;
   write_text(dir / "x.yaml", plugin_config("plugins:\n  - build/nothing.so\n"));
-  expect_refused(run_poltrack("run x.yaml --out out --quiet", dir.path()), dir / "out",
-                 {"x.yaml:7:5: plugins[0]: no such plugin file 'build/nothing.so'", (dir / "build/nothing.so").string()});
+  expect_refused(
+      run_poltrack("run x.yaml --out out --quiet", dir.path()), dir / "out",
+      {"x.yaml:7:5: plugins[0]: no such plugin file 'build/nothing.so'", (dir / "build/nothing.so").string()});
   write_text(dir / "y.yaml", plugin_config(""));
   expect_refused(run_poltrack("run y.yaml --plugin gone.so --out out --quiet", dir.path()), dir / "out",
                  {"poltrack run: --plugin: no such plugin file 'gone.so'"});
@@ -187,9 +192,9 @@ TEST(Plugins, AFileThatIsNoPluginIsRefused) {
   TempDir dir;
   write_text(dir / "x.yaml", plugin_config(""));
   write_text(dir / "notes.txt", "not a library\n");
-  expect_refused(run_poltrack("run x.yaml --plugin notes.txt --out out --quiet", dir.path()), dir / "out",
-                 {"--plugin: 'notes.txt' (" + (dir / "notes.txt").string() + ") is not a poltrack plugin: ",
-                  "notes.txt: "});
+  expect_refused(
+      run_poltrack("run x.yaml --plugin notes.txt --out out --quiet", dir.path()), dir / "out",
+      {"--plugin: 'notes.txt' (" + (dir / "notes.txt").string() + ") is not a poltrack plugin: ", "notes.txt: "});
   expect_refused(run_poltrack("run x.yaml --plugin " + quoted(kNotAPlugin) + " --out out --quiet", dir.path()),
                  dir / "out", {"is not a poltrack plugin: ", "undefined symbol: poltrack_plugin_version"});
   expect_refused(run_poltrack("run x.yaml --plugin " + quoted(dir.path()) + " --out out --quiet", dir.path()),
@@ -207,9 +212,9 @@ TEST(Plugins, AnotherVersionIsRefusedWithBothVersions) {
 TEST(Plugins, ANameThatExistsIsRefusedWithBothSources) {
   TempDir dir;
   write_text(dir / "x.yaml", plugin_config(""));
-  expect_refused(run_poltrack("run x.yaml --plugin " + quoted(kClash) + " --out out --quiet", dir.path()),
-                 dir / "out", {"plugin '" + kClash.string() + "' registers the strategy 'hold'",
-                               "which is already a built-in strategy: rename it"});
+  expect_refused(run_poltrack("run x.yaml --plugin " + quoted(kClash) + " --out out --quiet", dir.path()), dir / "out",
+                 {"plugin '" + kClash.string() + "' registers the strategy 'hold'",
+                  "which is already a built-in strategy: rename it"});
   // Two copies of one plugin: the second clashes with the first.
   fs::copy_file(kExample, dir / "a.so");
   fs::copy_file(kExample, dir / "b.so");

@@ -66,17 +66,15 @@ Registry test_registry() {
   Registry r = make_registry();
   Schema<CountingOptions> cs;
   cs.flag("undeclared", &CountingOptions::undeclared, "also report an undeclared property");
-  auto counting = make_plugin<Strategy>("counting", "holds and counts", cs,
-                                        [](const CountingOptions& o, const TrialContext&) {
-                                          return std::make_unique<CountingStrategy>(o);
-                                        });
+  auto counting = make_plugin<Strategy>(
+      "counting", "holds and counts", cs,
+      [](const CountingOptions& o, const TrialContext&) { return std::make_unique<CountingStrategy>(o); });
   counting.properties = {{"periods_seen", "periods", "periods the strategy measured"},
                          {"never_set", "1", "declared and never reported: undefined"}};
   r.strategies.add(std::move(counting));
-  auto still = make_plugin<Drift>("still", "no drift, counted", Schema<StillOptions>{},
-                                  [](const StillOptions&, const TrialContext& ctx) {
-                                    return std::make_unique<StillDrift>(ctx);
-                                  });
+  auto still = make_plugin<Drift>(
+      "still", "no drift, counted", Schema<StillOptions>{},
+      [](const StillOptions&, const TrialContext& ctx) { return std::make_unique<StillDrift>(ctx); });
   still.properties = {{"advances", "periods", "periods the plant advanced"},
                       {"duration", "s", "the trial's simulated time"}};
   r.drifts.add(std::move(still));
@@ -85,8 +83,12 @@ Registry test_registry() {
 
 std::string config(const std::string& drift, bool undeclared = false) {
   return "experiment: props\nseed: 3\ntrials: 4\nperiods: 50\n"
-         "scenario:\n  drift: {plant: " + drift + "}\n  targets: {plant: fixed}\n"
-         "strategies:\n  - {strategy: counting" + std::string(undeclared ? ", undeclared: true" : "") + "}\n"
+         "scenario:\n  drift: {plant: " +
+         drift +
+         "}\n  targets: {plant: fixed}\n"
+         "strategies:\n  - {strategy: counting" +
+         std::string(undeclared ? ", undeclared: true" : "") +
+         "}\n"
          "  - {strategy: hold}\n";
 }
 
@@ -139,7 +141,7 @@ TEST(Properties, DeclaredPropertiesReachTrialsSummaryAndManifest) {
   const auto duration = column(out / "trials.csv", "drift_duration");
   ASSERT_EQ(strategy.size(), 8u);
   for (std::size_t i = 0; i < strategy.size(); ++i) {
-    EXPECT_EQ(advances[i], "50");  // every trial's plant, whatever the strategy
+    EXPECT_EQ(advances[i], "50");                          // every trial's plant, whatever the strategy
     EXPECT_EQ(duration[i], fmt::format("{}", 50 * 1e-6));  // the plant's own product, shortest form
     if (strategy[i] == "counting") {
       EXPECT_EQ(seen[i], "50");
@@ -197,9 +199,9 @@ TEST(Properties, AnUndeclaredPropertyIsABrokenContract) {
 TEST(Properties, ABadPropertyNameIsRefusedAtRegistration) {
   Registry r;
   for (const char* bad : {"Bad", "has space", "", "dup"}) {
-    auto p = make_plugin<Strategy>("x", "x", Schema<CountingOptions>{}, [](const CountingOptions& o, const TrialContext&) {
-      return std::make_unique<CountingStrategy>(o);
-    });
+    auto p = make_plugin<Strategy>(
+        "x", "x", Schema<CountingOptions>{},
+        [](const CountingOptions& o, const TrialContext&) { return std::make_unique<CountingStrategy>(o); });
     p.properties = {{bad, "1", "?"}};
     if (std::string(bad) == "dup") p.properties.push_back({"dup", "1", "?"});
     try {

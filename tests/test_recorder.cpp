@@ -21,7 +21,8 @@ TrialMetrics record(const std::vector<Period>& ps, Recorder& rec) {
     Voltages v = Voltages::zeros(1);
     v[0] = ps[i].va;
     v[1] = -ps[i].va / 2;
-    rec.record(static_cast<std::int64_t>(i + 1), PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved});
+    rec.record(static_cast<std::int64_t>(i + 1),
+               PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved});
   }
   return rec.finish();
 }
@@ -35,19 +36,18 @@ double type7(std::vector<double> v, double p) {
 }  // namespace
 
 TEST(Recorder, RecoveryTrackingAndCounts) {
-  const std::vector<Period> ps = {
-      {1.4, true, Phase::hold, 0},     {0.05, false, Phase::rotation, 3},
-      {0.005, false, Phase::sgd, 3.1}, {0.02, false, Phase::probe, 3.3},
-      {0.02, false, Phase::probe, 2.9}, {1.0, true, Phase::sgd, 3},
-      {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
-      {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
+  const std::vector<Period> ps = {{1.4, true, Phase::hold, 0},       {0.05, false, Phase::rotation, 3},
+                                  {0.005, false, Phase::sgd, 3.1},   {0.02, false, Phase::probe, 3.3},
+                                  {0.02, false, Phase::probe, 2.9},  {1.0, true, Phase::sgd, 3},
+                                  {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
+                                  {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
   Recorder rec;
   const TrialMetrics m = record(ps, rec);
   EXPECT_EQ(m[Metric::target_changes], 2);
   EXPECT_EQ(m[Metric::recover_0p1_mean], 2.5);  // 1 and 4 periods
   EXPECT_EQ(m[Metric::recover_0p1_max], 4);
   EXPECT_EQ(m[Metric::recover_0p1_never], 0);
-  EXPECT_EQ(m[Metric::recover_0p01_mean], 2);   // only the first change got there
+  EXPECT_EQ(m[Metric::recover_0p01_mean], 2);  // only the first change got there
   EXPECT_EQ(m[Metric::recover_0p01_never], 1);
   EXPECT_DOUBLE_EQ(m[Metric::frac_chord_gt_0p1], 0.5);
   EXPECT_EQ(m[Metric::hold_periods], 1);
@@ -138,12 +138,11 @@ TEST(Recorder, RestartsCleanly) {
 TEST(Recorder, RecoveryHistogramsCountEveryChange) {
   Recorder rec;
   // Changes at periods 1 (recovers in 1 and 4 periods for 0.1 and 0.01), 6 (0.1 after 4; never 0.01).
-  const std::vector<Period> ps = {
-      {1.4, true, Phase::hold, 0},     {0.05, false, Phase::rotation, 3},
-      {0.02, false, Phase::sgd, 3.1},  {0.02, false, Phase::probe, 3.3},
-      {0.005, false, Phase::probe, 2.9}, {1.0, true, Phase::sgd, 3},
-      {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
-      {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
+  const std::vector<Period> ps = {{1.4, true, Phase::hold, 0},       {0.05, false, Phase::rotation, 3},
+                                  {0.02, false, Phase::sgd, 3.1},    {0.02, false, Phase::probe, 3.3},
+                                  {0.005, false, Phase::probe, 2.9}, {1.0, true, Phase::sgd, 3},
+                                  {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
+                                  {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
   const TrialMetrics m = record(ps, rec);
   const RecoveryHistogram& a = rec.recovery_0p1();
   const RecoveryHistogram& b = rec.recovery_0p01();
@@ -174,7 +173,8 @@ TEST(RecoveryHistogram, BinsAreExactIntegerIntervalsThatTileTheLine) {
     ASSERT_LE(H::first_of(b), H::last_of(b)) << b;
     if (b >= H::kExact) {
       // 2^(1/16) - 1 = 4.4% of the bin's start, plus at most one from rounding the edges to integers.
-      EXPECT_LE(static_cast<double>(H::last_of(b) - H::first_of(b)), 0.0443 * static_cast<double>(H::first_of(b)) + 1) << b;
+      EXPECT_LE(static_cast<double>(H::last_of(b) - H::first_of(b)), 0.0443 * static_cast<double>(H::first_of(b)) + 1)
+          << b;
     }
   }
   // Every time lands in the bin whose interval holds it: edges, their neighbours and random times (fixed seed).

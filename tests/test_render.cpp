@@ -34,9 +34,7 @@ Stokes view_dir(const SphereView& v) {
 }
 
 // A target on the front hemisphere away from the drawn circles and axes.
-Stokes front_target(const SphereView& v) {
-  return (view_dir(v) + Stokes(0.25, -0.35, 0.2)).normalized();
-}
+Stokes front_target(const SphereView& v) { return (view_dir(v) + Stokes(0.25, -0.35, 0.2)).normalized(); }
 
 // Saves a figure where POLTRACK_RENDER_SAMPLE names a path (to look at it).
 void maybe_save(const Image& img) {
@@ -190,12 +188,12 @@ TEST(RenderSphere, RingMarkersShowWhatLiesInsideThem) {
   const Image img = render_sphere(v, {target, out});
   const Projected q = project(v, t);
   ASSERT_TRUE(q.front);
-  EXPECT_EQ(pixel(img, q), kRed);                     // inside the ring: the output
-  EXPECT_EQ(pixel(img, q.x + 11.0, q.y), kBlack);     // on the ring
+  EXPECT_EQ(pixel(img, q), kRed);                  // inside the ring: the output
+  EXPECT_EQ(pixel(img, q.x + 11.0, q.y), kBlack);  // on the ring
   EXPECT_EQ(pixel(img, q.x - 11.0, q.y), kBlack);
-  EXPECT_NE(pixel(img, q.x + 6.0, q.y), kBlack);      // between the dot and the ring: the sphere
+  EXPECT_NE(pixel(img, q.x + 6.0, q.y), kBlack);  // between the dot and the ring: the sphere
   EXPECT_NE(pixel(img, q.x + 6.0, q.y), kRed);
-  EXPECT_NE(pixel(img, q.x + 16.0, q.y), kBlack);     // outside the ring
+  EXPECT_NE(pixel(img, q.x + 16.0, q.y), kBlack);  // outside the ring
   // A ring is drawn over a bigger disc of another set.
   PointSet big{{t}, kGreen, false, 8.0, false};
   EXPECT_EQ(pixel(render_sphere(v, {target, big}), q.x + 11.0, q.y), kBlack);
@@ -288,7 +286,7 @@ TEST(RenderSphere, AzimuthMovesTheProjectedPoint) {
   v.labels = false;
   v.elevation_deg = 0;
   const Stokes p = Stokes(std::cos(20 * kDeg), 0.0, std::sin(20 * kDeg));  // near +s1, above the equator
-  const double r = 0.38 * 400;  // sphere radius in pixels
+  const double r = 0.38 * 400;                                             // sphere radius in pixels
   v.azimuth_deg = 0;
   const Projected q0 = project(v, p);
   EXPECT_NEAR(q0.x, 200.0, 1e-9);  // straight ahead

@@ -55,7 +55,8 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   EXPECT_NE(run.out.find("9 figure(s)"), std::string::npos) << run.out;
   // No sweep axis: the comparison figure is noted as not applicable, not an error.
   EXPECT_NE(run.out.find("note: no sweep axis has two or more values"), std::string::npos) << run.out;
-  const auto only = run_poltrack("render out --no-timeseries --no-ecdf --out spheres --size 100 --samples 1", r.dir.path());
+  const auto only =
+      run_poltrack("render out --no-timeseries --no-ecdf --out spheres --size 100 --samples 1", r.dir.path());
   ASSERT_EQ(only.status, 0) << only.err;
   EXPECT_NE(only.out.find("4 figure(s)"), std::string::npos) << only.out;
 }
@@ -157,13 +158,15 @@ TEST(RenderCli, AnimationOfATracedTrialAsAnMp4) {
   EXPECT_TRUE(fs::exists(r.dir / "out" / "figures" / "animation-0-default-hybrid[oracle]-trial0.mp4"));
   EXPECT_NE(run.out.find("2 figure(s)"), std::string::npos) << run.out;
   // The video has the asked frames and size (ffprobe comes with ffmpeg).
-  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                          "stream=nb_read_frames,width,height,codec_name -of csv=p=0 '" + mp4.string() + "' > '" +
-                          (r.dir / "probe.txt").string() + "'";
+  const std::string cmd =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames,width,height,codec_name -of csv=p=0 '" +
+      mp4.string() + "' > '" + (r.dir / "probe.txt").string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(read_text(r.dir / "probe.txt"), "h264,96,96,12\n");
   // An odd size cannot be encoded (yuv420p): a clear error, exit 2, and no video.
-  const auto odd = run_poltrack("render out --trial 1 --animation --frames 4 --size 97 --samples 1 --out odd", r.dir.path());
+  const auto odd =
+      run_poltrack("render out --trial 1 --animation --frames 4 --size 97 --samples 1 --out odd", r.dir.path());
   EXPECT_EQ(odd.status, 2) << odd.out << odd.err;
   EXPECT_NE(odd.err.find("97"), std::string::npos) << odd.err;
   EXPECT_FALSE(fs::exists(r.dir / "odd" / "animation-0-default-hybrid-measured-trial1.mp4"));

@@ -77,13 +77,15 @@ TEST(Resume, KilledRunResumesToIdenticalOutputs) {
   EXPECT_LT(at_kill, 3000);
   EXPECT_FALSE(fs::exists(killed / "summary.csv")) << "outputs are exported at the end only";
 
-  const poltrack::test::Run resumed = run_poltrack("run '" + cfg + "' --out '" + killed.string() + "' --threads 2", dir.path());
+  const poltrack::test::Run resumed =
+      run_poltrack("run '" + cfg + "' --out '" + killed.string() + "' --threads 2", dir.path());
   ASSERT_EQ(resumed.status, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("reused from the store"), std::string::npos);
   EXPECT_EQ(resumed.out.find(" 0 reused"), std::string::npos) << resumed.out;
   EXPECT_TRUE(resumed.err.empty()) << "no progress bar when stderr is not a terminal: " << resumed.err;
 
-  const poltrack::test::Run uninterrupted = run_poltrack("run '" + cfg + "' --out '" + whole.string() + "'", dir.path());
+  const poltrack::test::Run uninterrupted =
+      run_poltrack("run '" + cfg + "' --out '" + whole.string() + "'", dir.path());
   ASSERT_EQ(uninterrupted.status, 0) << uninterrupted.err;
   for (const char* f : {"summary.csv", "comparison.csv", "trials.csv", "traces/0-default/hybrid[oracle]/trial_0.csv",
                         "traces/0-default/hybrid-measured/trial_1.csv"})
@@ -131,7 +133,8 @@ TEST(Resume, StoreOfAnotherBuildIsRefused) {
   ASSERT_EQ(run_poltrack("run a.yaml --out '" + out + "'", dir.path()).status, 0);
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open((dir / "out" / "results.sqlite").c_str(), &h), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(h, "UPDATE experiment SET code_revision = 'an-older-build'", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, "UPDATE experiment SET code_revision = 'an-older-build'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(h);
   const poltrack::test::Run r = run_poltrack("run a.yaml --out '" + out + "'", dir.path());
   EXPECT_EQ(r.status, 2);

@@ -3,8 +3,8 @@
 #include <numbers>
 #include <random>
 
-#include "framework/hardware/device.hpp"
 #include "framework/core/rotation.hpp"
+#include "framework/hardware/device.hpp"
 
 using namespace poltrack;
 
@@ -47,8 +47,7 @@ TEST(RotationStep, MapsNearDegeneratePairsOntoTarget) {
     const Stokes near_equal = (s + Stokes(tiny(gen), tiny(gen), tiny(gen))).normalized();
     const Stokes near_anti = (-s + Stokes(tiny(gen), tiny(gen), tiny(gen))).normalized();
     const Stokes mirror = Stokes(s.x() + tiny(gen), s.y() + tiny(gen), -s.z()).normalized();
-    worst = std::max({worst, landing_error(s, near_equal), landing_error(s, near_anti),
-                      landing_error(s, mirror)});
+    worst = std::max({worst, landing_error(s, near_equal), landing_error(s, near_anti), landing_error(s, mirror)});
   }
   // Conditioning, not a defect: when both states lie within r of the equatorial axis the
   // only equatorial rotation runs on a circle of radius r, and the 1e-16 mismatch of

@@ -4,11 +4,11 @@
 
 #include <random>
 
-#include "framework/config/yaml_tree.hpp"
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "fake_ports.hpp"
 #include "framework/config/config.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
 
 using namespace poltrack;
@@ -136,10 +136,11 @@ TEST(Strategies, EveryStrategySurvivesBrokenReadings) {
 
 TEST(Strategies, OracleIsALowerBoundOnTheSameTrials) {
   std::string strategies;
-  for (const char* s : {"{strategy: oracle}", "{strategy: hybrid}", "{strategy: hybrid, label: h-oracle, gradient: oracle}",
-                        "{strategy: hybrid, label: h-none, stabilizer: none}", "{strategy: sgd}", "{strategy: spsa}",
-                        "{strategy: nlopt, label: cobyla}", "{strategy: nlopt, label: bobyqa, algorithm: LN_BOBYQA}",
-                        "{strategy: hold}"})
+  for (const char* s :
+       {"{strategy: oracle}", "{strategy: hybrid}", "{strategy: hybrid, label: h-oracle, gradient: oracle}",
+        "{strategy: hybrid, label: h-none, stabilizer: none}", "{strategy: sgd}", "{strategy: spsa}",
+        "{strategy: nlopt, label: cobyla}", "{strategy: nlopt, label: bobyqa, algorithm: LN_BOBYQA}",
+        "{strategy: hold}"})
     strategies += fmt::format("  - {}\n", s);
   for (const char* noise : {"0", "0.25"}) {
     const std::string text = fmt::format(
@@ -156,8 +157,8 @@ TEST(Strategies, OracleIsALowerBoundOnTheSameTrials) {
       for (std::size_t s = 1; s < st.size(); ++s) {
         const TrialResult r = run_trial(cfg, TrialKey{0, static_cast<std::int32_t>(s), t});
         EXPECT_LE(bound, r.metrics[Metric::chord_mean]) << st[s].label << " trial " << t << " noise " << noise;
-        EXPECT_LE(r.metrics[Metric::probe_periods] + r.metrics[Metric::sgd_periods] + r.metrics[Metric::rotation_periods] +
-                      r.metrics[Metric::hold_periods],
+        EXPECT_LE(r.metrics[Metric::probe_periods] + r.metrics[Metric::sgd_periods] +
+                      r.metrics[Metric::rotation_periods] + r.metrics[Metric::hold_periods],
                   1000);
       }
     }
@@ -197,9 +198,8 @@ long long allocations_for(const std::string& strategy, int periods) {
 TEST(Strategies, NoHeapAllocationPerPeriod) {
   // A trial of 20x the periods makes exactly as many allocations: none per period.
   for (const char* s : {"{strategy: hybrid, stabilizer: spsa}", "{strategy: hybrid, stabilizer: none}",
-                        "{strategy: sgd}", "{strategy: sgd, momentum: 0.5, differences: forward}",
-                        "{strategy: spsa}", "{strategy: spsa, gains: decaying}", "{strategy: oracle}",
-                        "{strategy: hold}"}) {
+                        "{strategy: sgd}", "{strategy: sgd, momentum: 0.5, differences: forward}", "{strategy: spsa}",
+                        "{strategy: spsa, gains: decaying}", "{strategy: oracle}", "{strategy: hold}"}) {
     const long long short_run = allocations_for(s, 1000), long_run = allocations_for(s, 20000);
     EXPECT_GT(short_run, 0);
     EXPECT_EQ(short_run, long_run) << s;

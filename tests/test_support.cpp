@@ -39,8 +39,8 @@ std::string read_text(const fs::path& p) {
 Run run_poltrack(const std::string& args, const fs::path& cwd) {
   TempDir capture;
   const fs::path out = capture / "stdout", err = capture / "stderr";
-  const std::string cmd = "cd '" + cwd.string() + "' && '" POLTRACK_BINARY "' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const std::string cmd = "cd '" + cwd.string() + "' && '" POLTRACK_BINARY "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "' </dev/null";
   const int raw = std::system(cmd.c_str());
   Run r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -53,8 +53,12 @@ std::string small_config(int trials, int periods) {
   std::ostringstream s;
   s << "experiment: small\n"
        "seed: 7\n"
-       "trials: " << trials << "\n"
-       "periods: " << periods << "\n"
+       "trials: "
+    << trials
+    << "\n"
+       "periods: "
+    << periods
+    << "\n"
        "period: 1.0e-6\n"
        "traces: [0, 1]\n"
        "scenario:\n"

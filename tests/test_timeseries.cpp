@@ -2,14 +2,14 @@
 // PLplot's pngcairo device and read back.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <fcntl.h>
 #include <set>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 #include "render/image.hpp"
 #include "render/timeseries.hpp"
@@ -39,8 +39,10 @@ TraceFile synthetic_trace() {
     t.target.push_back(target);
     t.chord.push_back((out - target).norm());
     std::string phase = "probe";
-    if (i < 5 || (i >= 100 && i < 104)) phase = "rotation";
-    else if (i % 3 == 0) phase = "sgd";
+    if (i < 5 || (i >= 100 && i < 104))
+      phase = "rotation";
+    else if (i % 3 == 0)
+      phase = "sgd";
     t.phase.push_back(phase);
   }
   return t;

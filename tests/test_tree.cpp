@@ -25,13 +25,21 @@ const Registry& registry() {
 }
 
 std::vector<std::string> scalar_samples() {
-  std::vector<std::string> s = {"0",      "1",     "-1",    "+1",    "1e3",   "1E-3",  ".5",    "5.",   "0x1F",
-                                "010",    "1_000", " 1",    "1 ",    "",      "-",     "+",     "e3",   "inf",
-                                ".inf",   ".Inf",  ".INF",  "+.inf", "-.inf", "-.Inf", ".nan",  ".NaN", "nan",
-                                "NaN",    "1e400", "-1e400", "4.9e-324", "true", "True", "TRUE", "tRue", "false",
-                                "False",  "yes",   "Yes",   "YES",   "no",    "NO",    "on",    "On",   "OFF",
-                                "y",      "Y",     "n",     "N",     "1.0.0", "0.1",   "6283.185307179586",
-                                "1e-06",  "12abc", "abc",   "TrUe",  "oN",    "~"};
+  std::vector<std::string> s = {"0",     "1",      "-1",       "+1",
+                                "1e3",   "1E-3",   ".5",       "5.",
+                                "0x1F",  "010",    "1_000",    " 1",
+                                "1 ",    "",       "-",        "+",
+                                "e3",    "inf",    ".inf",     ".Inf",
+                                ".INF",  "+.inf",  "-.inf",    "-.Inf",
+                                ".nan",  ".NaN",   "nan",      "NaN",
+                                "1e400", "-1e400", "4.9e-324", "true",
+                                "True",  "TRUE",   "tRue",     "false",
+                                "False", "yes",    "Yes",      "YES",
+                                "no",    "NO",     "on",       "On",
+                                "OFF",   "y",      "Y",        "n",
+                                "N",     "1.0.0",  "0.1",      "6283.185307179586",
+                                "1e-06", "12abc",  "abc",      "TrUe",
+                                "oN",    "~"};
   // Random strings over the characters numbers and flags are made of (fixed seed).
   std::mt19937 rng(20161214);
   const std::string alphabet = "0123456789+-.eExXabfnoOtTuyYrRsSlL ";

@@ -20,8 +20,7 @@ std::string FigureOptions::validate() const {
 namespace {
 
 // Labels and variant names become file names and CSV fields.
-constexpr std::string_view kNameRule =
-    "a name may only hold letters, digits and '_', '-', '.', '+', '=', '[', ']'";
+constexpr std::string_view kNameRule = "a name may only hold letters, digits and '_', '-', '.', '+', '=', '[', ']'";
 bool valid_name(const std::string& n) {
   if (n.empty() || n.size() > 100 || n.find_first_not_of('.') == std::string::npos) return false;
   for (char c : n)
@@ -52,8 +51,10 @@ const Schema<TopOptions>& top_schema() {
     s.text("experiment", &TopOptions::experiment, "name; outputs go to results/<name>/")
         .text("description", &TopOptions::description, "free text, copied to the manifest")
         .integer("seed", &TopOptions::seed, "", "master seed of all random streams", between(0, 9.007199254740991e15))
-        .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and sweep point", between(1, 1e9))
-        .text("baseline", &TopOptions::baseline, "label of the strategy paired comparisons refer to (default: the first)")
+        .integer("trials", &TopOptions::trials, "count", "Monte Carlo trials per strategy and sweep point",
+                 between(1, 1e9))
+        .text("baseline", &TopOptions::baseline,
+              "label of the strategy paired comparisons refer to (default: the first)")
         .require("experiment");
     return s;
   }();
@@ -81,7 +82,8 @@ const Schema<StopRule>& stop_schema() {
     for (std::size_t m = 0; m < kMetricCount; ++m) metrics.emplace_back(metric_info(static_cast<Metric>(m)).name);
     Schema<StopRule> s;
     s.choice("metric", &StopRule::metric, metrics, "the metric whose mean must be known well enough")
-        .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean", positive())
+        .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean",
+                positive())
         .integer("batch", &StopRule::batch, "count", "trials added per batch", between(1, 1e9))
         .integer("max_trials", &StopRule::max_trials, "count", "cap on trials per strategy and point", between(1, 1e9))
         .require("metric")
@@ -171,8 +173,8 @@ Section overlay_plugin(const Section& base, const Section& patch, std::string_vi
 }
 
 template <class Product>
-Built<Product> build_plugin(const Section& s, std::string_view key, const PluginRegistry<Product>& reg,
-                            const Where& w, std::string& name_out) {
+Built<Product> build_plugin(const Section& s, std::string_view key, const PluginRegistry<Product>& reg, const Where& w,
+                            std::string& name_out) {
   if (!s.present) w.fail(s.mark, fmt::format("missing required section (give '{}: NAME')", key));
   const Tree* name = find_entry(s.entries, key);
   if (!name) w.child(key).fail(s.mark, fmt::format("missing required key; valid: {}", join_names(reg.names())));
@@ -205,8 +207,8 @@ DeviceOptions parse_device(const Section& s, const Where& w) {
   if (const Tree* v = find_entry(s.entries, "initial")) {
     d.initial = parse_numbers(*v, w.child("initial"), any_finite());
     if (d.initial.size() != 2 * d.stages.size())
-      w.child("initial").fail(*v, fmt::format("expected {} voltages (Va, Vc per stage), got {}",
-                                              2 * d.stages.size(), d.initial.size()));
+      w.child("initial").fail(
+          *v, fmt::format("expected {} voltages (Va, Vc per stage), got {}", 2 * d.stages.size(), d.initial.size()));
     for (double x : d.initial)
       if (std::abs(x) > d.v_limit)
         w.child("initial").fail(*v, fmt::format("voltage {} V is beyond v_limit {} V", x, d.v_limit));
@@ -253,8 +255,8 @@ RawScenario overlay_scenario(const RawScenario& base, const RawScenario& patch) 
 // Builds a scenario. With `partial`, plugin sections that do not name their plant
 // are skipped instead of required: that checks a base scenario that variants
 // complete, at the base's own key paths.
-ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const Where& w,
-                            const Registry& reg, bool partial = false) {
+ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const Where& w, const Registry& reg,
+                            bool partial = false) {
   ScenarioSpec s;
   if (r.start_sop) s.start_sop = parse_sop(*r.start_sop, w.child("start_sop"));
   Section drift = r.drift, targets = r.targets;
@@ -266,20 +268,20 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
     s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
   s.device = parse_device(r.device, w.child("device"));
   if (r.polarimeter.present)
-    polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark,
-                               s.polarimeter, "polarimeter");
+    polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark, s.polarimeter,
+                               "polarimeter");
   if (r.calibration.present)
-    calibration_schema().apply(r.calibration.entries, w.child("calibration"), r.calibration.mark,
-                               s.calibration, "calibration");
+    calibration_schema().apply(r.calibration.entries, w.child("calibration"), r.calibration.mark, s.calibration,
+                               "calibration");
   return s;
 }
 
 // One strategy entry, parsed with whatever sweep context `wi` carries.
-StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& reg,
-                            const Tree*& label_node) {
+StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& reg, const Tree*& label_node) {
   const Entries e = entries_of(item, wi);
   const Tree* name = find_entry(e, "strategy");
-  if (!name) wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
+  if (!name)
+    wi.child("strategy").fail(item, fmt::format("missing required key; valid: {}", join_names(reg.strategies.names())));
   StrategySpec spec;
   spec.name = parse_text(*name, wi.child("strategy"));
   const Plugin<Strategy>& plugin = reg.strategies.find(spec.name, wi.child("strategy"), *name);
@@ -296,8 +298,7 @@ StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& r
   spec.built = plugin.build(params, wi, item.mark());
   if (label_node) {
     spec.label = parse_text(*label_node, Where{wi.file, wi.path}.child("label"));
-    if (!valid_name(spec.label))
-      wi.child("label").fail(*label_node, fmt::format("'{}': {}", spec.label, kNameRule));
+    if (!valid_name(spec.label)) wi.child("label").fail(*label_node, fmt::format("'{}': {}", spec.label, kNameRule));
   } else {
     spec.label = spec.name + (spec.built.oracle && spec.name != "oracle" ? "[oracle]" : "");
   }
@@ -338,10 +339,12 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
         }
       }
       if (!valid_name(spec.label))
-        wi.fail(item, fmt::format("the strategy label '{}' made from the sweep values is not valid: {}", spec.label, kNameRule));
+        wi.fail(item, fmt::format("the strategy label '{}' made from the sweep values is not valid: {}", spec.label,
+                                  kNameRule));
       if (!labels.insert(spec.label).second)
-        wi.child("label").fail(label_node ? *label_node : item,
-                               fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
+        wi.child("label").fail(
+            label_node ? *label_node : item,
+            fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
       out.push_back(std::move(spec));
     }
     for (const auto& nm : names)
@@ -357,10 +360,9 @@ std::string scenario_axis_name(const std::string& path) {
 }
 
 // The sweep points of one variant: every combination of its scenario and clock axes.
-void build_points(const std::string& variant, const std::string& description, const Entries& top,
-                  const Mark& top_mark, const RawScenario& raw, const Mark& scen_mark,
-                  const Where& scen_where, const std::vector<StrategySpec>& strategies,
-                  const Registry& reg, ExperimentConfig& cfg) {
+void build_points(const std::string& variant, const std::string& description, const Entries& top, const Mark& top_mark,
+                  const RawScenario& raw, const Mark& scen_mark, const Where& scen_where,
+                  const std::vector<StrategySpec>& strategies, const Registry& reg, ExperimentConfig& cfg) {
   SweepContext sweep;
   const Where wt = Where{scen_where.file, ""}.with_sweep(&sweep);
   const Where ws = scen_where.with_sweep(&sweep);
@@ -420,7 +422,8 @@ const Schema<FigureOptions>& figure_schema() {
         .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
         .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
         .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
-        .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
+        .flag("comparison", &FigureOptions::comparison,
+              "each metric against each sweep axis, a 95% CI band per strategy")
         .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
         .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
         .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
@@ -508,8 +511,8 @@ void normalize(ExperimentConfig& cfg) {
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
 }
 
-ExperimentConfig parse_experiment(const std::string& text, const std::string& file,
-                                  const Registry& reg, const Overrides& ov) {
+ExperimentConfig parse_experiment(const std::string& text, const std::string& file, const Registry& reg,
+                                  const Overrides& ov) {
   const Where root{file, ""};
   const Tree doc = parse_yaml(text, file);
   if (!doc.defined() || doc.is_null()) root.fail(Mark{}, "the file is empty");
@@ -554,7 +557,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
     }
   }
   if (const Tree* rd = find_entry(e, "render")) {
-    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->mark(), cfg.render, "render");
+    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->mark(), cfg.render,
+                          "render");
     cfg.render.enabled = true;
   }
   if (const Tree* st = find_entry(e, "stop")) {
@@ -603,8 +607,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
         if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
         list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
       }
-      build_points(vname, vdesc, e, doc.mark(), overlay_scenario(base, patch), item.mark(), wi.child("scenario"),
-                   list, reg, cfg);
+      build_points(vname, vdesc, e, doc.mark(), overlay_scenario(base, patch), item.mark(), wi.child("scenario"), list,
+                   reg, cfg);
     }
   }
   for (const auto& a : strategy_axes)
@@ -619,15 +623,16 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
       if (!found) {
         std::vector<std::string> labels;
         for (const auto& s : p.strategies) labels.push_back(s.label);
-        root.child("baseline").fail(*find_entry(e, "baseline"),
-                                    fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}", cfg.baseline,
-                                                p.variant, join_names(labels)));
+        root.child("baseline")
+            .fail(*find_entry(e, "baseline"), fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}",
+                                                          cfg.baseline, p.variant, join_names(labels)));
       }
     }
   }
   if (cfg.stop.enabled && cfg.stop.max_trials < cfg.trials)
-    root.child("stop").child("max_trials").fail(*find_entry(e, "stop"),
-                                                 fmt::format("must be >= trials ({})", cfg.trials));
+    root.child("stop")
+        .child("max_trials")
+        .fail(*find_entry(e, "stop"), fmt::format("must be >= trials ({})", cfg.trials));
   normalize(cfg);
   return cfg;
 }

@@ -11,17 +11,17 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "framework/hardware/device.hpp"
-#include "framework/loop/plant.hpp"
-#include "framework/hardware/polarimeter.hpp"
 #include "framework/config/registry.hpp"
-#include "framework/config/tree_json.hpp"
 #include "framework/config/sweep.hpp"
+#include "framework/config/tree_json.hpp"
+#include "framework/hardware/device.hpp"
+#include "framework/hardware/polarimeter.hpp"
+#include "framework/loop/plant.hpp"
 
 namespace poltrack {
 
@@ -35,8 +35,8 @@ struct CalibrationOptions {
 
 struct DeviceOptions {
   std::vector<StageParams> stages{StageParams{}};
-  double v_limit = 70.0;         // V
-  std::vector<double> initial;   // V, 2 per stage (Va, Vc); empty = all zero
+  double v_limit = 70.0;        // V
+  std::vector<double> initial;  // V, 2 per stage (Va, Vc); empty = all zero
 };
 
 struct ScenarioSpec {
@@ -88,21 +88,21 @@ struct StopRule {
 // Figures `poltrack run` draws at the end from the results folder (render/),
 // as `poltrack render` would. Not part of the configuration's identity.
 struct FigureOptions {
-  bool enabled = false;        // a `render:` section is present
-  bool sphere = true;          // one Poincaré sphere per traced trial
-  bool timeseries = true;      // the paper's time-series figure per traced trial
-  std::int64_t size = 800;     // pixels
-  double azimuth = 35.0;       // deg
-  double elevation = 25.0;     // deg
-  double point_size = 4.0;     // pixels
-  std::int64_t samples = 4;    // supersampling per axis
-  bool comparison = true;      // a metric against each sweep axis, 95% CI bands, per strategy
+  bool enabled = false;      // a `render:` section is present
+  bool sphere = true;        // one Poincaré sphere per traced trial
+  bool timeseries = true;    // the paper's time-series figure per traced trial
+  std::int64_t size = 800;   // pixels
+  double azimuth = 35.0;     // deg
+  double elevation = 25.0;   // deg
+  double point_size = 4.0;   // pixels
+  std::int64_t samples = 4;  // supersampling per axis
+  bool comparison = true;    // a metric against each sweep axis, 95% CI bands, per strategy
   std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
-  bool ecdf = true;            // ECDF of periods-to-recover after target changes, per point
-  bool animation = false;      // an MP4 of each traced trial on the sphere (needs ffmpeg)
-  std::int64_t frames = 300;   // of each animation
-  std::int64_t fps = 30;       // frames per second
-  std::int64_t trail = 0;      // periods of trajectory shown behind the current one; 0 = all
+  bool ecdf = true;           // ECDF of periods-to-recover after target changes, per point
+  bool animation = false;     // an MP4 of each traced trial on the sphere (needs ffmpeg)
+  std::int64_t frames = 300;  // of each animation
+  std::int64_t fps = 30;      // frames per second
+  std::int64_t trail = 0;     // periods of trajectory shown behind the current one; 0 = all
   std::string validate() const;
 };
 
@@ -142,12 +142,11 @@ struct Overrides {
   std::optional<std::uint64_t> seed;
 };
 
-ExperimentConfig load_experiment(const std::string& path, const Registry& registry,
-                                 const Overrides& overrides = {});
+ExperimentConfig load_experiment(const std::string& path, const Registry& registry, const Overrides& overrides = {});
 
 // The same from YAML text; `file` names it in messages.
-ExperimentConfig parse_experiment(const std::string& yaml_text, const std::string& file,
-                                  const Registry& registry, const Overrides& overrides = {});
+ExperimentConfig parse_experiment(const std::string& yaml_text, const std::string& file, const Registry& registry,
+                                  const Overrides& overrides = {});
 
 // Builds the normalized JSON and hash of cfg (done by the loaders).
 void normalize(ExperimentConfig& cfg);

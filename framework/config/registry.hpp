@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/loop/plant.hpp"
 #include "framework/config/schema.hpp"
+#include "framework/loop/plant.hpp"
 #include "framework/loop/strategy.hpp"
 
 namespace poltrack {
@@ -22,8 +22,8 @@ namespace poltrack {
 template <class Product>
 struct Built {
   std::function<std::unique_ptr<Product>(const TrialContext&)> make;
-  Tree params;            // normalized parameters, for manifests
-  bool oracle = false;    // reads true state (oracle strategy or oracle gradient)
+  Tree params;                           // normalized parameters, for manifests
+  bool oracle = false;                   // reads true state (oracle strategy or oracle gradient)
   std::vector<PropertyInfo> properties;  // what the product reports per trial
 };
 
@@ -46,16 +46,13 @@ Plugin<Product> make_plugin(std::string name, std::string doc, Schema<Opt> schem
   p.name = name;
   p.doc = std::move(doc);
   p.params = schema.describe();
-  p.build = [schema, maker, oracle_of, name](const Entries& e, const Where& w,
-                                             const Mark& at) {
+  p.build = [schema, maker, oracle_of, name](const Entries& e, const Where& w, const Mark& at) {
     Opt opt{};
     schema.apply(e, w, at, opt, "'" + name + "'");
     Built<Product> b;
     b.params = schema.to_tree(opt);
     b.oracle = oracle_of ? oracle_of(opt) : false;
-    b.make = [opt, maker](const TrialContext& ctx) -> std::unique_ptr<Product> {
-      return maker(opt, ctx);
-    };
+    b.make = [opt, maker](const TrialContext& ctx) -> std::unique_ptr<Product> { return maker(opt, ctx); };
     return b;
   };
   return p;
@@ -97,8 +94,7 @@ class PluginRegistry {
     if (it == plugins_.end()) {
       const std::string near = closest_name(name, names());
       w.fail(at, fmt::format("unknown {} '{}'{}; valid: {}", kind_, name,
-                             near.empty() ? "" : " (did you mean '" + near + "'?)",
-                             join_names(names())));
+                             near.empty() ? "" : " (did you mean '" + near + "'?)", join_names(names())));
     }
     return it->second;
   }

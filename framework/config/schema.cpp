@@ -18,8 +18,8 @@ Entries entries_of(const Tree& map, const Where& where) {
     if (k.is_scalar()) {
       const auto [it, fresh] = first.emplace(k.text(), i);
       if (!fresh)
-        where.child(k.text())
-            .fail(k, fmt::format("the key is given twice (first at line {})", map.key(it->second).mark().line + 1));
+        where.child(k.text()).fail(
+            k, fmt::format("the key is given twice (first at line {})", map.key(it->second).mark().line + 1));
     }
     out.push_back({k, map[i], 0});
   }
@@ -40,14 +40,24 @@ std::string check_value(const ParamInfo& p, const std::string& text) {
   const Where w{"", ""};
   try {
     switch (p.kind) {
-      case K::number: parse_number(v, w, p.range); break;
-      case K::integer: parse_integer(v, w, p.range); break;
-      case K::flag: parse_flag(v, w); break;
+      case K::number:
+        parse_number(v, w, p.range);
+        break;
+      case K::integer:
+        parse_integer(v, w, p.range);
+        break;
+      case K::flag:
+        parse_flag(v, w);
+        break;
       case K::choice:
-      case K::choices: parse_choice(v, w, p.choices); break;
-      case K::text: break;
+      case K::choices:
+        parse_choice(v, w, p.choices);
+        break;
+      case K::text:
+        break;
       case K::sop:
-      case K::sops: return "an SOP cannot be given on the command line";
+      case K::sops:
+        return "an SOP cannot be given on the command line";
     }
   } catch (const InputError& e) {
     // Where{"", ""} puts ": " before the message.
@@ -87,8 +97,7 @@ std::int64_t parse_integer(const Tree& node, const Where& w, const Range& r) {
   Mark at;
   const Tree n = resolve(node, w, "an integer", at);
   double x;
-  if (!scalar_to_double(n.scalar(), x) || !std::isfinite(x) || x != std::floor(x) ||
-      std::abs(x) > 9.007199254740992e15)
+  if (!scalar_to_double(n.scalar(), x) || !std::isfinite(x) || x != std::floor(x) || std::abs(x) > 9.007199254740992e15)
     w.fail(at, fmt::format("expected an integer, got '{}'", n.text()));
   if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
   return static_cast<std::int64_t>(x);
@@ -138,8 +147,7 @@ std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r)
   return out;
 }
 
-void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w,
-                std::string_view what) {
+void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w, std::string_view what) {
   for (std::size_t i = 0; i < e.size(); ++i) {
     const Tree& k = e[i].first;
     if (!k.is_scalar()) w.fail(k, "keys must be plain names");
@@ -148,8 +156,7 @@ void check_keys(const Entries& e, const std::vector<std::string>& known, const W
       if (known.empty()) w.child(name).fail(k, fmt::format("unknown key: {} takes no parameters", what));
       const std::string near = closest_name(name, known);
       w.child(name).fail(k, fmt::format("unknown key in {}{}; valid keys: {}", what,
-                                        near.empty() ? "" : " (did you mean '" + near + "'?)",
-                                        join_names(known)));
+                                        near.empty() ? "" : " (did you mean '" + near + "'?)", join_names(known)));
     }
   }
 }

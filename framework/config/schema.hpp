@@ -69,9 +69,7 @@ struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
-  bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
+  bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   std::string describe() const {
     std::string s;
     if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", lo);
@@ -98,8 +96,8 @@ struct ParamInfo {
   std::vector<std::string> choices;  // choice and choices
   bool alias = false;                // another spelling (unit) of an earlier option
   bool required = false;
-  bool default_flag = false;         // a flag's default
-  std::string cli;                   // its command-line name when not its own (e.g. metric for metrics)
+  bool default_flag = false;  // a flag's default
+  std::string cli;            // its command-line name when not its own (e.g. metric for metrics)
 };
 
 // Checks one value given as text (a command-line argument) as the schema would
@@ -116,14 +114,13 @@ Stokes parse_sop(const Tree& n, const Where& w);
 std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r);
 
 // Rejects keys outside `known` with a "did you mean".
-void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w,
-                std::string_view what);
+void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w, std::string_view what);
 
 template <class Opt>
 class Schema {
  public:
-  using Member = std::variant<double Opt::*, std::int64_t Opt::*, bool Opt::*, std::string Opt::*,
-                              Stokes Opt::*, std::vector<Stokes> Opt::*, std::vector<std::string> Opt::*>;
+  using Member = std::variant<double Opt::*, std::int64_t Opt::*, bool Opt::*, std::string Opt::*, Stokes Opt::*,
+                              std::vector<Stokes> Opt::*, std::vector<std::string> Opt::*>;
   struct Field {
     std::string name;
     Member member;
@@ -134,34 +131,31 @@ class Schema {
     double scale = 1.0;  // value in the struct = value in the config * scale
     bool alias = false;  // another spelling (unit) of an earlier field; not written back
     bool required = false;
-    std::string cli;     // command-line name, when not `name`
+    std::string cli;  // command-line name, when not `name`
 
     Field(std::string n, Member m, std::string u, std::string d, Range r = any_finite())
         : name(std::move(n)), member(m), unit(std::move(u)), doc(std::move(d)), range(r) {}
   };
 
-  Schema& number(std::string name, double Opt::*m, std::string unit, std::string doc,
-                 Range r = any_finite()) {
+  Schema& number(std::string name, double Opt::*m, std::string unit, std::string doc, Range r = any_finite()) {
     return add({std::move(name), m, std::move(unit), std::move(doc), r});
   }
   // The same member in another unit: config value * scale is stored; the range is
   // stated in the alias's own unit.
-  Schema& number_alias(std::string name, double Opt::*m, std::string unit, double scale,
-                       std::string doc, Range r = any_finite()) {
+  Schema& number_alias(std::string name, double Opt::*m, std::string unit, double scale, std::string doc,
+                       Range r = any_finite()) {
     Field f{std::move(name), m, std::move(unit), std::move(doc), r};
     f.scale = scale;
     f.alias = true;
     return add(std::move(f));
   }
-  Schema& integer(std::string name, std::int64_t Opt::*m, std::string unit, std::string doc,
-                  Range r = any_finite()) {
+  Schema& integer(std::string name, std::int64_t Opt::*m, std::string unit, std::string doc, Range r = any_finite()) {
     return add({std::move(name), m, std::move(unit), std::move(doc), r});
   }
   Schema& flag(std::string name, bool Opt::*m, std::string doc) {
     return add({std::move(name), m, "", std::move(doc)});
   }
-  Schema& choice(std::string name, std::string Opt::*m, std::vector<std::string> choices,
-                 std::string doc) {
+  Schema& choice(std::string name, std::string Opt::*m, std::vector<std::string> choices, std::string doc) {
     Field f{std::move(name), m, "", std::move(doc)};
     f.choices = std::move(choices);
     return add(std::move(f));
@@ -203,8 +197,8 @@ class Schema {
   // Applies every entry to `opt`; `what` names the section in messages. With
   // `partial` (values that overlay a complete section, e.g. from the command line)
   // required keys may be missing.
-  void apply(const Entries& entries, const Where& where, const Mark& section, Opt& opt,
-             std::string_view what, const std::vector<std::string>& also_known = {}, bool partial = false) const {
+  void apply(const Entries& entries, const Where& where, const Mark& section, Opt& opt, std::string_view what,
+             const std::vector<std::string>& also_known = {}, bool partial = false) const {
     std::vector<std::string> known = names();
     for (const auto& k : also_known)
       if (std::find(known.begin(), known.end(), k) == known.end()) known.push_back(k);
@@ -251,8 +245,9 @@ class Schema {
       if (const bool* b = std::get_if<bool>(&default_value.scalar()); b && p.kind == ParamInfo::Kind::flag)
         p.default_flag = *b;
       if (!f.choices.empty())
-        p.type = (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +
-                 join_names(f.choices);
+        p.type =
+            (std::holds_alternative<std::vector<std::string> Opt::*>(f.member) ? "list, each one of " : "one of ") +
+            join_names(f.choices);
       if (f.range.describe() != "finite" && (p.type == "number" || p.type == "integer"))
         p.type += ", " + f.range.describe();
       out.push_back(std::move(p));
@@ -284,13 +279,20 @@ class Schema {
     return std::visit(
         [&f](auto m) -> K {
           using T = std::remove_reference_t<decltype(std::declval<Opt>().*m)>;
-          if constexpr (std::is_same_v<T, double>) return K::number;
-          else if constexpr (std::is_same_v<T, std::int64_t>) return K::integer;
-          else if constexpr (std::is_same_v<T, bool>) return K::flag;
-          else if constexpr (std::is_same_v<T, std::string>) return f.choices.empty() ? K::text : K::choice;
-          else if constexpr (std::is_same_v<T, Stokes>) return K::sop;
-          else if constexpr (std::is_same_v<T, std::vector<std::string>>) return K::choices;
-          else return K::sops;
+          if constexpr (std::is_same_v<T, double>)
+            return K::number;
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            return K::integer;
+          else if constexpr (std::is_same_v<T, bool>)
+            return K::flag;
+          else if constexpr (std::is_same_v<T, std::string>)
+            return f.choices.empty() ? K::text : K::choice;
+          else if constexpr (std::is_same_v<T, Stokes>)
+            return K::sop;
+          else if constexpr (std::is_same_v<T, std::vector<std::string>>)
+            return K::choices;
+          else
+            return K::sops;
         },
         f.member);
   }
@@ -299,13 +301,20 @@ class Schema {
     return std::visit(
         [](auto m) -> std::string {
           using T = std::remove_reference_t<decltype(std::declval<Opt>().*m)>;
-          if constexpr (std::is_same_v<T, double>) return "number";
-          else if constexpr (std::is_same_v<T, std::int64_t>) return "integer";
-          else if constexpr (std::is_same_v<T, bool>) return "boolean";
-          else if constexpr (std::is_same_v<T, std::string>) return "text";
-          else if constexpr (std::is_same_v<T, Stokes>) return "SOP [s1, s2, s3]";
-          else if constexpr (std::is_same_v<T, std::vector<std::string>>) return "list of names";
-          else return "list of SOPs";
+          if constexpr (std::is_same_v<T, double>)
+            return "number";
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            return "integer";
+          else if constexpr (std::is_same_v<T, bool>)
+            return "boolean";
+          else if constexpr (std::is_same_v<T, std::string>)
+            return "text";
+          else if constexpr (std::is_same_v<T, Stokes>)
+            return "SOP [s1, s2, s3]";
+          else if constexpr (std::is_same_v<T, std::vector<std::string>>)
+            return "list of names";
+          else
+            return "list of SOPs";
         },
         f.member);
   }
@@ -315,7 +324,8 @@ class Schema {
         [&o](auto m) -> Tree {
           const auto& x = o.*m;
           using T = std::decay_t<decltype(x)>;
-          if constexpr (std::is_same_v<T, Stokes>) return sop_tree(x);
+          if constexpr (std::is_same_v<T, Stokes>)
+            return sop_tree(x);
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
             Tree a = Tree::sequence();
             for (const auto& s : x) a.push_back(sop_tree(s));
@@ -324,10 +334,14 @@ class Schema {
             Tree a = Tree::sequence();
             for (const auto& s : x) a.push_back(Tree::text(s));
             return a;
-          } else if constexpr (std::is_same_v<T, double>) return Tree::number(x);
-          else if constexpr (std::is_same_v<T, std::int64_t>) return Tree::integer(x);
-          else if constexpr (std::is_same_v<T, bool>) return Tree::flag(x);
-          else return Tree::text(x);
+          } else if constexpr (std::is_same_v<T, double>)
+            return Tree::number(x);
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            return Tree::integer(x);
+          else if constexpr (std::is_same_v<T, bool>)
+            return Tree::flag(x);
+          else
+            return Tree::text(x);
         },
         f.member);
   }
@@ -337,10 +351,14 @@ class Schema {
         [&](auto m) {
           auto& x = o.*m;
           using T = std::decay_t<decltype(x)>;
-          if constexpr (std::is_same_v<T, double>) x = parse_number(v, w, f.range) * f.scale;
-          else if constexpr (std::is_same_v<T, std::int64_t>) x = parse_integer(v, w, f.range);
-          else if constexpr (std::is_same_v<T, bool>) x = parse_flag(v, w);
-          else if constexpr (std::is_same_v<T, Stokes>) x = parse_sop(v, w);
+          if constexpr (std::is_same_v<T, double>)
+            x = parse_number(v, w, f.range) * f.scale;
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            x = parse_integer(v, w, f.range);
+          else if constexpr (std::is_same_v<T, bool>)
+            x = parse_flag(v, w);
+          else if constexpr (std::is_same_v<T, Stokes>)
+            x = parse_sop(v, w);
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
             if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
             x.clear();
@@ -361,7 +379,8 @@ class Schema {
         },
         f.member);
     // An axis's unit, for outputs (after parsing: discovery creates the axis).
-    if (w.sweep && (std::holds_alternative<double Opt::*>(f.member) || std::holds_alternative<std::int64_t Opt::*>(f.member)))
+    if (w.sweep &&
+        (std::holds_alternative<double Opt::*>(f.member) || std::holds_alternative<std::int64_t Opt::*>(f.member)))
       w.sweep->note_unit(w.path, f.unit);
   }
 

@@ -46,8 +46,7 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
     scale = parse_text(*s, plain.child("scale"));
     if (scale != "linear" && scale != "log")
       plain.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
-    if (scale == "log" && !(from > 0 && to > 0))
-      plain.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
+    if (scale == "log" && !(from > 0 && to > 0)) plain.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
   }
   a.scale = scale;
   for (std::int64_t i = 0; i < steps; ++i) {

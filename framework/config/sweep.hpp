@@ -8,7 +8,6 @@
 // every value of every axis is parsed and validated by the ordinary parsers.
 #pragma once
 
-
 #include <cstddef>
 #include <map>
 #include <string>
@@ -19,12 +18,12 @@
 namespace poltrack {
 
 struct SweepAxis {
-  std::string path;                 // key path of the swept value in the file
-  std::vector<Tree> values;   // one scalar node per value
-  std::vector<std::string> texts;   // the values as written in outputs
-  Mark mark;                  // where the list or range is
-  std::string scale = "list";       // "list", or a range's "linear" or "log"
-  std::string unit;                 // of the swept parameter, from its schema ("" if none)
+  std::string path;                // key path of the swept value in the file
+  std::vector<Tree> values;        // one scalar node per value
+  std::vector<std::string> texts;  // the values as written in outputs
+  Mark mark;                       // where the list or range is
+  std::string scale = "list";      // "list", or a range's "linear" or "log"
+  std::string unit;                // of the swept parameter, from its schema ("" if none)
 };
 
 class SweepContext {

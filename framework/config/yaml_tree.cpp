@@ -62,7 +62,8 @@ Tree parse_yaml(const std::string& text, const std::string& file) {
     root.fail(mark_of(e.mark), "not valid YAML: " + e.msg);
   }
   if (docs.size() > 1)
-    root.fail(mark_of(docs[1].Mark()), fmt::format("the file holds {} YAML documents; a configuration is one", docs.size()));
+    root.fail(mark_of(docs[1].Mark()),
+              fmt::format("the file holds {} YAML documents; a configuration is one", docs.size()));
   if (docs.empty()) return Tree{};
   return Converter(file).convert(docs.front());
 }

@@ -78,8 +78,8 @@ class RandomStream {
  private:
   void refill() {
     using Philox = r123::Philox4x32;
-    const Philox::ctr_type ctr = {{static_cast<std::uint32_t>(counter_),
-                                   static_cast<std::uint32_t>(counter_ >> 32), word2_, word3_}};
+    const Philox::ctr_type ctr = {
+        {static_cast<std::uint32_t>(counter_), static_cast<std::uint32_t>(counter_ >> 32), word2_, word3_}};
     block_ = Philox()(ctr, key_);
     ++counter_;
     used_ = 0;

@@ -8,9 +8,7 @@ double EquatorialRotation::alpha() const { return std::atan2(axis.y(), axis.x())
 
 double EquatorialRotation::delta() const { return theta / (2.0 * std::numbers::pi); }
 
-Eigen::Quaterniond EquatorialRotation::rotation() const {
-  return rotation_from_vector(theta * axis);
-}
+Eigen::Quaterniond EquatorialRotation::rotation() const { return rotation_from_vector(theta * axis); }
 
 EquatorialRotation equatorial_rotation(const Stokes& from, const Stokes& to) {
   const Eigen::Vector3d d = to - from;

@@ -13,9 +13,7 @@ namespace poltrack {
 
 using Stokes = Eigen::Vector3d;
 
-inline bool all_finite(const Stokes& s) {
-  return std::isfinite(s.x()) && std::isfinite(s.y()) && std::isfinite(s.z());
-}
+inline bool all_finite(const Stokes& s) { return std::isfinite(s.x()) && std::isfinite(s.y()) && std::isfinite(s.z()); }
 
 // Normalizes s onto the sphere. A reading that cannot name a direction (zero,
 // subnormal or non-finite) has no defined SOP; the caller gets `fallback` and

@@ -19,8 +19,7 @@ namespace poltrack {
 namespace fs = std::filesystem;
 
 void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
-                const std::function<bool(const TrialKey&)>& trace,
-                const std::function<void(TrialResult&&)>& sink) {
+                const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink) {
   if (keys.empty()) return;
   const int n = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
@@ -28,18 +27,17 @@ void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, 
     std::size_t next = 0;
     tbb::parallel_pipeline(
         static_cast<std::size_t>(4 * n),
-        tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
-                                         [&](tbb::flow_control& fc) -> TrialKey {
-                                           if (next == keys.size()) {
-                                             fc.stop();
-                                             return {};
-                                           }
-                                           return keys[next++];
-                                         }) &
-            tbb::make_filter<TrialKey, TrialResult>(
-                tbb::filter_mode::parallel, [&](const TrialKey& k) { return run_trial(cfg, k, trace(k)); }) &
-            tbb::make_filter<TrialResult, void>(tbb::filter_mode::serial_out_of_order,
-                                                [&](TrialResult r) { sink(std::move(r)); }));
+        tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> TrialKey {
+          if (next == keys.size()) {
+            fc.stop();
+            return {};
+          }
+          return keys[next++];
+        }) & tbb::make_filter<TrialKey, TrialResult>(tbb::filter_mode::parallel, [&](const TrialKey& k) {
+          return run_trial(cfg, k, trace(k));
+        }) & tbb::make_filter<TrialResult, void>(tbb::filter_mode::serial_out_of_order, [&](TrialResult r) {
+          sink(std::move(r));
+        }));
   });
 }
 
@@ -77,8 +75,8 @@ bool needs_more(const ExperimentConfig& cfg, const StopOutcome& o, std::int64_t 
 
 }  // namespace
 
-RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir,
-                         const EngineOptions& opt, std::ostream& progress_out) {
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
+                         std::ostream& progress_out) {
   const auto t0 = std::chrono::steady_clock::now();
   RunReport report;
   const auto npoints = static_cast<std::int32_t>(cfg.points.size());
@@ -94,10 +92,13 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     std::int64_t reused = 0;
     for (std::int32_t p = 0; p < npoints; ++p) {
       if (settled[static_cast<std::size_t>(p)]) continue;
-      for (const TrialKey& k : trials_of(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)])) {
+      for (const TrialKey& k :
+           trials_of(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)])) {
         ++planned;
-        if (!store.has(k) || trace_missing(k)) keys.push_back(k);
-        else ++reused;
+        if (!store.has(k) || trace_missing(k))
+          keys.push_back(k);
+        else
+          ++reused;
       }
       have[static_cast<std::size_t>(p)] = want[static_cast<std::size_t>(p)];
     }
@@ -107,26 +108,24 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
 
     std::vector<TrialResult> pending;
     auto last_commit = std::chrono::steady_clock::now();
-    run_trials(
-        cfg, keys, opt.threads, trace_missing,
-        [&](TrialResult&& r) {
-          if (!r.trace.empty()) {
-            const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
-            const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
-            write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s, oracle));
-            r.trace.clear();
-            r.trace.shrink_to_fit();
-          }
-          if (!store.has(r.key)) pending.push_back(std::move(r));
-          ++report.computed;
-          bar.add(1);
-          const auto now = std::chrono::steady_clock::now();
-          if (std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
-            store.commit(pending);
-            pending.clear();
-            last_commit = now;
-          }
-        });
+    run_trials(cfg, keys, opt.threads, trace_missing, [&](TrialResult&& r) {
+      if (!r.trace.empty()) {
+        const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
+        const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
+        write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s, oracle));
+        r.trace.clear();
+        r.trace.shrink_to_fit();
+      }
+      if (!store.has(r.key)) pending.push_back(std::move(r));
+      ++report.computed;
+      bar.add(1);
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
+        store.commit(pending);
+        pending.clear();
+        last_commit = now;
+      }
+    });
     store.commit(pending);
 
     bool more = false;
@@ -140,7 +139,8 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
       const StopOutcome o = stop_outcome(cfg, store, p, want[static_cast<std::size_t>(p)]);
       report.stop[static_cast<std::size_t>(p)] = o;
       if (needs_more(cfg, o, want[static_cast<std::size_t>(p)])) {
-        want[static_cast<std::size_t>(p)] = std::min(cfg.stop.max_trials, want[static_cast<std::size_t>(p)] + cfg.stop.batch);
+        want[static_cast<std::size_t>(p)] =
+            std::min(cfg.stop.max_trials, want[static_cast<std::size_t>(p)] + cfg.stop.batch);
         more = true;
       } else {
         s = true;

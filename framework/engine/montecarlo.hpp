@@ -28,22 +28,21 @@ struct EngineOptions {
 // on one thread at a time, in completion order. `trace(key)` says whether to
 // keep the trial's per-period trace. Exceptions from trials propagate.
 void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
-                const std::function<bool(const TrialKey&)>& trace,
-                const std::function<void(TrialResult&&)>& sink);
+                const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink);
 
 // How the stopping rule ended at one sweep point.
 struct StopOutcome {
-  bool capped = false;          // max_trials reached with a half-width still above the target
-  double widest_half_width = 0; // the largest 95% CI half-width of the rule's metric over strategies
+  bool capped = false;                 // max_trials reached with a half-width still above the target
+  double widest_half_width = 0;        // the largest 95% CI half-width of the rule's metric over strategies
   std::int32_t limiting_strategy = 0;  // the strategy with that half-width
 };
 
 struct RunReport {
-  std::int64_t computed = 0;  // trials run now
-  std::int64_t reused = 0;    // trials found in the store
-  double seconds = 0.0;       // wall time
+  std::int64_t computed = 0;         // trials run now
+  std::int64_t reused = 0;           // trials found in the store
+  double seconds = 0.0;              // wall time
   std::vector<std::int64_t> trials;  // trials per strategy at each point, as decided
-  std::vector<StopOutcome> stop;      // per point, when the configuration has a stopping rule
+  std::vector<StopOutcome> stop;     // per point, when the configuration has a stopping rule
 };
 
 RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const std::filesystem::path& dir,

@@ -91,15 +91,15 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
     throw PlantError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant, spec.label,
                                  key.trial, e.what()));
   } catch (const StrategyError& e) {
-    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant,
-                                    spec.label, key.trial, e.what()));
+    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant, spec.label,
+                                    key.trial, e.what()));
   }
   const auto t1 = std::chrono::steady_clock::now();
   if (!env.done())
-    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: the strategy returned "
-                                    "after {} of {} periods",
-                                    key.point, point.variant, spec.label, key.trial, env.period(),
-                                    point.clock.periods));
+    throw StrategyError(
+        fmt::format("point {} ({}), strategy '{}', trial {}: the strategy returned "
+                    "after {} of {} periods",
+                    key.point, point.variant, spec.label, key.trial, env.period(), point.clock.periods));
   result.seconds = std::chrono::duration<double>(t1 - t0).count();
   result.metrics = env.recorder().finish();
   result.oracle_used = env.oracle_used();

@@ -20,20 +20,19 @@ namespace poltrack {
 struct TrialResult {
   TrialKey key;
   TrialMetrics metrics;
-  bool oracle_used = false;               // the strategy read true state
-  std::vector<StageParams> estimated;     // the strategy's calibrated parameters
-  ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
+  bool oracle_used = false;                     // the strategy read true state
+  std::vector<StageParams> estimated;           // the strategy's calibrated parameters
+  ErrorHistogram chord_hist, track_hist;        // chord over all / tracking periods
   RecoveryHistogram recover_0p1, recover_0p01;  // recovery times after target changes
-  std::vector<TraceRow> trace;            // when the trial is traced
+  std::vector<TraceRow> trace;                  // when the trial is traced
   // The plugins' per-trial properties, by output column (`<role>_<name>`); declared
   // ones left unset are NaN.
   std::vector<std::pair<std::string, double>> properties;
-  double seconds = 0.0;                   // wall time of the closed loop
+  double seconds = 0.0;  // wall time of the closed loop
 };
 
 // Trials [first, last) of every strategy at point p, in a fixed order.
-std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first,
-                                std::int64_t last);
+std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first, std::int64_t last);
 
 // `trace` asks for the per-period trace (otherwise none is kept).
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);
@@ -51,6 +50,5 @@ std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::i
 
 // Whether the configuration asks for this trial's trace.
 bool traced(const ExperimentConfig& cfg, const TrialKey& key);
-
 
 }  // namespace poltrack

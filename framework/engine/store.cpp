@@ -5,8 +5,8 @@
 
 #include <cstring>
 
-#include "framework/engine/revision.hpp"
 #include <limits>
+#include "framework/engine/revision.hpp"
 
 namespace poltrack {
 namespace fs = std::filesystem;
@@ -34,8 +34,10 @@ class Statement {
     return *this;
   }
   Statement& bind(int i, double v) {
-    if (std::isnan(v)) sqlite3_bind_null(st_, i);
-    else sqlite3_bind_double(st_, i, v);
+    if (std::isnan(v))
+      sqlite3_bind_null(st_, i);
+    else
+      sqlite3_bind_double(st_, i, v);
     return *this;
   }
   Statement& bind(int i, const std::string& v) {
@@ -137,26 +139,28 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
       const std::string identity = q.text(0), name = q.text(1);
       if (q.integer(2) != kSchemaVersion)
-        throw mismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
-                                        "use --force to replace it or --out for another folder",
-                                        file_.string(), q.integer(2), kSchemaVersion));
+        throw mismatch(
+            fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
+                        "use --force to replace it or --out for another folder",
+                        file_.string(), q.integer(2), kSchemaVersion));
       if (q.text(3) != git_revision())
         throw mismatch(fmt::format(
             "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
             "this build's; use --force to replace them or --out for another folder",
             file_.string(), q.text(3), git_revision()));
       if (identity != cfg.identity)
-        throw mismatch(fmt::format(
-            "{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
-            "use --force to replace them or --out for another folder",
-            file_.string(), name, identity, cfg.identity));
+        throw mismatch(
+            fmt::format("{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
+                        "use --force to replace them or --out for another folder",
+                        file_.string(), name, identity, cfg.identity));
     } else {
       create(cfg);
     }
     {
       Statement q(db_, "SELECT point, strategy, trial FROM trials");
       while (q.step())
-        finished_.insert({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)});
+        finished_.insert(
+            {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)});
     }
     for (std::size_t p = 0; p < cfg.points.size(); ++p)
       for (std::size_t s = 0; s < cfg.points[p].strategies.size(); ++s)
@@ -174,11 +178,16 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
         std::memcpy(h.counts().data(), b, n);
       };
       Cell& c = it->second;
-      if (kind == "chord") load(c.chord);
-      else if (kind == "track_chord") load(c.track);
-      else if (kind == "recover_0p1") load(c.recover_0p1);
-      else if (kind == "recover_0p01") load(c.recover_0p01);
-      else throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
+      if (kind == "chord")
+        load(c.chord);
+      else if (kind == "track_chord")
+        load(c.track);
+      else if (kind == "recover_0p1")
+        load(c.recover_0p1);
+      else if (kind == "recover_0p01")
+        load(c.recover_0p01);
+      else
+        throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
     }
   } catch (...) {
     sqlite3_close(db_);
@@ -238,7 +247,10 @@ void ResultStore::create(const ExperimentConfig& cfg) {
       nlohmann::json sa = nlohmann::json::object();
       for (const auto& a : st.axes) sa[a.axis] = a.value;
       qs.bind(1, static_cast<std::int64_t>(p)).bind(2, static_cast<std::int64_t>(s)).bind(3, st.label);
-      qs.bind(4, st.name).bind(5, std::int64_t{st.built.oracle}).bind(6, sa.dump()).bind(7, to_json(st.built.params).dump());
+      qs.bind(4, st.name)
+          .bind(5, std::int64_t{st.built.oracle})
+          .bind(6, sa.dump())
+          .bind(7, to_json(st.built.params).dump());
       qs.run();
     }
   }
@@ -313,15 +325,17 @@ std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
     out.push_back(std::move(t));
   }
   // Properties in one pass over the point's rows, matched to the ordered trials.
-  Statement qp(db_, "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
-                    "ORDER BY strategy, trial, rowid");
+  Statement qp(db_,
+               "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
+               "ORDER BY strategy, trial, rowid");
   qp.bind(1, std::int64_t{point});
   std::size_t i = 0;
   while (qp.step()) {
     const TrialKey k{point, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
     while (i < out.size() && out[i].key < k) ++i;
     if (i == out.size() || !(out[i].key == k))
-      throw StoreError(fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
+      throw StoreError(
+          fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
     out[i].properties.emplace_back(qp.text(2), qp.real(3));
   }
   return out;

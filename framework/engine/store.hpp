@@ -25,9 +25,9 @@
 
 #include "framework/config/config.hpp"
 #include "framework/core/error.hpp"
+#include "framework/engine/runner.hpp"
 #include "framework/stats/histogram.hpp"
 #include "framework/stats/recovery_histogram.hpp"
-#include "framework/engine/runner.hpp"
 
 struct sqlite3;
 

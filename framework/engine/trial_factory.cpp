@@ -3,8 +3,8 @@
 namespace poltrack {
 
 RandomStream trial_stream(const ExperimentConfig& cfg, const TrialKey& key, Purpose purpose) {
-  return RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(key.point), static_cast<std::uint32_t>(key.trial),
-                                purpose});
+  return RandomStream(
+      StreamKey{cfg.seed, static_cast<std::uint32_t>(key.point), static_cast<std::uint32_t>(key.trial), purpose});
 }
 
 std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key) {

@@ -22,8 +22,7 @@ bool Voltages::finite() const {
   return true;
 }
 
-Device::Device(std::vector<StageParams> stages, double v_limit)
-    : stages_(std::move(stages)), v_limit_(v_limit) {}
+Device::Device(std::vector<StageParams> stages, double v_limit) : stages_(std::move(stages)), v_limit_(v_limit) {}
 
 void Device::drive(int k, double alpha, double delta, Voltages& v) const {
   const StageParams& p = stage(k);

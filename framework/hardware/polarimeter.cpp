@@ -10,7 +10,7 @@ std::string PolarimeterOptions::validate() const {
 Stokes Polarimeter::read(const Stokes& s, RandomStream& rng) const {
   if (opt_.noise == 0.0) return s;
   // An orthonormal tangent basis (u, w) at s, built from the axis least aligned with s.
-  const Eigen::Vector3d a = std::abs(s.x()) < 0.6 ? Eigen::Vector3d::UnitX()
+  const Eigen::Vector3d a = std::abs(s.x()) < 0.6   ? Eigen::Vector3d::UnitX()
                             : std::abs(s.y()) < 0.6 ? Eigen::Vector3d::UnitY()
                                                     : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d u = s.cross(a).normalized();

@@ -16,8 +16,7 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   if (done()) return reading_;
   if (v.count != s_.initial_voltages.count || !v.finite())
     throw StrategyError(fmt::format("strategy emitted {} voltages at period {}",
-                                    v.count != s_.initial_voltages.count ? "the wrong number of"
-                                                                         : "non-finite",
+                                    v.count != s_.initial_voltages.count ? "the wrong number of" : "non-finite",
                                     period_ + 1));
   reading_.applied = s_.true_device.saturate(v);
   const std::int64_t k = ++period_;
@@ -32,8 +31,8 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   s_in_ = s_in;
   auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
   if (check && (!unit(s_in_) || !unit(target_)))
-    throw PlantError(fmt::format("the {} is not a unit Stokes vector at period {}",
-                                 unit(s_in_) ? "target" : "input SOP", k));
+    throw PlantError(
+        fmt::format("the {} is not a unit Stokes vector at period {}", unit(s_in_) ? "target" : "input SOP", k));
   s_out_ = s_.true_device.apply(reading_.applied, s_in_);
   reading_.sop = s_.polarimeter.read(s_out_, s_.polarimeter_rng);
   reading_.target = target_;

@@ -16,11 +16,11 @@
 
 #include <memory>
 
-#include "framework/loop/plant.hpp"
-#include "framework/loop/strategy.hpp"
 #include "framework/hardware/polarimeter.hpp"
+#include "framework/loop/plant.hpp"
 #include "framework/loop/port.hpp"
 #include "framework/loop/recorder.hpp"
+#include "framework/loop/strategy.hpp"
 
 namespace poltrack {
 

@@ -15,8 +15,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "framework/hardware/device.hpp"
 #include "framework/core/stokes.hpp"
+#include "framework/hardware/device.hpp"
 
 namespace poltrack {
 
@@ -34,7 +34,7 @@ struct Reading {
 
 // True quantities, for oracle strategies and oracle gradients only.
 struct OracleView {
-  const Stokes* s_in = nullptr;  // the controller's true input SOP now
+  const Stokes* s_in = nullptr;    // the controller's true input SOP now
   const Device* device = nullptr;  // the true device
 };
 

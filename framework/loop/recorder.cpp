@@ -30,9 +30,7 @@ void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angl
   hist.quantiles(ps, 3, qs);
   for (int i = 0; i < 5; ++i) {
     double c = kNaN;
-    if (n > 0) c = i == 0 ? sum / static_cast<double>(n)
-                   : i == 4 ? max
-                            : std::clamp(qs[i - 1], min, max);
+    if (n > 0) c = i == 0 ? sum / static_cast<double>(n) : i == 4 ? max : std::clamp(qs[i - 1], min, max);
     put(chord_first, i, c);
     put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c));
   }
@@ -118,8 +116,7 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
     v_min_ = std::min(v_min_, (*r.applied)[i]);
     v_max_ = std::max(v_max_, (*r.applied)[i]);
   }
-  if (tracing_)
-    trace_.push_back({period, *r.s_in, *r.s_out, *r.meas, *r.target, *r.applied, c, r.phase});
+  if (tracing_) trace_.push_back({period, *r.s_in, *r.s_out, *r.meas, *r.target, *r.applied, c, r.phase});
 }
 
 TrialMetrics Recorder::finish() {
@@ -138,14 +135,12 @@ TrialMetrics Recorder::finish() {
     m[never] = static_cast<double>(r.never);
   };
   recovery(rec_0p1_, Metric::recover_0p1_mean, Metric::recover_0p1_max, Metric::recover_0p1_never);
-  recovery(rec_0p01_, Metric::recover_0p01_mean, Metric::recover_0p01_max,
-           Metric::recover_0p01_never);
+  recovery(rec_0p01_, Metric::recover_0p01_mean, Metric::recover_0p01_max, Metric::recover_0p01_never);
   m[Metric::rotation_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::rotation)]);
   m[Metric::sgd_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::sgd)]);
   m[Metric::probe_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::probe)]);
   m[Metric::hold_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::hold)]);
-  m[Metric::calibration_periods] =
-      static_cast<double>(phase_count_[static_cast<int>(Phase::calibration)]);
+  m[Metric::calibration_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::calibration)]);
   m[Metric::v_min] = n > 0 ? v_min_ : kNaN;
   m[Metric::v_max] = n > 0 ? v_max_ : kNaN;
   return m;

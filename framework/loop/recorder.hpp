@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "framework/core/stokes.hpp"
 #include "framework/hardware/device.hpp"
-#include "framework/stats/histogram.hpp"
-#include "framework/stats/recovery_histogram.hpp"
 #include "framework/loop/metrics.hpp"
 #include "framework/loop/port.hpp"
-#include "framework/core/stokes.hpp"
+#include "framework/stats/histogram.hpp"
+#include "framework/stats/recovery_histogram.hpp"
 
 namespace poltrack {
 

@@ -19,9 +19,9 @@ struct TrialClock {
 };
 
 struct TrialContext {
-  int stages = 1;                  // device stages in series
-  TrialClock clock;                // the loop period and the trial's length
-  RandomStream rng;                // this plugin's stream of the trial
+  int stages = 1;                   // device stages in series
+  TrialClock clock;                 // the loop period and the trial's length
+  RandomStream rng;                 // this plugin's stream of the trial
   Stokes start_sop{0.0, 0.0, 1.0};  // the controller's input SOP before period 1
 };
 

@@ -2,18 +2,18 @@
 
 #include "framework/engine/revision.hpp"
 
-#include <CLI/Version.hpp>
-#include <Eigen/Core>
-#include <boost/version.hpp>
 #include <fmt/format.h>
 #include <oneapi/tbb/version.h>
 #include <sqlite3.h>
 #include <unistd.h>
+#include <CLI/Version.hpp>
+#include <Eigen/Core>
+#include <boost/version.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <fstream>
 #include <thread>
-#include <ctime>
 
 namespace poltrack {
 namespace fs = std::filesystem;
@@ -92,7 +92,8 @@ void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const Result
     for (std::int32_t s = 0; s < static_cast<std::int32_t>(pt.strategies.size()); ++s) {
       const StrategySpec& st = pt.strategies[static_cast<std::size_t>(s)];
       bool oracle = st.built.oracle;
-      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows) oracle = oracle || (r.strategy == s && r.oracle);
+      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
+        oracle = oracle || (r.strategy == s && r.oracle);
       const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
       write_ecdf(out, head, "0.1", store.recovery(p, s, false));
       write_ecdf(out, head, "0.01", store.recovery(p, s, true));
@@ -148,8 +149,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["libraries"] = {
       {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
       {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
-      {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
-                                    NLOHMANN_JSON_VERSION_PATCH)},
+      {"nlohmann_json",
+       fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
       {"cli11", CLI11_VERSION},
       {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
       {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
@@ -197,8 +198,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
                       {"outcome", o.capped ? "capped" : "converged"},
                       {"metric", cfg.stop.metric},
                       {"target_half_width", cfg.stop.half_width},
-                      {"widest_half_width", std::isnan(o.widest_half_width) ? nlohmann::json(nullptr)
-                                                                            : nlohmann::json(o.widest_half_width)},
+                      {"widest_half_width",
+                       std::isnan(o.widest_half_width) ? nlohmann::json(nullptr) : nlohmann::json(o.widest_half_width)},
                       {"limiting_strategy", pt.strategies[static_cast<std::size_t>(o.limiting_strategy)].label}});
     }
     j["stop"] = stop;
@@ -244,10 +245,11 @@ class CsvRows {
   }
 
   std::string trial_row(std::int32_t p, const StoredTrial& t) const {
-    const StrategySpec& s = cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(t.key.strategy)];
-    std::string row = key_columns(cfg_, p, t.key.strategy) +
-                      fmt::format(",{},{},{},{},{}", s.label, s.name, (s.built.oracle || t.oracle_used) ? 1 : 0,
-                                  t.key.trial, cfg_.seed);
+    const StrategySpec& s =
+        cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(t.key.strategy)];
+    std::string row = key_columns(cfg_, p, t.key.strategy) + fmt::format(",{},{},{},{},{}", s.label, s.name,
+                                                                         (s.built.oracle || t.oracle_used) ? 1 : 0,
+                                                                         t.key.trial, cfg_.seed);
     for (std::size_t k = 0; k < stages_; ++k) {
       if (k >= t.estimated.size()) {
         row += ",,,,";
@@ -313,7 +315,8 @@ class CsvRows {
 };
 
 // The traces the run asked for that exist in the folder.
-void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunReport& report, std::vector<std::string>& files) {
+void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunReport& report,
+                 std::vector<std::string>& files) {
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
     const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)];
     for (const TrialKey& k : trials_of(cfg, p, 0, n))
@@ -358,8 +361,9 @@ std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {
   for (std::size_t m = 0; m < kMetricCount; ++m)
     if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) mi = &metric_info(static_cast<Metric>(m));
   const std::string unit = mi && mi->unit != "1" ? " " + std::string(mi->unit) : "";
-  std::string out = fmt::format("stopping rule: 95% CI half-width of mean {} <= {}{}, batches of {}, at most {} trials\n",
-                                cfg.stop.metric, cfg.stop.half_width, unit, cfg.stop.batch, cfg.stop.max_trials);
+  std::string out =
+      fmt::format("stopping rule: 95% CI half-width of mean {} <= {}{}, batches of {}, at most {} trials\n",
+                  cfg.stop.metric, cfg.stop.half_width, unit, cfg.stop.batch, cfg.stop.max_trials);
   for (std::size_t p = 0; p < report.stop.size(); ++p) {
     const StopOutcome& o = report.stop[p];
     const SweepPoint& pt = cfg.points[p];
@@ -397,11 +401,12 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
       if (c.strategy == r.strategy && c.metric == Metric::chord_mean)
         vs = fmt::format("{:+.3g} (p={:.2g})", c.diff.mean(), c.wilcoxon_p);
     if (r.strategy != b && vs == "(baseline)") vs = "-";
-    const bool marked = s.label == "oracle" || (s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0);
+    const bool marked =
+        s.label == "oracle" || (s.label.size() >= 8 && s.label.compare(s.label.size() - 8, 8, "[oracle]") == 0);
     const std::string label = s.label + (r.oracle && !marked ? " [oracle]" : "");
-    out += fmt::format("  {:>4}  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n", r.rank, label, width,
-                       mean(Metric::chord_mean), h, mean(Metric::track_chord_p99), mean(Metric::frac_chord_gt_0p1),
-                       mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
+    out += fmt::format("  {:>4}  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n",
+                       r.rank, label, width, mean(Metric::chord_mean), h, mean(Metric::track_chord_p99),
+                       mean(Metric::frac_chord_gt_0p1), mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
   }
   return out;
 }

@@ -1,8 +1,7 @@
 // Exports a run's outputs from the results store (docs/design.md §7): summary.csv,
 // comparison.csv, trials.csv, recovery.csv and manifest.json (traces are written by
-// the engine as trials finish, engine/traces.hpp). Every file is streamed to a temporary name and renamed into place, so
-// a reader never sees a half-written file and a failed export leaves the
-// previous file intact.
+// the engine as trials finish, engine/traces.hpp). Every file is streamed to a temporary name and renamed into place,
+// so a reader never sees a half-written file and a failed export leaves the previous file intact.
 #pragma once
 
 #include <filesystem>
@@ -10,9 +9,9 @@
 #include <vector>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/atomic_file.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/runner.hpp"
-#include "framework/engine/atomic_file.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/engine/traces.hpp"
 #include "framework/report/summary.hpp"
@@ -31,8 +30,8 @@ struct ExportResult {
   std::vector<std::string> files;  // relative paths written or kept
 };
 
-ExportResult export_results(const std::filesystem::path& dir, const ExperimentConfig& cfg,
-                            const ResultStore& store, const RunInfo& info, const RunReport& report);
+ExportResult export_results(const std::filesystem::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
+                            const RunInfo& info, const RunReport& report);
 
 // The human-readable table of one sweep point, as the CLI prints it.
 std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point);

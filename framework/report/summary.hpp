@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "framework/config/config.hpp"
-#include "framework/stats/stats.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/stats/stats.hpp"
 
 namespace poltrack {
 
@@ -22,9 +22,9 @@ struct SummaryRow {
   bool oracle = false;  // declared by the strategy's options or observed in any trial
   std::array<RunningMoments, kMetricCount> metrics;
   std::map<std::string, RunningMoments> properties;  // by column (engine/runner.hpp)
-  ErrorHistogram chord, track;  // merged over the point's trials
-  double seconds = 0.0;         // closed-loop wall time summed over trials
-  int rank = 0;                 // 1 = lowest mean chord_mean at the point (ties share a rank)
+  ErrorHistogram chord, track;                       // merged over the point's trials
+  double seconds = 0.0;                              // closed-loop wall time summed over trials
+  int rank = 0;                                      // 1 = lowest mean chord_mean at the point (ties share a rank)
   double periods_per_s(const ExperimentConfig& cfg) const;
 };
 
@@ -36,8 +36,8 @@ struct ComparisonRow {
 };
 
 struct PointSummary {
-  std::vector<SummaryRow> rows;           // one per strategy
-  std::vector<ComparisonRow> comparisons; // per non-baseline strategy and metric
+  std::vector<SummaryRow> rows;            // one per strategy
+  std::vector<ComparisonRow> comparisons;  // per non-baseline strategy and metric
 };
 
 // The baseline's strategy index at a point.

@@ -19,7 +19,7 @@ class RecoveryHistogram {
  public:
   static constexpr int kExact = 64;
   static constexpr int kPerOctave = 16;
-  static constexpr int kOctaves = 34;  // 2^6 .. 2^40 periods
+  static constexpr int kOctaves = 34;                            // 2^6 .. 2^40 periods
   static constexpr int kTimed = kExact + kPerOctave * kOctaves;  // bins with a recovery time
   static constexpr int kNever = kTimed;                          // the last bin
   static constexpr int kBins = kTimed + 1;

@@ -34,9 +34,7 @@ void RunningMoments::merge(const RunningMoments& o) {
   n_ += o.n_;
 }
 
-double RunningMoments::mean() const {
-  return n_ > 0 ? mean_ : std::numeric_limits<double>::quiet_NaN();
-}
+double RunningMoments::mean() const { return n_ > 0 ? mean_ : std::numeric_limits<double>::quiet_NaN(); }
 
 double RunningMoments::variance() const {
   return n_ > 1 ? m2_ / static_cast<double>(n_ - 1) : std::numeric_limits<double>::quiet_NaN();

@@ -44,7 +44,8 @@ SignedRankResult wilcoxon_signed_rank(const std::vector<double>& differences) {
     long reach = 0;
     for (long rk : rank2) {
       for (long s = reach; s >= 0; --s)
-        if (ways[static_cast<std::size_t>(s)] != 0.0) ways[static_cast<std::size_t>(s + rk)] += ways[static_cast<std::size_t>(s)];
+        if (ways[static_cast<std::size_t>(s)] != 0.0)
+          ways[static_cast<std::size_t>(s + rk)] += ways[static_cast<std::size_t>(s)];
       reach += rk;
     }
     const double all = std::pow(2.0, n);

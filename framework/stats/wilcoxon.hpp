@@ -11,9 +11,9 @@
 namespace poltrack {
 
 struct SignedRankResult {
-  std::size_t n = 0;   // non-zero differences used
-  double w_plus = 0;   // sum of ranks of positive differences
-  double p = 1.0;      // two-sided p-value; 1 when n = 0
+  std::size_t n = 0;  // non-zero differences used
+  double w_plus = 0;  // sum of ranks of positive differences
+  double p = 1.0;     // two-sided p-value; 1 when n = 0
   bool exact = false;
 };
 

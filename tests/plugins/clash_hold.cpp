@@ -18,8 +18,9 @@ class Idle final : public Strategy {
 }  // namespace
 
 void register_clash_hold(Registry& r) {
-  r.strategies.add(make_plugin<Strategy>("hold", "a second 'hold'", Schema<NoOptions>{},
-                                         [](const NoOptions&, const TrialContext&) { return std::make_unique<Idle>(); }));
+  r.strategies.add(
+      make_plugin<Strategy>("hold", "a second 'hold'", Schema<NoOptions>{},
+                            [](const NoOptions&, const TrialContext&) { return std::make_unique<Idle>(); }));
 }
 
 }  // namespace poltrack

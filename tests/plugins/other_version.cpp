@@ -19,8 +19,9 @@ class Idle final : public Strategy {
 }  // namespace
 
 void register_other_version(Registry& r) {
-  r.strategies.add(make_plugin<Strategy>("other_version_idle", "holds the initial voltages", Schema<NoOptions>{},
-                                         [](const NoOptions&, const TrialContext&) { return std::make_unique<Idle>(); }));
+  r.strategies.add(
+      make_plugin<Strategy>("other_version_idle", "holds the initial voltages", Schema<NoOptions>{},
+                            [](const NoOptions&, const TrialContext&) { return std::make_unique<Idle>(); }));
 }
 
 }  // namespace poltrack
