@@ -18,6 +18,7 @@ packages=(
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libplplot-dev plplot-driver-cairo
   ffmpeg
+  clang-format
 )
 
 missing=()

@@ -79,3 +79,11 @@ add_test(NAME Plugins.ExampleBuildsAndRunsAgainstTheInstall
                  "-DGENERATOR=${CMAKE_GENERATOR}" -DBUILD_TYPE=$<CONFIG>
                  -P ${CMAKE_SOURCE_DIR}/tests/plugins/example_test.cmake)
 set_tests_properties(Plugins.ExampleBuildsAndRunsAgainstTheInstall PROPERTIES TIMEOUT 300)
+
+# Every C++ file is laid out as .clang-format says.
+find_program(POLTRACK_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(POLTRACK_CLANG_FORMAT)
+  add_test(NAME Style.ClangFormat
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DCLANG_FORMAT=${POLTRACK_CLANG_FORMAT}
+                   -P ${CMAKE_SOURCE_DIR}/cmake/check_format.cmake)
+endif()
