@@ -511,130 +511,174 @@ void normalize(ExperimentConfig& cfg) {
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
 }
 
-ExperimentConfig parse_experiment(const std::string& text, const std::string& file, const Registry& reg,
-                                  const Overrides& ov) {
-  const Where root{file, ""};
-  const Tree doc = parse_yaml(text, file);
-  if (!doc.defined() || doc.is_null()) root.fail(Mark{}, "the file is empty");
-  const Entries e = entries_of(doc, root);
+namespace {
 
-  TopOptions top;
-  top_schema().apply(e, root, doc.mark(), top, "the experiment", top_level_keys());
-  ExperimentConfig cfg;
-  cfg.file = file;
-  cfg.experiment = top.experiment;
-  cfg.description = top.description;
-  cfg.seed = static_cast<std::uint64_t>(top.seed);
-  cfg.trials = top.trials;
-  cfg.baseline = top.baseline;
-  if (ov.trials || ov.seed) {
-    // Command-line values go through the same schema as the file's.
-    Tree given = Tree::mapping();
-    if (ov.trials) given.add("trials", Tree::integer(*ov.trials));
-    if (ov.seed) given.add("seed", Tree::integer(static_cast<std::int64_t>(*ov.seed)));
-    const Where cli{"the command line", ""};
-    top_schema().apply(entries_of(given, cli), cli, Mark{}, top, "the command line", {}, true);
-    cfg.trials = top.trials;
-    cfg.seed = static_cast<std::uint64_t>(top.seed);
+// The parts of one experiment file, read in the order their errors are reported.
+class ExperimentReader {
+ public:
+  ExperimentReader(const std::string& file, const Tree& doc, const Registry& reg)
+      : root_{file, ""}, doc_(doc), e_(entries_of(doc, root_)), reg_(reg) {}
+
+  ExperimentConfig read(const Overrides& ov) {
+    cfg_.file = root_.file;
+    read_top(ov);
+    read_traces();
+    read_plugins();
+    read_sections();
+    read_points();
+    check_baseline();
+    if (cfg_.stop.enabled && cfg_.stop.max_trials < cfg_.trials)
+      root_.child("stop")
+          .child("max_trials")
+          .fail(*find_entry(e_, "stop"), fmt::format("must be >= trials ({})", cfg_.trials));
+    normalize(cfg_);
+    return std::move(cfg_);
   }
 
-  if (const Tree* t = find_entry(e, "traces")) {
-    const Where wt = root.child("traces");
+ private:
+  void read_top(const Overrides& ov) {
+    TopOptions top;
+    top_schema().apply(e_, root_, doc_.mark(), top, "the experiment", top_level_keys());
+    if (ov.trials || ov.seed) {
+      // Command-line values go through the same schema as the file's.
+      Tree given = Tree::mapping();
+      if (ov.trials) given.add("trials", Tree::integer(*ov.trials));
+      if (ov.seed) given.add("seed", Tree::integer(static_cast<std::int64_t>(*ov.seed)));
+      const Where cli{"the command line", ""};
+      top_schema().apply(entries_of(given, cli), cli, Mark{}, top, "the command line", {}, true);
+    }
+    cfg_.experiment = top.experiment;
+    cfg_.description = top.description;
+    cfg_.seed = static_cast<std::uint64_t>(top.seed);
+    cfg_.trials = top.trials;
+    cfg_.baseline = top.baseline;
+  }
+
+  void read_traces() {
+    const Tree* t = find_entry(e_, "traces");
+    if (!t) return;
+    const Where wt = root_.child("traces");
     if (!t->is_sequence()) wt.fail(*t, "expected a list of trial indices");
     std::set<std::int64_t> seen;
     for (std::size_t i = 0; i < t->size(); ++i) {
       const std::int64_t k = parse_integer((*t)[i], wt.index(i), at_least(0));
-      if (seen.insert(k).second) cfg.traces.push_back(k);
+      if (seen.insert(k).second) cfg_.traces.push_back(k);
     }
   }
-  if (const Tree* pl = find_entry(e, "plugins")) {
-    // Loaded by the front end before this (app/plugins.cpp); recorded here.
-    const Where wp = root.child("plugins");
+
+  // Loaded by the front end before this (app/plugins.cpp); recorded here.
+  void read_plugins() {
+    const Tree* pl = find_entry(e_, "plugins");
+    if (!pl) return;
+    const Where wp = root_.child("plugins");
     if (!pl->is_sequence()) wp.fail(*pl, "expected a list of plugin library files (relative to this file's folder)");
     for (std::size_t i = 0; i < pl->size(); ++i) {
-      cfg.plugins.push_back(parse_text((*pl)[i], wp.index(i)));
-      if (cfg.plugins.back().empty()) wp.index(i).fail((*pl)[i], "a plugin file name must not be empty");
+      cfg_.plugins.push_back(parse_text((*pl)[i], wp.index(i)));
+      if (cfg_.plugins.back().empty()) wp.index(i).fail((*pl)[i], "a plugin file name must not be empty");
     }
   }
-  if (const Tree* rd = find_entry(e, "render")) {
-    figure_schema().apply(entries_of(*rd, root.child("render")), root.child("render"), rd->mark(), cfg.render,
-                          "render");
-    cfg.render.enabled = true;
-  }
-  if (const Tree* st = find_entry(e, "stop")) {
-    stop_schema().apply(entries_of(*st, root.child("stop")), root.child("stop"), st->mark(), cfg.stop, "stop");
-    cfg.stop.enabled = true;
+
+  void read_sections() {
+    if (const Tree* rd = find_entry(e_, "render")) {
+      figure_schema().apply(entries_of(*rd, root_.child("render")), root_.child("render"), rd->mark(), cfg_.render,
+                            "render");
+      cfg_.render.enabled = true;
+    }
+    if (const Tree* st = find_entry(e_, "stop")) {
+      stop_schema().apply(entries_of(*st, root_.child("stop")), root_.child("stop"), st->mark(), cfg_.stop, "stop");
+      cfg_.stop.enabled = true;
+    }
   }
 
-  const Tree* scen = find_entry(e, "scenario");
-  const RawScenario base = scen ? raw_scenario(*scen, root.child("scenario")) : RawScenario{};
-  const Mark scen_mark = scen ? scen->mark() : doc.mark();
-  const Tree* strategies = find_entry(e, "strategies");
-  const Tree* variants = find_entry(e, "variants");
-  std::vector<std::string> strategy_axes;
+  void read_points() {
+    scen_ = find_entry(e_, "scenario");
+    base_ = scen_ ? raw_scenario(*scen_, root_.child("scenario")) : RawScenario{};
+    strategies_ = find_entry(e_, "strategies");
+    if (const Tree* variants = find_entry(e_, "variants")) {
+      read_variants(*variants);
+    } else {
+      if (!strategies_) root_.child("strategies").fail(doc_, "missing required key");
+      const auto list = top_strategies();
+      build_points("default", "", e_, doc_.mark(), base_, scen_mark(), root_.child("scenario"), list, reg_, cfg_);
+    }
+    for (const auto& a : strategy_axes_)
+      if (std::find(cfg_.axis_names.begin(), cfg_.axis_names.end(), a) == cfg_.axis_names.end())
+        cfg_.axis_names.push_back(a);
+    if (cfg_.points.size() >= (1u << 24))
+      root_.fail(doc_, fmt::format("{} sweep points: at most 16777215 are supported", cfg_.points.size()));
+  }
 
-  if (!variants) {
-    if (!strategies) root.child("strategies").fail(doc, "missing required key");
-    const auto list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
-    build_points("default", "", e, doc.mark(), base, scen_mark, root.child("scenario"), list, reg, cfg);
-  } else {
+  void read_variants(const Tree& variants) {
     {
       // Errors in the base scenario are reported at its own key paths, not as a variant's.
       SweepContext discover;
-      build_scenario(base, scen_mark, root.child("scenario").with_sweep(&discover), reg, true);
+      build_scenario(base_, scen_mark(), root_.child("scenario").with_sweep(&discover), reg_, true);
     }
-    const Where wv = root.child("variants");
-    if (!variants->is_sequence() || variants->size() == 0) wv.fail(*variants, "expected a non-empty list of variants");
+    const Where wv = root_.child("variants");
+    if (!variants.is_sequence() || variants.size() == 0) wv.fail(variants, "expected a non-empty list of variants");
     std::set<std::string> names;
-    for (std::size_t i = 0; i < variants->size(); ++i) {
-      const Tree item = (*variants)[i];
-      const Where wi = wv.index(i);
-      const Entries ve = entries_of(item, wi);
-      check_keys(ve, {"name", "description", "scenario", "strategies"}, wi, "a variant");
-      const Tree* name = find_entry(ve, "name");
-      if (!name) wi.child("name").fail(item, "missing required key");
-      const std::string vname = parse_text(*name, wi.child("name"));
-      if (!valid_name(vname)) wi.child("name").fail(*name, fmt::format("'{}': {}", vname, kNameRule));
-      if (!names.insert(vname).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", vname));
-      std::string vdesc;
-      if (const Tree* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
-      const Tree* vs = find_entry(ve, "scenario");
-      const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
-      std::vector<StrategySpec> list;
-      if (const Tree* vst = find_entry(ve, "strategies")) {
-        list = build_strategies(*vst, wi.child("strategies"), reg, strategy_axes, cfg.axis_info);
-      } else {
-        if (!strategies) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
-        list = build_strategies(*strategies, root.child("strategies"), reg, strategy_axes, cfg.axis_info);
-      }
-      build_points(vname, vdesc, e, doc.mark(), overlay_scenario(base, patch), item.mark(), wi.child("scenario"), list,
-                   reg, cfg);
-    }
+    for (std::size_t i = 0; i < variants.size(); ++i) read_variant(variants[i], wv.index(i), names);
   }
-  for (const auto& a : strategy_axes)
-    if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), a) == cfg.axis_names.end()) cfg.axis_names.push_back(a);
-  if (cfg.points.size() >= (1u << 24))
-    root.fail(doc, fmt::format("{} sweep points: at most 16777215 are supported", cfg.points.size()));
 
-  if (!cfg.baseline.empty()) {
-    for (const SweepPoint& p : cfg.points) {
-      bool found = false;
-      for (const auto& s : p.strategies) found = found || s.label == cfg.baseline;
-      if (!found) {
-        std::vector<std::string> labels;
-        for (const auto& s : p.strategies) labels.push_back(s.label);
-        root.child("baseline")
-            .fail(*find_entry(e, "baseline"), fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}",
-                                                          cfg.baseline, p.variant, join_names(labels)));
-      }
+  void read_variant(const Tree& item, const Where& wi, std::set<std::string>& names) {
+    const Entries ve = entries_of(item, wi);
+    check_keys(ve, {"name", "description", "scenario", "strategies"}, wi, "a variant");
+    const Tree* name = find_entry(ve, "name");
+    if (!name) wi.child("name").fail(item, "missing required key");
+    const std::string vname = parse_text(*name, wi.child("name"));
+    if (!valid_name(vname)) wi.child("name").fail(*name, fmt::format("'{}': {}", vname, kNameRule));
+    if (!names.insert(vname).second) wi.child("name").fail(*name, fmt::format("variant '{}' is named twice", vname));
+    std::string vdesc;
+    if (const Tree* d = find_entry(ve, "description")) vdesc = parse_text(*d, wi.child("description"));
+    const Tree* vs = find_entry(ve, "scenario");
+    const RawScenario patch = vs ? raw_scenario(*vs, wi.child("scenario")) : RawScenario{};
+    std::vector<StrategySpec> list;
+    if (const Tree* vst = find_entry(ve, "strategies")) {
+      list = build_strategies(*vst, wi.child("strategies"), reg_, strategy_axes_, cfg_.axis_info);
+    } else {
+      if (!strategies_) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
+      list = top_strategies();
+    }
+    build_points(vname, vdesc, e_, doc_.mark(), overlay_scenario(base_, patch), item.mark(), wi.child("scenario"), list,
+                 reg_, cfg_);
+  }
+
+  std::vector<StrategySpec> top_strategies() {
+    return build_strategies(*strategies_, root_.child("strategies"), reg_, strategy_axes_, cfg_.axis_info);
+  }
+  Mark scen_mark() const { return scen_ ? scen_->mark() : doc_.mark(); }
+
+  // The baseline must label a strategy at every point.
+  void check_baseline() const {
+    if (cfg_.baseline.empty()) return;
+    for (const SweepPoint& p : cfg_.points) {
+      std::vector<std::string> labels;
+      for (const auto& s : p.strategies) labels.push_back(s.label);
+      if (std::find(labels.begin(), labels.end(), cfg_.baseline) != labels.end()) continue;
+      root_.child("baseline")
+          .fail(*find_entry(e_, "baseline"), fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}",
+                                                         cfg_.baseline, p.variant, join_names(labels)));
     }
   }
-  if (cfg.stop.enabled && cfg.stop.max_trials < cfg.trials)
-    root.child("stop")
-        .child("max_trials")
-        .fail(*find_entry(e, "stop"), fmt::format("must be >= trials ({})", cfg.trials));
-  normalize(cfg);
-  return cfg;
+
+  const Where root_;
+  const Tree& doc_;
+  const Entries e_;
+  const Registry& reg_;
+  ExperimentConfig cfg_;
+  const Tree* scen_ = nullptr;
+  const Tree* strategies_ = nullptr;
+  RawScenario base_;
+  std::vector<std::string> strategy_axes_;
+};
+
+}  // namespace
+
+ExperimentConfig parse_experiment(const std::string& text, const std::string& file, const Registry& reg,
+                                  const Overrides& ov) {
+  const Tree doc = parse_yaml(text, file);
+  if (!doc.defined() || doc.is_null()) Where{file, ""}.fail(Mark{}, "the file is empty");
+  return ExperimentReader(file, doc, reg).read(ov);
 }
 
 ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {
