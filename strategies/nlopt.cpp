@@ -141,34 +141,12 @@ class NloptStrategy final : public Strategy {
       hold_to_end();
       return;
     }
-    lipschitz_max_ = 0.0;
-    for (int k = 0; k < n / 2; ++k) {
-      const StageParams& p = dev.stage(std::min(k, dev.stages() - 1));
-      const double l =
-          std::sqrt(2.0) * std::numbers::pi * std::max(1.0 / std::abs(p.v_pi), 1.0 / (2.0 * std::abs(p.v0)));
-      lipschitz_[idx(k)] = std::isfinite(l) ? l : std::numeric_limits<double>::infinity();
-      lipschitz_max_ = std::max(lipschitz_max_, lipschitz_[idx(k)]);
-    }
+    set_lipschitz(dev, n);
     std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> handle(nlopt_create(algorithm_, static_cast<unsigned>(n)),
                                                              &nlopt_destroy);
     if (!handle) throw std::bad_alloc();
     h_ = handle.get();
-    for (int i = 0; i < n; ++i) {
-      lower_[idx(i)] = -limit_;
-      upper_[idx(i)] = limit_;
-    }
-    if (opt_.box == "principal") {
-      for (int k = 0; k < std::min(n / 2, dev.stages()); ++k) {
-        const StageParams& p = dev.stage(k);
-        const double half = 1.1 * 0.5 * std::hypot(2.0 * p.v0, p.v_pi);
-        const double bias[2] = {p.va_bias, p.vc_bias};
-        for (int j = 0; j < 2; ++j) {
-          const std::size_t i = idx(2 * k + j);
-          const double lo = std::max(-limit_, bias[j] - half), hi = std::min(limit_, bias[j] + half);
-          if (std::isfinite(lo) && std::isfinite(hi) && lo < hi) lower_[i] = lo, upper_[i] = hi;
-        }
-      }
-    }
+    set_bounds(dev, n);
     nlopt_set_lower_bounds(h_, lower_.data());
     nlopt_set_upper_bounds(h_, upper_.data());
     nlopt_set_min_objective(h_, &NloptStrategy::objective, this);
@@ -178,42 +156,82 @@ class NloptStrategy final : public Strategy {
     std::array<double, 2 * kMaxStages> start{};
     for (int i = 0; i < n; ++i) start[idx(i)] = clamp(i, current_[i], 0.0);
     double step = opt_.step;
-
     while (!port.done()) {
-      // One run.
-      run_evals_ = 0;
-      stop_ = Stop::none;
-      run_best_chord_ = std::numeric_limits<double>::infinity();
-      run_start_ = start;
-      run_best_ = start;
-      x_ = start;
-      nlopt_set_initial_step1(h_, step);
-      nlopt_srand(rng_.next_u32());
-      double f = kWorstChord;
-      nlopt_optimize(h_, x_.data(), &f);  // every result code (success, maxeval, forced stop,
-                                          // roundoff-limited, failure) just ends the run
-      if (pending_) std::rethrow_exception(pending_);
-      if (run_evals_ == 0 && !port.done()) {
-        // NLopt returned without evaluating anything: spend the period holding, so
-        // the loop always advances.
-        observe(port.measure(current_, Phase::hold), current_);
-      }
-      // The next run's start and initial step.
-      if (std::isfinite(run_best_chord_)) {
-        start = run_best_;
-      } else {
-        for (int i = 0; i < n; ++i) start[idx(i)] = clamp(i, current_[i], 0.0);
-      }
-      if (opt_.unwrap) unwrap(dev, n, start);
-      double c = stop_ == Stop::error_rise ? trigger_chord_ : run_best_chord_;
-      if (stop_ == Stop::target_change || !std::isfinite(c)) c = kWorstChord;
-      step = std::clamp(2.0 * c / lipschitz_max_, opt_.step / 100.0, opt_.step);
-      if (!std::isfinite(step)) step = opt_.step;
+      optimize_once(start, step);
+      restart_from(dev, n, start, step);
     }
     h_ = nullptr;
   }
 
  private:
+  // The objective's Lipschitz constant per stage (rad per V of chord), from the
+  // calibrated parameters: it scales the next run's initial step to the error.
+  void set_lipschitz(const Device& dev, int n) {
+    lipschitz_max_ = 0.0;
+    for (int k = 0; k < n / 2; ++k) {
+      const StageParams& p = dev.stage(std::min(k, dev.stages() - 1));
+      const double l =
+          std::sqrt(2.0) * std::numbers::pi * std::max(1.0 / std::abs(p.v_pi), 1.0 / (2.0 * std::abs(p.v0)));
+      lipschitz_[idx(k)] = std::isfinite(l) ? l : std::numeric_limits<double>::infinity();
+      lipschitz_max_ = std::max(lipschitz_max_, lipschitz_[idx(k)]);
+    }
+  }
+
+  // +-v_limit on every electrode; with box: principal, each stage's box around its
+  // biases that holds every retardation up to pi (10% margin).
+  void set_bounds(const Device& dev, int n) {
+    for (int i = 0; i < n; ++i) {
+      lower_[idx(i)] = -limit_;
+      upper_[idx(i)] = limit_;
+    }
+    if (opt_.box != "principal") return;
+    for (int k = 0; k < std::min(n / 2, dev.stages()); ++k) {
+      const StageParams& p = dev.stage(k);
+      const double half = 1.1 * 0.5 * std::hypot(2.0 * p.v0, p.v_pi);
+      const double bias[2] = {p.va_bias, p.vc_bias};
+      for (int j = 0; j < 2; ++j) {
+        const std::size_t i = idx(2 * k + j);
+        const double lo = std::max(-limit_, bias[j] - half), hi = std::min(limit_, bias[j] + half);
+        if (std::isfinite(lo) && std::isfinite(hi) && lo < hi) lower_[i] = lo, upper_[i] = hi;
+      }
+    }
+  }
+
+  // One optimizer run from `start` with initial step `step`.
+  void optimize_once(const std::array<double, 2 * kMaxStages>& start, double step) {
+    run_evals_ = 0;
+    stop_ = Stop::none;
+    run_best_chord_ = std::numeric_limits<double>::infinity();
+    run_start_ = start;
+    run_best_ = start;
+    x_ = start;
+    nlopt_set_initial_step1(h_, step);
+    nlopt_srand(rng_.next_u32());
+    double f = kWorstChord;
+    nlopt_optimize(h_, x_.data(), &f);  // every result code (success, maxeval, forced stop,
+                                        // roundoff-limited, failure) just ends the run
+    if (pending_) std::rethrow_exception(pending_);
+    if (run_evals_ == 0 && !port_->done()) {
+      // NLopt returned without evaluating anything: spend the period holding, so
+      // the loop always advances.
+      observe(port_->measure(current_, Phase::hold), current_);
+    }
+  }
+
+  // The next run's start (the best point, unwrapped) and initial step (from the error).
+  void restart_from(const Device& dev, int n, std::array<double, 2 * kMaxStages>& start, double& step) const {
+    if (std::isfinite(run_best_chord_)) {
+      start = run_best_;
+    } else {
+      for (int i = 0; i < n; ++i) start[idx(i)] = clamp(i, current_[i], 0.0);
+    }
+    if (opt_.unwrap) unwrap(dev, n, start);
+    double c = stop_ == Stop::error_rise ? trigger_chord_ : run_best_chord_;
+    if (stop_ == Stop::target_change || !std::isfinite(c)) c = kWorstChord;
+    step = std::clamp(2.0 * c / lipschitz_max_, opt_.step / 100.0, opt_.step);
+    if (!std::isfinite(step)) step = opt_.step;
+  }
+
   enum class Stop : std::uint8_t { none, ended, error_rise, target_change };
 
   static std::size_t idx(int i) { return static_cast<std::size_t>(i); }

@@ -277,7 +277,8 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
 }
 
 // One strategy entry, parsed with whatever sweep context `wi` carries.
-StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& reg, const Tree*& label_node) {
+// `label_node` is a copy of the entry's label (the entries are this function's own).
+StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& reg, std::optional<Tree>& label_node) {
   const Entries e = entries_of(item, wi);
   const Tree* name = find_entry(e, "strategy");
   if (!name)
@@ -286,11 +287,11 @@ StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& r
   spec.name = parse_text(*name, wi.child("strategy"));
   const Plugin<Strategy>& plugin = reg.strategies.find(spec.name, wi.child("strategy"), *name);
   Entries params;
-  label_node = nullptr;
+  label_node.reset();
   for (const auto& kv : e) {
     if (kv.first.text() == "strategy") continue;
     if (kv.first.text() == "label") {
-      label_node = &kv.second;
+      label_node = kv.second;
       continue;
     }
     params.push_back(kv);
@@ -314,10 +315,10 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
   std::vector<StrategySpec> out;
   std::set<std::string> labels;
   for (std::size_t i = 0; i < n.size(); ++i) {
-    const Tree item = n[i];
+    const Tree& item = n[i];
     SweepContext sweep;
     const Where wi = w.index(i).with_sweep(&sweep);
-    const Tree* label_node = nullptr;
+    std::optional<Tree> label_node;
     const StrategySpec first = build_strategy(item, wi, reg, label_node);
     const std::string base = label_node ? first.label : first.name;
     std::vector<std::string> params, names;
