@@ -171,7 +171,12 @@ Projected project(const SphereView& view, const Stokes& p) {
   return {0.5 * f.w + f.scale * e.x(), 0.5 * f.h - f.scale * e.y(), e.z() > 0};
 }
 
-Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
+namespace {
+
+constexpr int kCircleSegments = 360;
+
+// Refuses a view or point sets that cannot be drawn.
+void check_view(const SphereView& view, const std::vector<PointSet>& sets) {
   if (view.width <= 0 || view.height <= 0)
     throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
   if (view.samples < 1) throw Error(ErrorCategory::bad_input, "render_sphere: samples must be at least 1");
@@ -182,18 +187,13 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   for (const auto& set : sets)
     if (!(set.size > 0) || !std::isfinite(set.size) || set.size > 64)
       throw Error(ErrorCategory::bad_input, "render_sphere: a point set's size must be in (0, 64]");
+}
 
-  const Frame f = make_frame(view);
-  const int s = view.samples;
-  const int W = view.width * s, H = view.height * s;
-  const double px = 1.0 / f.scale;  // one output pixel in eye units
-
-  // --- geometry ---------------------------------------------------------------
-  Batch back, sphere, front;
-  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60},
-      outline_color{140, 148, 160};
+// The equator and the two principal meridians (back halves lighter and thinner: a
+// depth cue) and the three axes.
+void add_circles_and_axes(const Frame& f, double px, Batch& back, Batch& front) {
+  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60};
   const double circle_half = 0.5 * 1.0 * px, axis_half = 0.5 * 1.2 * px;
-  constexpr int kCircleSegments = 360;
   for (int plane = 0; plane < 3; ++plane) {
     auto at = [plane](double t) -> Stokes {
       switch (plane) {
@@ -219,6 +219,11 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
     const Stokes a = Stokes::Unit(k);
     back.segment(f.eye(-kAxisLength * a), f.eye(kAxisLength * a), axis_half, axis_color);
   }
+}
+
+// The point sets' trajectories, split where they cross the limb.
+void add_lines(const Frame& f, double px, const SphereView& view, const std::vector<PointSet>& sets, Batch& back,
+               Batch& front) {
   // Set lines, then points, so points sit on top of every line.
   const double line_half = 0.5 * std::max(1.0, 0.45 * view.point_size) * px;
   for (const auto& set : sets) {
@@ -228,6 +233,11 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
       split_segment(f.eye(set.points[i - 1]), f.eye(set.points[i]), line_half, set.color, back, front);
     }
   }
+}
+
+void add_points(const Frame& f, double px, const SphereView& view, const std::vector<PointSet>& sets, Batch& back,
+                Batch& front) {
+  const int s = view.samples;
   // Discs, bigger first, so a small point on a big marker stays visible; then rings on top
   // (a ring shows what lies inside it, e.g. the outputs held at their target).
   std::vector<const PointSet*> order;
@@ -250,7 +260,11 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
         b.disc(e, point_radius, disc_segments, set->color);
     }
   }
+}
 
+// The outline of the disk, under the front circles and points.
+void add_outline(double px, Batch& front) {
+  const Rgb outline_color{140, 148, 160};
   // Outline of the disk, drawn in front.
   for (int i = 0; i < kCircleSegments; ++i) {
     const double t0 = 2 * kPi * i / kCircleSegments, t1 = 2 * kPi * (i + 1) / kCircleSegments;
@@ -261,40 +275,38 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
     const std::size_t n_outline = 6 * kCircleSegments;
     std::rotate(front.tris.begin(), front.tris.end() - static_cast<std::ptrdiff_t>(n_outline), front.tris.end());
   }
+}
 
-  // Front hemisphere in eye space, shaded per vertex (Lambert + a soft highlight).
-  {
-    constexpr int kRings = 48, kSlices = 144;
-    const Eigen::Vector3d light = Eigen::Vector3d(-0.45, 0.55, 0.70).normalized();
-    const Eigen::Vector3d half_vec = (light + Eigen::Vector3d(0, 0, 1)).normalized();
-    const double base[3] = {0.70, 0.78, 0.90};
-    constexpr std::uint8_t kAlpha = 77;  // 0.30
-    auto shade = [&](double theta, double phi) {
-      const Eigen::Vector3d n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
-      const double diffuse = std::max(0.0, n.dot(light));
-      const double spec = std::pow(std::max(0.0, n.dot(half_vec)), 40.0);
-      Rgb c;
-      for (int k = 0; k < 3; ++k)
-        c[k] = static_cast<std::uint8_t>(
-            std::lround(255.0 * std::clamp(base[k] * (0.50 + 0.50 * diffuse) + 0.45 * spec, 0.0, 1.0)));
-      return vtx(n, c, kAlpha);
-    };
-    for (int i = 0; i < kRings; ++i) {
-      const double t0 = 0.5 * kPi * i / kRings, t1 = 0.5 * kPi * (i + 1) / kRings;
-      for (int j = 0; j < kSlices; ++j) {
-        const double p0 = 2 * kPi * j / kSlices, p1 = 2 * kPi * (j + 1) / kSlices;
-        const Vtx a = shade(t0, p0), b = shade(t1, p0), c = shade(t1, p1), d = shade(t0, p1);
-        sphere.tris.insert(sphere.tris.end(), {a, b, c, a, c, d});
-      }
+// The front hemisphere in eye space, shaded per vertex (Lambert + a soft highlight).
+void add_hemisphere(Batch& sphere) {
+  constexpr int kRings = 48, kSlices = 144;
+  const Eigen::Vector3d light = Eigen::Vector3d(-0.45, 0.55, 0.70).normalized();
+  const Eigen::Vector3d half_vec = (light + Eigen::Vector3d(0, 0, 1)).normalized();
+  const double base[3] = {0.70, 0.78, 0.90};
+  constexpr std::uint8_t kAlpha = 77;  // 0.30
+  auto shade = [&](double theta, double phi) {
+    const Eigen::Vector3d n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+    const double diffuse = std::max(0.0, n.dot(light));
+    const double spec = std::pow(std::max(0.0, n.dot(half_vec)), 40.0);
+    Rgb c;
+    for (int k = 0; k < 3; ++k)
+      c[k] = static_cast<std::uint8_t>(
+          std::lround(255.0 * std::clamp(base[k] * (0.50 + 0.50 * diffuse) + 0.45 * spec, 0.0, 1.0)));
+    return vtx(n, c, kAlpha);
+  };
+  for (int i = 0; i < kRings; ++i) {
+    const double t0 = 0.5 * kPi * i / kRings, t1 = 0.5 * kPi * (i + 1) / kRings;
+    for (int j = 0; j < kSlices; ++j) {
+      const double p0 = 2 * kPi * j / kSlices, p1 = 2 * kPi * (j + 1) / kSlices;
+      const Vtx a = shade(t0, p0), b = shade(t1, p0), c = shade(t1, p1), d = shade(t0, p1);
+      sphere.tris.insert(sphere.tris.end(), {a, b, c, a, c, d});
     }
   }
+}
 
-  // --- GL ---------------------------------------------------------------------
-  GlWorkspace& ws = workspace();
-  ws.bind(W, H);
-  const Unbind unbind;
-  const std::uint8_t* fb = ws.fb.data();
-
+// The batches into the workspace's framebuffer: back, the translucent sphere, front.
+void draw_batches(const SphereView& view, const Frame& f, int W, int H, const Batch& back, const Batch& sphere,
+                  const Batch& front) {
   glViewport(0, 0, W, H);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
@@ -327,10 +339,11 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   glFinish();
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("render_sphere: OpenGL error " + std::to_string(err));
+}
 
-  // OSMesa rendered into fb (bottom-up rows) after glFinish: flip and box-filter s x s.
-  const std::uint8_t* pixels = fb;
-
+// The s x s supersampled framebuffer (bottom-up rows) flipped and box-filtered.
+Image downsample(const SphereView& view, const std::uint8_t* pixels, int W, int H) {
+  const int s = view.samples;
   Image img;
   img.width = view.width;
   img.height = view.height;
@@ -349,26 +362,51 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
       o[3] = 255;
     }
   }
+  return img;
+}
 
-  if (view.labels) {
-    const int em = std::max(10, static_cast<int>(std::lround(0.032 * std::min(view.width, view.height))));
-    for (int k = 0; k < 3; ++k) {
-      const Projected tip = project(view, kAxisLength * Stokes::Unit(k));
-      double dx = tip.x - 0.5 * f.w, dy = tip.y - 0.5 * f.h;
-      const double len = std::hypot(dx, dy);
-      if (len < 0.25 * f.scale) {  // axis nearly toward the viewer: label up and to the right
-        dx = std::sqrt(0.5);
-        dy = -std::sqrt(0.5);
-      } else {
-        dx /= len;
-        dy /= len;
-      }
-      double cx = tip.x + dx * 0.9 * em, cy = tip.y + dy * 0.9 * em;
-      cx = std::clamp(cx, 1.0 * em, f.w - em);
-      cy = std::clamp(cy, 1.0 * em, f.h - em);
-      draw_axis_label(img, std::to_string(k + 1), cx, cy, em, {0, 0, 0});
+void add_labels(const SphereView& view, const Frame& f, Image& img) {
+  const int em = std::max(10, static_cast<int>(std::lround(0.032 * std::min(view.width, view.height))));
+  for (int k = 0; k < 3; ++k) {
+    const Projected tip = project(view, kAxisLength * Stokes::Unit(k));
+    double dx = tip.x - 0.5 * f.w, dy = tip.y - 0.5 * f.h;
+    const double len = std::hypot(dx, dy);
+    if (len < 0.25 * f.scale) {  // axis nearly toward the viewer: label up and to the right
+      dx = std::sqrt(0.5);
+      dy = -std::sqrt(0.5);
+    } else {
+      dx /= len;
+      dy /= len;
     }
+    double cx = tip.x + dx * 0.9 * em, cy = tip.y + dy * 0.9 * em;
+    cx = std::clamp(cx, 1.0 * em, f.w - em);
+    cy = std::clamp(cy, 1.0 * em, f.h - em);
+    draw_axis_label(img, std::to_string(k + 1), cx, cy, em, {0, 0, 0});
   }
+}
+
+}  // namespace
+
+Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
+  check_view(view, sets);
+  const Frame f = make_frame(view);
+  const int W = view.width * view.samples, H = view.height * view.samples;
+  const double px = 1.0 / f.scale;  // one output pixel in eye units
+
+  Batch back, sphere, front;
+  add_circles_and_axes(f, px, back, front);
+  add_lines(f, px, view, sets, back, front);  // lines, then points, so points sit on top of every line
+  add_points(f, px, view, sets, back, front);
+  add_outline(px, front);
+  add_hemisphere(sphere);
+
+  GlWorkspace& ws = workspace();
+  ws.bind(W, H);
+  const Unbind unbind;
+  draw_batches(view, f, W, H, back, sphere, front);
+  // OSMesa rendered into the workspace's buffer after glFinish.
+  Image img = downsample(view, ws.fb.data(), W, H);
+  if (view.labels) add_labels(view, f, img);
   return img;
 }
 
