@@ -11,7 +11,7 @@
 // differences of 0.2 V on the true stage and input SOP. Calibration error: each
 // estimated parameter is the true one - 0.05 + 0.1 N(0,1) V.
 //
-// Per period, in the framework's order (framework/environment.hpp): saturate the held
+// Per period, in the framework's order (framework/loop/environment.hpp): saturate the held
 // voltages, maybe switch the target, maybe drift, apply the true stage, read, record
 // the true chord, then the controller computes the next voltages.
 //
@@ -24,7 +24,7 @@
 // chord sum: the physics and control alone.
 //
 // Random numbers: Random123 Philox4x32-10 streams laid out as the framework's
-// (framework/random.hpp: key = seed, counter words = block, trial, purpose << 24 with
+// (framework/core/random.hpp: key = seed, counter words = block, trial, purpose << 24 with
 // sweep point 0), so a trial can be compared with the framework's trial of the same
 // key; the physics does not depend on it. One loop per trial; not thread-safe.
 #pragma once
