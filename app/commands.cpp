@@ -53,7 +53,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
       out << summary_table(cfg, ex.points[p], static_cast<std::int32_t>(p)) << "\n";
     out << "  chord = |s_out - target| (1, on the unit Poincaré sphere) of the true output before each action; "
            "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a target "
-           "change to chord < 0.1;\n  vs baseline: paired mean difference of mean chord to '"
+           "change to chord < "
+        << cfg.recovery.chord[0] << ";\n  vs baseline: paired mean difference of mean chord to '"
         << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
         << "' on the same trials, Wilcoxon signed-rank p.\n";
     out << stop_report(cfg, report);

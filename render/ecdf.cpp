@@ -328,7 +328,6 @@ void check_options(const EcdfOptions& opt) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
     throw Error(ErrorCategory::bad_input,
                 fmt::format("ECDF figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
-  if (opt.thresholds.empty()) throw Error(ErrorCategory::bad_input, "no recovery threshold asked for the ECDF figures");
   for (double th : opt.thresholds)
     if (!(th > 0) || !std::isfinite(th))
       throw Error(ErrorCategory::bad_input, fmt::format("recovery threshold {} is not a positive number", th));
@@ -350,7 +349,10 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
   const CsvTable t = CsvTable::read(results_dir / "recovery.csv", "recovery table");
   const CurveSet set = read_curves(t);
   if (set.curves.empty()) return {};
-  for (double th : opt.thresholds)
+  // By default the run's first recovery threshold (the first in the file).
+  const std::vector<double> thresholds =
+      opt.thresholds.empty() ? std::vector<double>{set.thresholds.front()} : opt.thresholds;
+  for (double th : thresholds)
     if (std::none_of(set.thresholds.begin(), set.thresholds.end(), [&](double x) { return same_threshold(x, th); })) {
       std::string list;
       for (double x : set.thresholds) list += (list.empty() ? "" : ", ") + fmt::format("{}", x);
@@ -360,7 +362,7 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
   const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
   std::vector<fs::path> written;
   for (const auto& [point, variant] : set.point_variant)
-    for (double th : opt.thresholds) {
+    for (double th : thresholds) {
       std::vector<const Curve*> cs;
       for (const Curve& c : set.curves)
         if (c.point == point && same_threshold(c.threshold, th) && c.events > 0) cs.push_back(&c);

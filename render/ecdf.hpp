@@ -35,8 +35,8 @@ inline constexpr double kEcdfYRange[2] = {-0.03, 1.05};
 inline constexpr double kEcdfXMargin = 0.05;
 
 struct EcdfOptions {
-  std::vector<double> thresholds{0.1};  // recovery thresholds of chord, as in recovery.csv
-  int width = 900, height = 650;        // pixels
+  std::vector<double> thresholds;  // recovery thresholds of chord, as in recovery.csv; empty: its first
+  int width = 900, height = 650;   // pixels
 };
 
 // Writes the figures into out_dir (created if needed) and returns their paths (none when

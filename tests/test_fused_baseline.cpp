@@ -61,7 +61,7 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
        [](const fused::Stats& s) { return static_cast<double>(s.target_changes); },
        {},
        {}},
-      {"recover_0p1_mean", Metric::recover_0p1_mean, [](const fused::Stats& s) { return s.recover_0p1_mean; }, {}, {}},
+      {"recover_0p1_mean", Metric::recover1_mean, [](const fused::Stats& s) { return s.recover_0p1_mean; }, {}, {}},
       {"rotation_periods",
        Metric::rotation_periods,
        [](const fused::Stats& s) { return static_cast<double>(s.rotation_periods); },
@@ -84,7 +84,7 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
     }
     if (std::abs(r.metrics[Metric::chord_mean] - s.chord_mean) < 1e-9 &&
         r.metrics[Metric::rotation_periods] == static_cast<double>(s.rotation_periods) &&
-        r.chord_hist.counts() == s.chord_hist && r.recover_0p1.counts() == s.recover_0p1_hist)
+        r.chord_hist.counts() == s.chord_hist && r.recover[0].counts() == s.recover_0p1_hist)
       ++same_trials;
   }
   for (const Compared& c : rows) {

@@ -44,11 +44,11 @@ TEST(Recorder, RecoveryTrackingAndCounts) {
   Recorder rec;
   const TrialMetrics m = record(ps, rec);
   EXPECT_EQ(m[Metric::target_changes], 2);
-  EXPECT_EQ(m[Metric::recover_0p1_mean], 2.5);  // 1 and 4 periods
-  EXPECT_EQ(m[Metric::recover_0p1_max], 4);
-  EXPECT_EQ(m[Metric::recover_0p1_never], 0);
-  EXPECT_EQ(m[Metric::recover_0p01_mean], 2);  // only the first change got there
-  EXPECT_EQ(m[Metric::recover_0p01_never], 1);
+  EXPECT_EQ(m[Metric::recover1_mean], 2.5);  // 1 and 4 periods
+  EXPECT_EQ(m[Metric::recover1_max], 4);
+  EXPECT_EQ(m[Metric::recover1_never], 0);
+  EXPECT_EQ(m[Metric::recover2_mean], 2);  // only the first change got there
+  EXPECT_EQ(m[Metric::recover2_never], 1);
   EXPECT_DOUBLE_EQ(m[Metric::frac_chord_gt_0p1], 0.5);
   EXPECT_EQ(m[Metric::hold_periods], 1);
   EXPECT_EQ(m[Metric::rotation_periods], 5);
@@ -111,8 +111,8 @@ TEST(Recorder, ChangeAlreadyBelowThresholdScoresZero) {
   // A change whose own period is already on target recovers in 0 periods.
   Recorder rec;
   const TrialMetrics m = record({{0.05, true, Phase::hold, 0}, {0.001, false, Phase::sgd, 0}}, rec);
-  EXPECT_EQ(m[Metric::recover_0p1_mean], 0);
-  EXPECT_EQ(m[Metric::recover_0p01_mean], 1);
+  EXPECT_EQ(m[Metric::recover1_mean], 0);
+  EXPECT_EQ(m[Metric::recover2_mean], 1);
 }
 
 TEST(Recorder, NoDataGivesNaNNotGarbage) {
@@ -121,8 +121,8 @@ TEST(Recorder, NoDataGivesNaNNotGarbage) {
   const TrialMetrics m = record({{1.0, true, Phase::hold, 0}, {1.2, true, Phase::hold, 0}}, rec);
   EXPECT_TRUE(std::isnan(m[Metric::track_chord_mean]));
   EXPECT_TRUE(std::isnan(m[Metric::track_chord_p99]));
-  EXPECT_TRUE(std::isnan(m[Metric::recover_0p1_mean]));
-  EXPECT_EQ(m[Metric::recover_0p1_never], 2);
+  EXPECT_TRUE(std::isnan(m[Metric::recover1_mean]));
+  EXPECT_EQ(m[Metric::recover1_never], 2);
 }
 
 TEST(Recorder, RestartsCleanly) {
@@ -144,19 +144,19 @@ TEST(Recorder, RecoveryHistogramsCountEveryChange) {
                                   {0.5, false, Phase::rotation, -4}, {0.2, false, Phase::rotation, -5},
                                   {0.3, false, Phase::rotation, -6}, {0.09, false, Phase::rotation, 8}};
   const TrialMetrics m = record(ps, rec);
-  const RecoveryHistogram& a = rec.recovery_0p1();
-  const RecoveryHistogram& b = rec.recovery_0p01();
+  const RecoveryHistogram& a = rec.recovery(0);
+  const RecoveryHistogram& b = rec.recovery(1);
   EXPECT_EQ(a.events(), m[Metric::target_changes]);
   EXPECT_EQ(b.events(), m[Metric::target_changes]);
   EXPECT_EQ(a.counts()[1], 1);
   EXPECT_EQ(a.counts()[4], 1);
   EXPECT_EQ(a.never(), 0);
   EXPECT_EQ(b.counts()[4], 1);
-  EXPECT_EQ(b.never(), m[Metric::recover_0p01_never]);
+  EXPECT_EQ(b.never(), m[Metric::recover2_never]);
   // A restart forgets the previous trial.
   record({{0.2, true, Phase::sgd, 1}}, rec);
-  EXPECT_EQ(rec.recovery_0p1().events(), 1);
-  EXPECT_EQ(rec.recovery_0p1().never(), 1);
+  EXPECT_EQ(rec.recovery(0).events(), 1);
+  EXPECT_EQ(rec.recovery(0).never(), 1);
 }
 
 TEST(RecoveryHistogram, BinsAreExactIntegerIntervalsThatTileTheLine) {

@@ -78,10 +78,9 @@ const Schema<ClockOptions>& clock_schema() {
 
 const Schema<StopRule>& stop_schema() {
   static const Schema<StopRule> s = [] {
-    std::vector<std::string> metrics;
-    for (std::size_t m = 0; m < kMetricCount; ++m) metrics.emplace_back(metric_info(static_cast<Metric>(m)).name);
     Schema<StopRule> s;
-    s.choice("metric", &StopRule::metric, metrics, "the metric whose mean must be known well enough")
+    // The metric's name depends on the experiment's recovery thresholds: checked by the reader.
+    s.text("metric", &StopRule::metric, "the metric whose mean must be known well enough (a metric name)")
         .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean",
                 positive())
         .integer("batch", &StopRule::batch, "count", "trials added per batch", between(1, 1e9))
@@ -126,17 +125,12 @@ const Schema<CalibrationOptions>& calibration_schema() {
   return s;
 }
 
-std::vector<std::string> metric_names() {
-  std::vector<std::string> out;
-  for (std::size_t m = 0; m < kMetricCount; ++m) out.emplace_back(metric_info(static_cast<Metric>(m)).name);
-  return out;
-}
-
 // Every key the top level of an experiment file may hold.
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = top_schema().names();
   for (const auto& c : clock_schema().names()) k.push_back(c);
-  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render", "plugins"}) k.emplace_back(x);
+  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render", "plugins", "recovery"})
+    k.emplace_back(x);
   return k;
 }
 
@@ -425,7 +419,7 @@ const Schema<FigureOptions>& figure_schema() {
         .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
         .flag("comparison", &FigureOptions::comparison,
               "each metric against each sweep axis, a 95% CI band per strategy")
-        .choices("metrics", &FigureOptions::metrics, metric_names(), "metrics of the comparison figures")
+        .choices("metrics", &FigureOptions::metrics, {}, "metrics of the comparison figures (names as in summary.csv)")
         .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
         .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
         .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
@@ -494,6 +488,7 @@ void normalize(ExperimentConfig& cfg) {
   id["experiment"] = cfg.experiment;
   id["seed"] = cfg.seed;
   id["points"] = points;
+  if (cfg.recovery != RecoveryThresholds{}) id["recovery"] = cfg.recovery.chord;
   cfg.identity = fmt::format("{:016x}", fnv1a(id.dump()));
 
   nlohmann::json j;
@@ -507,6 +502,7 @@ void normalize(ExperimentConfig& cfg) {
   if (cfg.stop.enabled) j["stop"] = to_json(stop_schema().to_tree(cfg.stop));
   if (cfg.render.enabled) j["render"] = to_json(figure_schema().to_tree(cfg.render));
   if (!cfg.plugins.empty()) j["plugins"] = cfg.plugins;
+  if (cfg.recovery != RecoveryThresholds{}) j["recovery"] = cfg.recovery.chord;
   j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
@@ -525,7 +521,9 @@ class ExperimentReader {
     read_top(ov);
     read_traces();
     read_plugins();
+    read_recovery();
     read_sections();
+    check_metric_names();
     read_points();
     check_baseline();
     if (cfg_.stop.enabled && cfg_.stop.max_trials < cfg_.trials)
@@ -576,6 +574,46 @@ class ExperimentReader {
     for (std::size_t i = 0; i < pl->size(); ++i) {
       cfg_.plugins.push_back(parse_text((*pl)[i], wp.index(i)));
       if (cfg_.plugins.back().empty()) wp.index(i).fail((*pl)[i], "a plugin file name must not be empty");
+    }
+  }
+
+  // Two different chord thresholds in (0, 2]; their metric names must differ too.
+  void read_recovery() {
+    cfg_.metrics = MetricTable(cfg_.recovery);
+    const Tree* t = find_entry(e_, "recovery");
+    if (!t) return;
+    const Where w = root_.child("recovery");
+    if (!t->is_sequence() || t->size() != 2)
+      w.fail(*t, "expected two chord thresholds [first, second], each in (0, 2] (default [0.1, 0.01])");
+    for (std::size_t i = 0; i < 2; ++i)
+      cfg_.recovery.chord[i] = parse_number((*t)[i], w.index(i), Range{0.0, 2.0, true, false});
+    if (threshold_tag(cfg_.recovery.chord[0]) == threshold_tag(cfg_.recovery.chord[1]))
+      w.fail(*t, "the two thresholds must differ");
+    cfg_.metrics = MetricTable(cfg_.recovery);
+  }
+
+  // A name that must be one of the experiment's metrics (they depend on its thresholds).
+  void check_metric(const std::string& name, const Where& w, const Tree& at) const {
+    if (cfg_.metrics.find(name)) return;
+    const std::vector<std::string> names = cfg_.metrics.names();
+    const std::string near = closest_name(name, names);
+    w.fail(at, fmt::format("unknown metric '{}'{}; valid: {}", name,
+                           near.empty() ? "" : " (did you mean '" + near + "'?)", join_names(names)));
+  }
+
+  void check_metric_names() const {
+    if (cfg_.stop.enabled) {
+      const Tree& stop = *find_entry(e_, "stop");
+      const Tree* m = stop.find("metric");
+      check_metric(cfg_.stop.metric, root_.child("stop").child("metric"), m ? *m : stop);
+    }
+    if (cfg_.render.enabled) {
+      const Tree& render = *find_entry(e_, "render");
+      const Tree* m = render.find("metrics");
+      for (std::size_t i = 0; i < cfg_.render.metrics.size(); ++i) {
+        const Tree* at = m && m->is_sequence() && i < m->size() ? &(*m)[i] : m ? m : &render;
+        check_metric(cfg_.render.metrics[i], root_.child("render").child("metrics"), *at);
+      }
     }
   }
 

@@ -21,6 +21,7 @@
 #include "framework/config/tree_json.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/polarimeter.hpp"
+#include "framework/loop/metrics.hpp"
 #include "framework/loop/plant.hpp"
 
 namespace poltrack {
@@ -116,6 +117,8 @@ struct ExperimentConfig {
   std::string baseline;              // label paired comparisons refer to ("" = first strategy)
   StopRule stop;
   FigureOptions render;
+  RecoveryThresholds recovery;       // the `recovery` key: chords recovery is timed to
+  MetricTable metrics;               // metric names and definitions with those thresholds
   std::vector<std::string> plugins;  // plugin libraries as `plugins:` names them (relative to the file's folder)
   std::vector<SweepPoint> points;
   std::vector<std::string> axis_names;  // every axis, in order of appearance

@@ -51,7 +51,7 @@ std::string check_value(const ParamInfo& p, const std::string& text) {
         break;
       case K::choice:
       case K::choices:
-        parse_choice(v, w, p.choices);
+        if (!p.choices.empty()) parse_choice(v, w, p.choices);
         break;
       case K::text:
         break;

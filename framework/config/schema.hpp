@@ -160,7 +160,8 @@ class Schema {
     f.choices = std::move(choices);
     return add(std::move(f));
   }
-  // A non-empty list of names, each one of `choices` (a single name is a list of one).
+  // A non-empty list of names, each one of `choices` (a single name is a list of one);
+  // with no choices, any names (checked by the caller, e.g. against an experiment's metrics).
   Schema& choices(std::string name, std::vector<std::string> Opt::*m, std::vector<std::string> choices,
                   std::string doc) {
     Field f{std::move(name), m, "", std::move(doc)};
@@ -368,10 +369,12 @@ class Schema {
             x.clear();
             const Where plain{w.file, w.path};
             if (v.is_scalar()) {
-              x.push_back(parse_choice(v, plain, f.choices));
+              x.push_back(f.choices.empty() ? parse_text(v, plain) : parse_choice(v, plain, f.choices));
             } else {
               if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
-              for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_choice(v[i], plain.index(i), f.choices));
+              for (std::size_t i = 0; i < v.size(); ++i)
+                x.push_back(f.choices.empty() ? parse_text(v[i], plain.index(i))
+                                              : parse_choice(v[i], plain.index(i), f.choices));
             }
           } else {
             x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);

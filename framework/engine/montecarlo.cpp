@@ -47,9 +47,7 @@ namespace {
 // (NaN — too few defined values — counts as wider than any). Capped once n reaches
 // max_trials with that half-width above the target.
 StopOutcome stop_outcome(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point, std::int64_t n) {
-  Metric metric{};
-  for (std::size_t m = 0; m < kMetricCount; ++m)
-    if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) metric = static_cast<Metric>(m);
+  const Metric metric = cfg.metrics.find(cfg.stop.metric).value_or(Metric::chord_mean);  // checked when loaded
   StopOutcome out;
   double widest = -1.0;  // NaN ranks as +inf
   std::int32_t s = 0;

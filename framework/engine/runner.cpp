@@ -105,8 +105,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   result.oracle_used = env.oracle_used();
   result.chord_hist = env.recorder().chord_histogram();
   result.track_hist = env.recorder().track_histogram();
-  result.recover_0p1 = env.recorder().recovery_0p1();
-  result.recover_0p01 = env.recorder().recovery_0p01();
+  result.recover = {env.recorder().recovery(0), env.recorder().recovery(1)};
   result.trace = env.recorder().trace();
   // Named for a message only when one is needed (no string work per trial otherwise).
   auto who = [&](const char* role, const std::string& name) {

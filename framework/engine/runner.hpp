@@ -20,11 +20,11 @@ namespace poltrack {
 struct TrialResult {
   TrialKey key;
   TrialMetrics metrics;
-  bool oracle_used = false;                     // the strategy read true state
-  std::vector<StageParams> estimated;           // the strategy's calibrated parameters
-  ErrorHistogram chord_hist, track_hist;        // chord over all / tracking periods
-  RecoveryHistogram recover_0p1, recover_0p01;  // recovery times after target changes
-  std::vector<TraceRow> trace;                  // when the trial is traced
+  bool oracle_used = false;                  // the strategy read true state
+  std::vector<StageParams> estimated;        // the strategy's calibrated parameters
+  ErrorHistogram chord_hist, track_hist;     // chord over all / tracking periods
+  std::array<RecoveryHistogram, 2> recover;  // recovery times to the two thresholds after target changes
+  std::vector<TraceRow> trace;               // when the trial is traced
   // The plugins' per-trial properties, by output column (`<role>_<name>`); declared
   // ones left unset are NaN.
   std::vector<std::pair<std::string, double>> properties;

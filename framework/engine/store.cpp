@@ -79,10 +79,9 @@ class Statement {
   sqlite3_stmt* st_ = nullptr;
 };
 
-std::string metric_columns(const char* prefix) {
+std::string metric_columns(const MetricTable& metrics, const char* prefix) {
   std::string s;
-  for (std::size_t m = 0; m < kMetricCount; ++m)
-    s += fmt::format("{}{}", prefix, metric_info(static_cast<Metric>(m)).name);
+  for (std::size_t m = 0; m < kMetricCount; ++m) s += fmt::format("{}{}", prefix, metrics[static_cast<Metric>(m)].name);
   return s;
 }
 
@@ -115,7 +114,11 @@ void ResultStore::exec(const char* sql) {
   }
 }
 
-ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace) : file_(file_in(dir)) {
+ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace)
+    : file_(file_in(dir)),
+      metrics_(cfg.recovery),
+      recover_kind_{"recover_" + threshold_tag(cfg.recovery.chord[0]),
+                    "recover_" + threshold_tag(cfg.recovery.chord[1])} {
   if (replace) remove_store_files(file_);
   fs::create_directories(dir);
   if (sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
@@ -182,10 +185,10 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
         load(c.chord);
       else if (kind == "track_chord")
         load(c.track);
-      else if (kind == "recover_0p1")
-        load(c.recover_0p1);
-      else if (kind == "recover_0p01")
-        load(c.recover_0p01);
+      else if (kind == recover_kind_[0])
+        load(c.recover[0]);
+      else if (kind == recover_kind_[1])
+        load(c.recover[1]);
       else
         throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
     }
@@ -219,7 +222,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
             PRIMARY KEY(point, strategy, trial, name));)");
   std::string columns;
   for (std::size_t m = 0; m < kMetricCount; ++m)
-    columns += fmt::format(", {} REAL", metric_info(static_cast<Metric>(m)).name);
+    columns += fmt::format(", {} REAL", metrics_[static_cast<Metric>(m)].name);
   exec(fmt::format("CREATE TABLE trials(point INTEGER NOT NULL, strategy INTEGER NOT NULL, trial INTEGER NOT NULL, "
                    "oracle_used INTEGER NOT NULL, seconds REAL NOT NULL, estimated_json TEXT NOT NULL{}, "
                    "PRIMARY KEY(point, strategy, trial))",
@@ -285,8 +288,8 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
       it->second.chord.merge(r.chord_hist);
       it->second.track.merge(r.track_hist);
-      it->second.recover_0p1.merge(r.recover_0p1);
-      it->second.recover_0p01.merge(r.recover_0p01);
+      it->second.recover[0].merge(r.recover[0]);
+      it->second.recover[1].merge(r.recover[1]);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
     for (const auto& [ps, h] : merged) {
@@ -297,8 +300,8 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       };
       put("chord", h.chord);
       put("track_chord", h.track);
-      put("recover_0p1", h.recover_0p1);
-      put("recover_0p01", h.recover_0p01);
+      put(recover_kind_[0].c_str(), h.recover[0]);
+      put(recover_kind_[1].c_str(), h.recover[1]);
     }
     exec("COMMIT");
   } catch (...) {
@@ -312,7 +315,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
 std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
   Statement q(db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
                                "WHERE point = ? ORDER BY strategy, trial",
-                               metric_columns(", ")));
+                               metric_columns(metrics_, ", ")));
   q.bind(1, std::int64_t{point});
   std::vector<StoredTrial> out;
   while (q.step()) {
@@ -343,7 +346,7 @@ std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
 
 std::vector<std::vector<double>> ResultStore::metric(std::int32_t point, Metric m, std::int64_t n) const {
   Statement q(db_, fmt::format("SELECT strategy, {} FROM trials WHERE point = ? AND trial < ? ORDER BY strategy, trial",
-                               metric_info(m).name));
+                               metrics_[m].name));
   q.bind(1, std::int64_t{point}).bind(2, n);
   std::vector<std::vector<double>> out;
   while (q.step()) {
@@ -359,9 +362,9 @@ const ErrorHistogram& ResultStore::histogram(std::int32_t point, std::int32_t st
   return tracking ? h.track : h.chord;
 }
 
-const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, bool fine) const {
+const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, int i) const {
   const Cell& h = hist_.at({point, strategy});
-  return fine ? h.recover_0p01 : h.recover_0p1;
+  return h.recover[static_cast<std::size_t>(i)];
 }
 
 }  // namespace poltrack

@@ -72,8 +72,8 @@ class ResultStore {
   std::vector<std::vector<double>> metric(std::int32_t point, Metric m, std::int64_t n) const;
 
   const ErrorHistogram& histogram(std::int32_t point, std::int32_t strategy, bool tracking) const;
-  // Merged recovery times to chord < 0.1 (`fine` false) or < 0.01 (`fine` true).
-  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, bool fine) const;
+  // Merged recovery times to the first (i = 0) or second (1) recovery threshold.
+  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, int i) const;
 
  private:
   void exec(const char* sql);
@@ -81,11 +81,13 @@ class ResultStore {
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
+  MetricTable metrics_;                      // the experiment's metric names (its recovery thresholds)
+  std::array<std::string, 2> recover_kind_;  // histogram kinds: recover_<threshold tag>
   std::set<TrialKey> finished_;
   // Merged counts of one (point, strategy).
   struct Cell {
     ErrorHistogram chord, track;
-    RecoveryHistogram recover_0p1, recover_0p01;
+    std::array<RecoveryHistogram, 2> recover;
   };
   std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
 };

@@ -48,6 +48,7 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   setup.targets = sc.targets.make(with_stream(Purpose::targets));
   setup.polarimeter_rng = trial_stream(cfg, key, Purpose::polarimeter);
   setup.trace = opt.trace;
+  setup.recovery = cfg.recovery;
   t.environment = std::make_unique<SimEnvironment>(std::move(setup));
   t.strategy = spec.built.make(with_stream(Purpose::strategy));
   return t;

@@ -9,7 +9,7 @@ SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
   s_out_ = s_.true_device.apply(s_.initial_voltages, s_in_);
   reading_.applied = s_.initial_voltages;
   reading_.sop = s_out_;
-  recorder_.start(s_.clock.periods, s_.trace);
+  recorder_.start(s_.clock.periods, s_.trace, s_.recovery);
 }
 
 const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {

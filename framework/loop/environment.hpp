@@ -35,6 +35,7 @@ struct EnvironmentSetup {
   std::unique_ptr<TargetSchedule> targets;  // built with the trial's targets stream
   RandomStream polarimeter_rng;
   bool trace = false;
+  RecoveryThresholds recovery;  // the chords recovery after target changes is timed to
 };
 
 class SimEnvironment final : public Port {

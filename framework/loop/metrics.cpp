@@ -1,9 +1,17 @@
 #include "framework/loop/metrics.hpp"
 
+#include <fmt/format.h>
+
 namespace poltrack {
 namespace {
 
-constexpr std::array<MetricInfo, kMetricCount> kInfo = {{
+// Recovery metrics are patterns: the threshold's tag and value fill them in.
+struct Pattern {
+  const char* name;
+  const char* unit;
+  const char* definition;
+};
+constexpr std::array<Pattern, kMetricCount> kInfo = {{
     {"chord_mean", "1", "mean chord error |s_out - t| over all periods"},
     {"chord_p50", "1", "median chord error over all periods"},
     {"chord_p90", "1", "90th percentile of chord error over all periods"},
@@ -29,16 +37,18 @@ constexpr std::array<MetricInfo, kMetricCount> kInfo = {{
      "at 160 dB)"},
     {"frac_chord_gt_0p1", "1", "fraction of all periods with chord error > 0.1"},
     {"target_changes", "count", "target changes that moved the target (period 1 counts)"},
-    {"recover_0p1_mean", "periods",
-     "mean over target changes of the periods from the change (period 0) to the first chord < 0.1; changes that never "
+    {"recover{}_mean", "periods",
+     "mean over target changes of the periods from the change (period 0) to the first chord < {}; changes that never "
      "recovered excluded"},
-    {"recover_0p1_max", "periods", "largest recovery time to chord < 0.1"},
-    {"recover_0p1_never", "count",
-     "target changes with no period of chord < 0.1 before the next change or the trial's end"},
-    {"recover_0p01_mean", "periods", "mean recovery time to chord < 0.01, as recover_0p1_mean"},
-    {"recover_0p01_max", "periods", "largest recovery time to chord < 0.01"},
-    {"recover_0p01_never", "count",
-     "target changes that never reached chord < 0.01 before the next change or the trial's end"},
+    {"recover{}_max", "periods", "largest recovery time to chord < {}"},
+    {"recover{}_never", "count",
+     "target changes with no period of chord < {} before the next change or the trial's end"},
+    {"recover{}_mean", "periods",
+     "mean over target changes of the periods from the change (period 0) to the first chord < {}; changes that never "
+     "recovered excluded"},
+    {"recover{}_max", "periods", "largest recovery time to chord < {}"},
+    {"recover{}_never", "count",
+     "target changes with no period of chord < {} before the next change or the trial's end"},
     {"rotation_periods", "periods", "periods whose voltages were set by a rotation step"},
     {"sgd_periods", "periods", "periods whose voltages were set by a gradient (or optimizer) update"},
     {"probe_periods", "periods", "periods spent on probes (finite-difference or optimizer evaluations)"},
@@ -50,6 +60,45 @@ constexpr std::array<MetricInfo, kMetricCount> kInfo = {{
 
 }  // namespace
 
-const MetricInfo& metric_info(Metric m) { return kInfo[static_cast<std::size_t>(m)]; }
+std::string threshold_tag(double t) {
+  std::string s = fmt::format("{}", t);
+  for (char& c : s) {
+    if (c == '.') c = 'p';
+    if (c == '-') c = 'm';
+    if (c == '+') c = 'p';
+  }
+  return s;
+}
+
+MetricTable::MetricTable(const RecoveryThresholds& t) : thresholds_(t) {
+  const auto first = static_cast<std::size_t>(Metric::recover1_mean);
+  for (std::size_t m = 0; m < kMetricCount; ++m) {
+    const Pattern& p = kInfo[m];
+    if (m >= first && m < first + 6) {
+      const double th = t.chord[(m - first) / 3];
+      info_[m] = {fmt::format(fmt::runtime(p.name), "_" + threshold_tag(th)), p.unit,
+                  fmt::format(fmt::runtime(p.definition), th)};
+    } else {
+      info_[m] = {p.name, p.unit, p.definition};
+    }
+  }
+}
+
+std::optional<Metric> MetricTable::find(std::string_view name) const {
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    if (info_[m].name == name) return static_cast<Metric>(m);
+  return std::nullopt;
+}
+
+std::vector<std::string> MetricTable::names() const {
+  std::vector<std::string> out;
+  for (const auto& i : info_) out.push_back(i.name);
+  return out;
+}
+
+const MetricInfo& metric_info(Metric m) {
+  static const MetricTable defaults;
+  return defaults[m];
+}
 
 }  // namespace poltrack

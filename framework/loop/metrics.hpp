@@ -10,7 +10,10 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace poltrack {
 
@@ -38,12 +41,14 @@ enum class Metric : std::size_t {
   penalty_db_mean,
   frac_chord_gt_0p1,
   target_changes,
-  recover_0p1_mean,
-  recover_0p1_max,
-  recover_0p1_never,
-  recover_0p01_mean,
-  recover_0p01_max,
-  recover_0p01_never,
+  // Recovery to the first and second of the RecoveryThresholds; their names carry
+  // the thresholds (recover_0p1_mean with the default 0.1).
+  recover1_mean,
+  recover1_max,
+  recover1_never,
+  recover2_mean,
+  recover2_max,
+  recover2_never,
   rotation_periods,
   sgd_periods,
   probe_periods,
@@ -56,11 +61,37 @@ enum class Metric : std::size_t {
 inline constexpr std::size_t kMetricCount = static_cast<std::size_t>(Metric::count_);
 
 struct MetricInfo {
-  std::string_view name;
-  std::string_view unit;
-  std::string_view definition;
+  std::string name;
+  std::string unit;
+  std::string definition;
 };
 
+// The two chord thresholds recovery after a target change is timed to (an
+// experiment's `recovery` key); each in (0, 2], the two different.
+struct RecoveryThresholds {
+  std::array<double, 2> chord{0.1, 0.01};
+  bool operator==(const RecoveryThresholds&) const = default;
+};
+
+// A threshold as metric names and file names spell it: 0.1 -> "0p1".
+std::string threshold_tag(double t);
+
+// Names, units and definitions of every metric, for one pair of recovery thresholds.
+class MetricTable {
+ public:
+  explicit MetricTable(const RecoveryThresholds& t = {});
+  const MetricInfo& operator[](Metric m) const { return info_[static_cast<std::size_t>(m)]; }
+  // The metric called `name`, if any.
+  std::optional<Metric> find(std::string_view name) const;
+  std::vector<std::string> names() const;
+  const RecoveryThresholds& thresholds() const { return thresholds_; }
+
+ private:
+  RecoveryThresholds thresholds_;
+  std::array<MetricInfo, kMetricCount> info_;
+};
+
+// With the default thresholds (0.1, 0.01).
 const MetricInfo& metric_info(Metric m);
 
 struct TrialMetrics {

@@ -76,14 +76,14 @@ void Recorder::Recovery::close() {
   since = -1;
 }
 
-void Recorder::start(std::int64_t periods, bool trace) {
+void Recorder::start(std::int64_t periods, bool trace, const RecoveryThresholds& recovery) {
   const auto n = static_cast<std::size_t>(periods);
   if (used_) {  // a fresh recorder is already zero: 42 kB less to clear per trial
     all_.reset();
     track_.reset();
-    rec_0p1_.reset();
-    rec_0p01_.reset();
+    for (auto& r : rec_) r.reset();
   }
+  for (std::size_t i = 0; i < rec_.size(); ++i) rec_[i].threshold = recovery.chord[i];
   used_ = true;
   tracing_ = trace;
   trace_.clear();
@@ -102,13 +102,13 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   all_.add(c, bin, angle);
   if (r.target_moved) {
     ++changes_;
-    rec_0p1_.change(period);
-    rec_0p01_.change(period);
+    rec_[0].change(period);
+    rec_[1].change(period);
   } else {
     track_.add(c, bin, angle);
   }
-  rec_0p1_.observe(period, c);
-  rec_0p01_.observe(period, c);
+  rec_[0].observe(period, c);
+  rec_[1].observe(period, c);
   penalty_sum_ += penalty_db_from_chord(c);
   if (c > 0.1) ++above_0p1_;
   ++phase_count_[static_cast<int>(r.phase)];
@@ -127,15 +127,15 @@ TrialMetrics Recorder::finish() {
   m[Metric::penalty_db_mean] = n > 0 ? penalty_sum_ / n : kNaN;
   m[Metric::frac_chord_gt_0p1] = n > 0 ? static_cast<double>(above_0p1_) / n : kNaN;
   m[Metric::target_changes] = static_cast<double>(changes_);
-  rec_0p1_.close();
-  rec_0p01_.close();
+  rec_[0].close();
+  rec_[1].close();
   auto recovery = [&m](const Recovery& r, Metric mean, Metric max, Metric never) {
     m[mean] = r.count > 0 ? r.sum / static_cast<double>(r.count) : kNaN;
     m[max] = r.count > 0 ? r.max : kNaN;
     m[never] = static_cast<double>(r.never);
   };
-  recovery(rec_0p1_, Metric::recover_0p1_mean, Metric::recover_0p1_max, Metric::recover_0p1_never);
-  recovery(rec_0p01_, Metric::recover_0p01_mean, Metric::recover_0p01_max, Metric::recover_0p01_never);
+  recovery(rec_[0], Metric::recover1_mean, Metric::recover1_max, Metric::recover1_never);
+  recovery(rec_[1], Metric::recover2_mean, Metric::recover2_max, Metric::recover2_never);
   m[Metric::rotation_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::rotation)]);
   m[Metric::sgd_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::sgd)]);
   m[Metric::probe_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::probe)]);

@@ -40,7 +40,7 @@ struct PeriodRecord {
 
 class Recorder {
  public:
-  void start(std::int64_t periods, bool trace);
+  void start(std::int64_t periods, bool trace, const RecoveryThresholds& recovery = {});
   void record(std::int64_t period, const PeriodRecord& r);
   TrialMetrics finish();
 
@@ -49,8 +49,8 @@ class Recorder {
   ErrorHistogram chord_histogram() const { return coarsen(all_.hist); }
   ErrorHistogram track_histogram() const { return coarsen(track_.hist); }
   // Recovery times to chord < 0.1 and < 0.01 after each target change, complete after finish().
-  const RecoveryHistogram& recovery_0p1() const { return rec_0p1_.hist; }
-  const RecoveryHistogram& recovery_0p01() const { return rec_0p01_.hist; }
+  // `i` 0 or 1: to the first or second threshold of start()'s RecoveryThresholds.
+  const RecoveryHistogram& recovery(int i) const { return rec_[static_cast<std::size_t>(i)].hist; }
 
  private:
   struct Errors {
@@ -85,7 +85,7 @@ class Recorder {
   std::int64_t above_0p1_ = 0, changes_ = 0;
   std::int64_t phase_count_[kPhaseCount] = {};
   double v_min_ = HUGE_VAL, v_max_ = -HUGE_VAL;
-  Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
+  std::array<Recovery, 2> rec_{Recovery{0.1}, Recovery{0.01}};
   bool used_ = false;  // start() ran before: the histograms need clearing
 };
 

@@ -68,7 +68,7 @@ namespace {
 // is at n = 0; further rows only where the count grows. Exact (RecoveryHistogram
 // bin edges are integers); a strategy with no target changes gets one row with
 // empty n and zero counts. These are the rows of one histogram after the key columns `head`.
-void write_ecdf(std::ostream& out, const std::string& head, const char* threshold, const RecoveryHistogram& h) {
+void write_ecdf(std::ostream& out, const std::string& head, const std::string& threshold, const RecoveryHistogram& h) {
   const std::int64_t events = h.events();
   if (events == 0) {
     out << head << fmt::format(",{},,0,0\n", threshold);
@@ -95,8 +95,9 @@ void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const Result
       for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
         oracle = oracle || (r.strategy == s && r.oracle);
       const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
-      write_ecdf(out, head, "0.1", store.recovery(p, s, false));
-      write_ecdf(out, head, "0.01", store.recovery(p, s, true));
+      for (int i = 0; i < 2; ++i)
+        write_ecdf(out, head, fmt::format("{}", cfg.recovery.chord[static_cast<std::size_t>(i)]),
+                   store.recovery(p, s, i));
     }
   }
 }
@@ -173,8 +174,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["strategies"] = strategies;
   nlohmann::json metrics = nlohmann::json::object();
   for (std::size_t m = 0; m < kMetricCount; ++m) {
-    const MetricInfo& mi = metric_info(static_cast<Metric>(m));
-    metrics[std::string(mi.name)] = {{"unit", mi.unit}, {"definition", mi.definition}};
+    const MetricInfo& mi = cfg.metrics[static_cast<Metric>(m)];
+    metrics[mi.name] = {{"unit", mi.unit}, {"definition", mi.definition}};
   }
   j["metrics"] = metrics;
   nlohmann::json properties = nlohmann::json::object();
@@ -226,14 +227,14 @@ class CsvRows {
     std::string h = keys_ + ",strategy,strategy_name,oracle,trial,seed";
     for (std::size_t k = 1; k <= stages_; ++k)
       h += fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
-    for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + std::string(metric_info(static_cast<Metric>(m)).name);
+    for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + cfg_.metrics[static_cast<Metric>(m)].name;
     for (const PropertyColumn& c : properties_) h += "," + c.column;
     return h + "\n";
   }
 
   std::string summary_header() const {
     std::string h = keys_ + ",strategy,strategy_name,oracle,trials,rank_chord_mean";
-    for (std::size_t m = 0; m < kMetricCount; ++m) h += moments_header(metric_info(static_cast<Metric>(m)).name);
+    for (std::size_t m = 0; m < kMetricCount; ++m) h += moments_header(cfg_.metrics[static_cast<Metric>(m)].name);
     for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
       for (const char* p : {"p50", "p90", "p99", "p999"}) h += fmt::format(",pooled_{}_{}", kind, p);
     for (const PropertyColumn& c : properties_) h += moments_header(c.column);
@@ -289,7 +290,7 @@ class CsvRows {
 
   std::string comparison_row(std::int32_t p, const ComparisonRow& c) const {
     const SweepPoint& pt = cfg_.points[static_cast<std::size_t>(p)];
-    const MetricInfo& mi = metric_info(c.metric);
+    const MetricInfo& mi = cfg_.metrics[c.metric];
     const double h = c.diff.ci_half_width(0.95);
     return key_columns(cfg_, p, c.strategy) +
            fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
@@ -357,9 +358,8 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
 
 std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {
   if (!cfg.stop.enabled) return "";
-  const MetricInfo* mi = nullptr;
-  for (std::size_t m = 0; m < kMetricCount; ++m)
-    if (metric_info(static_cast<Metric>(m)).name == cfg.stop.metric) mi = &metric_info(static_cast<Metric>(m));
+  const std::optional<Metric> found = cfg.metrics.find(cfg.stop.metric);
+  const MetricInfo* mi = found ? &cfg.metrics[*found] : nullptr;
   const std::string unit = mi && mi->unit != "1" ? " " + std::string(mi->unit) : "";
   std::string out =
       fmt::format("stopping rule: 95% CI half-width of mean {} <= {}{}, batches of {}, at most {} trials\n",
@@ -406,7 +406,7 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
     const std::string label = s.label + (r.oracle && !marked ? " [oracle]" : "");
     out += fmt::format("  {:>4}  {:<{}}  {:>10.4g} ± {:<8.2g}  {:>15.4g}  {:>10.4g}  {:>15.3g}  {:>24}  {:>9.3g}\n",
                        r.rank, label, width, mean(Metric::chord_mean), h, mean(Metric::track_chord_p99),
-                       mean(Metric::frac_chord_gt_0p1), mean(Metric::recover_0p1_mean), vs, r.periods_per_s(cfg));
+                       mean(Metric::frac_chord_gt_0p1), mean(Metric::recover1_mean), vs, r.periods_per_s(cfg));
   }
   return out;
 }
