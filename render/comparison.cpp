@@ -83,6 +83,8 @@ struct Frame {
   bool xlog, ylog;
   double fx(double x) const { return (x - x0) / (x1 - x0); }
   double fy(double y) const { return (y - y0) / (y1 - y0); }
+  double X(double x) const { return xlog ? std::log10(x) : x; }  // data to world
+  double Y(double y) const { return ylog ? std::log10(y) : y; }
 };
 
 }  // namespace
@@ -103,33 +105,31 @@ std::optional<std::string> strategy_axis_tag(const std::string& label, const std
   return std::nullopt;
 }
 
-std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
-                                         const ComparisonOptions& opt, const fs::path& out_dir) {
+namespace {
+
+void check_options(const ComparisonOptions& opt) {
   if (opt.width < 200 || opt.height < 200 || opt.width > 20000 || opt.height > 20000)
     throw Error(ErrorCategory::bad_input,
                 fmt::format("comparison figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
   if (opt.metrics.empty()) throw Error(ErrorCategory::bad_input, "no metric asked for the comparison figures");
+}
 
-  // Valid metrics: the manifest's definitions (else the summary's columns).
-  const nlohmann::json* defs = nullptr;
+void check_metrics(const ComparisonOptions& opt, const std::vector<std::string>& valid) {
+  for (const auto& m : opt.metrics)
+    if (std::find(valid.begin(), valid.end(), m) == valid.end())
+      throw Error(ErrorCategory::bad_input, fmt::format("unknown metric '{}'; valid: {}", m, metric_list(valid)));
+}
+
+// The manifest's metric definitions, when it has them.
+const nlohmann::json* metric_defs(const nlohmann::json& manifest) {
   if (manifest.is_object() && manifest.contains("metrics") && manifest["metrics"].is_object() &&
       !manifest["metrics"].empty())
-    defs = &manifest["metrics"];
-  auto check_metrics = [&](const std::vector<std::string>& valid) {
-    for (const auto& m : opt.metrics)
-      if (std::find(valid.begin(), valid.end(), m) == valid.end())
-        throw Error(ErrorCategory::bad_input, fmt::format("unknown metric '{}'; valid: {}", m, metric_list(valid)));
-  };
-  if (defs) {
-    std::vector<std::string> valid;
-    for (const auto& [k, v] : defs->items()) valid.push_back(k);
-    check_metrics(valid);
-  }
+    return &manifest["metrics"];
+  return nullptr;
+}
 
-  const CsvTable t = CsvTable::read(results_dir / "summary.csv", "summary");
-  if (!defs) check_metrics(metrics_in_header(t));
-
-  // Axis columns: the manifest's config.axes, else those between "point" and "strategy".
+// Axis columns: the manifest's config.axes, else those between "point" and "strategy".
+std::vector<std::string> axes_of(const nlohmann::json& manifest, const CsvTable& t, const ComparisonOptions& opt) {
   std::vector<std::string> axes;
   if (manifest.is_object() && manifest.contains("config") && manifest["config"].is_object() &&
       manifest["config"].contains("axes") && manifest["config"]["axes"].is_array()) {
@@ -143,12 +143,11 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
     if (std::find(axes.begin(), axes.end(), a) == axes.end())
       throw Error(ErrorCategory::bad_input, fmt::format("unknown sweep axis '{}'; axes of this run: {}", a,
                                                         axes.empty() ? "none" : join(axes, ", ")));
-  std::vector<std::size_t> axis_col;
-  for (const auto& a : axes) axis_col.push_back(t.column(a));
-  const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
-                    c_oracle = t.column("oracle");
-  const std::optional<std::size_t> c_trials = t.find("trials");
+  return axes;
+}
 
+std::vector<MetricColumns> metric_columns_of(const CsvTable& t, const ComparisonOptions& opt,
+                                             const nlohmann::json* defs) {
   std::vector<MetricColumns> metrics;
   for (const auto& m : opt.metrics) {
     MetricColumns mc{m, "", "", t.column(m + "_mean"), t.column(m + "_ci95_lo"), t.column(m + "_ci95_hi")};
@@ -159,10 +158,17 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
     }
     metrics.push_back(mc);
   }
+  return metrics;
+}
 
-  // Rows, checked whole before anything is drawn.
-  std::vector<Row> rows;
-  std::vector<std::string> variants;
+// Rows, checked whole before anything is drawn, and the variants in order.
+void read_rows(const CsvTable& t, const std::vector<std::string>& axes, const std::vector<MetricColumns>& metrics,
+               std::vector<Row>& rows, std::vector<std::string>& variants) {
+  std::vector<std::size_t> axis_col;
+  for (const auto& a : axes) axis_col.push_back(t.column(a));
+  const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
+                    c_oracle = t.column("oracle");
+  const std::optional<std::size_t> c_trials = t.find("trials");
   for (std::size_t r = 0; r < t.rows(); ++r) {
     Row row;
     row.index = r;
@@ -184,327 +190,436 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
     if (std::find(variants.begin(), variants.end(), row.variant) == variants.end()) variants.push_back(row.variant);
     rows.push_back(std::move(row));
   }
+}
 
-  std::map<std::string, std::string> axis_units;
+// Scenario-axis values that vary in the variant (they split the lines).
+std::vector<bool> varying_axes(const std::vector<const Row*>& vrows, const std::vector<std::string>& axes) {
+  std::vector<bool> varies(axes.size(), false);
+  for (std::size_t b = 0; b < axes.size(); ++b) {
+    std::set<std::string> vals;
+    for (const Row* r : vrows)
+      if (!r->axes[b].empty() && !strategy_axis_tag(r->label, axes[b], r->axes[b])) vals.insert(r->axes[b]);
+    varies[b] = vals.size() >= 2;
+  }
+  return varies;
+}
+
+// The values of axis a in sweep order and one line per strategy (and other varying axes).
+struct AxisLines {
+  std::vector<std::string> xvals;
+  std::vector<Line> lines;
+};
+
+AxisLines lines_of(const CsvTable& t, const std::vector<Row>& rows, const std::vector<const Row*>& vrows,
+                   const std::vector<std::string>& axes, std::size_t a, const std::vector<bool>& varies,
+                   const std::string& variant) {
+  AxisLines out;
+  for (const Row* r : vrows) {
+    const std::string& v = r->axes[a];
+    if (v.empty()) continue;
+    if (std::find(out.xvals.begin(), out.xvals.end(), v) == out.xvals.end()) out.xvals.push_back(v);
+    std::string label = r->label;
+    if (const auto tag = strategy_axis_tag(label, axes[a], v)) label.erase(label.find(*tag), tag->size());
+    std::vector<std::string> others;
+    std::string key = label;
+    for (std::size_t b = 0; b < axes.size(); ++b) {
+      if (b == a || r->axes[b].empty() || strategy_axis_tag(r->label, axes[b], r->axes[b])) continue;
+      key += "\x1f" + axes[b] + "=" + r->axes[b];
+      if (varies[b]) others.push_back(axes[b] + "=" + r->axes[b]);
+    }
+    auto it = std::find_if(out.lines.begin(), out.lines.end(), [&](const Line& l) { return l.key == key; });
+    if (it == out.lines.end()) {
+      Line l;
+      l.key = key;
+      l.legend = label + (others.empty() ? "" : ", " + join(others, ", "));
+      if (r->oracle && label.find("[oracle]") == std::string::npos && label != "oracle") l.legend += " (oracle)";
+      out.lines.push_back(std::move(l));
+      it = out.lines.end() - 1;
+    }
+    for (std::size_t prev : it->rows)
+      if (rows[prev].axes[a] == v)
+        t.fail(r->index, fmt::format("a second row of '{}' at {}={} in variant '{}' (first on line {})", it->legend,
+                                     axes[a], v, variant, t.line(prev)));
+    it->rows.push_back(r->index);
+  }
+  return out;
+}
+
+// A numeric axis, or categories in sweep order.
+struct XAxis {
+  bool numeric = true;
+  std::vector<std::string> values;
+  std::vector<double> numbers;
+  double min = 0, max = 0;
+  double of(const std::string& v) const {
+    const std::size_t i = static_cast<std::size_t>(std::find(values.begin(), values.end(), v) - values.begin());
+    return numeric ? numbers[i] : static_cast<double>(i);
+  }
+};
+
+XAxis x_axis_of(const std::vector<std::string>& xvals) {
+  XAxis x;
+  x.values = xvals;
+  for (const auto& v : xvals) {
+    const auto n = parse_number(v);
+    if (!n || !std::isfinite(*n)) {
+      x.numeric = false;
+      x.numbers.clear();
+      break;
+    }
+    x.numbers.push_back(*n);
+  }
+  x.min = x.numeric ? *std::min_element(x.numbers.begin(), x.numbers.end()) : 0.0;
+  x.max = x.numeric ? *std::max_element(x.numbers.begin(), x.numbers.end()) : xvals.size() - 1.0;
+  return x;
+}
+
+// Everything one comparison figure is drawn from.
+struct Figure {
+  const CsvTable& t;
+  const std::vector<Row>& rows;
+  std::vector<Line> lines;
+  const XAxis& x;
+  const std::string& axis;
+  const MetricColumns& m;
+  const std::string& variant;
+  bool several_variants;
+  std::int64_t trials_min, trials_max;
+  const std::map<std::string, std::string>& axis_units;
+};
+
+// The lines' points of metric m, sorted by x; the finite means, lows and highs.
+void fill_points(Figure& fig, std::size_t a, std::vector<double>& means, std::vector<double>& los,
+                 std::vector<double>& his) {
+  for (Line& l : fig.lines) {
+    l.points.clear();
+    for (std::size_t r : l.rows) {
+      Point p;
+      p.x = fig.x.of(fig.rows[r].axes[a]);
+      p.mean = fig.t.number(r, fig.m.mean);
+      p.lo = fig.t.number(r, fig.m.lo);
+      p.hi = fig.t.number(r, fig.m.hi);
+      if (!std::isfinite(p.mean)) p.mean = kNaN;
+      if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) p.lo = p.hi = kNaN;
+      l.points.push_back(p);
+      if (std::isfinite(p.mean)) means.push_back(p.mean);
+      if (std::isfinite(p.lo)) {
+        los.push_back(p.lo);
+        his.push_back(p.hi);
+      }
+    }
+    std::stable_sort(l.points.begin(), l.points.end(), [](const Point& p, const Point& q) { return p.x < q.x; });
+  }
+}
+
+bool x_is_log(const XAxis& x, const ComparisonOptions& opt, const std::string& stem, const std::string& axis) {
+  if (x.numeric && opt.x_scale == AxisScale::log) {
+    if (x.min <= 0)
+      throw Error(ErrorCategory::bad_input,
+                  fmt::format("{}.png: a log x scale needs positive values of {} (it has {})", stem, axis, x.min));
+    return true;
+  }
+  return x.numeric && opt.x_scale == AxisScale::automatic && x.min > 0 && x.max / x.min >= 10.0;
+}
+
+// The world window: the x range padded (categories at integers), the y range of the
+// means and bands padded, on a log y scale when asked or when it spans a decade.
+Frame frame_of(const Figure& fig, const ComparisonOptions& opt, const std::string& stem, bool xlog,
+               const std::vector<double>& means, const std::vector<double>& los, const std::vector<double>& his) {
+  const double mean_min = means.empty() ? kNaN : *std::min_element(means.begin(), means.end());
+  const double lo_min = los.empty() ? kNaN : *std::min_element(los.begin(), los.end());
+  double ylo = means.empty() ? 0.0 : mean_min,
+         yhi = means.empty() ? 1.0 : *std::max_element(means.begin(), means.end());
+  bool ylog = false;
+  if (opt.y_scale == AxisScale::log) {
+    if (means.empty() || mean_min <= 0)
+      throw Error(ErrorCategory::bad_input,
+                  fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, fig.m.name,
+                              means.empty() ? " (all undefined)" : fmt::format(" (it has {})", mean_min)));
+    ylog = true;
+  } else if (opt.y_scale == AxisScale::automatic && !means.empty() && mean_min > 0 && (los.empty() || lo_min > 0)) {
+    const double top = std::max(yhi, his.empty() ? yhi : *std::max_element(his.begin(), his.end()));
+    const double bottom = std::min(mean_min, los.empty() ? mean_min : lo_min);
+    ylog = top / bottom >= 10.0;
+  }
+  for (double v : los)
+    if (!ylog || v > 0) ylo = std::min(ylo, v);
+  for (double v : his) yhi = std::max(yhi, v);
+
+  Frame f{};
+  f.xlog = xlog;
+  f.ylog = ylog;
+  if (fig.x.numeric) {
+    f.x0 = pad_lo(f.X(fig.x.min), f.X(fig.x.max), 0.04);
+    f.x1 = pad_hi(f.X(fig.x.min), f.X(fig.x.max), 0.04);
+  } else {
+    f.x0 = -0.5;
+    f.x1 = fig.x.values.size() - 0.5;
+  }
+  double wy0 = f.Y(ylo), wy1 = f.Y(yhi);
+  if (!(wy1 > wy0)) {
+    const double d = ylog ? 0.5 : std::max(std::abs(wy0) * 0.1, 1e-3);
+    wy0 -= d;
+    wy1 += d;
+  }
+  f.y0 = pad_lo(wy0, wy1, 0.06);
+  f.y1 = pad_hi(wy0, wy1, 0.06);
+  return f;
+}
+
+std::vector<LegendEntry> legend_entries(const std::vector<Line>& lines, double lw) {
+  std::vector<LegendEntry> entries;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    LegendEntry e;
+    e.text = lines[i].legend;
+    e.line_color = kLine0 + static_cast<int>(i % kPaletteSize);
+    e.line_style = 1 + static_cast<int>((i / kPaletteSize) % 8);
+    e.box_color = kBand0 + static_cast<int>(i % kPaletteSize);
+    e.line_width = 2.0 * lw;
+    e.symbol = kSymbols[i % std::size(kSymbols)];
+    entries.push_back(e);
+  }
+  return entries;
+}
+
+// Points along every line and band edge in viewport fractions, for the legend to avoid.
+std::vector<std::pair<double, double>> legend_samples(const std::vector<Line>& lines, const Frame& fr) {
+  std::vector<std::pair<double, double>> pts;
+  for (const Line& l : lines)
+    for (std::size_t i = 0; i < l.points.size(); ++i) {
+      const Point& p = l.points[i];
+      auto add = [&](double y) {
+        if (std::isfinite(y) && (!fr.ylog || y > 0)) pts.emplace_back(fr.fx(fr.X(p.x)), fr.fy(fr.Y(y)));
+      };
+      add(p.mean);
+      add(p.lo);
+      add(p.hi);
+      if (i + 1 < l.points.size()) {
+        const Point& q = l.points[i + 1];
+        for (double s = 0.05; s < 1.0; s += 0.05) {
+          for (auto [ya, yb] : {std::pair{p.mean, q.mean}, std::pair{p.lo, q.lo}, std::pair{p.hi, q.hi}})
+            if (std::isfinite(ya) && std::isfinite(yb) && (!fr.ylog || (ya > 0 && yb > 0)))
+              pts.emplace_back(fr.fx(fr.X(p.x) + s * (fr.X(q.x) - fr.X(p.x))),
+                               fr.fy(fr.Y(ya) + s * (fr.Y(yb) - fr.Y(ya))));
+        }
+      }
+    }
+  return pts;
+}
+
+// The 95% CI bands: a filled polygon over each run of finite intervals, an error bar
+// for a lone point.
+void draw_bands(plstream& pls, const std::vector<Line>& lines, const Frame& f, double lw) {
+  auto ylo_w = [&](double v) { return f.ylog ? (v > 0 ? std::log10(v) : f.y0 - 1.0) : v; };
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& pts = lines[i].points;
+    pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
+    std::size_t s = 0;
+    while (s < pts.size()) {
+      if (!std::isfinite(pts[s].lo)) {
+        ++s;
+        continue;
+      }
+      std::size_t e = s;
+      while (e + 1 < pts.size() && std::isfinite(pts[e + 1].lo)) ++e;
+      if (e > s) {
+        std::vector<PLFLT> px, py;
+        for (std::size_t k = s; k <= e; ++k) {
+          px.push_back(f.X(pts[k].x));
+          py.push_back(std::max(ylo_w(pts[k].lo), f.y0 - 1.0));
+        }
+        for (std::size_t k = e + 1; k-- > s;) {
+          px.push_back(f.X(pts[k].x));
+          py.push_back(f.Y(pts[k].hi));
+        }
+        pls.fill(static_cast<PLINT>(px.size()), px.data(), py.data());
+      } else {  // a lone point: an error bar
+        PLFLT bx[2] = {f.X(pts[s].x), f.X(pts[s].x)}, by[2] = {std::max(ylo_w(pts[s].lo), f.y0), f.Y(pts[s].hi)};
+        pls.col0(kLine0 + static_cast<int>(i % kPaletteSize));
+        pls.width(1.0 * lw);
+        pls.line(2, bx, by);
+        pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
+      }
+      s = e + 1;
+    }
+  }
+}
+
+// The means as lines (broken where undefined) with a marker at each.
+void draw_means(plstream& pls, const std::vector<Line>& lines, const std::vector<LegendEntry>& entries,
+                const Frame& f) {
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& pts = lines[i].points;
+    pls.col0(entries[i].line_color);
+    pls.lsty(entries[i].line_style);
+    pls.width(entries[i].line_width);
+    std::vector<PLFLT> px, py;
+    auto flush = [&] {
+      if (px.size() >= 2) pls.line(static_cast<PLINT>(px.size()), px.data(), py.data());
+      px.clear();
+      py.clear();
+    };
+    for (const Point& p : pts) {
+      if (!std::isfinite(p.mean)) {
+        flush();
+        continue;
+      }
+      px.push_back(f.X(p.x));
+      py.push_back(f.Y(p.mean));
+    }
+    flush();
+    pls.lsty(1);
+    std::vector<PLFLT> mx, my;
+    for (const Point& p : pts)
+      if (std::isfinite(p.mean)) {
+        mx.push_back(f.X(p.x));
+        my.push_back(f.Y(p.mean));
+      }
+    if (!mx.empty()) pls.string(static_cast<PLINT>(mx.size()), mx.data(), my.data(), entries[i].symbol.c_str());
+  }
+}
+
+// The axes (numbered by PLplot unless a short log axis is labelled by us) and the
+// category labels; true when the y axis got our own labels.
+bool draw_frame(PlplotPng& out, const Figure& fig, const Frame& f, double lw) {
+  plstream& pls = out.pls();
+  const bool numeric = fig.x.numeric;
+  std::string xopt = numeric ? (f.xlog ? "bcnstl" : "bcnst") : "bct";
+  std::string yopt = f.ylog ? "bcnstlv" : "bcnstv";
+  pls.width(1.0 * lw);
+  pls.col0(kBlack);
+  const bool x_own = f.xlog && label_short_log_axis(out, 'x', f.x0, f.x1);
+  const bool y_own = f.ylog && label_short_log_axis(out, 'y', f.y0, f.y1);
+  if (x_own) xopt.erase(xopt.find('n'), 1);
+  if (y_own) yopt.erase(yopt.find('n'), 1);
+  pls.box(xopt.c_str(), numeric ? 0.0 : 1.0, numeric ? 0 : 1, yopt.c_str(), 0.0, 0);
+  if (!numeric)
+    for (std::size_t i = 0; i < fig.x.values.size(); ++i)
+      pls.mtex("b", 1.6, (i + 0.5) / fig.x.values.size(), 0.5, pl_text(fig.x.values[i]).c_str());
+  return y_own;
+}
+
+// The axis titles and the figure's titles.
+void draw_titles_of(PlplotPng& out, const Figure& fig, const Frame& f, double scale, bool y_own) {
+  plstream& pls = out.pls();
+  pls.col0(kBlack);
+  const auto unit_it = fig.axis_units.find(fig.axis);
+  const std::string xlabel = fig.axis + (unit_it != fig.axis_units.end() ? " (" + unit_it->second + ")" : "");
+  const std::string ylabel = fig.m.name + (fig.m.unit.empty() || fig.m.unit == "1" ? "" : " (" + fig.m.unit + ")");
+  pls.mtex("b", 3.4, 0.5, 0.5, pl_text(xlabel).c_str());
+  pls.mtex("l", f.ylog && !y_own ? 4.2 : 5.2, 0.5, 0.5, pl_text(ylabel).c_str());
+  const std::string title =
+      fmt::format("{} vs {}{}", fig.m.name, fig.axis,
+                  fig.several_variants || fig.variant != "default" ? " — variant " + fig.variant : "");
+  std::string trials_text;
+  if (fig.trials_min >= 0)
+    trials_text = fig.trials_min == fig.trials_max ? fmt::format(" of {} trials", fig.trials_min)
+                                                   : fmt::format(" of {}–{} trials", fig.trials_min, fig.trials_max);
+  draw_titles(out, scale, title,
+              {fig.m.definition.empty() ? fig.m.name : fig.m.definition,
+               fmt::format("line: mean, band: 95% CI of the mean{}", trials_text)});
+}
+
+fs::path draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& opt, const fs::path& out_dir) {
+  const std::string stem = fmt::format("comparison-{}-{}-{}", fig.variant, fig.axis, fig.m.name);
+  const fs::path png = out_dir / (stem + ".png");
+  const bool xlog = x_is_log(fig.x, opt, stem, fig.axis);
+  std::vector<double> means, los, his;
+  fill_points(fig, a, means, los, his);
+  Frame f = frame_of(fig, opt, stem, xlog, means, los, his);
+
+  fs::create_directories(out_dir);
+  std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
+  for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
+  for (int i = 0; i < kPaletteSize; ++i) {
+    PlColor c = palette_color(i);
+    c.a = kComparisonBandAlpha;
+    cmap.push_back(c);
+  }
+  PlplotPng out(png, opt.width, opt.height, cmap);
+  plstream& pls = out.pls();
+  const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
+  pls.schr(0.0, scale);
+  pls.vpor(kComparisonViewport[0], kComparisonViewport[1], kComparisonViewport[2], kComparisonViewport[3]);
+
+  // Legend: the place that hides the fewest data; when every place hides some, the
+  // y range grows to leave the top free.
+  const std::vector<LegendEntry> entries = legend_entries(fig.lines, lw);
+  LegendBox box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+  if (box.covered > 0) {
+    const LegendBox flat = flattest_legend(out, entries, 0.9 * scale);
+    if (flat.height < 0.6) {
+      f.y1 = f.y0 + (f.y1 - f.y0) / (1.0 - flat.height - 0.05);
+      box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+    }
+  }
+
+  pls.wind(f.x0, f.x1, f.y0, f.y1);
+  pls.col0(kGridGrey);
+  pls.width(0.6 * lw);
+  const bool numeric = fig.x.numeric;
+  pls.box(numeric ? (xlog ? "gl" : "g") : "g", numeric ? 0.0 : 1.0, 0, f.ylog ? "gl" : "g", 0.0, 0);
+  pls.width(1.0 * lw);
+  draw_bands(pls, fig.lines, f, lw);
+  draw_means(pls, fig.lines, entries, f);
+  const bool y_own = draw_frame(out, fig, f, lw);
+  draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
+  draw_titles_of(out, fig, f, scale, y_own);
+  out.commit();
+  return png;
+}
+
+std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest) {
+  std::map<std::string, std::string> units;
   if (manifest.is_object() && manifest.contains("axis_units") && manifest["axis_units"].is_object())
     for (const auto& [k, v] : manifest["axis_units"].items())
-      if (v.is_string() && !v.get<std::string>().empty()) axis_units[k] = v.get<std::string>();
+      if (v.is_string() && !v.get<std::string>().empty()) units[k] = v.get<std::string>();
+  return units;
+}
+
+}  // namespace
+
+std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
+                                         const ComparisonOptions& opt, const fs::path& out_dir) {
+  check_options(opt);
+  // Valid metrics: the manifest's definitions (else the summary's columns).
+  const nlohmann::json* defs = metric_defs(manifest);
+  if (defs) {
+    std::vector<std::string> valid;
+    for (const auto& [k, v] : defs->items()) valid.push_back(k);
+    check_metrics(opt, valid);
+  }
+  const CsvTable t = CsvTable::read(results_dir / "summary.csv", "summary");
+  if (!defs) check_metrics(opt, metrics_in_header(t));
+  const std::vector<std::string> axes = axes_of(manifest, t, opt);
+  const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, defs);
+  std::vector<Row> rows;
+  std::vector<std::string> variants;
+  read_rows(t, axes, metrics, rows, variants);
+  const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
 
   std::vector<fs::path> written;
   for (const std::string& variant : variants) {
     std::vector<const Row*> vrows;
     for (const auto& r : rows)
       if (r.variant == variant) vrows.push_back(&r);
-    // Scenario-axis values that vary in the variant (they split the lines).
-    std::vector<bool> varies(axes.size(), false);
-    for (std::size_t b = 0; b < axes.size(); ++b) {
-      std::set<std::string> vals;
-      for (const Row* r : vrows)
-        if (!r->axes[b].empty() && !strategy_axis_tag(r->label, axes[b], r->axes[b])) vals.insert(r->axes[b]);
-      varies[b] = vals.size() >= 2;
-    }
-
+    const std::vector<bool> varies = varying_axes(vrows, axes);
     for (std::size_t a = 0; a < axes.size(); ++a) {
       if (!opt.axes.empty() && std::find(opt.axes.begin(), opt.axes.end(), axes[a]) == opt.axes.end()) continue;
-      // The axis's values in sweep order, and the lines.
-      std::vector<std::string> xvals;
-      std::vector<Line> lines;
-      for (const Row* r : vrows) {
-        const std::string& v = r->axes[a];
-        if (v.empty()) continue;
-        if (std::find(xvals.begin(), xvals.end(), v) == xvals.end()) xvals.push_back(v);
-        std::string label = r->label;
-        if (const auto tag = strategy_axis_tag(label, axes[a], v)) label.erase(label.find(*tag), tag->size());
-        std::vector<std::string> others;
-        std::string key = label;
-        for (std::size_t b = 0; b < axes.size(); ++b) {
-          if (b == a || r->axes[b].empty() || strategy_axis_tag(r->label, axes[b], r->axes[b])) continue;
-          key += "\x1f" + axes[b] + "=" + r->axes[b];
-          if (varies[b]) others.push_back(axes[b] + "=" + r->axes[b]);
-        }
-        auto it = std::find_if(lines.begin(), lines.end(), [&](const Line& l) { return l.key == key; });
-        if (it == lines.end()) {
-          Line l;
-          l.key = key;
-          l.legend = label + (others.empty() ? "" : ", " + join(others, ", "));
-          if (r->oracle && label.find("[oracle]") == std::string::npos && label != "oracle") l.legend += " (oracle)";
-          lines.push_back(std::move(l));
-          it = lines.end() - 1;
-        }
-        for (std::size_t prev : it->rows)
-          if (rows[prev].axes[a] == v)
-            t.fail(r->index, fmt::format("a second row of '{}' at {}={} in variant '{}' (first on line {})", it->legend,
-                                         axes[a], v, variant, t.line(prev)));
-        it->rows.push_back(r->index);
-      }
-      if (xvals.size() < 2) continue;
-
-      // Numeric axis, or categories in sweep order.
-      std::vector<double> xnum;
-      bool numeric = true;
-      for (const auto& v : xvals) {
-        const auto x = parse_number(v);
-        if (!x || !std::isfinite(*x)) {
-          numeric = false;
-          break;
-        }
-        xnum.push_back(*x);
-      }
-      auto x_of = [&](const std::string& v) -> double {
-        const std::size_t i = static_cast<std::size_t>(std::find(xvals.begin(), xvals.end(), v) - xvals.begin());
-        return numeric ? xnum[i] : static_cast<double>(i);
-      };
-      const double xmin = numeric ? *std::min_element(xnum.begin(), xnum.end()) : 0.0;
-      const double xmax = numeric ? *std::max_element(xnum.begin(), xnum.end()) : xvals.size() - 1.0;
+      AxisLines al = lines_of(t, rows, vrows, axes, a, varies, variant);
+      if (al.xvals.size() < 2) continue;
+      const XAxis x = x_axis_of(al.xvals);
       std::int64_t trials_min = -1, trials_max = -1;
-      for (const Line& l : lines)
+      for (const Line& l : al.lines)
         for (std::size_t r : l.rows) {
           const std::int64_t n = rows[r].trials;
           if (n < 0) continue;
           trials_min = trials_min < 0 ? n : std::min(trials_min, n);
           trials_max = std::max(trials_max, n);
         }
-
       for (const MetricColumns& m : metrics) {
-        const std::string stem = fmt::format("comparison-{}-{}-{}", variant, axes[a], m.name);
-        const fs::path png = out_dir / (stem + ".png");
-        bool xlog = false;
-        if (numeric && opt.x_scale == AxisScale::log) {
-          if (xmin <= 0)
-            throw Error(
-                ErrorCategory::bad_input,
-                fmt::format("{}.png: a log x scale needs positive values of {} (it has {})", stem, axes[a], xmin));
-          xlog = true;
-        } else if (numeric && opt.x_scale == AxisScale::automatic) {
-          xlog = xmin > 0 && xmax / xmin >= 10.0;
-        }
-
-        // The lines' points, sorted by x.
-        std::vector<double> means, los, his;
-        for (Line& l : lines) {
-          l.points.clear();
-          for (std::size_t r : l.rows) {
-            Point p;
-            p.x = x_of(rows[r].axes[a]);
-            p.mean = t.number(r, m.mean);
-            p.lo = t.number(r, m.lo);
-            p.hi = t.number(r, m.hi);
-            if (!std::isfinite(p.mean)) p.mean = kNaN;
-            if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) p.lo = p.hi = kNaN;
-            l.points.push_back(p);
-            if (std::isfinite(p.mean)) means.push_back(p.mean);
-            if (std::isfinite(p.lo)) {
-              los.push_back(p.lo);
-              his.push_back(p.hi);
-            }
-          }
-          std::stable_sort(l.points.begin(), l.points.end(), [](const Point& p, const Point& q) { return p.x < q.x; });
-        }
-
-        // y scale and range.
-        const double mean_min = means.empty() ? kNaN : *std::min_element(means.begin(), means.end());
-        const double lo_min = los.empty() ? kNaN : *std::min_element(los.begin(), los.end());
-        double ylo = means.empty() ? 0.0 : mean_min,
-               yhi = means.empty() ? 1.0 : *std::max_element(means.begin(), means.end());
-        bool ylog = false;
-        if (opt.y_scale == AxisScale::log) {
-          if (means.empty() || mean_min <= 0)
-            throw Error(ErrorCategory::bad_input,
-                        fmt::format("{}.png: a log y scale needs positive means of {}{}", stem, m.name,
-                                    means.empty() ? " (all undefined)" : fmt::format(" (it has {})", mean_min)));
-          ylog = true;
-        } else if (opt.y_scale == AxisScale::automatic && !means.empty() && mean_min > 0 &&
-                   (los.empty() || lo_min > 0)) {
-          const double top = std::max(yhi, his.empty() ? yhi : *std::max_element(his.begin(), his.end()));
-          const double bottom = std::min(mean_min, los.empty() ? mean_min : lo_min);
-          ylog = top / bottom >= 10.0;
-        }
-        for (double v : los)
-          if (!ylog || v > 0) ylo = std::min(ylo, v);
-        for (double v : his) yhi = std::max(yhi, v);
-
-        Frame f{};
-        f.xlog = xlog;
-        f.ylog = ylog;
-        auto X = [&](double x) { return xlog ? std::log10(x) : x; };
-        auto Y = [&](double y) { return ylog ? std::log10(y) : y; };
-        if (numeric) {
-          f.x0 = pad_lo(X(xmin), X(xmax), 0.04);
-          f.x1 = pad_hi(X(xmin), X(xmax), 0.04);
-        } else {
-          f.x0 = -0.5;
-          f.x1 = xvals.size() - 0.5;
-        }
-        double wy0 = Y(ylo), wy1 = Y(yhi);
-        if (!(wy1 > wy0)) {
-          const double d = ylog ? 0.5 : std::max(std::abs(wy0) * 0.1, 1e-3);
-          wy0 -= d;
-          wy1 += d;
-        }
-        f.y0 = pad_lo(wy0, wy1, 0.06);
-        f.y1 = pad_hi(wy0, wy1, 0.06);
-
-        fs::create_directories(out_dir);
-        std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
-        for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
-        for (int i = 0; i < kPaletteSize; ++i) {
-          PlColor c = palette_color(i);
-          c.a = kComparisonBandAlpha;
-          cmap.push_back(c);
-        }
-        PlplotPng out(png, opt.width, opt.height, cmap);
-        plstream& pls = out.pls();
-        const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
-        pls.schr(0.0, scale);
-        pls.vpor(kComparisonViewport[0], kComparisonViewport[1], kComparisonViewport[2], kComparisonViewport[3]);
-
-        // Legend: the place that hides the fewest data; when every place hides some, the
-        // y range grows to leave the top free.
-        std::vector<LegendEntry> entries;
-        for (std::size_t i = 0; i < lines.size(); ++i) {
-          LegendEntry e;
-          e.text = lines[i].legend;
-          e.line_color = kLine0 + static_cast<int>(i % kPaletteSize);
-          e.line_style = 1 + static_cast<int>((i / kPaletteSize) % 8);
-          e.box_color = kBand0 + static_cast<int>(i % kPaletteSize);
-          e.line_width = 2.0 * lw;
-          e.symbol = kSymbols[i % std::size(kSymbols)];
-          entries.push_back(e);
-        }
-        auto samples = [&](const Frame& fr) {
-          std::vector<std::pair<double, double>> pts;
-          for (const Line& l : lines)
-            for (std::size_t i = 0; i < l.points.size(); ++i) {
-              const Point& p = l.points[i];
-              auto add = [&](double y) {
-                if (std::isfinite(y) && (!ylog || y > 0)) pts.emplace_back(fr.fx(X(p.x)), fr.fy(Y(y)));
-              };
-              add(p.mean);
-              add(p.lo);
-              add(p.hi);
-              if (i + 1 < l.points.size()) {
-                const Point& q = l.points[i + 1];
-                for (double s = 0.05; s < 1.0; s += 0.05) {
-                  for (auto [ya, yb] : {std::pair{p.mean, q.mean}, std::pair{p.lo, q.lo}, std::pair{p.hi, q.hi}})
-                    if (std::isfinite(ya) && std::isfinite(yb) && (!ylog || (ya > 0 && yb > 0)))
-                      pts.emplace_back(fr.fx(X(p.x) + s * (X(q.x) - X(p.x))), fr.fy(Y(ya) + s * (Y(yb) - Y(ya))));
-                }
-              }
-            }
-          return pts;
-        };
-        LegendBox box = place_legend(out, entries, 0.9 * scale, samples(f));
-        if (box.covered > 0) {
-          const LegendBox flat = flattest_legend(out, entries, 0.9 * scale);
-          if (flat.height < 0.6) {
-            f.y1 = f.y0 + (f.y1 - f.y0) / (1.0 - flat.height - 0.05);
-            box = place_legend(out, entries, 0.9 * scale, samples(f));
-          }
-        }
-
-        pls.wind(f.x0, f.x1, f.y0, f.y1);
-        const std::string xopt = numeric ? (xlog ? "bcnstl" : "bcnst") : "bct";
-        const std::string yopt = ylog ? "bcnstlv" : "bcnstv";
-        pls.col0(kGridGrey);
-        pls.width(0.6 * lw);
-        pls.box(numeric ? (xlog ? "gl" : "g") : "g", numeric ? 0.0 : 1.0, 0, ylog ? "gl" : "g", 0.0, 0);
-        pls.width(1.0 * lw);
-
-        // Bands, then lines and markers.
-        for (std::size_t i = 0; i < lines.size(); ++i) {
-          const auto& pts = lines[i].points;
-          pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
-          std::size_t s = 0;
-          while (s < pts.size()) {
-            if (!std::isfinite(pts[s].lo)) {
-              ++s;
-              continue;
-            }
-            std::size_t e = s;
-            while (e + 1 < pts.size() && std::isfinite(pts[e + 1].lo)) ++e;
-            auto ylo_w = [&](double v) { return ylog ? (v > 0 ? std::log10(v) : f.y0 - 1.0) : v; };
-            if (e > s) {
-              std::vector<PLFLT> px, py;
-              for (std::size_t k = s; k <= e; ++k) {
-                px.push_back(X(pts[k].x));
-                py.push_back(std::max(ylo_w(pts[k].lo), f.y0 - 1.0));
-              }
-              for (std::size_t k = e + 1; k-- > s;) {
-                px.push_back(X(pts[k].x));
-                py.push_back(Y(pts[k].hi));
-              }
-              pls.fill(static_cast<PLINT>(px.size()), px.data(), py.data());
-            } else {  // a lone point: an error bar
-              PLFLT bx[2] = {X(pts[s].x), X(pts[s].x)}, by[2] = {std::max(ylo_w(pts[s].lo), f.y0), Y(pts[s].hi)};
-              pls.col0(kLine0 + static_cast<int>(i % kPaletteSize));
-              pls.width(1.0 * lw);
-              pls.line(2, bx, by);
-              pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
-            }
-            s = e + 1;
-          }
-        }
-        for (std::size_t i = 0; i < lines.size(); ++i) {
-          const auto& pts = lines[i].points;
-          pls.col0(entries[i].line_color);
-          pls.lsty(entries[i].line_style);
-          pls.width(entries[i].line_width);
-          std::vector<PLFLT> px, py;
-          auto flush = [&] {
-            if (px.size() >= 2) pls.line(static_cast<PLINT>(px.size()), px.data(), py.data());
-            px.clear();
-            py.clear();
-          };
-          for (const Point& p : pts) {
-            if (!std::isfinite(p.mean)) {
-              flush();
-              continue;
-            }
-            px.push_back(X(p.x));
-            py.push_back(Y(p.mean));
-          }
-          flush();
-          pls.lsty(1);
-          std::vector<PLFLT> mx, my;
-          for (const Point& p : pts)
-            if (std::isfinite(p.mean)) {
-              mx.push_back(X(p.x));
-              my.push_back(Y(p.mean));
-            }
-          if (!mx.empty()) pls.string(static_cast<PLINT>(mx.size()), mx.data(), my.data(), entries[i].symbol.c_str());
-        }
-
-        pls.width(1.0 * lw);
-        pls.col0(kBlack);
-        const bool x_own = xlog && label_short_log_axis(out, 'x', f.x0, f.x1);
-        const bool y_own = ylog && label_short_log_axis(out, 'y', f.y0, f.y1);
-        std::string xopt_n = xopt, yopt_n = yopt;
-        if (x_own) xopt_n.erase(xopt_n.find('n'), 1);
-        if (y_own) yopt_n.erase(yopt_n.find('n'), 1);
-        pls.box(xopt_n.c_str(), numeric ? 0.0 : 1.0, numeric ? 0 : 1, yopt_n.c_str(), 0.0, 0);
-        if (!numeric)
-          for (std::size_t i = 0; i < xvals.size(); ++i)
-            pls.mtex("b", 1.6, (i + 0.5) / xvals.size(), 0.5, pl_text(xvals[i]).c_str());
-        draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
-
-        // Labels and title.
-        pls.col0(kBlack);
-        const auto unit_it = axis_units.find(axes[a]);
-        const std::string xlabel = axes[a] + (unit_it != axis_units.end() ? " (" + unit_it->second + ")" : "");
-        const std::string ylabel = m.name + (m.unit.empty() || m.unit == "1" ? "" : " (" + m.unit + ")");
-        pls.mtex("b", 3.4, 0.5, 0.5, pl_text(xlabel).c_str());
-        pls.mtex("l", ylog && !y_own ? 4.2 : 5.2, 0.5, 0.5, pl_text(ylabel).c_str());
-        const std::string title = fmt::format(
-            "{} vs {}{}", m.name, axes[a], variants.size() > 1 || variant != "default" ? " — variant " + variant : "");
-        std::string trials_text;
-        if (trials_min >= 0)
-          trials_text = trials_min == trials_max ? fmt::format(" of {} trials", trials_min)
-                                                 : fmt::format(" of {}–{} trials", trials_min, trials_max);
-        draw_titles(out, scale, title,
-                    {m.definition.empty() ? m.name : m.definition,
-                     fmt::format("line: mean, band: 95% CI of the mean{}", trials_text)});
-        out.commit();
-        written.push_back(png);
+        Figure fig{t, rows, al.lines, x, axes[a], m, variant, variants.size() > 1, trials_min, trials_max, axis_units};
+        written.push_back(draw_comparison(fig, a, opt, out_dir));
       }
     }
   }
