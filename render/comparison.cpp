@@ -210,6 +210,18 @@ struct AxisLines {
   std::vector<Line> lines;
 };
 
+// A row's line: its label and the values of the other axes; `others` gets those that vary.
+std::string line_key(const Row& r, const std::string& label, const std::vector<std::string>& axes, std::size_t a,
+                     const std::vector<bool>& varies, std::vector<std::string>& others) {
+  std::string key = label;
+  for (std::size_t b = 0; b < axes.size(); ++b) {
+    if (b == a || r.axes[b].empty() || strategy_axis_tag(r.label, axes[b], r.axes[b])) continue;
+    key += "\x1f" + axes[b] + "=" + r.axes[b];
+    if (varies[b]) others.push_back(axes[b] + "=" + r.axes[b]);
+  }
+  return key;
+}
+
 AxisLines lines_of(const CsvTable& t, const std::vector<Row>& rows, const std::vector<const Row*>& vrows,
                    const std::vector<std::string>& axes, std::size_t a, const std::vector<bool>& varies,
                    const std::string& variant) {
@@ -221,12 +233,7 @@ AxisLines lines_of(const CsvTable& t, const std::vector<Row>& rows, const std::v
     std::string label = r->label;
     if (const auto tag = strategy_axis_tag(label, axes[a], v)) label.erase(label.find(*tag), tag->size());
     std::vector<std::string> others;
-    std::string key = label;
-    for (std::size_t b = 0; b < axes.size(); ++b) {
-      if (b == a || r->axes[b].empty() || strategy_axis_tag(r->label, axes[b], r->axes[b])) continue;
-      key += "\x1f" + axes[b] + "=" + r->axes[b];
-      if (varies[b]) others.push_back(axes[b] + "=" + r->axes[b]);
-    }
+    const std::string key = line_key(*r, label, axes, a, varies, others);
     auto it = std::find_if(out.lines.begin(), out.lines.end(), [&](const Line& l) { return l.key == key; });
     if (it == out.lines.end()) {
       Line l;
@@ -569,6 +576,19 @@ fs::path draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& op
   return png;
 }
 
+// The fewest and most trials behind the lines' points (-1 when summary.csv has no trials).
+std::pair<std::int64_t, std::int64_t> trials_range(const std::vector<Line>& lines, const std::vector<Row>& rows) {
+  std::int64_t lo = -1, hi = -1;
+  for (const Line& l : lines)
+    for (std::size_t r : l.rows) {
+      const std::int64_t n = rows[r].trials;
+      if (n < 0) continue;
+      lo = lo < 0 ? n : std::min(lo, n);
+      hi = std::max(hi, n);
+    }
+  return {lo, hi};
+}
+
 std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest) {
   std::map<std::string, std::string> units;
   if (manifest.is_object() && manifest.contains("axis_units") && manifest["axis_units"].is_object())
@@ -606,17 +626,10 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
     const std::vector<bool> varies = varying_axes(vrows, axes);
     for (std::size_t a = 0; a < axes.size(); ++a) {
       if (!opt.axes.empty() && std::find(opt.axes.begin(), opt.axes.end(), axes[a]) == opt.axes.end()) continue;
-      AxisLines al = lines_of(t, rows, vrows, axes, a, varies, variant);
+      const AxisLines al = lines_of(t, rows, vrows, axes, a, varies, variant);
       if (al.xvals.size() < 2) continue;
       const XAxis x = x_axis_of(al.xvals);
-      std::int64_t trials_min = -1, trials_max = -1;
-      for (const Line& l : al.lines)
-        for (std::size_t r : l.rows) {
-          const std::int64_t n = rows[r].trials;
-          if (n < 0) continue;
-          trials_min = trials_min < 0 ? n : std::min(trials_min, n);
-          trials_max = std::max(trials_max, n);
-        }
+      const auto [trials_min, trials_max] = trials_range(al.lines, rows);
       for (const MetricColumns& m : metrics) {
         Figure fig{t, rows, al.lines, x, axes[a], m, variant, variants.size() > 1, trials_min, trials_max, axis_units};
         written.push_back(draw_comparison(fig, a, opt, out_dir));
