@@ -589,6 +589,8 @@ std::pair<std::int64_t, std::int64_t> trials_range(const std::vector<Line>& line
   return {lo, hi};
 }
 
+}  // namespace
+
 std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest) {
   std::map<std::string, std::string> units;
   if (manifest.is_object() && manifest.contains("axis_units") && manifest["axis_units"].is_object())
@@ -596,8 +598,6 @@ std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest)
       if (v.is_string() && !v.get<std::string>().empty()) units[k] = v.get<std::string>();
   return units;
 }
-
-}  // namespace
 
 std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
                                          const ComparisonOptions& opt, const fs::path& out_dir) {

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -54,6 +55,9 @@ struct ComparisonOptions {
 // nullopt when `axis` is not one of this strategy's (e.g. a scenario axis) or value is "".
 std::optional<std::string> strategy_axis_tag(const std::string& label, const std::string& axis,
                                              const std::string& value);
+
+// The manifest's units of the sweep axes (axis_units), by axis; empty ones left out.
+std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest);
 
 std::vector<std::filesystem::path> render_comparisons(const std::filesystem::path& results_dir,
                                                       const nlohmann::json& manifest, const ComparisonOptions& opt,

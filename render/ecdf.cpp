@@ -333,12 +333,17 @@ void check_options(const EcdfOptions& opt) {
       throw Error(ErrorCategory::bad_input, fmt::format("recovery threshold {} is not a positive number", th));
 }
 
-std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest) {
-  std::map<std::string, std::string> units;
-  if (manifest.is_object() && manifest.contains("axis_units") && manifest["axis_units"].is_object())
-    for (const auto& [k, v] : manifest["axis_units"].items())
-      if (v.is_string() && !v.get<std::string>().empty()) units[k] = v.get<std::string>();
-  return units;
+// The thresholds asked for, each one recovery.csv holds; by default the run's first.
+std::vector<double> thresholds_to_draw(const EcdfOptions& opt, const CurveSet& set, const CsvTable& t) {
+  if (opt.thresholds.empty()) return {set.thresholds.front()};
+  for (double th : opt.thresholds)
+    if (std::none_of(set.thresholds.begin(), set.thresholds.end(), [&](double x) { return same_threshold(x, th); })) {
+      std::string list;
+      for (double x : set.thresholds) list += (list.empty() ? "" : ", ") + fmt::format("{}", x);
+      throw Error(ErrorCategory::bad_input,
+                  fmt::format("{}: no recovery threshold {}; it has {}", t.path().string(), th, list));
+    }
+  return opt.thresholds;
 }
 
 }  // namespace
@@ -349,16 +354,7 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
   const CsvTable t = CsvTable::read(results_dir / "recovery.csv", "recovery table");
   const CurveSet set = read_curves(t);
   if (set.curves.empty()) return {};
-  // By default the run's first recovery threshold (the first in the file).
-  const std::vector<double> thresholds =
-      opt.thresholds.empty() ? std::vector<double>{set.thresholds.front()} : opt.thresholds;
-  for (double th : thresholds)
-    if (std::none_of(set.thresholds.begin(), set.thresholds.end(), [&](double x) { return same_threshold(x, th); })) {
-      std::string list;
-      for (double x : set.thresholds) list += (list.empty() ? "" : ", ") + fmt::format("{}", x);
-      throw Error(ErrorCategory::bad_input,
-                  fmt::format("{}: no recovery threshold {}; it has {}", t.path().string(), th, list));
-    }
+  const std::vector<double> thresholds = thresholds_to_draw(opt, set, t);
   const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
   std::vector<fs::path> written;
   for (const auto& [point, variant] : set.point_variant)
