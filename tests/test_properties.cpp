@@ -92,25 +92,11 @@ std::string config(const std::string& drift, bool undeclared = false) {
          "  - {strategy: hold}\n";
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 // Column `name` of every data row of a CSV.
 std::vector<std::string> column(const fs::path& file, const std::string& name) {
-  std::istringstream in(test::read_text(file));
-  std::string line;
-  std::getline(in, line);
-  const auto header = split(line);
-  const auto it = std::find(header.begin(), header.end(), name);
-  EXPECT_NE(it, header.end()) << "no column " << name << " in " << file;
-  std::vector<std::string> out;
-  while (std::getline(in, line)) out.push_back(split(line)[static_cast<std::size_t>(it - header.begin())]);
-  return out;
+  const auto c = test::csv_column(file, name);
+  EXPECT_NE(c, std::vector<std::string>{"<missing>"}) << "no column " << name << " in " << file;
+  return c;
 }
 
 int run(const Registry& reg, const test::TempDir& dir, const std::string& text, std::string& err_text) {

@@ -12,28 +12,7 @@ using namespace poltrack::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-// Column `name` of every data row of a CSV ("<missing>" if there is no such column).
-std::vector<std::string> column(const fs::path& file, const std::string& name) {
-  std::istringstream in(read_text(file));
-  std::string line;
-  std::getline(in, line);
-  const auto header = split(line);
-  const auto it = std::find(header.begin(), header.end(), name);
-  if (it == header.end()) return {"<missing>"};
-  std::vector<std::string> out;
-  while (std::getline(in, line)) out.push_back(split(line)[static_cast<std::size_t>(it - header.begin())]);
-  return out;
-}
-
+const auto column = csv_column;
 }  // namespace
 
 TEST(RecoveryThresholds, NamesAndNumbersFollowTheConfiguredThresholds) {

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -47,6 +48,28 @@ Run run_poltrack(const std::string& args, const fs::path& cwd) {
   r.out = read_text(out);
   r.err = read_text(err);
   return r;
+}
+
+namespace {
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> csv_column(const fs::path& file, const std::string& name) {
+  std::istringstream in(read_text(file));
+  std::string line;
+  std::getline(in, line);
+  const auto header = split_fields(line);
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (it == header.end()) return {"<missing>"};
+  std::vector<std::string> out;
+  while (std::getline(in, line)) out.push_back(split_fields(line)[static_cast<std::size_t>(it - header.begin())]);
+  return out;
 }
 
 std::string small_config(int trials, int periods) {

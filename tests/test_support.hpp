@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace poltrack::test {
 
@@ -32,6 +33,10 @@ struct Run {
 
 // Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`.
 Run run_poltrack(const std::string& args, const std::filesystem::path& cwd);
+
+// Column `name` of every data row of a CSV without quoted fields; {"<missing>"} when
+// the header has no such column.
+std::vector<std::string> csv_column(const std::filesystem::path& file, const std::string& name);
 
 // A small valid experiment (one variant, hybrid with oracle gradient, paper_arcs,
 // switching targets), for tests to edit.
