@@ -19,6 +19,7 @@ packages=(
   libplplot-dev plplot-driver-cairo
   ffmpeg
   clang-format
+  python3-numpy python3-scipy
 )
 
 missing=()

@@ -1,5 +1,7 @@
 #include "plugins.hpp"
 
+#include "framework/core/input_file.hpp"
+
 #include <dlfcn.h>
 
 #include <fstream>
@@ -85,13 +87,9 @@ PluginRequest command_line_plugin(const std::string& path, const std::string& co
 }
 
 std::vector<PluginRequest> config_plugins(const std::string& config_path) {
-  std::ifstream in(config_path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream ss;
-  ss << in.rdbuf();
   Tree doc;
   try {
-    doc = parse_yaml(ss.str(), config_path);
+    doc = parse_yaml(read_input_file(config_path, "configuration file", kMaxConfigBytes), config_path);
   } catch (const Error&) {
     return {};  // load_experiment reports it
   }

@@ -205,7 +205,10 @@ class NloptStrategy final : public Strategy {
     run_start_ = start;
     run_best_ = start;
     x_ = start;
-    nlopt_set_initial_step1(h_, step);
+    // No step beyond the box: COBYLA given a step of 1e308 loops without evaluating.
+    std::array<double, 2 * kMaxStages> steps{};
+    for (std::size_t i = 0; i < steps.size(); ++i) steps[i] = std::min(step, 0.5 * (upper_[i] - lower_[i]));
+    nlopt_set_initial_step(h_, steps.data());
     nlopt_srand(rng_.next_u32());
     double f = kWorstChord;
     nlopt_optimize(h_, x_.data(), &f);  // every result code (success, maxeval, forced stop,
@@ -369,8 +372,9 @@ void register_nlopt(Registry& r) {
               between(0, 2))
       .number("step", &NloptOptions::step, "V",
               "initial step of the local algorithms for the first run and after a target change; other "
-              "restarts use 2 chord / L (L the calibrated device's rad/V), clamped to [step/100, step]",
-              positive())
+              "restarts use 2 chord / L (L the calibrated device's rad/V), clamped to [step/100, step]; "
+              "never more than half the search box",
+              Range{0.0, 1e4, true, false})
       .number("xtol", &NloptOptions::xtol, "V",
               "absolute tolerance on every voltage that ends a run (> 0; without one, trust-region "
               "algorithms may shrink their radius into subnormal numbers before they stop)",

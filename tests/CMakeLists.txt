@@ -88,3 +88,15 @@ if(POLTRACK_CLANG_FORMAT)
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DCLANG_FORMAT=${POLTRACK_CLANG_FORMAT}
                    -P ${CMAKE_SOURCE_DIR}/cmake/check_format.cmake)
 endif()
+
+# summary.csv, comparison.csv and recovery.csv recomputed from trials.csv by an
+# independent path (NumPy and SciPy, Debian's python3-numpy and python3-scipy),
+# on the byte-identity expected outputs — which the ByteIdentity test ties to a
+# fresh run of the committed experiments.
+find_program(POLTRACK_PYTHON3 python3 HINTS /usr/bin)
+add_test(NAME Outputs.IndependentCheck
+         COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/expected/paper
+                 ${CMAKE_SOURCE_DIR}/tests/expected/compare ${CMAKE_SOURCE_DIR}/tests/expected/drift_sweep)
+add_test(NAME Outputs.IndependentCheckRefusesAFolderMissingAFile
+         COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/fixtures)
+set_tests_properties(Outputs.IndependentCheckRefusesAFolderMissingAFile PROPERTIES WILL_FAIL TRUE)

@@ -2,6 +2,8 @@
 
 #include "framework/config/tree_json.hpp"
 #include "framework/config/yaml_tree.hpp"
+#include "framework/core/input_file.hpp"
+#include "framework/core/utf8.hpp"
 #include "framework/loop/metrics.hpp"
 
 #include <filesystem>
@@ -37,6 +39,7 @@ struct TopOptions {
   std::string baseline;
   std::string validate() const {
     if (experiment.empty()) return "experiment name must not be empty";
+    if (experiment.size() > 100) return "experiment name is longer than 100 characters";
     if (experiment.find_first_not_of('.') == std::string::npos) return "experiment name must not be only dots";
     for (char c : experiment)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
@@ -321,7 +324,13 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
       names.push_back(base + "." + params.back());
       axis_info[names.back()] = {a.unit, a.scale};
     }
-    for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+    const std::size_t combos = sweep.combinations();
+    if (combos > kMaxStrategies || out.size() + combos > kMaxStrategies)
+      wi.fail(sweep.axes().front().mark,
+              fmt::format("the strategy sweeps make {} strategies: at most {} are supported",
+                          combos == SIZE_MAX ? std::string("more than 2^64") : std::to_string(out.size() + combos),
+                          kMaxStrategies));
+    for (std::size_t k = 0; k < combos; ++k) {
       StrategySpec spec = first;
       if (!sweep.axes().empty()) {
         const std::vector<std::size_t> c = sweep.combination(k);
@@ -370,7 +379,20 @@ void build_points(const std::string& variant, const std::string& description, co
   };
   SweepPoint first;
   build(first);
-  for (std::size_t k = 0; k < sweep.combinations(); ++k) {
+  // Counted before any point is built: a sweep too large is refused, not attempted.
+  const std::size_t n = sweep.combinations();
+  std::size_t cells = 0;
+  for (const SweepPoint& p : cfg.points) cells += p.strategies.size();
+  const auto count = [](std::size_t k) { return k == SIZE_MAX ? std::string("more than 2^64") : std::to_string(k); };
+  const Mark at = sweep.axes().empty() ? top_mark : sweep.axes().front().mark;
+  if (n > kMaxSweepPoints || cfg.points.size() + n > kMaxSweepPoints)
+    Where{scen_where.file, ""}.fail(at, fmt::format("the sweeps make {} points{}: at most {} are supported", count(n),
+                                                    cfg.points.empty() ? "" : " more", kMaxSweepPoints));
+  if (n > (kMaxCells - cells) / std::max<std::size_t>(1, strategies.size()))
+    Where{scen_where.file, ""}.fail(
+        at, fmt::format("{} points x {} strategies{}: at most {} (point, strategy) pairs are supported", count(n),
+                        strategies.size(), cells == 0 ? "" : fmt::format(" after {} more", cells), kMaxCells));
+  for (std::size_t k = 0; k < n; ++k) {
     SweepPoint p;
     if (sweep.axes().empty()) {
       p = first;
@@ -643,8 +665,6 @@ class ExperimentReader {
     for (const auto& a : strategy_axes_)
       if (std::find(cfg_.axis_names.begin(), cfg_.axis_names.end(), a) == cfg_.axis_names.end())
         cfg_.axis_names.push_back(a);
-    if (cfg_.points.size() >= (1u << 24))
-      root_.fail(doc_, fmt::format("{} sweep points: at most 16777215 are supported", cfg_.points.size()));
   }
 
   void read_variants(const Tree& variants) {
@@ -721,14 +741,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
 }
 
 ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {
-  if (std::filesystem::is_directory(path))
-    throw InputError(fmt::format("{}: is a directory, not a configuration file", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the configuration file", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("{}: cannot read the configuration file", path));
-  return parse_experiment(ss.str(), path, reg, ov);
+  return parse_experiment(read_input_file(path, "configuration file", kMaxConfigBytes), printable_utf8(path), reg, ov);
 }
 
 }  // namespace poltrack

@@ -26,6 +26,14 @@
 
 namespace poltrack {
 
+// Sweep points per experiment, strategies per point, and (point, strategy) cells
+// in all: counted from the sweeps before anything is built, so that the resolved
+// configuration, its manifest and the store's merged histograms (about 10 kB per
+// cell) stay within memory. The random streams could address 2^24 points.
+inline constexpr std::size_t kMaxSweepPoints = 100000;
+inline constexpr std::size_t kMaxStrategies = 10000;
+inline constexpr std::size_t kMaxCells = 100000;
+
 // Error of the strategy's estimated device parameters: each estimated parameter is
 // the true one plus error_mean + error_sd * N(0, 1), drawn from the calibration
 // stream (the reference code: 0.1 (N(0,1) - 0.5), i.e. mean -0.05 V, sd 0.1 V).

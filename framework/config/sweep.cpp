@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 #include "framework/config/schema.hpp"
 
@@ -15,6 +16,20 @@ bool SweepContext::is_sweep(const Tree& n) {
 }
 
 namespace {
+
+// Value i of a range. The linear step divides last, so integer endpoints give
+// exact integers wherever the range meets one; a log range between integers is
+// snapped to an integer it misses by rounding only (1e-12 relative).
+double range_value(double from, double to, std::int64_t steps, std::int64_t i, bool log) {
+  if (i == 0 || steps == 1) return from;
+  if (i == steps - 1) return to;
+  const double k = static_cast<double>(i), n = static_cast<double>(steps - 1);
+  if (!log) return from + (k * (to - from)) / n;
+  const double x = from * std::pow(to / from, k / n);
+  const double r = std::round(x);
+  const bool integral_ends = from == std::round(from) && to == std::round(to);
+  return integral_ends && std::abs(x - r) <= 1e-12 * std::abs(x) ? r : x;
+}
 
 SweepAxis make_axis(const Tree& n, const Where& w) {
   SweepAxis a;
@@ -50,11 +65,7 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
   }
   a.scale = scale;
   for (std::int64_t i = 0; i < steps; ++i) {
-    const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
-    double x = scale == "log" ? from * std::pow(to / from, f) : from + f * (to - from);
-    if (i == 0) x = from;
-    if (i == steps - 1 && steps > 1) x = to;
-    const std::string text = fmt::format("{}", x);
+    const std::string text = fmt::format("{}", range_value(from, to, steps, i, scale == "log"));
     a.values.push_back(Tree::text(text));
     a.texts.push_back(text);
   }
@@ -89,8 +100,12 @@ void SweepContext::assign(const std::vector<std::size_t>& choice) {
 }
 
 std::size_t SweepContext::combinations() const {
+  // Saturates instead of wrapping, so a limit check on the result is never fooled.
   std::size_t n = 1;
-  for (const auto& a : axes_) n *= a.values.size();
+  for (const auto& a : axes_) {
+    const std::size_t m = a.values.size();
+    n = m != 0 && n > std::numeric_limits<std::size_t>::max() / m ? std::numeric_limits<std::size_t>::max() : n * m;
+  }
   return n;
 }
 

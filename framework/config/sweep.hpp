@@ -40,7 +40,7 @@ class SweepContext {
   void note_unit(const std::string& path, const std::string& unit);
   // Switches to assignment mode with value index choice[i] for axis i.
   void assign(const std::vector<std::size_t>& choice);
-  // Number of combinations (product of axis lengths; 1 with no axes).
+  // Number of combinations (product of axis lengths; 1 with no axes; saturated at SIZE_MAX).
   std::size_t combinations() const;
   // The choice vector of combination k (last axis varies fastest).
   std::vector<std::size_t> combination(std::size_t k) const;

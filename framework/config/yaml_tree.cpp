@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "framework/config/input_error.hpp"
+#include "framework/core/utf8.hpp"
 
 namespace poltrack {
 namespace {
@@ -55,6 +56,16 @@ class Converter {
 
 Tree parse_yaml(const std::string& text, const std::string& file) {
   const Where root{file, ""};
+  // Checked before the parser sees it: every later string (keys, labels, JSON) is then valid text.
+  if (const auto bad = first_invalid_utf8(text)) {
+    const TextPosition at = position_of(text, *bad);
+    root.fail(Mark{static_cast<int>(at.line - 1), static_cast<int>(at.column - 1)},
+              fmt::format("byte 0x{:02X} is not valid UTF-8 text", static_cast<unsigned char>(text[*bad])));
+  }
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const TextPosition at = position_of(text, nul);
+    root.fail(Mark{static_cast<int>(at.line - 1), static_cast<int>(at.column - 1)}, "a NUL byte: not a text file");
+  }
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
