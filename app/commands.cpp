@@ -6,6 +6,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
+#include "framework/engine/results_folder.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/loop/environment.hpp"
@@ -41,7 +42,9 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   info.threads = cmd.threads > 0 ? cmd.threads : static_cast<int>(std::thread::hardware_concurrency());
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    ResultStore store(dir, cfg, cmd.force);
+    const ResultsFolder folder(dir);
+    if (cmd.force) folder.clear_results();
+    ResultStore store(dir, cfg, false);
     EngineOptions opt;
     opt.threads = cmd.threads;
     opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);

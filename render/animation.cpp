@@ -10,6 +10,7 @@
 // EPIPE here and its own error in the message, never a killed process.
 #include "animation.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/temp_file.hpp"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -238,8 +239,6 @@ int wait_child(pid_t pid) {
   return status;
 }
 
-std::atomic<unsigned> temp_counter{0};
-
 }  // namespace
 
 int animation_frame_count(const TraceFile& t, const AnimationOptions& opt) {
@@ -299,8 +298,7 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   if (!ffmpeg) fail(mp4, "ffmpeg not found on PATH (install the Debian package ffmpeg)");
 
   const fs::path dir = mp4.has_parent_path() ? mp4.parent_path() : fs::path(".");
-  const fs::path tmp = dir / ("." + mp4.filename().string() + ".tmp" + std::to_string(::getpid()) + "-" +
-                              std::to_string(temp_counter.fetch_add(1)));
+  const fs::path tmp = temp_path_for(dir / mp4.filename());
   auto remove_tmp = [&] {
     std::error_code ec;
     fs::remove(tmp, ec);

@@ -2,6 +2,8 @@
 // errors by return value instead of longjmp, so no C++ object crosses a setjmp.
 #include "image.hpp"
 
+#include "framework/core/temp_file.hpp"
+
 #include <png.h>
 #include <unistd.h>
 
@@ -13,17 +15,12 @@
 
 namespace poltrack::render {
 
-namespace {
-std::atomic<unsigned long> tmp_counter{0};
-}
-
 void write_png(const std::filesystem::path& path, const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4)
     throw std::runtime_error("write_png: " + path.string() + ": image size and pixel buffer disagree");
 
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(tmp_counter++);
+  const std::filesystem::path tmp = temp_path_for(path);
 
   png_image png;
   std::memset(&png, 0, sizeof png);

@@ -1,5 +1,7 @@
 #include "plplot_png.hpp"
 
+#include "framework/core/temp_file.hpp"
+
 #include <plstream.h>
 #include <unistd.h>
 
@@ -64,7 +66,7 @@ PlplotPng::PlplotPng(const fs::path& png, int width, int height, const std::vect
     fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " out of range");
   if (cmap0.empty()) fail("no colors");
   const fs::path dir = png.has_parent_path() ? png.parent_path() : fs::path(".");
-  tmp_ = dir / ("." + png.filename().string() + ".tmp" + std::to_string(::getpid()));
+  tmp_ = temp_path_for(dir / png.filename());
   {
     // PLplot exits the process when it cannot open its output: make sure it can.
     std::ofstream probe(tmp_, std::ios::binary | std::ios::trunc);

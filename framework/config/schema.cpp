@@ -32,7 +32,9 @@ Tree sop_tree(const Stokes& s) {
   return t;
 }
 
-std::string describe_value(const Tree& t) { return to_json(t).dump(); }
+std::string describe_value(const Tree& t) {
+  return to_json(t).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 std::string check_value(const ParamInfo& p, const std::string& text) {
   using K = ParamInfo::Kind;

@@ -1,7 +1,8 @@
 #include "framework/engine/atomic_file.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
+
+#include "framework/core/temp_file.hpp"
 
 #include <stdexcept>
 
@@ -10,7 +11,7 @@ namespace fs = std::filesystem;
 
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   if (path_.has_parent_path()) fs::create_directories(path_.parent_path());
-  tmp_ = path_.string() + fmt::format(".tmp-{}", ::getpid());
+  tmp_ = temp_path_for(path_);
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
   if (!out_) throw std::runtime_error(fmt::format("{}: cannot write the file", path_.string()));
 }

@@ -100,7 +100,6 @@ std::vector<StageParams> estimated_from(const std::string& text) {
 void remove_store_files(const fs::path& file) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(file.string() + suffix, ec);
-  fs::remove_all(file.parent_path() / "traces", ec);
 }
 
 }  // namespace

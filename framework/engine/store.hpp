@@ -51,8 +51,9 @@ struct StoredTrial {
 
 class ResultStore {
  public:
-  // Opens or creates dir/results.sqlite for cfg. `replace` deletes a store of
-  // another configuration (and its traces) first.
+  // Opens or creates dir/results.sqlite for cfg. `replace` deletes the store of
+  // whatever configuration first (the store only: ResultsFolder::clear_results
+  // removes the traces and exports).
   ResultStore(const std::filesystem::path& dir, const ExperimentConfig& cfg, bool replace);
   ~ResultStore();
   ResultStore(const ResultStore&) = delete;

@@ -208,7 +208,8 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["axis_units"] = units;
   j["axis_scales"] = scales;
   j["files"] = ex.files;
-  write_file_atomic(dir / "manifest.json", j.dump(2) + "\n");
+  // Paths and the command line may hold bytes that are not UTF-8: shown as U+FFFD.
+  write_file_atomic(dir / "manifest.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace
