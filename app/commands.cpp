@@ -7,6 +7,7 @@
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/results_folder.hpp"
+#include "framework/engine/run_cost.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/loop/environment.hpp"
@@ -42,6 +43,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   info.threads = cmd.threads > 0 ? cmd.threads : static_cast<int>(std::thread::hardware_concurrency());
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    // From counts alone, before the folder is made or anything is allocated.
+    check_cost(cfg, estimate_cost(cfg, info.threads), byte_limits(cfg.limits, dir));
     const ResultsFolder folder(dir);
     if (cmd.force) folder.clear_results();
     ResultStore store(dir, cfg, false);
@@ -105,6 +108,27 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   } catch (const std::exception& e) {
     return report_error(e, "", err);
+  }
+  return 0;
+}
+
+int repair_command(const std::string& dir, std::ostream& out, std::ostream& err) {
+  try {
+    if (!std::filesystem::is_directory(dir))
+      throw Error(ErrorCategory::bad_input, fmt::format("{}: no such results folder", dir));
+    const ResultsFolder folder(dir);  // no run may write while the store is repaired
+    const RepairReport r = repair_results(dir);
+    if (r.found.ok()) {
+      out << fmt::format("{}: the store passes its checks; nothing to repair\n", dir);
+    } else {
+      out << fmt::format("{}: {}\n", dir, r.found.describe());
+      out << fmt::format(
+          "dropped {} trial(s); run the configuration again to recompute them and rewrite the "
+          "exports\n",
+          r.dropped);
+    }
+  } catch (const std::exception& e) {
+    return report_error(e, dir, err);
   }
   return 0;
 }

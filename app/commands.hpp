@@ -39,5 +39,7 @@ int report_error(const std::exception& e, const std::string& context, std::ostre
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err);
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 int list_command(const Registry& registry, std::ostream& out);
+// Checks the store in `dir` and drops what fails (engine/store_integrity.hpp).
+int repair_command(const std::string& dir, std::ostream& out, std::ostream& err);
 
 }  // namespace poltrack

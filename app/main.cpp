@@ -110,6 +110,11 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--out", render.out, "figures folder (default RESULTS_DIR/figures)");
   add_schema_flags(render_cmd, poltrack::figure_schema().describe(), render_given);
 
+  std::string repair_dir;
+  auto* repair_cmd = app.add_subcommand(
+      "repair", "check a results store and drop the trials that fail its checks (the next run recomputes them)");
+  repair_cmd->add_option("RESULTS_DIR", repair_dir, "results folder of a run")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -117,12 +122,20 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  // Output that cannot be written (a full disk, a closed pipe) is an error, not a success.
+  const auto finish = [](int status) {
+    std::cout.flush();
+    if (std::cout) return status;
+    std::cerr << "poltrack: cannot write to standard output (disk full or pipe closed?)\n";
+    return status == 0 ? 1 : status;
+  };
   try {
+    if (*repair_cmd) return finish(poltrack::repair_command(repair_dir, std::cout, std::cerr));
     poltrack::Registry registry = poltrack::make_registry();
     poltrack::PluginLoader plugins(registry);
     if (*list_cmd) {
       for (const auto& p : list_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack list"));
-      return poltrack::list_command(registry, std::cout);
+      return finish(poltrack::list_command(registry, std::cout));
     }
     if (*render_cmd) {
       if (*render_trial_opt) render.trial = render_trial;
@@ -130,7 +143,7 @@ int main(int argc, char** argv) {
       const poltrack::Where cli{"poltrack render", ""};
       poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render.figures,
                                       "the command line", {}, true);
-      return poltrack::render_command(render, std::cout, std::cerr);
+      return finish(poltrack::render_command(render, std::cout, std::cerr));
     }
     for (const auto& [name, value] : run_given) {
       const poltrack::Where cli{"poltrack run", "--" + name};
@@ -142,8 +155,8 @@ int main(int argc, char** argv) {
     // Plugins first, so that the configuration can name their strategies and plants.
     for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
     plugins.load(poltrack::config_plugins(run.config));
-    return poltrack::run_command(run, registry, std::cout, std::cerr);
+    return finish(poltrack::run_command(run, registry, std::cout, std::cerr));
   } catch (const std::exception& e) {
-    return poltrack::report_error(e, "", std::cerr);
+    return finish(poltrack::report_error(e, "", std::cerr));
   }
 }

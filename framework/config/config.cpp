@@ -95,6 +95,19 @@ const Schema<StopRule>& stop_schema() {
   return s;
 }
 
+const Schema<RunLimits>& limits_schema() {
+  static const Schema<RunLimits> s = [] {
+    Schema<RunLimits> s;
+    s.number("memory", &RunLimits::memory, "MiB",
+             "most memory the run may need by its estimate (0 = half the machine's physical memory)", at_least(0))
+        .number("disk", &RunLimits::disk, "MiB",
+                "most disk the store and traces may need by the estimate (0 = the file system's free space)",
+                at_least(0));
+    return s;
+  }();
+  return s;
+}
+
 const Schema<StageParams>& stage_schema() {
   static const Schema<StageParams> s = [] {
     Schema<StageParams> s;
@@ -132,7 +145,8 @@ const Schema<CalibrationOptions>& calibration_schema() {
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = top_schema().names();
   for (const auto& c : clock_schema().names()) k.push_back(c);
-  for (const char* x : {"traces", "scenario", "strategies", "variants", "stop", "render", "plugins", "recovery"})
+  for (const char* x :
+       {"traces", "scenario", "strategies", "variants", "stop", "render", "plugins", "recovery", "limits"})
     k.emplace_back(x);
   return k;
 }
@@ -525,6 +539,7 @@ void normalize(ExperimentConfig& cfg) {
   if (cfg.render.enabled) j["render"] = to_json(figure_schema().to_tree(cfg.render));
   if (!cfg.plugins.empty()) j["plugins"] = cfg.plugins;
   if (cfg.recovery != RecoveryThresholds{}) j["recovery"] = cfg.recovery.chord;
+  if (cfg.limits.memory > 0 || cfg.limits.disk > 0) j["limits"] = to_json(limits_schema().to_tree(cfg.limits));
   j["points"] = points;
   cfg.normalized = j;
   cfg.hash = fmt::format("{:016x}", fnv1a(j.dump()));
@@ -645,6 +660,9 @@ class ExperimentReader {
                             "render");
       cfg_.render.enabled = true;
     }
+    if (const Tree* li = find_entry(e_, "limits"))
+      limits_schema().apply(entries_of(*li, root_.child("limits")), root_.child("limits"), li->mark(), cfg_.limits,
+                            "limits");
     if (const Tree* st = find_entry(e_, "stop")) {
       stop_schema().apply(entries_of(*st, root_.child("stop")), root_.child("stop"), st->mark(), cfg_.stop, "stop");
       cfg_.stop.enabled = true;

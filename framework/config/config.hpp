@@ -115,6 +115,14 @@ struct FigureOptions {
   std::string validate() const;
 };
 
+// What one run may use, checked against an estimate of its cost before anything
+// is allocated or written (engine/run_cost.hpp). 0 = the machine's default: half of
+// its physical memory; the free space of the results folder's file system.
+struct RunLimits {
+  double memory = 0.0;  // MiB
+  double disk = 0.0;    // MiB
+};
+
 struct ExperimentConfig {
   std::string file;
   std::string experiment;
@@ -126,6 +134,7 @@ struct ExperimentConfig {
   StopRule stop;
   FigureOptions render;
   RecoveryThresholds recovery;       // the `recovery` key: chords recovery is timed to
+  RunLimits limits;                  // the `limits` key (not part of the identity)
   MetricTable metrics;               // metric names and definitions with those thresholds
   std::vector<std::string> plugins;  // plugin libraries as `plugins:` names them (relative to the file's folder)
   std::vector<SweepPoint> points;

@@ -110,7 +110,9 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
       if (!r.trace.empty()) {
         const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
         const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
-        write_file_atomic(dir / trace_path(cfg, r.key), trace_csv(r.trace, pt.clock.period_s, oracle));
+        AtomicFile file(dir / trace_path(cfg, r.key));
+        write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);
+        file.commit();
         r.trace.clear();
         r.trace.shrink_to_fit();
       }

@@ -3,81 +3,24 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 
 #include <limits>
 #include "framework/engine/revision.hpp"
+#include "framework/engine/sqlite_statement.hpp"
+#include "framework/engine/store_integrity.hpp"
 
 namespace poltrack {
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSchemaVersion = 3;  // 2: recovery-time histograms; 3: trial properties
+constexpr int kSchemaVersion = 4;  // 2: recovery-time histograms; 3: trial properties; 4: checksums
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
-
-// A prepared statement, finalized on scope exit.
-class Statement {
- public:
-  Statement(sqlite3* db, const std::string& sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st_, nullptr) != SQLITE_OK)
-      throw StoreError(fmt::format("results store: {} (in: {})", sqlite3_errmsg(db), sql));
-  }
-  ~Statement() { sqlite3_finalize(st_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& bind(int i, std::int64_t v) {
-    sqlite3_bind_int64(st_, i, v);
-    return *this;
-  }
-  Statement& bind(int i, double v) {
-    if (std::isnan(v))
-      sqlite3_bind_null(st_, i);
-    else
-      sqlite3_bind_double(st_, i, v);
-    return *this;
-  }
-  Statement& bind(int i, const std::string& v) {
-    sqlite3_bind_text(st_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Statement& bind_blob(int i, const void* p, std::size_t n) {
-    sqlite3_bind_blob(st_, i, p, static_cast<int>(n), SQLITE_TRANSIENT);
-    return *this;
-  }
-  // Steps once; true while a row is available.
-  bool step() {
-    const int rc = sqlite3_step(st_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw StoreError(fmt::format("results store: {}", sqlite3_errmsg(db_)));
-  }
-  void run() {
-    step();
-    sqlite3_reset(st_);
-    sqlite3_clear_bindings(st_);
-  }
-  std::int64_t integer(int c) const { return sqlite3_column_int64(st_, c); }
-  double real(int c) const {
-    return sqlite3_column_type(st_, c) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
-                                                      : sqlite3_column_double(st_, c);
-  }
-  std::string text(int c) const {
-    const unsigned char* t = sqlite3_column_text(st_, c);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-  const void* blob(int c, std::size_t& n) const {
-    n = static_cast<std::size_t>(sqlite3_column_bytes(st_, c));
-    return sqlite3_column_blob(st_, c);
-  }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* st_ = nullptr;
-};
 
 std::string metric_columns(const MetricTable& metrics, const char* prefix) {
   std::string s;
@@ -105,12 +48,38 @@ void remove_store_files(const fs::path& file) {
 }  // namespace
 
 void ResultStore::exec(const char* sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw StoreError(fmt::format("{}: {}", file_.string(), msg));
+  if (const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr); rc != SQLITE_OK)
+    throw Statement::failure(db_, rc);
+}
+
+RepairReport repair_results(const fs::path& dir) {
+  const fs::path file = ResultStore::file_in(dir);
+  if (!fs::is_regular_file(file))
+    throw StoreError(fmt::format("{}: no results store to repair", file.string()), ErrorCategory::bad_input);
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    throw StoreError(fmt::format("{}: cannot open the store", file.string()), ErrorCategory::failed_precondition);
   }
+  std::unique_ptr<sqlite3, int (*)(sqlite3*)> hold(db, &sqlite3_close);
+  sqlite3_busy_timeout(db, 5000);
+  {
+    Statement q(db, "SELECT schema_version FROM experiment");
+    if (!q.step() || q.integer(0) != kSchemaVersion)
+      throw mismatch(fmt::format("{}: not a results store of this poltrack version; nothing repaired", file.string()));
+  }
+  RepairReport out;
+  out.found = check_store(db);
+  if (!out.found.page_damage.empty())
+    throw mismatch(
+        fmt::format("{}: SQLite finds damaged pages ({}), which no repair can trust; start afresh with "
+                    "--force",
+                    file.string(), out.found.page_damage));
+  if (out.found.ok()) return out;
+  out.dropped = repair_store(db, out.found);
+  if (const IntegrityReport after = check_store(db); !after.ok())
+    throw StoreError(fmt::format("{}: still damaged after the repair: {}", file.string(), after.describe()));
+  return out;
 }
 
 ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace)
@@ -155,7 +124,16 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
             fmt::format("{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
                         "use --force to replace them or --out for another folder",
                         file_.string(), name, identity, cfg.identity));
+      // Whatever a reused store holds must still be what was written.
+      if (const IntegrityReport damage = check_store(db_); !damage.ok())
+        throw mismatch(fmt::format("{}: the store is damaged: {}; {}", file_.string(), damage.describe(),
+                                   damage.page_damage.empty()
+                                       ? fmt::format("`poltrack repair {}` drops the damaged trials (the next run "
+                                                     "recomputes them), --force starts afresh",
+                                                     dir.string())
+                                       : std::string("start afresh with --force")));
     } else {
+      refuse_foreign_database();
       create(cfg);
     }
     {
@@ -202,6 +180,16 @@ ResultStore::~ResultStore() {
   if (db_) sqlite3_close(db_);
 }
 
+// A database without poltrack's tables that holds tables of its own is not ours to fill.
+void ResultStore::refuse_foreign_database() {
+  Statement q(db_, "SELECT count(*) FROM sqlite_master");
+  if (q.step() && q.integer(0) > 0)
+    throw mismatch(
+        fmt::format("{}: is an SQLite database but not a poltrack results store; give another results "
+                    "folder with --out",
+                    file_.string()));
+}
+
 void ResultStore::create(const ExperimentConfig& cfg) {
   exec("BEGIN");
   exec(R"(CREATE TABLE experiment(
@@ -224,7 +212,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
     columns += fmt::format(", {} REAL", metrics_[static_cast<Metric>(m)].name);
   exec(fmt::format("CREATE TABLE trials(point INTEGER NOT NULL, strategy INTEGER NOT NULL, trial INTEGER NOT NULL, "
                    "oracle_used INTEGER NOT NULL, seconds REAL NOT NULL, estimated_json TEXT NOT NULL{}, "
-                   "PRIMARY KEY(point, strategy, trial))",
+                   "checksum INTEGER NOT NULL, hist_check INTEGER NOT NULL, PRIMARY KEY(point, strategy, trial))",
                    columns)
            .c_str());
   {
@@ -259,10 +247,29 @@ void ResultStore::create(const ExperimentConfig& cfg) {
   exec("COMMIT");
 }
 
+// The row's values as SQLite will hold them (NaN as NULL), in column order.
+std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult& r) const {
+  auto integer = [](std::int64_t v) { return RowValue{RowValue::Type::integer, v, 0.0, {}}; };
+  auto real = [](double v) { return std::isnan(v) ? RowValue{} : RowValue{RowValue::Type::real, 0, v, {}}; };
+  std::vector<RowValue> row{integer(r.key.point), integer(r.key.strategy),
+                            integer(r.key.trial), integer(r.oracle_used),
+                            real(r.seconds),      RowValue{RowValue::Type::text, 0, 0.0, estimated_json(r.estimated)}};
+  for (double v : r.metrics.values) row.push_back(real(v));
+  std::vector<std::pair<std::string, RowValue>> props;
+  for (const auto& [name, value] : r.properties) props.emplace_back(name, real(value));
+  std::sort(props.begin(), props.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  const std::uint64_t hist =
+      histogram_check("chord", r.chord_hist.counts().data(), r.chord_hist.counts().size()) +
+      histogram_check("track_chord", r.track_hist.counts().data(), r.track_hist.counts().size()) +
+      histogram_check(recover_kind_[0], r.recover[0].counts().data(), r.recover[0].counts().size()) +
+      histogram_check(recover_kind_[1], r.recover[1].counts().data(), r.recover[1].counts().size());
+  return {trial_checksum(row, props), hist};
+}
+
 void ResultStore::commit(const std::vector<TrialResult>& batch) {
   if (batch.empty()) return;
   std::string sql = "INSERT INTO trials VALUES(?,?,?,?,?,?";
-  for (std::size_t m = 0; m < kMetricCount; ++m) sql += ",?";
+  for (std::size_t m = 0; m < kMetricCount + 2; ++m) sql += ",?";
   sql += ")";
   // Merged counts of the touched cells, applied to hist_ only if the transaction commits.
   std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged;
@@ -281,6 +288,9 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       q.bind(4, std::int64_t{r.oracle_used}).bind(5, r.seconds);
       q.bind(6, estimated_json(r.estimated));
       for (std::size_t m = 0; m < kMetricCount; ++m) q.bind(7 + static_cast<int>(m), r.metrics.values[m]);
+      const auto [checksum, hist_check] = checksums(r);
+      q.bind(7 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(checksum));
+      q.bind(8 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(hist_check));
       q.run();
       const std::pair<std::int32_t, std::int32_t> cell{r.key.point, r.key.strategy};
       auto it = merged.find(cell);

@@ -26,6 +26,7 @@
 #include "framework/config/config.hpp"
 #include "framework/core/error.hpp"
 #include "framework/engine/runner.hpp"
+#include "framework/engine/store_integrity.hpp"
 #include "framework/stats/histogram.hpp"
 #include "framework/stats/recovery_histogram.hpp"
 
@@ -48,6 +49,16 @@ struct StoredTrial {
   std::vector<StageParams> estimated;
   std::vector<std::pair<std::string, double>> properties;  // by column, as reported (NaN = undefined)
 };
+
+// What `poltrack repair` found and did.
+struct RepairReport {
+  IntegrityReport found;
+  std::int64_t dropped = 0;  // trials deleted (the next run recomputes them)
+};
+
+// Checks the store in `dir` and drops what failed its checks (store_integrity.hpp).
+// Page damage cannot be repaired: a failed_precondition error says to use --force.
+RepairReport repair_results(const std::filesystem::path& dir);
 
 class ResultStore {
  public:
@@ -79,6 +90,8 @@ class ResultStore {
  private:
   void exec(const char* sql);
   void create(const ExperimentConfig& cfg);
+  void refuse_foreign_database();
+  std::pair<std::uint64_t, std::uint64_t> checksums(const TrialResult& r) const;
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;

@@ -2,6 +2,7 @@
 // it goes in a results folder (traces/<point>-<variant>/<label>/trial_<k>.csv).
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,9 @@
 
 namespace poltrack {
 
-// `oracle`: the trial's strategy read true state (a column of every row).
-std::string trace_csv(const std::vector<TraceRow>& trace, double period_s, bool oracle);
+// Writes the CSV text of a trace; `oracle`: the trial's strategy read true state
+// (a column of every row).
+void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, double period_s, bool oracle);
 // The relative path of a trial's trace within the results folder.
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key);
 

@@ -1,0 +1,104 @@
+#include "framework/engine/run_cost.hpp"
+
+#include <fmt/format.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "framework/engine/store.hpp"
+#include "framework/loop/recorder.hpp"
+
+namespace poltrack {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMiB = 1024.0 * 1024.0;
+constexpr double kTraceCsvBytesPerRow = 300.0;  // measured: ~292 B for one stage
+constexpr double kIndexBytesPerTrial = 100.0;   // work list key + the store's set node
+constexpr double kCellBytes = 4.0 * 8.0 * ErrorHistogram::kBins + 1024.0;
+
+double store_row_bytes(const ExperimentConfig& cfg, std::size_t point, std::size_t strategy) {
+  const SweepPoint& p = cfg.points[point];
+  const double stages = static_cast<double>(p.scenario.device.stages.size());
+  const double props = static_cast<double>(
+      property_columns(cfg, static_cast<std::int32_t>(point), static_cast<std::int32_t>(strategy)).size());
+  return 1.5 * (8.0 * (kMetricCount + 8) + 80.0 * stages + 60.0 * props);
+}
+
+double physical_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 8.0 * 1024 * kMiB;
+}
+
+double free_space(const fs::path& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec);
+  while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  struct statvfs st {};
+  if (::statvfs(p.c_str(), &st) != 0) return 1e300;  // unknown: no limit from it
+  return static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+}
+
+std::string size_text(double bytes) {
+  if (bytes >= 1024.0 * 1024 * kMiB) return fmt::format("{:.3g} TiB", bytes / (1024.0 * 1024 * kMiB));
+  if (bytes >= 1024.0 * kMiB) return fmt::format("{:.3g} GiB", bytes / (1024.0 * kMiB));
+  return fmt::format("{:.3g} MiB", bytes / kMiB);
+}
+
+}  // namespace
+
+RunCost estimate_cost(const ExperimentConfig& cfg, int threads) {
+  RunCost c;
+  const double per_cell =
+      static_cast<double>(cfg.stop.enabled ? std::max(cfg.stop.max_trials, cfg.trials) : cfg.trials);
+  double traced_per_cell = 0;
+  for (std::int64_t k : cfg.traces) traced_per_cell += k < static_cast<std::int64_t>(per_cell) ? 1.0 : 0.0;
+  double longest_trace = 0, cells = 0;
+  for (std::size_t p = 0; p < cfg.points.size(); ++p) {
+    const double periods = static_cast<double>(cfg.points[p].clock.periods);
+    for (std::size_t s = 0; s < cfg.points[p].strategies.size(); ++s) {
+      cells += 1;
+      c.trials += per_cell;
+      c.periods += per_cell * periods;
+      c.traced_trials += traced_per_cell;
+      c.disk += per_cell * store_row_bytes(cfg, p, s) + traced_per_cell * periods * kTraceCsvBytesPerRow;
+      if (traced_per_cell > 0) longest_trace = std::max(longest_trace, periods);
+    }
+  }
+  const double in_flight = std::min(c.traced_trials, 4.0 * std::max(1, threads) + 1.0);
+  c.memory = c.trials * kIndexBytesPerTrial + cells * kCellBytes +
+             in_flight * longest_trace * static_cast<double>(sizeof(TraceRow));
+  return c;
+}
+
+ByteLimits byte_limits(const RunLimits& limits, const fs::path& dir) {
+  ByteLimits b;
+  b.memory_default = limits.memory <= 0;
+  b.disk_default = limits.disk <= 0;
+  b.memory = b.memory_default ? 0.5 * physical_memory() : limits.memory * kMiB;
+  const double free = free_space(dir);
+  b.disk = b.disk_default ? free : std::min(limits.disk * kMiB, free);
+  b.disk_default = b.disk_default || b.disk == free;
+  return b;
+}
+
+void check_cost(const ExperimentConfig& cfg, const RunCost& cost, const ByteLimits& limits) {
+  const std::string what = fmt::format("trials {:.3g}, loop periods {:.3g}, traced trials {:.3g}", cost.trials,
+                                       cost.periods, cost.traced_trials);
+  if (cost.memory > limits.memory)
+    throw Error(ErrorCategory::failed_precondition,
+                fmt::format("{}: the run would need about {} of memory ({}), over the limit of {}{}; run fewer "
+                            "trials, shorter traces or fewer sweep points, or raise limits.memory (MiB)",
+                            cfg.file, size_text(cost.memory), what, size_text(limits.memory),
+                            limits.memory_default ? " (half the machine's memory)" : ""));
+  if (cost.disk > limits.disk)
+    throw Error(ErrorCategory::failed_precondition,
+                fmt::format("{}: the run would write about {} (store and traces; {}), over the limit of {}{}; run "
+                            "fewer trials or traces, or raise limits.disk (MiB)",
+                            cfg.file, size_text(cost.disk), what, size_text(limits.disk),
+                            limits.disk_default ? " (the free space of the results folder's file system)" : ""));
+}
+
+}  // namespace poltrack
