@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <charconv>
+
 #include <stdexcept>
 #include <system_error>
+#include "framework/core/input_file.hpp"
+#include "framework/core/utf8.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;
@@ -54,9 +57,8 @@ bool read_line(std::ifstream& in, std::string& line) {
 
 }  // namespace
 
-CsvReader::CsvReader(fs::path path, std::string what) : path_(std::move(path)), what_(std::move(what)), in_(path_) {
-  if (!in_ || fs::is_directory(path_))
-    throw std::runtime_error(fmt::format("{}: cannot open the {}", path_.string(), what_));
+CsvReader::CsvReader(fs::path path, std::string what)
+    : path_(std::move(path)), what_(std::move(what)), in_(open_input_file(path_, what_, kMaxCsvBytes)) {
   std::string line;
   if (!read_line(in_, line) || line.empty())
     throw std::runtime_error(fmt::format("{}:1: the {} is empty", path_.string(), what_));
@@ -95,7 +97,7 @@ std::int64_t CsvReader::integer(std::size_t c) const {
 }
 
 void CsvReader::fail(const std::string& what) const {
-  throw std::runtime_error(fmt::format("{}:{}: {}", path_.string(), line_, what));
+  throw std::runtime_error(printable_utf8(fmt::format("{}:{}: {}", path_.string(), line_, what)));
 }
 
 CsvTable CsvTable::read(const fs::path& path, const std::string& what) {
@@ -129,7 +131,7 @@ std::int64_t CsvTable::integer(std::size_t row, std::size_t c) const {
 }
 
 void CsvTable::fail(std::size_t row, const std::string& what) const {
-  throw std::runtime_error(fmt::format("{}:{}: {}", path_.string(), lines_.at(row), what));
+  throw std::runtime_error(printable_utf8(fmt::format("{}:{}: {}", path_.string(), lines_.at(row), what)));
 }
 
 }  // namespace poltrack::render

@@ -24,11 +24,15 @@ std::optional<double> parse_number(std::string_view text);
 // A decimal integer, the whole text.
 std::optional<std::int64_t> parse_integer(std::string_view text);
 
+// A results CSV (a trace of 10^8 periods is ~30 GB) larger than this is refused.
+inline constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{1} << 40;
+
 // Streams a CSV file row by row (for files too large to hold, such as traces).
 class CsvReader {
  public:
-  // `what` names the file in messages ("the trace is empty"). Throws std::runtime_error
-  // "<path>: cannot open the <what>" or "<path>:1: the <what> is empty".
+  // `what` names the file in messages ("the trace is empty"). Throws Error (bad_input)
+  // "<path>: cannot read the <what>: why" for anything but a regular file, or
+  // std::runtime_error "<path>:1: the <what> is empty".
   explicit CsvReader(std::filesystem::path path, std::string what = "file");
 
   const std::filesystem::path& path() const { return path_; }

@@ -1,5 +1,7 @@
 #include "figures.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/input_file.hpp"
+#include "framework/core/temp_file.hpp"
 
 #include <fmt/format.h>
 
@@ -18,10 +20,10 @@ nlohmann::json read_manifest(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw ResultsError(fmt::format("{}: not a results folder (no such folder)", dir.string()));
   const fs::path file = dir / "manifest.json";
-  std::ifstream in(file);
-  if (!in) throw ResultsError(fmt::format("{}: not a results folder (no manifest.json)", dir.string()));
+  if (!fs::exists(file)) throw ResultsError(fmt::format("{}: not a results folder (no manifest.json)", dir.string()));
+  const std::string text = read_input_file(file, "manifest", std::uintmax_t{1} << 30);
   try {
-    nlohmann::json j = nlohmann::json::parse(in);
+    nlohmann::json j = nlohmann::json::parse(text);
     if (!j.is_object() || !j.contains("files") || !j["files"].is_array())
       throw ResultsError(fmt::format("{}: not a poltrack manifest (no list of files)", file.string()));
     return j;
@@ -75,9 +77,13 @@ bool lists(const nlohmann::json& manifest, const std::string& file) {
 
 }  // namespace
 
-RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
-  const nlohmann::json manifest = read_manifest(dir);
-  std::vector<std::pair<std::string, TraceName>> traces;
+namespace {
+
+using TraceList = std::vector<std::pair<std::string, TraceName>>;
+
+// The traces the manifest lists (only trial K's with --trial K).
+TraceList listed_traces(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt) {
+  TraceList traces;
   std::vector<std::int64_t> traced;
   for (const auto& f : manifest["files"]) {
     if (!f.is_string()) continue;
@@ -86,63 +92,69 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
     if (std::find(traced.begin(), traced.end(), name->trial) == traced.end()) traced.push_back(name->trial);
     if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f.get<std::string>(), *name);
   }
-  const bool per_trace = opt.sphere || opt.timeseries || opt.animation;
   if (opt.trial && traces.empty()) {
     std::string list;
     for (auto k : traced) list += (list.empty() ? "" : ", ") + std::to_string(k);
     throw ResultsError(fmt::format("{}: no trace of trial {} (traced trials: {})", dir.string(), *opt.trial,
                                    list.empty() ? "none" : list));
   }
-  const std::string no_traces =
-      fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string());
-  const fs::path out = opt.out.empty() ? dir / "figures" : opt.out;
-  RenderReport report;
-  if (per_trace && traces.empty()) report.notes.push_back(no_traces + ": no sphere, time-series or animation");
-  for (const auto& [rel, name] : traces) {
-    if (!per_trace) break;
-    TraceFile t;
-    try {
-      t = read_trace(dir / rel);
-    } catch (const std::runtime_error& e) {
-      throw ResultsError(e.what());
-    }
-    fs::create_directories(out);
-    const std::string stem = fmt::format("{}-{}-trial{}", name.point_variant, name.label, name.trial);
-    if (opt.sphere) {
-      // Targets are few and the figure is about them: black rings around the outputs held there.
-      PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
-      PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
-      PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
-      const Image img = render_sphere(opt.view, {in, output, target});
-      const fs::path file = out / fmt::format("sphere-{}.png", stem);
-      write_png(file, img);
-      report.files.push_back(file);
-    }
-    if (opt.timeseries) {
-      const fs::path file = out / fmt::format("timeseries-{}.png", stem);
-      render_timeseries(t, eps_of(manifest, name), file, opt.timeseries_width, opt.timeseries_height);
-      report.files.push_back(file);
-    }
-    if (opt.animation) {
-      AnimationOptions a = opt.animation_options;
-      a.view = opt.view;
-      const fs::path file = out / fmt::format("animation-{}.mp4", stem);
-      render_animation(t, a, file);
-      report.files.push_back(file);
-    }
+  return traces;
+}
+
+TraceFile load_trace(const fs::path& file) {
+  try {
+    return read_trace(file);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw ResultsError(e.what());
   }
-  // A malformed export is a malformed results folder; poltrack's own errors (bad options) pass.
-  auto from_exports = [&](auto draw) {
-    try {
-      return draw();
-    } catch (const Error&) {
-      throw;
-    } catch (const std::runtime_error& e) {
-      throw ResultsError(e.what());
-    }
-  };
-  // --trial K asks for that trial's figures only; the per-experiment ones need no trace.
-  if (opt.comparison && !opt.trial) {
+}
+
+void draw_trace(const TraceFile& t, const TraceName& name, const nlohmann::json& manifest, const RenderOptions& opt,
+                const fs::path& out, RenderReport& report) {
+  const std::string stem = fmt::format("{}-{}-trial{}", name.point_variant, name.label, name.trial);
+  if (opt.sphere) {
+    // Targets are few and the figure is about them: black rings around the outputs held there.
+    PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
+    PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
+    PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
+    const Image img = render_sphere(opt.view, {in, output, target});
+    const fs::path file = out / fmt::format("sphere-{}.png", stem);
+    write_png(file, img);
+    report.files.push_back(file);
+  }
+  if (opt.timeseries) {
+    const fs::path file = out / fmt::format("timeseries-{}.png", stem);
+    render_timeseries(t, eps_of(manifest, name), file, opt.timeseries_width, opt.timeseries_height);
+    report.files.push_back(file);
+  }
+  if (opt.animation) {
+    AnimationOptions a = opt.animation_options;
+    a.view = opt.view;
+    const fs::path file = out / fmt::format("animation-{}.mp4", stem);
+    render_animation(t, a, file);
+    report.files.push_back(file);
+  }
+}
+
+// A malformed export is a malformed results folder; poltrack's own errors (bad options) pass.
+template <class Draw>
+std::vector<fs::path> from_exports(Draw draw) {
+  try {
+    return draw();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw ResultsError(e.what());
+  }
+}
+
+// The comparison and ECDF figures (--trial K asks for that trial's figures only).
+void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt, const fs::path& out,
+                  RenderReport& report) {
+  if (opt.trial) return;
+  if (opt.comparison) {
     if (!lists(manifest, "summary.csv")) {
       report.notes.push_back("the manifest lists no summary.csv: no comparison figure");
     } else {
@@ -151,7 +163,7 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }
-  if (opt.ecdf && !opt.trial) {
+  if (opt.ecdf) {
     if (!lists(manifest, "recovery.csv")) {
       report.notes.push_back("the folder has no recovery.csv (written by an older poltrack): no recovery ECDF");
     } else {
@@ -160,10 +172,58 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }
-  if (report.files.empty() && opt.nothing_is_error) {
-    if (per_trace && traces.empty()) throw ResultsError(no_traces);
-    throw ResultsError(fmt::format("{}: nothing to draw ({})", dir.string(),
-                                   report.notes.empty() ? "every figure type is switched off" : report.notes.front()));
+}
+
+// Moves the staged figures into `out`, each replacing its previous version at once.
+void publish(const fs::path& stage, const fs::path& out, RenderReport& report) {
+  for (fs::path& f : report.files) {
+    const fs::path dest = out / f.filename();
+    std::error_code ec;
+    fs::rename(f, dest, ec);
+    if (ec)
+      throw Error(ErrorCategory::internal, fmt::format("{}: cannot write the figure: {}", dest.string(), ec.message()));
+    f = dest;
+  }
+  std::error_code ec;
+  fs::remove_all(stage, ec);
+}
+
+}  // namespace
+
+RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
+  const nlohmann::json manifest = read_manifest(dir);
+  const TraceList traces = listed_traces(dir, manifest, opt);
+  const bool per_trace = opt.sphere || opt.timeseries || opt.animation;
+  const std::string no_traces =
+      fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string());
+  RenderReport report;
+  if (per_trace && traces.empty()) report.notes.push_back(no_traces + ": no sphere, time-series or animation");
+  // Every trace is read and checked before anything is drawn.
+  if (per_trace)
+    for (const auto& [rel, name] : traces) load_trace(dir / rel);
+  // Drawn into a temporary folder and moved into place at the end: a failure
+  // half-way leaves the previous figures as they were and no new ones.
+  const fs::path out = opt.out.empty() ? dir / "figures" : opt.out;
+  const bool made_out = !fs::exists(out);
+  fs::create_directories(out);
+  const fs::path stage = temp_path_for(out / "render");
+  fs::create_directories(stage);
+  try {
+    if (per_trace)
+      for (const auto& [rel, name] : traces) draw_trace(load_trace(dir / rel), name, manifest, opt, stage, report);
+    draw_exports(dir, manifest, opt, stage, report);
+    if (report.files.empty() && opt.nothing_is_error) {
+      if (per_trace && traces.empty()) throw ResultsError(no_traces);
+      throw ResultsError(
+          fmt::format("{}: nothing to draw ({})", dir.string(),
+                      report.notes.empty() ? "every figure type is switched off" : report.notes.front()));
+    }
+    publish(stage, out, report);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(stage, ec);
+    if (made_out) fs::remove(out, ec);  // only while empty
+    throw;
   }
   return report;
 }

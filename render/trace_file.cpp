@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "csv_table.hpp"
 
@@ -20,14 +22,31 @@ TraceFile read_trace(const std::filesystem::path& path) {
       throw std::runtime_error(fmt::format("{}:1: the trace has no column after '{}'", path.string(), in.header()[c]));
   TraceFile t;
   while (in.next()) {
-    auto sop = [&](std::size_t c) { return Stokes(in.number(c), in.number(c + 1), in.number(c + 2)); };
-    t.period.push_back(static_cast<std::int64_t>(in.number(c_period)));
+    // What poltrack writes: unit SOPs (a reading at most unit length), chords in
+    // [0, 2], increasing periods. Anything else is a damaged or foreign file, found
+    // here before any figure is drawn.
+    auto sop = [&](std::size_t c, bool unit) {
+      const Stokes s(in.number(c), in.number(c + 1), in.number(c + 2));
+      const double n = s.norm();
+      if (!std::isfinite(n) || n > 1.0 + 1e-6 || (unit && n < 1.0 - 1e-6))
+        in.fail(fmt::format("columns '{}'..: ({}, {}, {}) is not {} Stokes vector", in.header()[c], s.x(), s.y(), s.z(),
+                            unit ? "a unit" : "a normalized"));
+      return s;
+    };
+    const std::int64_t period = in.integer(c_period);
+    if (period < 0 || (!t.period.empty() && period <= t.period.back()))
+      in.fail(fmt::format("column 'period': {} does not follow period {}", period,
+                          t.period.empty() ? std::string("-") : std::to_string(t.period.back())));
+    t.period.push_back(period);
     t.t_s.push_back(in.number(c_t));
+    if (!std::isfinite(t.t_s.back())) in.fail("column 't_s': not a finite time");
     t.chord.push_back(in.number(c_chord));
-    t.s_in.push_back(sop(c_in));
-    t.s_out.push_back(sop(c_out));
-    t.meas.push_back(sop(c_meas));
-    t.target.push_back(sop(c_target));
+    if (!(t.chord.back() >= 0.0 && t.chord.back() <= 2.0 + 1e-9))
+      in.fail(fmt::format("column 'chord': {} is not a chord in [0, 2]", t.chord.back()));
+    t.s_in.push_back(sop(c_in, true));
+    t.s_out.push_back(sop(c_out, true));
+    t.meas.push_back(sop(c_meas, false));
+    t.target.push_back(sop(c_target, true));
     t.phase.push_back(in.cell(c_phase));
     if (c_oracle < in.header().size()) t.oracle = in.cell(c_oracle) == "1";
   }

@@ -67,6 +67,8 @@ bool is_results_file(const fs::path& rel, bool folder) {
   std::vector<std::string> parts;
   for (const auto& p : rel) parts.push_back(p.string());
   if (parts.empty()) return false;
+  // A temporary file or folder (render stages its figures in one), and all inside it.
+  if (std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return is_temp_name(p); })) return true;
   const std::string& name = parts.back();
   const bool top = parts.size() == 1;
   if (top && folder) return name == "traces" || name == "figures";
@@ -98,8 +100,8 @@ ResultsFolder::ResultsFolder(fs::path dir) : dir_(std::move(dir)) {
   if (!fs::is_directory(dir_, ec)) throw refused(dir_, "is not a folder; give another results folder with --out");
   try {
     lock();
-    check_owner();
     remove_temporaries();
+    check_owner();
   } catch (...) {
     unlock();
     for (const auto& c : created_) fs::remove(c, ec);  // only while empty
@@ -180,9 +182,12 @@ void ResultsFolder::remove_temporaries() const {
   std::error_code ec;
   std::vector<fs::path> stale;
   for (auto it = fs::recursive_directory_iterator(dir_, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec))
-    if (is_temp_name(it->path().filename().string()) && it->is_regular_file(ec)) stale.push_back(it->path());
-  for (const auto& f : stale) fs::remove(f, ec);
+       it.increment(ec)) {
+    if (!is_temp_name(it->path().filename().string())) continue;
+    stale.push_back(it->path());
+    if (it->is_directory(ec)) it.disable_recursion_pending();
+  }
+  for (const auto& f : stale) fs::remove_all(f, ec);
 }
 
 void ResultsFolder::clear_results() const {
