@@ -31,8 +31,9 @@ struct Run {
   std::string err;  // stderr
 };
 
-// Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`.
-Run run_poltrack(const std::string& args, const std::filesystem::path& cwd);
+// Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`,
+// killed after `timeout_s` seconds (status 124) so that a hang fails the test.
+Run run_poltrack(const std::string& args, const std::filesystem::path& cwd, int timeout_s = 240);
 
 // Column `name` of every data row of a CSV without quoted fields; {"<missing>"} when
 // the header has no such column.

@@ -99,12 +99,13 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
   try {
     // WAL with synchronous=NORMAL: a commit survives a killed process (not
     // necessarily a power cut), at a fraction of the cost of a full sync.
-    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
     bool exists = false;
     {
       Statement q(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='experiment'");
       exists = q.step() && q.integer(0) > 0;
     }
+    if (!exists) refuse_foreign_database();  // before anything is changed in it
+    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
     if (exists) {
       Statement q(db_, "SELECT identity, name, schema_version, code_revision FROM experiment");
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
@@ -133,7 +134,6 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
                                                      dir.string())
                                        : std::string("start afresh with --force")));
     } else {
-      refuse_foreign_database();
       create(cfg);
     }
     {
