@@ -53,6 +53,23 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-array-bounds -Wno-restrict -Wno-maybe-uninitialized)
 endif()
+# Sanitizer builds (CI runs the suite under address,undefined and the threading tests
+# under thread; setup.sh sanitize): every target, libraries included, is instrumented.
+set(POLTRACK_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address,undefined or thread (empty: none)")
+if(POLTRACK_SANITIZE)
+  add_compile_options(-fsanitize=${POLTRACK_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${POLTRACK_SANITIZE})
+endif()
+# libFuzzer targets (tests/fuzz/, clang only): everything is built with the sanitizers
+# and libFuzzer's coverage instrumentation; the fuzz targets add libFuzzer's main.
+option(POLTRACK_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang)" OFF)
+if(POLTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POLTRACK_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The git revision goes into every manifest; regenerate it on every build so it
 # never goes stale between configures.
@@ -93,4 +110,8 @@ install(FILES ${CMAKE_BINARY_DIR}/poltrackConfig.cmake ${CMAKE_BINARY_DIR}/poltr
 if(POLTRACK_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(POLTRACK_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -29,7 +29,8 @@ set(POLTRACK_TEST_SOURCES
   test_plugins.cpp
   test_stop_report.cpp
   test_recovery_thresholds.cpp
-  test_hostile.cpp)
+  test_hostile.cpp
+  test_fuzz_regressions.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)

@@ -43,7 +43,8 @@ std::map<std::string, std::string> snapshot(const fs::path& dir) {
 }
 
 // A refusal: exit 2, one line naming `file`, and no results folder `out` made.
-void expect_refused(const poltrack::test::Run& r, const std::string& file, const fs::path& out, const std::string& why) {
+void expect_refused(const poltrack::test::Run& r, const std::string& file, const fs::path& out,
+                    const std::string& why) {
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, file)) << r.err;
@@ -120,7 +121,14 @@ TEST(HostileInput, ASecondYamlDocumentIsRefused) {
   TempDir dir;
   write_text(dir / "c.yaml", kConfig + "---\nexperiment: other\n");
   const poltrack::test::Run r = run_poltrack("run c.yaml --out out", dir.path());
-  expect_refused(r, "c.yaml:", dir / "out", "2 YAML documents");
+  expect_refused(r, "c.yaml:", dir / "out", "more than one YAML document");
+}
+
+TEST(HostileInput, ALoneCommaEndsInAnError) {
+  TempDir dir;
+  write_text(dir / "c.yaml", ",");  // yaml-cpp's LoadAll never ended on it (found by fuzz_config)
+  const poltrack::test::Run r = run_poltrack("run c.yaml --out out", dir.path(), 30);
+  expect_refused(r, "c.yaml", dir / "out", "YAML");
 }
 
 TEST(HostileInput, TwentyThousandKeysAreCheckedInLinearTime) {
@@ -173,7 +181,8 @@ TEST(HostileSize, ASweepOverTheLimitIsRefusedBeforeItIsBuilt) {
   TempDir dir;
   write_text(dir / "c.yaml", edit(edit(kConfig, "speed: 6283.185307179586", "speed: {from: 1, to: 2, steps: 5000}"),
                                   "noise: 0", "noise: {from: 0, to: 0.1, steps: 5000}"));
-  const poltrack::test::Run r = run_poltrack("run c.yaml --out out", dir.path(), 30);  // 25 million points: bad_alloc before
+  const poltrack::test::Run r =
+      run_poltrack("run c.yaml --out out", dir.path(), 30);  // 25 million points: bad_alloc before
   expect_refused(r, "c.yaml:", dir / "out", "at most 100000");
 }
 

@@ -139,8 +139,9 @@ TEST(Tree, SecondYamlDocumentIsRefused) {
     parse_yaml("a: 1\n---\nb: 2\n", "two.yaml");
     FAIL() << "a second document was ignored";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("two.yaml:3:1"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("2 YAML documents"), std::string::npos) << e.what();
+    // The second document starts at its "---" marker.
+    EXPECT_NE(std::string(e.what()).find("two.yaml:2:1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than one YAML document"), std::string::npos) << e.what();
   }
 }
 

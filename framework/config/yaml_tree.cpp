@@ -1,7 +1,11 @@
 #include "framework/config/yaml_tree.hpp"
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
+
+#include <sstream>
+#include <vector>
 
 #include "framework/config/input_error.hpp"
 #include "framework/core/utf8.hpp"
@@ -52,6 +56,35 @@ class Converter {
   std::size_t nodes_ = 0;
 };
 
+// Where each document starts, without building it. yaml-cpp 0.7's LoadAll never
+// ends on some malformed text (a lone ","): it reports one empty document after
+// another without reading on. So documents are counted here, two at most.
+class DocumentStarts final : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+void check_one_document(const std::string& text, const Where& root) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  if (!parser.HandleNextDocument(docs) || !parser.HandleNextDocument(docs)) return;
+  const YAML::Mark second = docs.starts.size() > 1 ? docs.starts[1] : YAML::Mark::null_mark();
+  const bool stuck =
+      docs.starts.size() < 2 || (second.line == docs.starts[0].line && second.column == docs.starts[0].column);
+  if (stuck) root.fail(mark_of(second), "not valid YAML: no document can be read here");
+  root.fail(mark_of(second), "the file holds more than one YAML document; a configuration is one");
+}
+
 }  // namespace
 
 Tree parse_yaml(const std::string& text, const std::string& file) {
@@ -66,17 +99,15 @@ Tree parse_yaml(const std::string& text, const std::string& file) {
     const TextPosition at = position_of(text, nul);
     root.fail(Mark{static_cast<int>(at.line - 1), static_cast<int>(at.column - 1)}, "a NUL byte: not a text file");
   }
-  std::vector<YAML::Node> docs;
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAll(text);
+    doc = YAML::Load(text);
+    check_one_document(text, root);
   } catch (const YAML::ParserException& e) {
     root.fail(mark_of(e.mark), "not valid YAML: " + e.msg);
   }
-  if (docs.size() > 1)
-    root.fail(mark_of(docs[1].Mark()),
-              fmt::format("the file holds {} YAML documents; a configuration is one", docs.size()));
-  if (docs.empty()) return Tree{};
-  return Converter(file).convert(docs.front());
+  if (!doc.IsDefined()) return Tree{};
+  return Converter(file).convert(doc);
 }
 
 }  // namespace poltrack

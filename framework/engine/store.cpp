@@ -301,7 +301,10 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       it->second.recover[1].merge(r.recover[1]);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
-    for (const auto& [ps, h] : merged) {
+    for (const auto& cell : merged) {
+      const std::pair<std::int32_t, std::int32_t>& ps =
+          cell.first;  // no structured binding: clang 14 cannot capture one
+      const Cell& h = cell.second;
       auto put = [&](const char* kind, const auto& x) {
         qh.bind(1, std::int64_t{ps.first}).bind(2, std::int64_t{ps.second}).bind(3, std::string(kind));
         qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
