@@ -359,33 +359,34 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   const std::size_t tokens = 2 * static_cast<std::size_t>(threads);
   bool input_closed = false;
   int written = 0;
+  // Frames pass between the stages as indices into buffers owned here: at most
+  // `tokens` are in flight, so frame k's buffer is k mod tokens. (A frame passed by
+  // value is not freed by oneTBB when the pipeline is cancelled: ffmpeg failing
+  // leaked the frames in flight.)
+  std::vector<std::vector<std::uint8_t>> ring(tokens);
+  const auto slot = [&](int k) { return static_cast<std::size_t>(k) % tokens; };
   try {
     tbb::task_arena arena(threads);
     arena.execute([&] {
       int next = 0;
-      tbb::parallel_pipeline(
-          tokens, tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
-                                              [&](tbb::flow_control& fc) {
-                                                if (next >= frames) {
-                                                  fc.stop();
-                                                  return 0;
-                                                }
-                                                return next++;
-                                              }) &
-                      tbb::make_filter<int, std::vector<std::uint8_t>>(
-                          tbb::filter_mode::parallel,
-                          [&](int k) {
-                            const Image img = render_animation_frame(t, opt, k);
-                            std::vector<std::uint8_t> rgb(static_cast<std::size_t>(img.width) * img.height * 3);
-                            for (std::size_t i = 0, n = rgb.size() / 3; i < n; ++i)
-                              std::memcpy(&rgb[3 * i], &img.rgba[4 * i], 3);
-                            return rgb;
-                          }) &
-                      tbb::make_filter<std::vector<std::uint8_t>, void>(tbb::filter_mode::serial_in_order,
-                                                                        [&](const std::vector<std::uint8_t>& rgb) {
-                                                                          write_all(write_end.fd, rgb);
-                                                                          ++written;
-                                                                        }));
+      tbb::parallel_pipeline(tokens,
+                             tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) {
+                               if (next >= frames) {
+                                 fc.stop();
+                                 return 0;
+                               }
+                               return next++;
+                             }) & tbb::make_filter<int, int>(tbb::filter_mode::parallel, [&](int k) {
+                               const Image img = render_animation_frame(t, opt, k);
+                               std::vector<std::uint8_t>& rgb = ring[slot(k)];
+                               rgb.resize(static_cast<std::size_t>(img.width) * img.height * 3);
+                               for (std::size_t i = 0, n = rgb.size() / 3; i < n; ++i)
+                                 std::memcpy(&rgb[3 * i], &img.rgba[4 * i], 3);
+                               return k;
+                             }) & tbb::make_filter<int, void>(tbb::filter_mode::serial_in_order, [&](int k) {
+                               write_all(write_end.fd, ring[slot(k)]);
+                               ++written;
+                             }));
     });
   } catch (const InputClosed&) {
     input_closed = true;

@@ -62,6 +62,9 @@ class HybridStrategy final : public Strategy {
     Voltages v = x;
     est.drive_rotation(0, rot.axis, rot.theta, v);
     for (int k = 1; k < est.stages(); ++k) est.drive(k, 0.0, 0.0, v);
+    // A calibration that estimated a parameter as zero has no voltages for the step: hold.
+    for (int i = 0; i < v.count; ++i)
+      if (!std::isfinite(v[i])) return x;
     return v;
   }
 

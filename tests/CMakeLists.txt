@@ -30,6 +30,8 @@ set(POLTRACK_TEST_SOURCES
   test_stop_report.cpp
   test_recovery_thresholds.cpp
   test_hostile.cpp
+  test_numeric_properties.cpp
+  test_option_effects.cpp
   test_fuzz_regressions.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.

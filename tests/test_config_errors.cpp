@@ -415,7 +415,13 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"seed_negative", "seed: 7", "seed: -1", "seed: -1", "seed", ">= 0"},
         RangeCase{"trace_index_negative", "traces: [0, 1]", "traces: [0, -1]", "traces:", "traces[1]", ">= 0"},
         RangeCase{"calibration_sd_negative", "error_sd: 0.1", "error_sd: -0.1", "error_sd",
-                  "scenario.calibration.error_sd", ">= 0"}),
+                  "scenario.calibration.error_sd", ">= 0"},
+        RangeCase{"noise_beyond_pi", "noise: 0}", "noise: 3.2}", "noise: 3.2", "scenario.polarimeter.noise",
+                  "<= 3.14159"},
+        RangeCase{"noise_deg_beyond_180", "noise: 0}", "noise_deg: 181}", "noise_deg: 181",
+                  "scenario.polarimeter.noise_deg", "<= 180"},
+        RangeCase{"calibration_zeroes_v_pi", "error_mean: -0.05, error_sd: 0.1", "error_mean: 10.5, error_sd: 0",
+                  "error_mean: 10.5", "scenario.calibration.error_mean", "estimated v_pi"}),
     [](const ::testing::TestParamInfo<RangeCase>& i) { return std::string(i.param.name); });
 
 TEST(ConfigErrorsRangeRelation, ZeroVPiIsRejected) {

@@ -123,9 +123,10 @@ const Schema<StageParams>& stage_schema() {
 const Schema<PolarimeterOptions>& polarimeter_schema() {
   static const Schema<PolarimeterOptions> s = [] {
     Schema<PolarimeterOptions> s;
-    s.number("noise", &PolarimeterOptions::noise, "rad", "angular noise per tangent axis", at_least(0))
+    s.number("noise", &PolarimeterOptions::noise, "rad", "angular noise per tangent axis",
+             between(0, 3.14159265358979323846))
         .number_alias("noise_deg", &PolarimeterOptions::noise, "deg", 3.14159265358979323846 / 180.0,
-                      "the same in degrees", at_least(0));
+                      "the same in degrees", between(0, 180));
     return s;
   }();
   return s;
@@ -263,6 +264,21 @@ RawScenario overlay_scenario(const RawScenario& base, const RawScenario& patch) 
   return r;
 }
 
+// An error-free calibration (error_sd 0) that estimates v_pi or v0 as (nearly) zero
+// gives the strategies a device without inverse: refused here, where it is certain.
+void check_calibration(const ScenarioSpec& s, const Mark& at, const Where& w) {
+  if (s.calibration.error_sd != 0.0) return;
+  for (std::size_t k = 0; k < s.device.stages.size(); ++k) {
+    const StageParams& p = s.device.stages[k];
+    for (const auto& [name, v] : {std::pair{"v_pi", p.v_pi}, std::pair{"v0", p.v0}})
+      if (std::abs(v + s.calibration.error_mean) < 1e-3)
+        w.child("error_mean")
+            .fail(at, fmt::format("with error_sd 0 the estimated {} of stage {} is {} + {} = {} V: a strategy needs "
+                                  "|{}| >= 1e-3 V",
+                                  name, k + 1, v, s.calibration.error_mean, v + s.calibration.error_mean, name));
+  }
+}
+
 // Builds a scenario. With `partial`, plugin sections that do not name their plant
 // are skipped instead of required: that checks a base scenario that variants
 // complete, at the base's own key paths.
@@ -284,6 +300,7 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
   if (r.calibration.present)
     calibration_schema().apply(r.calibration.entries, w.child("calibration"), r.calibration.mark, s.calibration,
                                "calibration");
+  check_calibration(s, r.calibration.present ? r.calibration.mark : where_mark, w.child("calibration"));
   return s;
 }
 

@@ -13,7 +13,10 @@ namespace poltrack {
 // Uses a series near zero so tiny rotation vectors keep full relative accuracy.
 // Inline: it is the inner loop of every device evaluation.
 inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v) {
-  const double angle = v.norm();
+  double angle = v.norm();
+  // Beyond 1.3e154 the squares overflow: the norm without them (still finite).
+  if (!(angle < 1e150)) [[unlikely]]
+    angle = std::hypot(v.x(), v.y(), v.z());
   const double half = 0.5 * angle;
   // Both unconditionally, so the compiler makes them one sincos call (glibc's sincos
   // returns the same values as sin and cos; it only shares the argument reduction).

@@ -24,11 +24,19 @@ inline bool normalize_sop(const Stokes& s, const Stokes& fallback, Stokes& out) 
     return false;
   }
   const double n = s.norm();
-  if (!(n > 1e-300) || !std::isfinite(n)) {
+  if (n > 1e-150 && n < 1e150) [[likely]] {
+    out = s / n;
+    return true;
+  }
+  // Where the squares under- or overflow: scaled by the largest component first.
+  const double m = s.cwiseAbs().maxCoeff();
+  const Stokes u = m > 0.0 ? Stokes(s / m) : s;
+  const double nu = u.norm();
+  if (!(m > 0.0) || !(m * nu > 1e-300)) {
     out = fallback;
     return false;
   }
-  out = s / n;
+  out = u / nu;
   return true;
 }
 

@@ -1,9 +1,14 @@
 #include "framework/hardware/polarimeter.hpp"
 
+#include <cmath>
+#include <numbers>
+
 namespace poltrack {
 
 std::string PolarimeterOptions::validate() const {
-  if (!std::isfinite(noise) || noise < 0.0) return "noise must be a finite angle >= 0 rad";
+  // Beyond pi rad per axis a reading says nothing about the state (and noise * N(0,1)
+  // could overflow).
+  if (!(noise >= 0.0 && noise <= std::numbers::pi)) return "noise must be an angle in [0, pi] rad";
   return {};
 }
 
@@ -20,6 +25,7 @@ Stokes Polarimeter::read(const Stokes& s, RandomStream& rng) const {
   const Eigen::Vector3d n = opt_.noise * (gu * u + gw * w);
   const double len = n.norm();
   if (len == 0.0) return s;
+
   // Exponential map: move |n| rad along the great circle toward n.
   return std::cos(len) * s + (std::sin(len) / len) * n;
 }
