@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The mutation check, run by hand: applies each deliberate bug of mutants.txt to a
+# scratch copy of the sources, one at a time, rebuilds and runs the test suite, and
+# shows that the suite fails for every one. Prints each mutant as KILLED (a test
+# failed, naming the first) or SURVIVED, then the score; exits 1 if any survived.
+#
+#   tests/mutation/run.sh [SCRATCH_DIR]      (default: a fresh folder under /tmp)
+#
+# About a minute per mutant on 2 cores after the first build (a few minutes).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+repo=$(cd "$here/../.." && pwd)
+scratch=${1:-$(mktemp -d "${TMPDIR:-/tmp}/poltrack-mutation.XXXXXX")}
+jobs=$(nproc 2>/dev/null || echo 2)
+
+echo "mutation: copying the sources to $scratch/src"
+mkdir -p "$scratch"
+rm -rf "$scratch/src" && mkdir -p "$scratch/src"
+(cd "$repo" && git ls-files -z --cached --others --exclude-standard | xargs -0 tar cf - --ignore-failed-read) |
+  (cd "$scratch/src" && tar xf -)
+cmake -S "$scratch/src" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DPOLTRACK_BENCH=OFF >"$scratch/configure.log"
+cmake --build "$scratch/build" -j"$jobs" >"$scratch/build.log"
+echo "mutation: the unmutated suite must pass first"
+(cd "$scratch/build" && ctest -j"$jobs" >"$scratch/baseline.log") || { echo "the unmutated suite fails: see $scratch/baseline.log"; exit 2; }
+
+killed=0 survived=0 n=0
+while IFS=$'\t' read -r file text replacement; do
+  case $file in '' | '#'*) continue ;; esac
+  n=$((n + 1))
+  target="$scratch/src/$file"
+  count=$(grep -cF -- "$text" "$target" || true)
+  if [ "$count" != 1 ]; then
+    echo "mutant $n: '$text' occurs $count times in $file (must be once)"
+    exit 2
+  fi
+  cp "$target" "$target.orig"
+  python3 - "$target" "$text" "$replacement" <<'PY'
+import sys
+path, old, new = sys.argv[1:]
+s = open(path).read()
+open(path, "w").write(s.replace(old, new, 1))
+PY
+  log="$scratch/mutant-$n.log"
+  if ! cmake --build "$scratch/build" -j"$jobs" >"$log" 2>&1; then
+    result="KILLED (does not compile)"
+    killed=$((killed + 1))
+  elif (cd "$scratch/build" && ctest -j"$jobs" --stop-on-failure -E '^Style\.' >>"$log" 2>&1); then
+    result="SURVIVED"
+    survived=$((survived + 1))
+  else
+    first=$(grep -m1 -E '^[[:space:]]+[0-9]+ - ' "$log" | sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(.*//' || true)
+    result="KILLED by ${first:-a failing test}"
+    killed=$((killed + 1))
+  fi
+  mv "$target.orig" "$target"
+  touch "$target"
+  printf 'mutant %2d %-40s %s\n' "$n" "$file" "$result"
+done <"$here/mutants.txt"
+cmake --build "$scratch/build" -j"$jobs" >/dev/null
+echo "mutation score: $killed of $n killed, $survived survived"
+[ "$survived" -eq 0 ]
