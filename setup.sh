@@ -3,12 +3,15 @@
 # Release, then runs the default experiment (`./setup.sh run`), the whole test
 # suite through ctest (`./setup.sh test`), or the benchmark suite (`./setup.sh
 # bench`: bench/results/<suite>-<machine>.json, machine = POLTRACK_BENCH_MACHINE or
-# <nproc>core-<os id><version>, e.g. 2core-debian12). Idempotent; quick when all is there.
+# <nproc>core-<os id><version>, e.g. 2core-debian12). `./setup.sh sanitize` builds
+# everything again with clang under AddressSanitizer + UndefinedBehaviorSanitizer
+# (build-asan/), runs the whole suite in it, then each fuzz target for
+# POLTRACK_FUZZ_SECONDS (default 60) from its seed corpus. Idempotent; quick when all is there.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 mode=${1:-run}
-case "$mode" in run|test|build|bench) ;; *) echo "usage: $0 [run|test|build|bench]" >&2; exit 2 ;; esac
+case "$mode" in run|test|build|bench|sanitize) ;; *) echo "usage: $0 [run|test|build|bench|sanitize]" >&2; exit 2 ;; esac
 
 packages=(
   cmake g++ make pkg-config git ca-certificates
@@ -21,6 +24,9 @@ packages=(
   clang-format
   python3-numpy python3-scipy
 )
+
+# The sanitizer and fuzzing build needs clang and its runtimes.
+[ "$mode" = sanitize ] && packages+=(clang-14 libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -36,6 +42,33 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
+
+# Two tests assert how many of 20 chaotic 5000-period trajectories converge, counts
+# calibrated on the g++ Release build; a clang -O1 build rounds differently in the
+# last bits and converges in fewer of them. The code they drive runs under the
+# sanitizers in every other test of those strategies; they run in the Release suite,
+# and the sanitizer run leaves only them out.
+sanitizer_excluded='^(Strategies\.ReachTheirNoiseFloorOnAStaticInput|Nlopt\.LocalAlgorithmsConvergeOnStaticInput)$'
+
+if [ "$mode" = sanitize ]; then
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DPOLTRACK_SANITIZE=address,undefined -DPOLTRACK_FUZZ=ON -DPOLTRACK_BENCH=OFF \
+    -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
+  cmake --build build-asan -j"$jobs"
+  export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+  export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  (cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -E "$sanitizer_excluded")
+  # Two targets at a time, one per core.
+  seconds=${POLTRACK_FUZZ_SECONDS:-60}
+  tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace &
+  fuzz_a=$!
+  fuzz_status=0
+  tests/fuzz/run.sh build-asan "$seconds" fuzz_results_csv fuzz_manifest || fuzz_status=1
+  wait "$fuzz_a" || fuzz_status=1
+  exit "$fuzz_status"
+fi
+
 # POLTRACK_WERROR=ON (as .ci/run sets it) makes every compiler warning an error.
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
 if [ "$mode" = run ]; then
