@@ -20,10 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string long_config() {
-  std::string c = small_config(1500, 1000);
-  return c;
-}
+std::string long_config(int trials) { return small_config(trials, 1000); }
 
 long long stored_trials(const fs::path& db) {
   if (!fs::exists(db)) return 0;
@@ -57,24 +54,33 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
 
 }  // namespace
 
+// Speed-independent: the run is killed once its store holds 50 trials, however long
+// that takes; a machine fast enough to finish first gets ten times the trials.
 TEST(Resume, KilledRunResumesToIdenticalOutputs) {
   TempDir dir;
-  write_text(dir / "long.yaml", long_config());
   const fs::path killed = dir / "killed", whole = dir / "whole";
   const std::string cfg = (dir / "long.yaml").string();
-
-  const pid_t pid = spawn({POLTRACK_BINARY, "run", cfg, "--out", killed.string(), "--threads", "1"}, dir / "log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  long long seen = 0;
-  while ((seen = stored_trials(killed / "results.sqlite")) < 50 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed; make the config longer";
-  const long long at_kill = stored_trials(killed / "results.sqlite");
+  int trials = 1500;
+  bool was_killed = false;
+  long long at_kill = 0;
+  for (int attempt = 0; attempt < 3 && !was_killed; ++attempt, trials *= 10) {
+    fs::remove_all(killed);
+    write_text(dir / "long.yaml", long_config(trials));
+    const pid_t pid = spawn({POLTRACK_BINARY, "run", cfg, "--out", killed.string(), "--threads", "1"}, dir / "log");
+    int status = 0;
+    pid_t done = 0;
+    while (stored_trials(killed / "results.sqlite") < 50 && (done = ::waitpid(pid, &status, WNOHANG)) == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (done == pid) continue;  // finished (or failed) before 50 trials were seen: longer
+    ASSERT_EQ(::kill(pid, SIGKILL), 0);
+    ::waitpid(pid, &status, 0);
+    was_killed = WIFSIGNALED(status);
+    at_kill = stored_trials(killed / "results.sqlite");
+  }
+  ASSERT_TRUE(was_killed) << "every run finished before it could be killed: " << read_text(dir / "log");
+  trials /= 10;
   EXPECT_GE(at_kill, 50);
-  EXPECT_LT(at_kill, 3000);
+  EXPECT_LT(at_kill, 2 * trials);
   EXPECT_FALSE(fs::exists(killed / "summary.csv")) << "outputs are exported at the end only";
 
   const poltrack::test::Run resumed =
@@ -90,7 +96,7 @@ TEST(Resume, KilledRunResumesToIdenticalOutputs) {
   for (const char* f : {"summary.csv", "comparison.csv", "trials.csv", "traces/0-default/hybrid[oracle]/trial_0.csv",
                         "traces/0-default/hybrid-measured/trial_1.csv"})
     EXPECT_EQ(read_text(killed / f), read_text(whole / f)) << f;
-  EXPECT_EQ(stored_trials(killed / "results.sqlite"), 3000);
+  EXPECT_EQ(stored_trials(killed / "results.sqlite"), 2 * trials);
 }
 
 TEST(Resume, AnotherConfigurationIsRefusedAndForceReplacesIt) {
