@@ -6,7 +6,8 @@
 # <nproc>core-<os id><version>, e.g. 2core-debian12). `./setup.sh sanitize` builds
 # everything again with clang under AddressSanitizer + UndefinedBehaviorSanitizer
 # (build-asan/), runs the whole suite in it, then each fuzz target for
-# POLTRACK_FUZZ_SECONDS (default 60) from its seed corpus. Idempotent; quick when all is there.
+# POLTRACK_FUZZ_SECONDS (default 60) from its seed corpus, then the threading tests
+# under ThreadSanitizer (build-tsan/). Idempotent; quick when all is there.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -26,7 +27,7 @@ packages=(
 )
 
 # The sanitizer and fuzzing build needs clang and its runtimes.
-[ "$mode" = sanitize ] && packages+=(clang-14 libclang-rt-14-dev)
+[ "$mode" = sanitize ] && packages+=(clang-14 libclang-rt-14-dev dpkg-dev)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -43,30 +44,46 @@ fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 
-# Two tests assert how many of 20 chaotic 5000-period trajectories converge, counts
-# calibrated on the g++ Release build; a clang -O1 build rounds differently in the
-# last bits and converges in fewer of them. The code they drive runs under the
-# sanitizers in every other test of those strategies; they run in the Release suite,
-# and the sanitizer run leaves only them out.
-sanitizer_excluded='^(Strategies\.ReachTheirNoiseFloorOnAStaticInput|Nlopt\.LocalAlgorithmsConvergeOnStaticInput)$'
-
-if [ "$mode" = sanitize ]; then
+# The suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/),
+# then each fuzz target for POLTRACK_FUZZ_SECONDS, two at a time, one per core.
+sanitize_address() {
   CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
     -DPOLTRACK_SANITIZE=address,undefined -DPOLTRACK_FUZZ=ON -DPOLTRACK_BENCH=OFF \
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-asan -j"$jobs"
-  export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1
-  export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
-  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  (cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -E "$sanitizer_excluded")
-  # Two targets at a time, one per core.
-  seconds=${POLTRACK_FUZZ_SECONDS:-60}
+  (
+    export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+    export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
+    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900
+  )
+  local seconds=${POLTRACK_FUZZ_SECONDS:-60} status=0 other
   tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace &
-  fuzz_a=$!
-  fuzz_status=0
-  tests/fuzz/run.sh build-asan "$seconds" fuzz_results_csv fuzz_manifest || fuzz_status=1
-  wait "$fuzz_a" || fuzz_status=1
-  exit "$fuzz_status"
+  other=$!
+  tests/fuzz/run.sh build-asan "$seconds" fuzz_results_csv fuzz_manifest || status=1
+  wait "$other" || status=1
+  return "$status"
+}
+
+# The tests that run threads (poltrack_threading_tests: the Monte Carlo runner,
+# resume, the animation pipeline, concurrent rendering) under ThreadSanitizer
+# (build-tsan/), against a oneTBB built with it too (tests/sanitizers/onetbb.sh).
+sanitize_thread() {
+  tests/sanitizers/onetbb.sh build-tsan/onetbb
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DPOLTRACK_SANITIZE=thread -DPOLTRACK_BENCH=OFF -DTBB_DIR="$PWD/build-tsan/onetbb/lib/cmake/TBB" \
+    -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
+  cmake --build build-tsan -j"$jobs" --target poltrack_threading_tests
+  (
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp"
+    cd build-tsan && ctest --output-on-failure -j"$jobs" --timeout 900 -R '^Threads\.'
+  )
+}
+
+if [ "$mode" = sanitize ]; then
+  sanitize_address
+  sanitize_thread
+  exit 0
 fi
 
 # POLTRACK_WERROR=ON (as .ci/run sets it) makes every compiler warning an error.

@@ -105,11 +105,13 @@ add_test(NAME Outputs.IndependentCheckRefusesAFolderMissingAFile
          COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(Outputs.IndependentCheckRefusesAFolderMissingAFile PROPERTIES WILL_FAIL TRUE)
 
-# The Monte Carlo, resume and animation tests (threads, the pipeline, the store) on
-# their own, for the ThreadSanitizer build (setup.sh sanitize): the suite's binary
-# replaces operator new to count allocations, which TSan's runtime also defines.
+# The tests that run threads (the Monte Carlo runner and resume with the store, the
+# animation pipeline, concurrent sphere rendering) on their own, for the
+# ThreadSanitizer build (setup.sh sanitize): the suite's binary replaces operator new
+# to count allocations, which TSan's runtime also defines.
 if(POLTRACK_SANITIZE STREQUAL "thread")
-  add_executable(poltrack_threading_tests test_montecarlo.cpp test_resume.cpp test_animation.cpp test_support.cpp)
+  add_executable(poltrack_threading_tests test_montecarlo.cpp test_resume.cpp test_animation.cpp test_render.cpp
+                                         test_support.cpp)
   target_link_libraries(poltrack_threading_tests PRIVATE poltrack_app poltrack_render GTest::gtest_main)
   target_compile_definitions(poltrack_threading_tests PRIVATE
     POLTRACK_BINARY="$<TARGET_FILE:poltrack>"

@@ -11,6 +11,7 @@
 #include "framework/config/config.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
+#include "random_cases.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc-backed new, free-backed delete: consistent
 // Counts every heap allocation in this test binary, to prove the loop makes none per period.
@@ -35,6 +36,7 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace poltrack;
+using test::random_sop;
 
 namespace {
 const Registry& registry() {
@@ -53,11 +55,6 @@ std::string static_config(const Stokes& s_in, const Stokes& target, const std::s
       "  calibration: {{error_mean: 0, error_sd: 0}}\n"
       "strategies:\n  - {}\n",
       sop_text(s_in), sop_text(target), strategy);
-}
-
-Stokes random_sop(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  return Stokes(n(g), n(g), n(g)).normalized();
 }
 
 std::unique_ptr<Strategy> make_strategy(const std::string& yaml, int stages = 1) {

@@ -19,8 +19,10 @@
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
+#include "random_cases.hpp"
 
 using namespace poltrack;
+using test::random_sop;
 
 namespace {
 
@@ -36,11 +38,6 @@ const std::vector<std::string> kAll{"LN_COBYLA",  "LN_BOBYQA", "LN_NELDERMEAD", 
                                     "GN_CRS2_LM", "GN_ISRES",  "GN_ESCH"};
 
 std::string sop_text(const Stokes& s) { return fmt::format("[{:.17g}, {:.17g}, {:.17g}]", s.x(), s.y(), s.z()); }
-
-Stokes random_sop(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  return Stokes(n(g), n(g), n(g)).normalized();
-}
 
 // A static input, a fixed target, a perfectly calibrated device, a noise-free
 // polarimeter, the electrodes starting at (va0, vc0).
@@ -98,6 +95,8 @@ Observed periods_to_reach(const std::string& strategy, double threshold, int per
 //   LN_COBYLA 51 / 229, LN_BOBYQA 34 / 66, LN_NELDERMEAD 42 / 89, LN_SBPLX 47 / 91,
 //   LN_PRAXIS 71 / 120.
 // COBYLA's tail is a start whose path crawls along a shallow curved valley.
+// These are 64 starts, not all: on the 64 clang drew before random_sop sequenced its
+// draws, LN_COBYLA and LN_BOBYQA each had a start still above 0.01 after 700 periods.
 // Stated bounds (about twice the worst observed): 500 periods for LN_COBYLA, 250 for
 // the others.
 TEST(Nlopt, LocalAlgorithmsConvergeOnStaticInput) {

@@ -5,17 +5,13 @@
 
 #include "framework/core/rotation.hpp"
 #include "framework/hardware/device.hpp"
+#include "random_cases.hpp"
 
 using namespace poltrack;
+using test::random_sop;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-
-Stokes random_sop(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  Stokes s(n(g), n(g), n(g));
-  return s.normalized();
-}
 
 // Maps `from` onto `to` with the rotation step, checking the axis is equatorial
 // and the result finite; returns the landing error.

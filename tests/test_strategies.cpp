@@ -10,8 +10,10 @@
 #include "framework/config/config.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
+#include "random_cases.hpp"
 
 using namespace poltrack;
+using test::random_sop;
 
 namespace {
 const Registry& registry() {
@@ -37,11 +39,6 @@ ExperimentConfig static_case(const std::string& strategy, const Stokes& s_in, co
   return parse_experiment(text, "floor.yaml", registry());
 }
 
-Stokes random_sop(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  return Stokes(n(g), n(g), n(g)).normalized();
-}
-
 struct FloorCase {
   const char* strategy;
   int within;    // periods allowed to the first chord < 0.01
@@ -58,7 +55,8 @@ struct FloorCase {
 // gradient methods can start near the error maximum (chord 2), where the gradient
 // vanishes; the required counts state how often they get out in time here (with
 // 5000-period trials and these 20 cases: sgd 18, sgd with momentum 19, spsa 16;
-// over 60 other cases sgd reached 0.01 in 59, spsa in 57, within 3600 periods).
+// over 60 other cases sgd reached 0.01 in 59, spsa in 57, within 3600 periods; on
+// the 20 cases clang drew before random_sop sequenced its draws, sgd made it in 16).
 TEST(Strategies, ReachTheirNoiseFloorOnAStaticInput) {
   const FloorCase cases[] = {
       {"{strategy: hybrid}", 50, 20},
