@@ -22,6 +22,8 @@ find_package(Boost 1.74 REQUIRED CONFIG)
 find_package(TBB REQUIRED CONFIG)
 find_package(SQLite3 REQUIRED)
 find_package(NLopt REQUIRED CONFIG)
+# A misspelled component is only a warning: keep REQUIRED.
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)

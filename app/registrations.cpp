@@ -10,9 +10,12 @@ void register_oracle(Registry&);
 void register_sgd(Registry&);
 void register_spsa(Registry&);
 void register_nlopt(Registry&);
+void register_birefringence(Registry&);
 void register_paper_arcs(Registry&);
+void register_random_walk(Registry&);
 void register_static_drift(Registry&);
 void register_target_schedules(Registry&);
+void register_waveplates(Registry&);
 
 Registry make_registry() {
   Registry r;
@@ -22,9 +25,12 @@ Registry make_registry() {
   register_sgd(r);
   register_spsa(r);
   register_nlopt(r);
+  register_birefringence(r);
   register_paper_arcs(r);
+  register_random_walk(r);
   register_static_drift(r);
   register_target_schedules(r);
+  register_waveplates(r);
   return r;
 }
 

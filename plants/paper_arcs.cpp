@@ -10,6 +10,8 @@
 
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
+#include "plants/sop_speed.hpp"
+#include "plants/uniform_sop.hpp"
 
 namespace poltrack {
 namespace {
@@ -19,32 +21,35 @@ struct PaperArcsOptions {
   std::int64_t every = 5;                                // periods between drift steps
 };
 
-Stokes uniform_on_sphere(RandomStream& rng) {
-  const double z = 2.0 * rng.uniform() - 1.0;
-  const double phi = 2.0 * std::numbers::pi * rng.uniform();
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
-
 class PaperArcs final : public Drift {
  public:
   PaperArcs(const PaperArcsOptions& o, const TrialContext& ctx)
-      : opt_(o), rng_(ctx.rng), s_(ctx.start_sop), step_(o.speed * static_cast<double>(o.every) * ctx.clock.period_s) {}
+      : opt_(o),
+        rng_(ctx.rng),
+        s_(ctx.start_sop),
+        step_(o.speed * static_cast<double>(o.every) * ctx.clock.period_s),
+        speed_(ctx.clock.period_s) {}
 
   Stokes advance(std::int64_t period) override {
-    if ((period - 1) % opt_.every != 0 || step_ == 0.0) return s_;
+    if ((period - 1) % opt_.every != 0 || step_ == 0.0) {
+      speed_.add(s_, s_);
+      return s_;
+    }
     if (left_ == 0) new_arc();
-    s_ = (turn_ * s_).normalized();
+    const Stokes next = (turn_ * s_).normalized();
+    speed_.add(s_, next);
+    s_ = next;
     --left_;
     return s_;
   }
+  void report(TrialProperties& out) const override { speed_.report(out); }
 
  private:
   void new_arc() {
     // An arc shorter than one step is drawn again, as the reference code does.
     // With a step beyond pi no arc is long enough: after many tries take one step.
     for (int tries = 0;; ++tries) {
-      const EquatorialRotation arc = equatorial_rotation(s_, uniform_on_sphere(rng_));
+      const EquatorialRotation arc = equatorial_rotation(s_, uniform_sop(rng_));
       left_ = static_cast<std::int64_t>(std::min(std::floor(arc.theta / step_), 1e15));
       if (left_ > 0 || tries >= 1000) {
         left_ = std::max<std::int64_t>(left_, 1);
@@ -59,6 +64,7 @@ class PaperArcs final : public Drift {
   Stokes s_;
   Eigen::Quaterniond turn_ = Eigen::Quaterniond::Identity();
   double step_ = 0.0;
+  SopSpeed speed_;
   std::int64_t left_ = 0;
 };
 
@@ -66,12 +72,15 @@ class PaperArcs final : public Drift {
 
 void register_paper_arcs(Registry& r) {
   Schema<PaperArcsOptions> s;
-  s.number("speed", &PaperArcsOptions::speed, "rad/s", "angular speed of the input SOP on the sphere", between(0, 1e12))
+  s.number("speed", &PaperArcsOptions::speed, "rad/s",
+           "rotation rate about the arc's axis (the SOP's own speed on the sphere is at most this)", between(0, 1e12))
       .integer("every", &PaperArcsOptions::every, "periods", "periods between drift steps (from period 1)",
                at_least(1));
-  r.drifts.add(make_plugin<Drift>(
+  Plugin<Drift> p = make_plugin<Drift>(
       "paper_arcs", "the reference code's drift: arcs toward random points, stepped every few periods", s,
-      [](const PaperArcsOptions& o, const TrialContext& ctx) { return std::make_unique<PaperArcs>(o, ctx); }));
+      [](const PaperArcsOptions& o, const TrialContext& ctx) { return std::make_unique<PaperArcs>(o, ctx); });
+  p.properties = SopSpeed::properties();
+  r.drifts.add(std::move(p));
 }
 
 }  // namespace poltrack

@@ -1,7 +1,8 @@
-// Target schedules: `fixed` (one target SOP) and `switching` (a list of states,
-// a new one every K periods from period 1, drawn at random with replacement or
-// taken in order).
+// Target schedules: `fixed` (one target SOP), `switching` (a list of states, a new
+// one every K periods from period 1, drawn at random with replacement or taken in
+// order) and `random` (a new target uniform on the sphere every K periods).
 #include "framework/config/registry.hpp"
+#include "plants/uniform_sop.hpp"
 
 namespace poltrack {
 namespace {
@@ -44,6 +45,24 @@ class SwitchingTarget final : public TargetSchedule {
   std::uint64_t next_ = 0;
 };
 
+struct RandomTargetOptions {
+  std::int64_t every = 20;
+};
+
+class RandomTarget final : public TargetSchedule {
+ public:
+  RandomTarget(const RandomTargetOptions& o, const TrialContext& ctx) : every_(o.every), rng_(ctx.rng) {}
+  Stokes advance(std::int64_t period) override {
+    if ((period - 1) % every_ == 0) t_ = uniform_sop(rng_);
+    return t_;
+  }
+
+ private:
+  std::int64_t every_;
+  RandomStream rng_;
+  Stokes t_{1.0, 0.0, 0.0};
+};
+
 }  // namespace
 
 void register_target_schedules(Registry& r) {
@@ -62,6 +81,13 @@ void register_target_schedules(Registry& r) {
   r.targets.add(make_plugin<TargetSchedule>(
       "switching", "a new target every K periods, from a list of states", s,
       [](const SwitchingOptions& o, const TrialContext& ctx) { return std::make_unique<SwitchingTarget>(o, ctx); }));
+
+  Schema<RandomTargetOptions> u;
+  u.integer("every", &RandomTargetOptions::every, "periods", "periods between target draws (from period 1)",
+            at_least(1));
+  r.targets.add(make_plugin<TargetSchedule>(
+      "random", "a new target uniform on the sphere every K periods", u,
+      [](const RandomTargetOptions& o, const TrialContext& ctx) { return std::make_unique<RandomTarget>(o, ctx); }));
 }
 
 }  // namespace poltrack

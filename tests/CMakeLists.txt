@@ -32,7 +32,8 @@ set(POLTRACK_TEST_SOURCES
   test_hostile.cpp
   test_numeric_properties.cpp
   test_option_effects.cpp
-  test_fuzz_regressions.cpp)
+  test_fuzz_regressions.cpp
+  test_drift_plants.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)

@@ -274,7 +274,11 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
       {"oracle", {}},
       {"hold", {}},
       {"paper_arcs", {"speed", "every"}},
-      {"static", {}},
+      {"random_walk", {"linewidth"}},                                   // test_drift_plants.cpp
+      {"birefringence", {"rms_speed", "tau", "grid", "rtol", "atol"}},  // test_drift_plants.cpp
+      {"static", {"sop"}},                                              // test_drift_plants.cpp
+      {"random", {"every"}},
+      {"waveplates", {"sections", "diffusion"}},  // test_drift_plants.cpp
       {"fixed", {"state"}},
       {"switching", {"states", "every", "order"}}};
   auto check = [&](const auto& reg) {

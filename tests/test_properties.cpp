@@ -44,6 +44,16 @@ class CountingStrategy final : public Strategy {
 
 // The input SOP stays put; the plant counts its advances and says how long its trial was.
 struct StillOptions {};
+// A drift that declares and reports nothing (every built-in plant reports its speeds).
+class MuteDrift final : public Drift {
+ public:
+  explicit MuteDrift(const TrialContext& ctx) : s_(ctx.start_sop) {}
+  Stokes advance(std::int64_t) override { return s_; }
+
+ private:
+  Stokes s_;
+};
+
 class StillDrift final : public Drift {
  public:
   explicit StillDrift(const TrialContext& ctx) : s_(ctx.start_sop), period_s_(ctx.clock.period_s) {}
@@ -75,6 +85,9 @@ Registry test_registry() {
   auto still = make_plugin<Drift>(
       "still", "no drift, counted", Schema<StillOptions>{},
       [](const StillOptions&, const TrialContext& ctx) { return std::make_unique<StillDrift>(ctx); });
+  r.drifts.add(make_plugin<Drift>(
+      "mute", "no drift, no properties", Schema<StillOptions>{},
+      [](const StillOptions&, const TrialContext& ctx) { return std::make_unique<MuteDrift>(ctx); }));
   still.properties = {{"advances", "periods", "periods the plant advanced"},
                       {"duration", "s", "the trial's simulated time"}};
   r.drifts.add(std::move(still));
@@ -166,7 +179,7 @@ TEST(Properties, WithoutDeclarationsTheOutputsHaveNoPropertyColumns) {
   const Registry reg = test_registry();
   test::TempDir dir;
   std::string err;
-  ASSERT_EQ(run(reg, dir, config("static"), err), 0) << err;
+  ASSERT_EQ(run(reg, dir, config("mute"), err), 0) << err;
   const std::string header = test::read_text(dir / "out" / "trials.csv").substr(0, 4000);
   EXPECT_EQ(header.find("drift_"), std::string::npos);
   EXPECT_NE(header.find("strategy_periods_seen"), std::string::npos);
