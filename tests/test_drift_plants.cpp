@@ -52,6 +52,13 @@ double property(const Drift& d, const std::string& name) {
   return std::nan("");
 }
 
+// Three normals drawn in sequence (as one call's arguments their order would be the
+// compiler's, and the cases another compiler's).
+Eigen::Vector3d normal3(RandomStream& g) {
+  const double x = g.normal(), y = g.normal(), z = g.normal();
+  return {x, y, z};
+}
+
 // The random walk's per-period variance s^2 = 2 pi dp T.
 double walk_variance(double linewidth, double period_s) { return 2.0 * kPi * linewidth * period_s; }
 
@@ -177,8 +184,8 @@ class ConstantRate final : public RateSource {
 TEST(Birefringence, ConstantRateMatchesTheClosedFormRotation) {
   RandomStream g(StreamKey{43, 0, 0, Purpose::drift});
   for (int c = 0; c < 6; ++c) {
-    const Eigen::Vector3d w = Eigen::Vector3d(g.normal(), g.normal(), g.normal()) * 1e4;  // |w| ~ 17 krad/s
-    const Stokes s0 = Stokes(g.normal(), g.normal(), g.normal()).normalized();
+    const Eigen::Vector3d w = normal3(g) * 1e4;  // |w| ~ 17 krad/s
+    const Stokes s0 = normal3(g).normalized();
     ConstantRate rate(w);
     RotationOde ode(rate, s0, 1e-3, OdeTolerances{1e-12, 1e-14});
     double worst = 0.0;
@@ -402,8 +409,8 @@ TEST(SopSpeed, AngleIsAccurateAtEveryScale) {
   RandomStream g(StreamKey{46, 0, 0, Purpose::drift});
   double worst = 0.0;
   for (int i = 0; i < 200000; ++i) {
-    const Stokes a = Stokes(g.normal(), g.normal(), g.normal()).normalized();
-    const Eigen::Vector3d axis = a.cross(Stokes(g.normal(), g.normal(), g.normal())).normalized();
+    const Stokes a = normal3(g).normalized();
+    const Eigen::Vector3d axis = a.cross(normal3(g)).normalized();
     const double theta = i % 4 == 0   ? 0.05 * (0.9 + 0.2 * g.uniform())  // around the switch
                          : i % 4 == 1 ? kPi * (1.0 - 1e-9 * g.uniform())  // near the antipode
                                       : std::pow(10.0, -12.0 + 12.5 * g.uniform());
