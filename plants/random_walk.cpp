@@ -10,7 +10,7 @@
 #include <numbers>
 
 #include "framework/config/registry.hpp"
-#include "framework/core/rotation.hpp"
+#include "plants/czegledi_step.hpp"
 #include "plants/sop_speed.hpp"
 
 namespace poltrack {
@@ -29,16 +29,11 @@ class RandomWalk final : public Drift {
         speed_(ctx.clock.period_s) {}
 
   Stokes advance(std::int64_t) override {
-    // Three statements: the order of the draws is fixed, whatever the compiler.
-    const double a1 = sigma_ * rng_.normal();
-    const double a2 = sigma_ * rng_.normal();
-    const double a3 = sigma_ * rng_.normal();
-    const Eigen::Vector3d rotation(2.0 * a1, 2.0 * a2, 2.0 * a3);
-    const Stokes next = (rotation_from_vector(rotation) * s_).normalized();
-    speed_.add(s_, next);
-    rotation_squares_ += rotation.squaredNorm();
+    const CzeglediStep step = czegledi_step(rng_, sigma_, s_);
+    speed_.add(s_, step.next);
+    rotation_squares_ += step.angle_sq;
     ++periods_;
-    s_ = next;
+    s_ = step.next;
     return s_;
   }
 

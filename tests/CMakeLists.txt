@@ -33,7 +33,10 @@ set(POLTRACK_TEST_SOURCES
   test_numeric_properties.cpp
   test_option_effects.cpp
   test_fuzz_regressions.cpp
-  test_drift_plants.cpp)
+  test_drift_plants.cpp
+  test_sop_series.cpp
+  test_transient_plants.cpp
+  test_replay.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)

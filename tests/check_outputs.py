@@ -16,6 +16,11 @@ with the C++ (framework/report, framework/stats), what docs/design.md §7 and §
                   M_ci95_lo/hi (mean -/+ t_{0.975, n-1} sd / sqrt(n)) and M_n over
                   the finite values only (non-finite ones are left out). A property
                   that no trial of the row declares (empty cells) has empty cells.
+                  A right-censored property C (manifest.json names its 0/1
+                  indicator, "censored_by") has instead C_km_median, C_km_ci95_lo/hi
+                  (the smallest exact value where the Kaplan-Meier curve S, S - 1.96
+                  se and S + 1.96 se reach 1/2, se by Greenwood's formula; nan when
+                  none does) and the counts C_events and C_censored.
                   The pooled_* percentiles come from the merged histograms in
                   results.sqlite, not from trials.csv, and are not checked.
   comparison.csv  per point, non-baseline strategy and metric: pairs (trials
@@ -49,6 +54,7 @@ mismatch or missing file, 0 otherwise.
 
 import bisect
 import csv
+import json
 import math
 import os
 import sys
@@ -62,6 +68,7 @@ except ImportError as e:  # pragma: no cover
 
 FILES = ("trials.csv", "summary.csv", "comparison.csv", "recovery.csv")
 MOMENT_SUFFIXES = ("_mean", "_sd", "_ci95_lo", "_ci95_hi", "_n")
+KM_SUFFIXES = ("_km_median", "_km_ci95_lo", "_km_ci95_hi", "_events", "_censored")
 RTOL = 1e-9
 P_RTOL, P_ATOL = 1e-6, 1e-12
 # A value much smaller than the data it comes from (the sd of nearly constant
@@ -294,7 +301,7 @@ def key_columns(trials):
     return trials.header[: trials.header.index("strategy")]
 
 
-def check_summary(ck, trials, summary, groups):
+def check_summary(ck, trials, summary, groups, censored):
     metrics, properties = metric_and_property_names(summary.header)
     for name in metrics + properties:
         if name not in trials.header:
@@ -318,6 +325,9 @@ def check_summary(ck, trials, summary, groups):
         check_rank(ck, summary, row, chord_means[row["point"]], row["strategy"])
         for name in metrics:
             check_moments(ck, summary, row, name, [number(r.get(name, "")) for r in rows])
+        for name, indicator in censored.items():
+            declared = [(number(r[name]), r[indicator] == "1") for r in rows if r.get(name, "") != ""]
+            check_kaplan_meier(ck, summary, row, name, declared)
         for name in properties:
             declared = [number(r[name]) for r in rows if r.get(name, "") != ""]
             if declared:
@@ -339,6 +349,48 @@ def check_rank(ck, summary, row, means, label):
     got = row["rank_chord_mean"]
     if not got.isdigit() or not (1 + below <= int(got) <= 1 + below + near):
         ck.fail(summary, row, "rank_chord_mean", 1 + below if near == 0 else f"{1 + below}..{1 + below + near}", got)
+
+
+def kaplan_meier_median(pairs):
+    """(median, ci95_lo, ci95_hi, events, censored) of right-censored (value, censored) pairs."""
+    pairs = [(v, c) for v, c in pairs if v is not None and math.isfinite(v)]
+    values = np.array([v for v, _ in pairs], dtype=float)
+    exact = np.array([not c for _, c in pairs], dtype=bool)
+    out = [math.nan, math.nan, math.nan]
+    survival, greenwood = 1.0, 0.0
+    for x in np.unique(values[exact]):
+        at_risk = int(np.sum(values >= x))
+        deaths = int(np.sum((values == x) & exact))
+        survival *= 1.0 - deaths / at_risk
+        if at_risk > deaths:
+            greenwood += deaths / (at_risk * (at_risk - deaths))
+        se = survival * math.sqrt(greenwood)
+        for i, level in enumerate((survival, survival - 1.959963984540054 * se, survival + 1.959963984540054 * se)):
+            if math.isnan(out[i]) and level <= 0.5 * (1 + 1e-12):  # 1/2 within rounding
+                out[i] = x
+    return out[0], out[1], out[2], int(exact.sum()), int((~exact).sum())
+
+
+def check_kaplan_meier(ck, table, row, name, pairs):
+    if not pairs:
+        for suffix in KM_SUFFIXES:
+            ck.real(table, row, name + suffix, None)
+        return
+    median, lo, hi, events, censored = kaplan_meier_median(pairs)
+    for suffix, value in zip(KM_SUFFIXES[:3], (median, lo, hi)):
+        ck.real(table, row, name + suffix, value, 0.0 if math.isnan(value) else abs(value))
+    ck.integer(table, row, name + "_events", events)
+    ck.integer(table, row, name + "_censored", censored)
+
+
+def censored_properties(folder, summary):
+    """{censored column: its indicator column}, from manifest.json's properties."""
+    names = [c[: -len("_km_median")] for c in summary.header if c.endswith("_km_median")]
+    if not names:
+        return {}
+    with open(os.path.join(folder, "manifest.json"), encoding="utf-8") as f:
+        declared = json.load(f)["properties"]
+    return {n: declared[n]["censored_by"] for n in names}
 
 
 def check_moments(ck, table, row, name, values):
@@ -501,7 +553,7 @@ def check_folder(folder):
     trials, summary, comparison, recovery = (Table(os.path.join(folder, f)) for f in FILES)
     ck = Checker()
     groups = group_trials(trials)
-    check_summary(ck, trials, summary, groups)
+    check_summary(ck, trials, summary, groups, censored_properties(folder, summary))
     check_comparison(ck, trials, summary, comparison, groups)
     check_recovery(ck, trials, recovery, groups)
     return ck.checked, [os.path.join(folder, m) for m in ck.mismatches]

@@ -108,9 +108,13 @@ TEST(RandomWalk, StatisticsMatchTheirClosedForms) {
             << "indistinguishable from the walk without pi, linewidth " << linewidth;
       }
     }
-    // (2|a|)^2 = 4 s^2 chi^2_3: mean 12 s^2, sd 4 s^2 sqrt(6); per trial the mean of 40.
+    // (2|a|)^2 = 4 s^2 chi^2_3: mean 12 s^2, relative sd 4 sqrt(6) / 12 per period; 4
+    // standard errors of the mean over the trials x periods independent draws.
     const double mean_square = rotation_squares / trials;
-    EXPECT_NEAR(mean_square / (12.0 * s2), 1.0, 4.0 * std::sqrt(6.0) / 12.0 / std::sqrt(trials * periods));
+    const double relative_se = 4.0 * std::sqrt(6.0) / 12.0 / std::sqrt(trials * periods);
+    EXPECT_NEAR(mean_square / (12.0 * s2), 1.0, 4.0 * relative_se);
+    // Without the pi, 12 s^2 / pi: far outside.
+    EXPECT_GT(std::abs(mean_square / (12.0 * s2 / kPi) - 1.0), 100.0 * relative_se);
   }
 }
 

@@ -279,6 +279,11 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
       {"static", {"sop"}},                                              // test_drift_plants.cpp
       {"random", {"every"}},
       {"waveplates", {"sections", "diffusion"}},  // test_drift_plants.cpp
+      // test_transient_plants.cpp
+      {"scrambler", {"rate", "ramp_to", "precession", "breakdown_chord", "breakdown_periods"}},
+      {"replay", {"file", "time_scale", "offset", "loop", "start"}},  // drift and targets, test_replay.cpp
+      {"lightning",
+       {"linewidth", "envelope", "peak", "duration", "frequency", "arrivals", "first", "interval", "recovery_chord"}},
       {"fixed", {"state"}},
       {"switching", {"states", "every", "order"}}};
   auto check = [&](const auto& reg) {

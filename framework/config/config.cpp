@@ -2,6 +2,7 @@
 
 #include "framework/config/tree_json.hpp"
 #include "framework/config/yaml_tree.hpp"
+#include "framework/core/fnv1a.hpp"
 #include "framework/core/input_file.hpp"
 #include "framework/core/utf8.hpp"
 #include "framework/loop/metrics.hpp"
@@ -445,15 +446,6 @@ void build_points(const std::string& variant, const std::string& description, co
         cfg.axis_names.push_back(av.axis);
     cfg.points.push_back(std::move(p));
   }
-}
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
 }
 
 nlohmann::json sop_json(const Stokes& s) { return {s.x(), s.y(), s.z()}; }

@@ -72,6 +72,13 @@ class PluginRegistry {
       bool ok = !n.empty();
       for (char c : n) ok = ok && ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_');
       for (std::size_t j = 0; j < i; ++j) ok = ok && p.properties[j].name != n;
+      const std::string& by = p.properties[i].censored_by;
+      bool indicator = by.empty();
+      for (const PropertyInfo& q : p.properties) indicator = indicator || (q.name == by && by != n);
+      if (!indicator)
+        throw Error(
+            ErrorCategory::internal,
+            fmt::format("{} '{}' declares '{}' censored by '{}', which it does not declare", kind_, p.name, n, by));
       if (!ok)
         throw Error(ErrorCategory::internal,
                     fmt::format("{} '{}' declares the property '{}': names are unique and made of a-z, 0-9 and '_'",

@@ -45,6 +45,14 @@ class RandomStream {
     return block_[used_++];
   }
 
+  // A uniform random bit generator (std::uniform_random_bit_generator), so library
+  // distributions can draw from the stream: boost::random's ziggurat normal in plants
+  // whose inner loop is a normal draw (plants/ziggurat_normal.hpp).
+  using result_type = std::uint32_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return 0xFFFFFFFFu; }
+  result_type operator()() { return next_u32(); }
+
   // Uniform on the open interval (0, 1) with 53 random bits.
   double uniform() {
     const std::uint64_t a = next_u32(), b = next_u32();

@@ -37,8 +37,9 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   reading_.sop = s_.polarimeter.read(s_out_, s_.polarimeter_rng);
   reading_.target = target_;
   reading_.period = k;
-  recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied,
-                                   chord_error(s_out_, target_), phase, moved});
+  const double chord = chord_error(s_out_, target_);
+  recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord, phase, moved});
+  s_.drift->observe(k, chord);
   return reading_;
 }
 

@@ -10,6 +10,7 @@
 //   s_out = R(applied; true device) s_in
 //   reading = polarimeter.read(s_out)     // noise from the polarimeter stream
 //   record chord |s_out - t| etc.         // the true error, before the strategy acts
+//   drift.observe(k, chord)               // for plants that measure the loop's response
 //   return reading
 // One environment per trial; not thread-safe.
 #pragma once

@@ -26,6 +26,10 @@ class Drift {
   // Moves to the next control instant (period k = 1, 2, ...) and returns s_in there.
   // A plant may integrate in long stretches and sample here (dense output).
   virtual Stokes advance(std::int64_t period) = 0;
+  // After period k's reading: the true chord error |s_out - target| there, for plants
+  // whose properties are the loop's response to their own motion (the speed at which
+  // tracking breaks down under a ramp, the recovery from a transient).
+  virtual void observe(std::int64_t /*period*/, double /*chord_error*/) {}
   // After the trial: the plant's declared per-trial properties (loop/properties.hpp).
   virtual void report(TrialProperties& /*out*/) const {}
 };

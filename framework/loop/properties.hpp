@@ -22,6 +22,10 @@ struct PropertyInfo {
   std::string name;        // lower-case letters, digits and '_'
   std::string unit;        // e.g. "rad/s", "count", "1"
   std::string definition;  // one line, for manifests and docs
+  // Set for a right-censored value (a lower bound in some trials, e.g. a breakdown
+  // speed when the ramp ended first): the name of the plugin's own 0/1 property that
+  // says which. summary.csv then gives its Kaplan-Meier median, never a mean.
+  std::string censored_by = {};
 };
 
 class TrialProperties {

@@ -179,8 +179,12 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   }
   j["metrics"] = metrics;
   nlohmann::json properties = nlohmann::json::object();
-  for (const PropertyColumn& c : property_columns(cfg))
+  for (const PropertyColumn& c : property_columns(cfg)) {
     properties[c.column] = {{"unit", c.info.unit}, {"definition", c.info.definition}};
+    if (!c.info.censored_by.empty())
+      properties[c.column]["censored_by"] =
+          c.column.substr(0, c.column.size() - c.info.name.size()) + c.info.censored_by;
+  }
   j["properties"] = properties;
   nlohmann::json units = nlohmann::json::object(), scales = nlohmann::json::object();
   for (const auto& name : cfg.axis_names) {
@@ -238,7 +242,8 @@ class CsvRows {
     for (std::size_t m = 0; m < kMetricCount; ++m) h += moments_header(cfg_.metrics[static_cast<Metric>(m)].name);
     for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
       for (const char* p : {"p50", "p90", "p99", "p999"}) h += fmt::format(",pooled_{}_{}", kind, p);
-    for (const PropertyColumn& c : properties_) h += moments_header(c.column);
+    for (const PropertyColumn& c : properties_)
+      h += c.info.censored_by.empty() ? moments_header(c.column) : km_header(c.column);
     return h + "\n";
   }
 
@@ -283,6 +288,11 @@ class CsvRows {
       }
     }
     for (const PropertyColumn& c : properties_) {
+      if (!c.info.censored_by.empty()) {
+        const auto it = r.censored.find(c.column);
+        row += it == r.censored.end() ? ",,,,," : km(it->second);
+        continue;
+      }
       const auto it = r.properties.find(c.column);
       row += it == r.properties.end() ? ",,,,," : moments(it->second);
     }
@@ -303,6 +313,14 @@ class CsvRows {
  private:
   static std::string moments_header(std::string_view name) {
     return fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", name);
+  }
+  // A right-censored property: its Kaplan-Meier median, the median's 95% interval,
+  // and the counts of exact and censored values (stats/kaplan_meier.hpp).
+  static std::string km_header(std::string_view name) {
+    return fmt::format(",{0}_km_median,{0}_km_ci95_lo,{0}_km_ci95_hi,{0}_events,{0}_censored", name);
+  }
+  static std::string km(const KaplanMeierMedian& k) {
+    return fmt::format(",{},{},{},{},{}", num(k.median), num(k.ci95_lo), num(k.ci95_hi), k.events, k.censored);
   }
   // mean, sd, the 95% Student-t interval of the mean, n
   static std::string moments(const RunningMoments& m) {

@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "framework/engine/runner.hpp"
 #include "framework/stats/wilcoxon.hpp"
 
 namespace poltrack {
@@ -33,15 +34,34 @@ PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& sto
   }
   // Per strategy: trial index -> metrics, for pairing.
   std::vector<std::map<std::int64_t, const TrialMetrics*>> by_trial(pt.strategies.size());
+  // Per strategy: censored column -> its indicator column, and the (value, censored) pairs.
+  std::vector<std::map<std::string, std::string>> censored_by(pt.strategies.size());
+  std::vector<std::map<std::string, std::vector<std::pair<double, bool>>>> censored(pt.strategies.size());
+  for (std::size_t s = 0; s < pt.strategies.size(); ++s)
+    for (const PropertyColumn& c : property_columns(cfg, point, static_cast<std::int32_t>(s)))
+      if (!c.info.censored_by.empty())
+        censored_by[s][c.column] = c.column.substr(0, c.column.size() - c.info.name.size()) + c.info.censored_by;
   for (const StoredTrial& t : trials) {
-    SummaryRow& r = out.rows[static_cast<std::size_t>(t.key.strategy)];
+    const auto s = static_cast<std::size_t>(t.key.strategy);
+    SummaryRow& r = out.rows[s];
     ++r.trials;
     r.oracle = r.oracle || t.oracle_used;
     r.seconds += t.seconds;
     for (std::size_t m = 0; m < kMetricCount; ++m) r.metrics[m].add(t.metrics.values[m]);
-    for (const auto& [column, value] : t.properties) r.properties[column].add(value);
-    by_trial[static_cast<std::size_t>(t.key.strategy)][t.key.trial] = &t.metrics;
+    for (const auto& [column, value] : t.properties) {
+      const auto by = censored_by[s].find(column);
+      if (by == censored_by[s].end()) {
+        r.properties[column].add(value);
+        continue;
+      }
+      bool lower_bound = false;
+      for (const auto& [other, flag] : t.properties) lower_bound = lower_bound || (other == by->second && flag == 1.0);
+      censored[s][column].emplace_back(value, lower_bound);
+    }
+    by_trial[s][t.key.trial] = &t.metrics;
   }
+  for (std::size_t s = 0; s < pt.strategies.size(); ++s)
+    for (auto& [column, values] : censored[s]) out.rows[s].censored[column] = kaplan_meier_median(std::move(values));
   for (SummaryRow& r : out.rows) {
     const double mine = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean();
     r.rank = 1;

@@ -1,6 +1,7 @@
 // Reduces the stored trials of each sweep point to one row per strategy — for
 // every metric the mean over trials, its standard deviation and 95% Student-t
-// confidence interval, plus pooled chord percentiles from the merged histograms —
+// confidence interval (for a right-censored property its Kaplan-Meier median),
+// plus pooled chord percentiles from the merged histograms —
 // and to paired comparisons of each strategy with the baseline on the same
 // trials: mean difference, its 95% CI and the Wilcoxon signed-rank p-value.
 #pragma once
@@ -12,6 +13,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/stats/kaplan_meier.hpp"
 #include "framework/stats/stats.hpp"
 
 namespace poltrack {
@@ -22,9 +24,11 @@ struct SummaryRow {
   bool oracle = false;  // declared by the strategy's options or observed in any trial
   std::array<RunningMoments, kMetricCount> metrics;
   std::map<std::string, RunningMoments> properties;  // by column (engine/runner.hpp)
-  ErrorHistogram chord, track;                       // merged over the point's trials
-  double seconds = 0.0;                              // closed-loop wall time summed over trials
-  int rank = 0;                                      // 1 = lowest mean chord_mean at the point (ties share a rank)
+  // Right-censored properties (PropertyInfo::censored_by), by column: never averaged.
+  std::map<std::string, KaplanMeierMedian> censored;
+  ErrorHistogram chord, track;  // merged over the point's trials
+  double seconds = 0.0;         // closed-loop wall time summed over trials
+  int rank = 0;                 // 1 = lowest mean chord_mean at the point (ties share a rank)
   double periods_per_s(const ExperimentConfig& cfg) const;
 };
 

@@ -30,3 +30,4 @@ poltrack_fuzz_target(fuzz_config SOURCES ${PROJECT_SOURCE_DIR}/app/registrations
 poltrack_fuzz_target(fuzz_trace LIBS poltrack::render)
 poltrack_fuzz_target(fuzz_results_csv LIBS poltrack::render)
 poltrack_fuzz_target(fuzz_manifest LIBS poltrack::render)
+poltrack_fuzz_target(fuzz_sop_series LIBS poltrack::plants)

@@ -1,0 +1,326 @@
+// The plants whose properties are the loop's response to their motion — the
+// scrambler's breakdown speed, lightning's per-event recovery — and the
+// Kaplan-Meier summary of their censored values (docs/design.md §9, §11).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "app/registrations.hpp"
+#include "framework/config/registry.hpp"
+#include "framework/config/yaml_tree.hpp"
+#include "framework/stats/kaplan_meier.hpp"
+#include "plants/breakdown.hpp"
+#include "plants/sop_speed.hpp"
+
+using namespace poltrack;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+const Registry& registry() {
+  static const Registry r = make_registry();
+  return r;
+}
+
+TrialContext context(std::uint32_t trial, std::int64_t periods, double period_s = 1e-6) {
+  TrialContext ctx;
+  ctx.clock = TrialClock{period_s, periods};
+  ctx.rng = RandomStream(StreamKey{43, 0, trial, Purpose::drift});
+  ctx.start_sop = Stokes(0, 0, 1);
+  return ctx;
+}
+
+std::unique_ptr<Drift> make_drift(const std::string& name, const std::string& params, const TrialContext& ctx) {
+  return registry().drifts.build(name, parse_yaml(params, "test"), Where{"test", "drift"}).make(ctx);
+}
+
+double property(const Drift& d, const std::string& name) {
+  TrialProperties p;
+  d.report(p);
+  for (const auto& [n, v] : p.values())
+    if (n == name) return v;
+  ADD_FAILURE() << "no property " << name;
+  return std::nan("");
+}
+
+// The SOP path: s at t = 0 (before period 1) and after each period.
+std::vector<Stokes> path(Drift& d, std::int64_t periods, const Stokes& start) {
+  std::vector<Stokes> s{start};
+  for (std::int64_t k = 1; k <= periods; ++k) s.push_back(d.advance(k));
+  return s;
+}
+
+}  // namespace
+
+TEST(Breakdown, CountsOnlyAfterTheFirstLockAndNeedsKPeriodsInARow) {
+  BreakdownDetector d(0.1, 3);
+  const std::vector<double> chords = {0.5, 0.4, 0.05, 0.2, 0.2, 0.05, 0.3, std::nan(""), 0.3, 0.01};
+  for (std::size_t k = 0; k < chords.size(); ++k) d.observe(static_cast<std::int64_t>(k + 1), chords[k]);
+  EXPECT_EQ(d.locked_at(), 3);  // the acquisition above 0.1 is not a breakdown
+  ASSERT_TRUE(d.broke());
+  EXPECT_EQ(d.broke_at(), 7);  // the run 4-5 was too short; 7, 8 (NaN counts lost), 9
+  BreakdownDetector never(0.1, 2);
+  for (std::int64_t k = 1; k <= 10; ++k) never.observe(k, 0.5);
+  EXPECT_FALSE(never.locked());
+  EXPECT_FALSE(never.broke());
+}
+
+// Without precession the SOP runs on one great circle, so its path length is the
+// angle phi(D) = (r0 + r1) D / 2 exactly: the rotors' recurrence and their resyncs
+// (every 4096 periods) keep the closed form's phase, and the state its norm.
+TEST(Scrambler, PathLengthIsTheRampsIntegralAndTheStateStaysUnit) {
+  const std::int64_t periods = 1'000'000;
+  auto d = make_drift("scrambler", "{rate: 1000, ramp_to: 30000, precession: 0}", context(1, periods));
+  Stokes prev(0, 0, 1);
+  double length = 0.0, worst_norm = 0.0;
+  for (std::int64_t k = 1; k <= periods; ++k) {
+    const Stokes s = d->advance(k);
+    length += SopSpeed::angle_between(prev, s);
+    worst_norm = std::max(worst_norm, std::abs(s.norm() - 1.0));
+    prev = s;
+  }
+  EXPECT_NEAR(length, (1000.0 + 30000.0) / 2.0 * 1.0, 1e-6 * length);
+  EXPECT_LT(worst_norm, 1e-12);
+  EXPECT_NEAR(property(*d, "mean_speed"), 15500.0, 0.02);
+  EXPECT_NEAR(property(*d, "max_speed"), 30000.0, 1.0);
+}
+
+// With precession eps the SOP's speed is r times a factor within 1 +- (1 + sqrt 2) eps,
+// and the great circles turn: over many radians the SOP visits the whole sphere.
+TEST(Scrambler, PrecessionBoundsTheSpeedAndCoversTheSphere) {
+  const double eps = 0.05, rate = 1e5;
+  const std::int64_t periods = 200'000;
+  auto d = make_drift("scrambler", "{rate: 1e5, precession: 0.05}", context(2, periods));
+  const std::vector<Stokes> s = path(*d, periods, Stokes(0, 0, 1));
+  const double bound = (1.0 + std::numbers::sqrt2) * eps;
+  std::vector<int> octants(8, 0);
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double v = SopSpeed::angle_between(s[k - 1], s[k]) / 1e-6;
+    ASSERT_GT(v, rate * (1.0 - bound) * (1 - 1e-9));
+    ASSERT_LT(v, rate * (1.0 + bound) * (1 + 1e-9));
+    ++octants[(s[k].x() > 0) + 2 * (s[k].y() > 0) + 4 * (s[k].z() > 0)];
+  }
+  for (int o = 0; o < 8; ++o) EXPECT_GT(octants[o], static_cast<int>(periods) / 16) << "octant " << o;
+}
+
+// A loop whose chord error is 0.1 r / r* (a latency-limited tracker at T = 1 us has
+// chord ~ r T) breaks down at r*, exactly at the period the rate passes r*; one that
+// keeps up to the ramp's end reports the end rate, censored.
+TEST(Scrambler, BreakdownSpeedIsTheRateWhereTheErrorStaysAboveTheThreshold) {
+  const std::int64_t periods = 100'000;
+  auto ramp = [](std::int64_t k) { return 1e3 + (2e5 - 1e3) * static_cast<double>(k) / 1e5; };
+  for (const double r_star : {2e4, 1.2e5}) {
+    auto d = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, periods));
+    for (std::int64_t k = 1; k <= periods; ++k) {
+      d->advance(k);
+      d->observe(k, 0.1 * ramp(k) / r_star);
+    }
+    EXPECT_NEAR(property(*d, "breakdown_speed"), r_star, ramp(1) - ramp(0) + 1e-6);
+    EXPECT_EQ(property(*d, "breakdown_censored"), 0.0);
+    EXPECT_EQ(property(*d, "lock_period"), 1.0);
+  }
+  auto kept = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, periods));
+  for (std::int64_t k = 1; k <= periods; ++k) {
+    kept->advance(k);
+    kept->observe(k, 0.01);
+  }
+  EXPECT_DOUBLE_EQ(property(*kept, "breakdown_speed"), 2e5);
+  EXPECT_EQ(property(*kept, "breakdown_censored"), 1.0);
+  auto lost = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, 100));
+  for (std::int64_t k = 1; k <= 100; ++k) {
+    lost->advance(k);
+    lost->observe(k, 1.0);
+  }
+  EXPECT_DOUBLE_EQ(property(*lost, "breakdown_speed"), ramp(1) / 1e3 * 1e3 + (2e5 - 1e3) * (1.0 / 100 - 1.0 / 1e5));
+  EXPECT_EQ(property(*lost, "breakdown_censored"), 0.0);
+  EXPECT_TRUE(std::isnan(property(*lost, "lock_period")));
+}
+
+// A rotation about a fixed axis keeps the SOP on a circle: whatever the axis, the
+// chord between its start and end over its path length is 2 sin(theta/2) / theta.
+// One gaussian event (width d) turns by peak d sqrt(2 pi) erf(2 sqrt 2); one damped
+// event without oscillation by peak d (1 - e^-10).
+TEST(Lightning, AnEventTurnsByItsEnvelopesIntegral) {
+  const double peak = 1e5, d = 2e-5, T = 1e-7;
+  const double gaussian = peak * d * std::sqrt(2.0 * kPi) * std::erf(2.0 * std::numbers::sqrt2);
+  const double damped = peak * d * (1.0 - std::exp(-10.0));
+  for (std::uint32_t trial = 0; trial < 4; ++trial)
+    for (const auto& [envelope, theta] : {std::pair{"gaussian", gaussian}, std::pair{"damped", damped}}) {
+      const std::int64_t periods = 3000;  // the event: from 1e-5 s, 1.6e-4 s or 2e-4 s long
+      auto drift = make_drift("lightning",
+                              fmt::format("{{linewidth: 0, envelope: {}, peak: 1e5, duration: 2e-5, frequency: 0, "
+                                          "first: 1e-5, interval: 1}}",
+                                          envelope),
+                              context(trial, periods, T));
+      const std::vector<Stokes> s = path(*drift, periods, Stokes(0, 0, 1));
+      double length = 0.0;
+      for (std::size_t k = 1; k < s.size(); ++k) length += SopSpeed::angle_between(s[k - 1], s[k]);
+      if (length < 1e-3) continue;  // an axis nearly through the SOP: nothing to measure
+      EXPECT_NEAR((s.back() - s.front()).norm() / length, 2.0 * std::sin(theta / 2.0) / theta, 1e-5)
+          << envelope << " trial " << trial;
+      EXPECT_EQ(property(*drift, "events"), 1.0);
+    }
+}
+
+// Per event, from a made-up chord error: events every 100 periods from period 51;
+// in each window the chord rises above 0.1 at +10, peaks at +15, is back below at
+// +30, with one noise spike above 0.1 at +60 after the recovery; the last window is
+// cut while disturbed.
+TEST(Lightning, PerEventResponseIsPeakPeriodsAboveAndRecovery) {
+  const std::int64_t periods = 420;
+  auto d = make_drift("lightning", "{linewidth: 0, first: 5e-5, interval: 1e-4}", context(5, periods));
+  for (std::int64_t k = 1; k <= periods; ++k) {
+    d->advance(k);
+    const std::int64_t u = (k - 51) % 100;  // periods since the arrival
+    double chord = 0.01;
+    if (k >= 51 && u >= 10 && u < 30) chord = 0.5 - 0.02 * static_cast<double>(std::abs(u - 15));
+    if (k >= 51 && u == 60) chord = 0.2;
+    d->observe(k, chord);
+  }
+  // Arrivals at 51, 151, 251, 351; the last window (351..420) is cut at +69, after recovering.
+  EXPECT_EQ(property(*d, "events"), 4.0);
+  EXPECT_DOUBLE_EQ(property(*d, "event_peak_chord"), 0.5);
+  EXPECT_DOUBLE_EQ(property(*d, "event_periods_above"), 21.0);  // 20 in the bump, 1 spike
+  EXPECT_EQ(property(*d, "event_recovery"), 20.0);              // +10 to +30
+  EXPECT_EQ(property(*d, "event_recovery_censored"), 0.0);
+  auto cut = make_drift("lightning", "{linewidth: 0, first: 5e-5, interval: 1e-4}", context(5, 170));
+  for (std::int64_t k = 1; k <= 170; ++k) {
+    cut->advance(k);
+    cut->observe(k, k >= 161 ? 0.3 : 0.01);  // the second event (151..170) never recovers
+  }
+  EXPECT_EQ(property(*cut, "events"), 2.0);
+  EXPECT_EQ(property(*cut, "event_recovery"), 10.0);  // 161..170, a lower bound
+  EXPECT_EQ(property(*cut, "event_recovery_censored"), 1.0);
+  EXPECT_EQ(property(*cut, "event_unrecovered"), 1.0);
+}
+
+TEST(Lightning, PoissonArrivalsHaveTheAskedMeanRate) {
+  double events = 0.0;
+  const int trials = 400;
+  for (std::uint32_t t = 0; t < static_cast<std::uint32_t>(trials); ++t) {
+    auto d = make_drift("lightning", "{arrivals: poisson, interval: 1e-4}", context(t, 2000));
+    path(*d, 2000, Stokes(0, 0, 1));
+    events += property(*d, "events");
+  }
+  // 20 expected per trial (2 ms / 0.1 ms); the mean of 400 Poisson(20) has sd 0.22.
+  EXPECT_NEAR(events / trials, 20.0, 1.0);
+}
+
+TEST(Lightning, OverlappingWindowsAreBoundedAtConfiguration) {
+  EXPECT_THROW(make_drift("lightning", "{duration: 1e-3, interval: 1e-6}", context(0, 10)), InputError);
+}
+
+// Freireich et al.'s 6-MP arm (weeks of remission, + censored), the textbook
+// Kaplan-Meier example: median 23 weeks.
+TEST(KaplanMeier, MedianOfTheTextbookExample) {
+  const std::vector<std::pair<double, bool>> six_mp = {
+      {6, false},  {6, false},  {6, false},  {6, true},   {7, false}, {9, true},  {10, false},
+      {10, true},  {11, true},  {13, false}, {16, false}, {17, true}, {19, true}, {20, true},
+      {22, false}, {23, false}, {25, true},  {32, true},  {32, true}, {34, true}, {35, true}};
+  const KaplanMeierMedian k = kaplan_meier_median(six_mp);
+  EXPECT_EQ(k.median, 23.0);
+  EXPECT_EQ(k.events, 9);
+  EXPECT_EQ(k.censored, 12);
+  EXPECT_LE(k.ci95_lo, k.median);
+  EXPECT_TRUE(std::isnan(k.ci95_hi));  // S + 1.96 se stays above 1/2 (12 of 21 censored)
+}
+
+TEST(KaplanMeier, WithoutCensoringItIsTheLowerSampleMedian) {
+  std::mt19937_64 g(7);
+  for (int rep = 0; rep < 50; ++rep) {
+    std::vector<std::pair<double, bool>> v;
+    std::vector<double> x;
+    const int n = 1 + static_cast<int>(g() % 40);
+    for (int i = 0; i < n; ++i) {
+      x.push_back(std::uniform_real_distribution<double>(0, 1)(g));
+      v.emplace_back(x.back(), false);
+    }
+    std::sort(x.begin(), x.end());
+    const KaplanMeierMedian k = kaplan_meier_median(v);
+    EXPECT_EQ(k.median, x[static_cast<std::size_t>((n + 1) / 2 - 1)]) << n;
+    EXPECT_LE(k.ci95_lo, k.median);
+    if (!std::isnan(k.ci95_hi)) {
+      EXPECT_GE(k.ci95_hi, k.median);
+    }
+  }
+}
+
+TEST(KaplanMeier, AllCensoredOrEmptyHasNoMedian) {
+  EXPECT_TRUE(std::isnan(kaplan_meier_median({{1.0, true}, {2.0, true}}).median));
+  const KaplanMeierMedian empty = kaplan_meier_median({{std::nan(""), false}});
+  EXPECT_TRUE(std::isnan(empty.median));
+  EXPECT_EQ(empty.events, 0);
+}
+
+TEST(Scrambler, BreakdownChordAndPeriodsSetWhatCountsAsLost) {
+  // chord 0.15 for 50 periods from period 101, then 0.01: lost only if the threshold
+  // is below 0.15 and the run of 50 is long enough.
+  auto run = [](const std::string& opts) {
+    auto d = make_drift("scrambler", opts, context(6, 400));
+    for (std::int64_t k = 1; k <= 400; ++k) {
+      d->advance(k);
+      d->observe(k, k > 100 && k <= 150 ? 0.15 : 0.01);
+    }
+    return property(*d, "breakdown_censored") == 0.0;
+  };
+  EXPECT_TRUE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 50}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 51}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 50, breakdown_chord: 0.2}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000}"));  // the default run is 100 periods
+}
+
+// The damped envelope's rate peak exp(-u/d) cos(2 pi f u): the SOP's speed (|rate|
+// times the constant sine of the axis angle) vanishes a quarter oscillation after the
+// arrival and is back to exp(-1/(2 f d)) of its start half an oscillation after.
+TEST(Lightning, FrequencyAndDurationShapeTheDampedRate) {
+  const double T = 1e-7;
+  for (std::uint32_t trial = 0; trial < 3; ++trial) {
+    auto d = make_drift("lightning",
+                        "{linewidth: 0, envelope: damped, peak: 1e5, duration: 2e-5, frequency: 5e4, first: 1e-5, "
+                        "interval: 1}",
+                        context(trial, 600, T));
+    const std::vector<Stokes> s = path(*d, 600, Stokes(0, 0, 1));
+    auto speed = [&](double u) {  // over the period that starts u after the arrival (1e-5 s)
+      const auto k = static_cast<std::size_t>(std::llround((1e-5 + u) / T));
+      return SopSpeed::angle_between(s[k], s[k + 1]);
+    };
+    const double start = speed(0.0);
+    if (start < 1e-6) continue;  // an axis nearly through the SOP
+    EXPECT_LT(speed(5e-6 - T / 2), 0.02 * start) << trial;
+    EXPECT_NEAR(speed(1e-5) / start, std::exp(-0.5), 0.02) << trial;
+  }
+}
+
+// Without events the drift is the quiescent random walk: the rotation's mean square
+// 12 s^2 times E[sin^2] = 2/3 of the angle between its isotropic axis and the SOP —
+// an rms SOP speed of sqrt(8 s^2) / T.
+TEST(Lightning, LinewidthSetsTheQuiescentWalk) {
+  double squares = 0.0;
+  const int trials = 20;
+  for (std::uint32_t t = 0; t < static_cast<std::uint32_t>(trials); ++t) {
+    auto d = make_drift("lightning", "{linewidth: 100, first: 1}", context(t, 5000));
+    path(*d, 5000, Stokes(0, 0, 1));
+    EXPECT_EQ(property(*d, "events"), 0.0);
+    squares += std::pow(property(*d, "rms_speed"), 2);
+  }
+  const double s2 = 2.0 * kPi * 100.0 * 1e-6;
+  EXPECT_NEAR(std::sqrt(squares / trials), std::sqrt(8.0 * s2) / 1e-6, 0.01 * std::sqrt(8.0 * s2) / 1e-6);
+}
+
+TEST(Lightning, RecoveryChordSetsWhatCountsAsDisturbed) {
+  auto above = [](const std::string& opts) {
+    auto d = make_drift("lightning", opts, context(7, 300));
+    for (std::int64_t k = 1; k <= 300; ++k) {
+      d->advance(k);
+      d->observe(k, k > 60 && k <= 70 ? 0.15 : 0.01);
+    }
+    return property(*d, "event_periods_above");
+  };
+  EXPECT_EQ(above("{linewidth: 0, first: 5e-5, interval: 1}"), 10.0);
+  EXPECT_EQ(above("{linewidth: 0, first: 5e-5, interval: 1, recovery_chord: 0.2}"), 0.0);
+}
