@@ -58,7 +58,7 @@ sanitize_address() {
     cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900
   )
   local seconds=${POLTRACK_FUZZ_SECONDS:-60} status=0 other
-  tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace &
+  tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace fuzz_sop_series &
   other=$!
   tests/fuzz/run.sh build-asan "$seconds" fuzz_results_csv fuzz_manifest || status=1
   wait "$other" || status=1

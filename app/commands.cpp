@@ -94,6 +94,7 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
   opt.comparison = fig.comparison;
   opt.comparison_options.metrics = fig.metrics;
   opt.ecdf = fig.ecdf;
+  opt.speeds = fig.speeds;
   opt.nothing_is_error = cmd.nothing_is_error;
   opt.animation = fig.animation;
   opt.animation_options.frames = static_cast<int>(fig.frames);

@@ -22,6 +22,7 @@
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/core/rotation.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/polarimeter.hpp"
@@ -134,12 +135,19 @@ void BM_PolarimeterNoisy(benchmark::State& state) { polarimeter(state, 0.25 * 3.
 BENCHMARK(BM_PolarimeterIdeal)->Name("BM_Polarimeter/ideal")->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_PolarimeterNoisy)->Name("BM_Polarimeter/noisy_0.25deg")->Unit(benchmark::kNanosecond);
 
-// A plant from the registry with its defaults.
+// A plant from the registry with its defaults — but for a plant that has none for a
+// required option: `replay` plays the shipped recording at the rate of the plants
+// experiment, looping (experiments/plants.yaml).
 template <class Product>
 std::unique_ptr<Product> make_plant(const Plugin<Product>& plugin, Purpose purpose) {
   TrialContext ctx;
   ctx.rng = RandomStream(StreamKey{1, 0, 0, purpose});
   const Where w{"bench", "plant"};
+  if (plugin.name == "replay") {
+    const Tree params = parse_yaml(
+        "{file: '" POLTRACK_SOURCE_DIR "/experiments/data/fiber_drift.csv', time_scale: 1.0e4, loop: true}", "bench");
+    return plugin.build(entries_of(params, w), w, params.mark()).make(ctx);
+  }
   return plugin.build({}, w, Mark{}).make(ctx);
 }
 

@@ -102,7 +102,9 @@ class Lightning final : public Drift {
   Stokes advance(std::int64_t period) override {
     const double t = static_cast<double>(period) * period_s_;
     while (next_arrival_ <= t) arrive(period);
-    q_ = czegledi_step(rng_, sigma_, q_).next;
+    RandomStream rng = rng_;  // in a local for the step: its words stay in registers
+    q_ = czegledi_step(rng, sigma_, q_).next;
+    rng_ = rng;
     // Events over for good (they end in arrival order: all windows are equally long).
     while (!active_.empty() && t - active_.front().arrival >= envelope_.window()) {
       settled_ = (rotation(active_.front(), t) * settled_).normalized();
@@ -110,7 +112,8 @@ class Lightning final : public Drift {
     }
     Eigen::Quaterniond e = settled_;
     for (const Event& ev : active_) e = rotation(ev, t) * e;
-    const Stokes next = (e * q_).normalized();
+    Stokes next = e * q_;
+    next *= 1.5 - 0.5 * next.squaredNorm();  // |q| = 1 to 1e-15: one Newton step keeps it
     speed_.add(s_, next);
     s_ = next;
     last_ = period;

@@ -29,7 +29,10 @@ class RandomWalk final : public Drift {
         speed_(ctx.clock.period_s) {}
 
   Stokes advance(std::int64_t) override {
-    const CzeglediStep step = czegledi_step(rng_, sigma_, s_);
+    // The stream in a local for the call: its words stay in registers, not in *this.
+    RandomStream rng = rng_;
+    const CzeglediStep step = czegledi_step(rng, sigma_, s_);
+    rng_ = rng;
     speed_.add(s_, step.next);
     rotation_squares_ += step.angle_sq;
     ++periods_;

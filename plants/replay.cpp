@@ -34,8 +34,9 @@ Schema<ReplayOptions> replay_schema() {
       .number("offset", &ReplayOptions::offset, "s", "file time, from its first sample, at the trial's start",
               between(0, 1e12))
       .flag("loop", &ReplayOptions::loop, "past the last sample, back to the first (else the last is held)")
-      .choice("start", &ReplayOptions::start, {"fixed", "random"},
-              "fixed: every trial from `offset`; random: plus a uniform offset over the file, per trial");
+      .choice(
+          "start", &ReplayOptions::start, {"fixed", "random"},
+          "fixed: every trial from `offset`; random: plus a uniform offset per trial that keeps it inside the file");
   return s;
 }
 
@@ -82,12 +83,16 @@ Plugin<Product> replay_plugin(std::string doc, Maker make) {
 
 PlaybackOptions playback(const ReplayOptions& o) { return {o.time_scale, o.offset, o.loop}; }
 
-// The per-trial random offset: uniform over one round (loop) or the file's span.
+// The per-trial random offset: uniform over one round (loop), else over what keeps
+// the whole trial inside the file — or, when the trial is longer than what is left,
+// no offset (the rest is held, and counted).
 double random_offset(const ReplayOptions& o, const SopTrack& track, const TrialContext& ctx) {
   if (o.start != "random") return 0.0;
   RandomStream rng = ctx.rng;
   const SopSeries& s = track.series();
-  return rng.uniform() * (o.loop ? track.duration() : s.t.back() - s.t.front());
+  const double trial = o.time_scale * static_cast<double>(ctx.clock.periods) * ctx.clock.period_s;
+  const double room = o.loop ? track.duration() : std::max(0.0, s.t.back() - s.t.front() - o.offset - trial);
+  return rng.uniform() * room;
 }
 
 class ReplayDrift final : public Drift {

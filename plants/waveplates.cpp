@@ -5,18 +5,18 @@
 //
 // Section k has a retardance phi_k drawn uniformly in [0, 2 pi) per trial and an
 // orientation theta_k (initially uniform in [0, pi)); each period
-// theta_k <- theta_k + sqrt(2 D T) xi_k. In Stokes space the section rotates by phi_k
-// about (cos 2 theta_k, sin 2 theta_k, 0), and s_in = R_N ... R_1 s_launch, with
-// s_launch the scenario's start SOP. Closed forms for small steps (2 D T << 1), the
-// mean square speed being the sum over sections of 2D/T E|ds/dtheta_k|^2: one section
-// launched at a pole gives an rms SOP speed of 2 sqrt(D/T); N sections launched from a
-// uniformly random SOP give sqrt(32 N D / (3 T)).
+// theta_k <- theta_k + sqrt(2 D T) xi_k (xi_k by the ziggurat, plants/ziggurat_normal.hpp). In Stokes space the section
+// rotates by phi_k about (cos 2 theta_k, sin 2 theta_k, 0), and s_in = R_N ... R_1 s_launch, with s_launch the
+// scenario's start SOP. Closed forms for small steps (2 D T << 1), the mean square speed being the sum over sections of
+// 2D/T E|ds/dtheta_k|^2: one section launched at a pole gives an rms SOP speed of 2 sqrt(D/T); N sections launched from
+// a uniformly random SOP give sqrt(32 N D / (3 T)).
 #include <cmath>
 #include <numbers>
 #include <vector>
 
 #include "framework/config/registry.hpp"
 #include "plants/sop_speed.hpp"
+#include "plants/ziggurat_normal.hpp"
 
 namespace poltrack {
 namespace {
@@ -47,7 +47,9 @@ class Waveplates final : public Drift {
   }
 
   Stokes advance(std::int64_t) override {
-    for (double& theta : theta_) theta += kick_ * rng_.normal();
+    RandomStream rng = rng_;  // in a local for the loop: its words stay in registers
+    for (double& theta : theta_) theta += kick_ * ziggurat_normal(rng);
+    rng_ = rng;
     const Stokes next = output();
     speed_.add(s_, next);
     s_ = next;

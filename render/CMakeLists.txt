@@ -1,11 +1,12 @@
 # Headless figures: the Poincaré sphere with OSMesa (no X server), PNG output,
 # FreeType axis labels; figures from a results folder (figures.cpp, trace_file.cpp);
-# time series, comparison and ECDF figures with PLplot.
+# time series, comparison, ECDF and SOP-speed figures with PLplot.
 add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp
   # the MP4 trace animation: frames in parallel with oneTBB, ffmpeg encodes
   animation.cpp
   # 2D figures with PLplot pngcairo (plplot_png.cpp), read from CSV exports (csv_table.cpp)
-  csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp)
+  # and, for the SOP speeds, from the traces
+  csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp sop_speeds.cpp)
 add_library(poltrack::render ALIAS poltrack_render)
 # It reads only a results folder (manifest.json, CSV exports, traces): of the
 # framework it needs the SOP math alone.

@@ -150,9 +150,22 @@ std::vector<fs::path> from_exports(Draw draw) {
   }
 }
 
-// The comparison and ECDF figures (--trial K asks for that trial's figures only).
-void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt, const fs::path& out,
-                  RenderReport& report) {
+// The SOP speeds over every traced trial: one figure for the folder, not one per trace.
+void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces, const RenderOptions& opt,
+                 const fs::path& out, RenderReport& report) {
+  if (traces.empty()) {
+    report.notes.push_back("the run wrote no traces: no SOP-speed figure");
+    return;
+  }
+  std::vector<std::pair<std::string, std::string>> list;
+  for (const auto& [rel, name] : traces) list.emplace_back(rel, name.point_variant);
+  const auto files = from_exports([&] { return render_sop_speeds(dir, manifest, list, opt.speeds_options, out); });
+  report.files.insert(report.files.end(), files.begin(), files.end());
+}
+
+// The comparison, ECDF and SOP-speed figures (--trial K asks for that trial's figures only).
+void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces,
+                  const RenderOptions& opt, const fs::path& out, RenderReport& report) {
   if (opt.trial) return;
   if (opt.comparison) {
     if (!lists(manifest, "summary.csv")) {
@@ -172,6 +185,7 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Ren
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }
+  if (opt.speeds) draw_speeds(dir, manifest, traces, opt, out, report);
 }
 
 // Moves the staged figures into `out`, each replacing its previous version at once.
@@ -211,7 +225,7 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
   try {
     if (per_trace)
       for (const auto& [rel, name] : traces) draw_trace(load_trace(dir / rel), name, manifest, opt, stage, report);
-    draw_exports(dir, manifest, opt, stage, report);
+    draw_exports(dir, manifest, traces, opt, stage, report);
     if (report.files.empty() && opt.nothing_is_error) {
       if (per_trace && traces.empty()) throw ResultsError(no_traces);
       throw ResultsError(

@@ -2,8 +2,9 @@
 // it lists): never re-runs a simulation. Per traced trial: a Poincaré-sphere figure
 // (the controller's input SOP in green, its output in red, the targets in black), the
 // paper's time-series figure, and on request an MP4 animation. Per experiment: a
-// comparison figure per metric and sweep axis (95% CI bands per strategy) and an ECDF
-// of periods-to-recover per sweep point (the oracle as reference).
+// comparison figure per metric and sweep axis (95% CI bands per strategy), an ECDF
+// of periods-to-recover per sweep point (the oracle as reference), and the distribution
+// of the input SOP's per-period speed over the traced trials, one curve per sweep point.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include "animation.hpp"
 #include "comparison.hpp"
 #include "ecdf.hpp"
+#include "sop_speeds.hpp"
 #include "sphere.hpp"
 
 #include "framework/core/error.hpp"
@@ -28,7 +30,7 @@ struct ResultsError : Error {
 };
 
 struct RenderOptions {
-  std::optional<std::int64_t> trial;  // only this trial's figures (no comparison or ECDF)
+  std::optional<std::int64_t> trial;  // only this trial's figures (no comparison, ECDF or SOP speeds)
   std::filesystem::path out;          // default: RESULTS_DIR/figures
   SphereView view;
   bool sphere = true;                                    // one Poincaré sphere per traced trial
@@ -38,6 +40,8 @@ struct RenderOptions {
   ComparisonOptions comparison_options;
   bool ecdf = true;  // periods-to-recover ECDF per sweep point (when targets change)
   EcdfOptions ecdf_options;
+  bool speeds = true;  // the drift's per-period SOP speed over the traced trials, one curve per sweep point
+  SopSpeedOptions speeds_options;
   bool animation = false;  // an MP4 per traced trial (ffmpeg); its view is `view`
   AnimationOptions animation_options;
   bool nothing_is_error = true;  // a folder with nothing to draw throws (the run's render: section only notes it)

@@ -36,7 +36,8 @@ set(POLTRACK_TEST_SOURCES
   test_drift_plants.cpp
   test_sop_series.cpp
   test_transient_plants.cpp
-  test_replay.cpp)
+  test_replay.cpp
+  test_sop_speeds_figure.cpp)
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)

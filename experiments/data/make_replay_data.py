@@ -3,7 +3,7 @@
 
     /usr/bin/python3 experiments/data/make_replay_data.py
 
-fiber_drift.csv      plain CSV t,s1,s2,s3: 20 s of a smoothly wandering SOP
+fiber_drift.csv      plain CSV t,s1,s2,s3: 60 s of a smoothly wandering SOP
                      (ds/dt = W(t) x s, each component of W an Ornstein-Uhlenbeck
                      process of correlation time 0.5 s, rms SOP speed 1 rad/s — an
                      aerial span in light wind), sampled at irregular instants about
@@ -23,7 +23,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 rng = np.random.Generator(np.random.PCG64(20161216))
 
-TAU, RMS_SPEED, DURATION, DT_FINE = 0.5, 1.0, 20.0, 1e-4
+TAU, RMS_SPEED, DURATION, DT_FINE = 0.5, 1.0, 60.0, 1e-4
 sigma = RMS_SPEED / math.sqrt(2.0)  # E|W x s|^2 = 2 sigma^2 for isotropic W
 
 

@@ -466,6 +466,8 @@ const Schema<FigureOptions>& figure_schema() {
               "each metric against each sweep axis, a 95% CI band per strategy")
         .choices("metrics", &FigureOptions::metrics, {}, "metrics of the comparison figures (names as in summary.csv)")
         .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
+        .flag("speeds", &FigureOptions::speeds,
+              "the distribution of the drift's per-period SOP speed over the traced trials, one curve per sweep point")
         .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
         .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
         .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))

@@ -108,6 +108,7 @@ struct FigureOptions {
   bool comparison = true;    // a metric against each sweep axis, 95% CI bands, per strategy
   std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
   bool ecdf = true;           // ECDF of periods-to-recover after target changes, per point
+  bool speeds = true;         // distribution of the drift's per-period SOP speed, per point
   bool animation = false;     // an MP4 of each traced trial on the sphere (needs ffmpeg)
   std::int64_t frames = 300;  // of each animation
   std::int64_t fps = 30;      // frames per second

@@ -24,7 +24,8 @@ namespace {
 constexpr std::array<std::string_view, 10> kTopFiles{
     "results.sqlite", "results.sqlite-wal", "results.sqlite-shm", "results.sqlite-journal", "manifest.json",
     "summary.csv",    "trials.csv",         "recovery.csv",       "comparison.csv",         ResultsFolder::kLockFile};
-constexpr std::array<std::string_view, 5> kFigureKinds{"sphere-", "timeseries-", "animation-", "comparison-", "ecdf-"};
+constexpr std::array<std::string_view, 6> kFigureKinds{"sphere-",     "timeseries-", "animation-",
+                                                       "comparison-", "ecdf-",       "sop-speeds"};
 
 std::string shown(const fs::path& p) { return printable_utf8(p.string()); }
 

@@ -29,7 +29,7 @@ case $seconds in '' | *[!0-9]*) usage ;; esac
 
 here=$(cd "$(dirname "$0")" && pwd)
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_trace fuzz_results_csv fuzz_manifest)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_trace fuzz_results_csv fuzz_manifest fuzz_sop_series)
 artifacts=${FUZZ_ARTIFACTS_DIR:-$build_dir/fuzz-artifacts}
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/poltrack-fuzz-run.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT
