@@ -45,9 +45,11 @@ fi
 jobs=$(nproc 2>/dev/null || echo 2)
 
 # The suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/),
-# then each fuzz target for POLTRACK_FUZZ_SECONDS, two at a time, one per core.
+# then each fuzz target for POLTRACK_FUZZ_SECONDS, two at a time, one per core. The
+# sanitizer builds keep line tables only (reports still name file and line; gdb sees no
+# variables): full debug info made their compiles about 10% slower, and their links too.
 sanitize_address() {
-  CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
     -DPOLTRACK_SANITIZE=address,undefined -DPOLTRACK_FUZZ=ON -DPOLTRACK_BENCH=OFF \
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-asan -j"$jobs"
@@ -70,7 +72,7 @@ sanitize_address() {
 # (build-tsan/), against a oneTBB built with it too (tests/sanitizers/onetbb.sh).
 sanitize_thread() {
   tests/sanitizers/onetbb.sh build-tsan/onetbb
-  CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
     -DPOLTRACK_SANITIZE=thread -DPOLTRACK_BENCH=OFF -DTBB_DIR="$PWD/build-tsan/onetbb/lib/cmake/TBB" \
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-tsan -j"$jobs" --target poltrack_threading_tests

@@ -39,6 +39,12 @@ set(POLTRACK_TEST_SOURCES
   test_replay.cpp
   test_sop_speeds_figure.cpp)
 
+# The tests' own code is built at -O1 in Release: what they test is built with the
+# project's flags, and -O3 on ~40 GoogleTest files cost a fifth more of the CI's build.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set_source_files_properties(${POLTRACK_TEST_SOURCES} test_support.cpp PROPERTIES COMPILE_OPTIONS -O1)
+endif()
+
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
 target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render SQLite::SQLite3 GTest::gtest_main)

@@ -15,6 +15,7 @@
 #include "framework/config/yaml_tree.hpp"
 #include "framework/core/random.hpp"
 #include "framework/core/rotation.hpp"
+#include "plant_support.hpp"
 #include "plants/ou_spline.hpp"
 #include "plants/rotation_ode.hpp"
 #include "plants/sop_speed.hpp"
@@ -25,32 +26,15 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const Registry& registry() {
-  static const Registry r = make_registry();
-  return r;
-}
+const Registry& registry() { return test::builtin_registry(); }
 
 TrialContext context(std::uint32_t trial, std::int64_t periods, double period_s = 1e-6,
                      Stokes start = Stokes(0, 0, 1)) {
-  TrialContext ctx;
-  ctx.clock = TrialClock{period_s, periods};
-  ctx.rng = RandomStream(StreamKey{41, 0, trial, Purpose::drift});
-  ctx.start_sop = start;
-  return ctx;
+  return test::drift_context(41, trial, periods, period_s, start);
 }
 
-std::unique_ptr<Drift> make_drift(const std::string& name, const std::string& params, const TrialContext& ctx) {
-  return registry().drifts.build(name, parse_yaml(params, "test"), Where{"test", "drift"}).make(ctx);
-}
-
-double property(const Drift& d, const std::string& name) {
-  TrialProperties p;
-  d.report(p);
-  for (const auto& [n, v] : p.values())
-    if (n == name) return v;
-  ADD_FAILURE() << "no property " << name;
-  return std::nan("");
-}
+using test::make_drift;
+using test::property;
 
 // Three normals drawn in sequence (as one call's arguments their order would be the
 // compiler's, and the cases another compiler's).

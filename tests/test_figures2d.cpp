@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "framework/core/error.hpp"
+#include "image_support.hpp"
 #include "render/comparison.hpp"
 #include "render/ecdf.hpp"
 #include "render/image.hpp"
@@ -21,25 +22,13 @@
 #include "test_support.hpp"
 
 using namespace poltrack::render;
+using poltrack::test::count_color;
 using poltrack::test::read_text;
 using poltrack::test::TempDir;
 using poltrack::test::write_text;
 namespace fs = std::filesystem;
 
 namespace {
-
-// Pixels of `img` within `tol` (per channel) of `c` in [x0, x1) × [y0, y1).
-long count_color(const Image& img, PlColor c, int tol, int x0 = 0, int y0 = 0, int x1 = -1, int y1 = -1) {
-  if (x1 < 0) x1 = img.width;
-  if (y1 < 0) y1 = img.height;
-  long n = 0;
-  for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
-    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) {
-      const auto* p = img.at(x, y);
-      if (std::abs(p[0] - c.r) <= tol && std::abs(p[1] - c.g) <= tol && std::abs(p[2] - c.b) <= tol) ++n;
-    }
-  return n;
-}
 
 bool is_white(const Image& img, int x, int y) {
   const auto* p = img.at(x, y);

@@ -15,6 +15,7 @@
 #include "framework/config/config.hpp"
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
+#include "plant_support.hpp"
 #include "plants/sop_playback.hpp"
 #include "plants/sop_speed.hpp"
 #include "test_support.hpp"
@@ -23,16 +24,10 @@ using namespace poltrack;
 
 namespace {
 
-const Registry& registry() {
-  static const Registry r = make_registry();
-  return r;
-}
+const Registry& registry() { return test::builtin_registry(); }
 
 TrialContext context(std::uint32_t trial, std::int64_t periods, double period_s) {
-  TrialContext ctx;
-  ctx.clock = TrialClock{period_s, periods};
-  ctx.rng = RandomStream(StreamKey{44, 0, trial, Purpose::drift});
-  return ctx;
+  return test::drift_context(44, trial, periods, period_s);
 }
 
 std::string csv_of(const SopSeries& s) {
@@ -141,12 +136,7 @@ TEST(Replay, DriftAndTargetsPlayTheFileAtTheControlInstants) {
 
   auto held = drift.make(context(0, 10, 1.0));  // 1 s periods at 1e5: past the end at once
   for (std::int64_t k = 1; k <= 10; ++k) held->advance(k);
-  TrialProperties props;
-  held->report(props);
-  double periods = -1;
-  for (const auto& [n, v] : props.values())
-    if (n == "held_periods") periods = v;
-  EXPECT_EQ(periods, 10.0);
+  EXPECT_EQ(test::property(*held, "held_periods"), 10.0);
 }
 
 // A relative path is the configuration file's neighbour; a changed file is a new

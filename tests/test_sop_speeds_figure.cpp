@@ -14,6 +14,7 @@
 #include <numbers>
 #include <string>
 
+#include "image_support.hpp"
 #include "render/figures.hpp"
 #include "render/image.hpp"
 #include "render/plplot_png.hpp"
@@ -22,6 +23,7 @@
 
 using namespace poltrack::render;
 using poltrack::Stokes;
+using poltrack::test::count_color;
 using poltrack::test::read_text;
 using poltrack::test::run_poltrack;
 using poltrack::test::TempDir;
@@ -29,19 +31,6 @@ using poltrack::test::write_text;
 namespace fs = std::filesystem;
 
 namespace {
-
-// Pixels of `img` within `tol` (per channel) of `c` in [x0, x1) × [y0, y1).
-long count_color(const Image& img, PlColor c, int tol, int x0 = 0, int y0 = 0, int x1 = -1, int y1 = -1) {
-  if (x1 < 0) x1 = img.width;
-  if (y1 < 0) y1 = img.height;
-  long n = 0;
-  for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
-    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) {
-      const auto* p = img.at(x, y);
-      if (std::abs(p[0] - c.r) <= tol && std::abs(p[1] - c.g) <= tol && std::abs(p[2] - c.b) <= tol) ++n;
-    }
-  return n;
-}
 
 // The pixel row of fraction y in the plot, and the pixel column at fraction fx of the
 // plot's width.

@@ -13,6 +13,7 @@
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/stats/kaplan_meier.hpp"
+#include "plant_support.hpp"
 #include "plants/breakdown.hpp"
 #include "plants/sop_speed.hpp"
 
@@ -22,31 +23,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const Registry& registry() {
-  static const Registry r = make_registry();
-  return r;
-}
-
 TrialContext context(std::uint32_t trial, std::int64_t periods, double period_s = 1e-6) {
-  TrialContext ctx;
-  ctx.clock = TrialClock{period_s, periods};
-  ctx.rng = RandomStream(StreamKey{43, 0, trial, Purpose::drift});
-  ctx.start_sop = Stokes(0, 0, 1);
-  return ctx;
+  return test::drift_context(43, trial, periods, period_s);
 }
 
-std::unique_ptr<Drift> make_drift(const std::string& name, const std::string& params, const TrialContext& ctx) {
-  return registry().drifts.build(name, parse_yaml(params, "test"), Where{"test", "drift"}).make(ctx);
-}
-
-double property(const Drift& d, const std::string& name) {
-  TrialProperties p;
-  d.report(p);
-  for (const auto& [n, v] : p.values())
-    if (n == name) return v;
-  ADD_FAILURE() << "no property " << name;
-  return std::nan("");
-}
+using test::make_drift;
+using test::property;
 
 // The SOP path: s at t = 0 (before period 1) and after each period.
 std::vector<Stokes> path(Drift& d, std::int64_t periods, const Stokes& start) {
