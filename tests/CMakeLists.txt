@@ -40,7 +40,7 @@ set(POLTRACK_TEST_SOURCES
   test_sop_speeds_figure.cpp)
 
 # The tests' own code is built at -O1 in Release: what they test is built with the
-# project's flags, and -O3 on ~40 GoogleTest files cost a fifth more of the CI's build.
+# project's flags, and -O1 compiles them about 20% faster (a sample of 9 files).
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   set_source_files_properties(${POLTRACK_TEST_SOURCES} test_support.cpp PROPERTIES COMPILE_OPTIONS -O1)
 endif()
