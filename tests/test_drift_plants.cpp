@@ -16,6 +16,7 @@
 #include "framework/core/random.hpp"
 #include "framework/core/rotation.hpp"
 #include "plant_support.hpp"
+#include "plants/czegledi_step.hpp"
 #include "plants/ou_spline.hpp"
 #include "plants/rotation_ode.hpp"
 #include "plants/sop_speed.hpp"
@@ -458,4 +459,25 @@ TEST(Waveplates, ManySectionsMatchTheirClosedForm) {
   const Stokes first = still->advance(1);
   for (std::int64_t k = 2; k <= 50; ++k) ASSERT_EQ(still->advance(k), first);
   EXPECT_EQ(property(*still, "max_speed"), 0.0) << "period 1 moves from the fiber's output at t = 0";
+}
+
+// The walk's step (plants/czegledi_step.hpp) rotates by Rodrigues' formula with series
+// below |2a| = 0.1 and trigonometry above: on both sides of that switch and at its edge,
+// on random SOPs, it agrees with the quaternion rotation by 2a to 1e-14 and stays unit.
+TEST(RandomWalk, StepIsTheRotationByTwiceTheDrawnVector) {
+  RandomStream g(StreamKey{45, 0, 0, Purpose::drift});
+  for (const double sigma : {1e-6, 1e-3, 0.02, 0.0249, 0.0251, 0.2, 1.0}) {
+    for (int i = 0; i < 200; ++i) {
+      const Stokes s = normal3(g).normalized();
+      RandomStream a = g, b = g;  // the same three draws for the step and for the reference
+      const CzeglediStep step = czegledi_step(a, sigma, s);
+      const double x = 2.0 * sigma * ziggurat_normal(b), y = 2.0 * sigma * ziggurat_normal(b),
+                   z = 2.0 * sigma * ziggurat_normal(b);
+      const Stokes want = rotation_from_vector(Eigen::Vector3d(x, y, z)) * s;
+      ASSERT_LT((step.next - want).norm(), 1e-14) << "sigma " << sigma;
+      ASSERT_NEAR(step.angle_sq, x * x + y * y + z * z, 1e-15 * (1.0 + step.angle_sq));
+      ASSERT_NEAR(step.next.norm(), 1.0, 1e-15);
+      g = a;
+    }
+  }
 }
