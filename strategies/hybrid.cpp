@@ -1,7 +1,8 @@
 // `hybrid`: the paper's algorithm (docs/design.md §3). While the measured chord error
 // exceeds eps, a rotation step: estimate the input SOP through the calibrated
-// device, then set the first stage to the equatorial rotation carrying it onto
-// the target (absolute setting; later stages to zero retardation). Otherwise one
+// device, then set the first stage to the equatorial rotation carrying it onto the
+// target through the later stages, which hold (absolute setting; it drives one
+// stage, rotation_step.hpp). Otherwise one
 // stabilizer update: `sgd` (the paper's: x <- x - (gain*error + offset) grad J,
 // J = |s_out - t|, central differences of size dd averaged m times), `spsa`, or
 // `none` (rotation only; the voltages are held below eps).
@@ -14,12 +15,13 @@
 // probe whose reading shows a new target ends the stabilizer's update there.
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
+#include "rotation_step.hpp"
 #include "stabilizer.hpp"
 
 namespace poltrack {
 namespace {
 
-struct HybridOptions : SgdOptions, SpsaOptions {
+struct HybridOptions : SgdOptions, SpsaOptions, ResetOptions {
   double eps = 0.1;
   std::string stabilizer = "sgd";
 };
@@ -28,8 +30,8 @@ class HybridStrategy final : public Strategy {
  public:
   HybridStrategy(const HybridOptions& o, RandomStream rng)
       : opt_(o),
-        stabilizer_(o.stabilizer == "sgd"    ? make_sgd(o)
-                    : o.stabilizer == "spsa" ? make_spsa(o, o, rng)
+        stabilizer_(o.stabilizer == "sgd"    ? make_sgd(o, o)
+                    : o.stabilizer == "spsa" ? make_spsa(o, o, o, rng)
                                              : nullptr) {}
 
   void run(Port& port) override {
@@ -57,15 +59,7 @@ class HybridStrategy final : public Strategy {
 
  private:
   static Voltages rotation_step(const Device& est, const Voltages& x, const Stokes& meas, const Stokes& target) {
-    const Stokes s_in = est.invert(x, meas).normalized();
-    const EquatorialRotation rot = equatorial_rotation(s_in, target);
-    Voltages v = x;
-    est.drive_rotation(0, rot.axis, rot.theta, v);
-    for (int k = 1; k < est.stages(); ++k) est.drive(k, 0.0, 0.0, v);
-    // A calibration that estimated a parameter as zero has no voltages for the step: hold.
-    for (int i = 0; i < v.count; ++i)
-      if (!std::isfinite(v[i])) return x;
-    return v;
+    return poltrack::rotation_step(est, x, est.invert(x, meas).normalized(), target);
   }
 
   HybridOptions opt_;
@@ -81,11 +75,14 @@ void register_hybrid(Registry& r) {
               "below eps: sgd (the paper's), spsa, or none (hold: rotation only)");
   add_sgd_fields(s);
   add_spsa_fields(s, "spsa_");
-  r.strategies.add(make_plugin<Strategy>(
+  add_reset_field(s);
+  Plugin<Strategy> p = make_plugin<Strategy>(
       "hybrid", "the paper's rotation step + stochastic gradient stabilization, switched by the error eps", s,
       [](const HybridOptions& o, const TrialContext& ctx) { return std::make_unique<HybridStrategy>(o, ctx.rng); },
       std::function<bool(const HybridOptions&)>(
-          [](const HybridOptions& o) { return o.gradient == "oracle" && o.stabilizer == "sgd"; })));
+          [](const HybridOptions& o) { return o.gradient == "oracle" && o.stabilizer == "sgd"; }));
+  p.max_stages = 1;  // the rotation step sets one stage
+  r.strategies.add(std::move(p));
 }
 
 }  // namespace poltrack

@@ -134,7 +134,9 @@ class NloptStrategy final : public Strategy {
   void run(Port& port) override {
     port_ = &port;
     current_ = port.initial_voltages();
-    const int n = current_.count;
+    // Only the driven stages' voltages are optimized; the others hold.
+    const int n = 2 * std::min(port.driven_stages(), current_.stages());
+    dims_ = n;
     const Device& dev = port.calibrated_device();
     limit_ = dev.v_limit();
     if (n <= 0 || n > 2 * kMaxStages || dev.stages() < 1 || algorithm_ < 0) {
@@ -245,19 +247,15 @@ class NloptStrategy final : public Strategy {
     return std::clamp(x, lower_[idx(i)], upper_[idx(i)]);
   }
 
-  // Maps every stage's voltages to those of the same rotation (on the calibrated
-  // device) with retardation |Gamma| <= pi: Gamma is linear in (C, D) = (Va -
-  // Va_bias, Vc - Vc_bias), and a rotation by |Gamma| - 2 pi m about the same axis
-  // is the same rotation, so (C, D) scale by (|Gamma| - 2 pi m) / |Gamma|.
+  // Maps every driven stage's voltages to those of the same rotation on the
+  // calibrated device with retardation |Gamma| <= pi (Device::shortest_equivalent),
+  // inside the bounds.
   void unwrap(const Device& dev, int n, std::array<double, 2 * kMaxStages>& x) const {
+    Voltages v = Voltages::zeros(n / 2);
+    for (int i = 0; i < n; ++i) v[i] = x[idx(i)];
     for (int k = 0; k < std::min(n / 2, dev.stages()); ++k) {
-      const double va = x[idx(2 * k)], vc = x[idx(2 * k + 1)];
-      const double g = dev.retardation(k, va, vc).norm();
-      if (!std::isfinite(g) || g <= std::numbers::pi) continue;
-      const double f = (g - 2.0 * std::numbers::pi * std::round(g / (2.0 * std::numbers::pi))) / g;
-      const StageParams& p = dev.stage(k);
-      x[idx(2 * k)] = clamp(2 * k, p.va_bias + f * (va - p.va_bias), va);
-      x[idx(2 * k + 1)] = clamp(2 * k + 1, p.vc_bias + f * (vc - p.vc_bias), vc);
+      dev.shortest_equivalent(k, v);
+      for (int i = 2 * k; i < 2 * k + 2; ++i) x[idx(i)] = clamp(i, v[i], x[idx(i)]);
     }
   }
 
@@ -297,7 +295,7 @@ class NloptStrategy final : public Strategy {
   // The largest chord change a move from the run's best point to v can cause.
   double explained(const Voltages& v) const {
     double sum = 0.0;
-    for (int k = 0; k < v.count / 2; ++k)
+    for (int k = 0; k < dims_ / 2; ++k)
       sum +=
           lipschitz_[idx(k)] * std::hypot(v[2 * k] - run_best_[idx(2 * k)], v[2 * k + 1] - run_best_[idx(2 * k + 1)]);
     return sum;
@@ -321,7 +319,7 @@ class NloptStrategy final : public Strategy {
     if (!valid) return c;
     if (c < run_best_chord_) {
       run_best_chord_ = c;
-      for (int i = 0; i < v.count; ++i) run_best_[idx(i)] = v[i];
+      for (int i = 0; i < dims_; ++i) run_best_[idx(i)] = v[i];
     } else if (opt_.restart_above > 0 && stop_ == Stop::none &&
                c > run_best_chord_ + explained(v) + opt_.restart_above) {
       stop_ = Stop::error_rise;
@@ -332,6 +330,7 @@ class NloptStrategy final : public Strategy {
 
   NloptOptions opt_;
   nlopt_algorithm algorithm_;
+  int dims_ = 0;  // the optimized voltages, 2 per driven stage
   RandomStream rng_;
 
   // Per trial.

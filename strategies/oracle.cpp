@@ -1,10 +1,12 @@
 // `oracle`: reads the true input SOP and the true device every period and sets
 // the exact voltages — the first stage to the equatorial rotation carrying the
-// true input onto the current target, later stages to zero retardation. The
-// lower bound of what any strategy can do under the loop's one-period latency.
+// true input onto the current target through the later stages, which hold
+// (rotation_step.hpp). The lower bound of what any strategy can do under the
+// loop's one-period latency.
 // Marked as an oracle in every output.
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
+#include "rotation_step.hpp"
 
 namespace poltrack {
 namespace {
@@ -22,11 +24,7 @@ class OracleStrategy final : public Strategy {
         r = &port.measure(r->applied, Phase::hold);
         continue;
       }
-      const EquatorialRotation rot = equatorial_rotation(s_in, r->target);
-      Voltages v = r->applied;
-      truth.device->drive_rotation(0, rot.axis, rot.theta, v);
-      for (int k = 1; k < truth.device->stages(); ++k) truth.device->drive(k, 0.0, 0.0, v);
-      r = &port.measure(v, Phase::rotation);
+      r = &port.measure(rotation_step(*truth.device, r->applied, s_in, r->target), Phase::rotation);
     }
   }
 };
@@ -34,11 +32,13 @@ class OracleStrategy final : public Strategy {
 }  // namespace
 
 void register_oracle(Registry& r) {
-  r.strategies.add(make_plugin<Strategy>(
+  Plugin<Strategy> p = make_plugin<Strategy>(
       "oracle", "exact voltages from the true input SOP and true device each period: the lower bound",
       Schema<OracleOptions>{},
       [](const OracleOptions&, const TrialContext&) { return std::make_unique<OracleStrategy>(); },
-      std::function<bool(const OracleOptions&)>([](const OracleOptions&) { return true; })));
+      std::function<bool(const OracleOptions&)>([](const OracleOptions&) { return true; }));
+  p.max_stages = 1;  // one stage makes every rotation the loop needs
+  r.strategies.add(std::move(p));
 }
 
 }  // namespace poltrack

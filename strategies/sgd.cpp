@@ -1,7 +1,8 @@
-// `sgd`: finite-difference stochastic gradient descent on all voltages of all
-// stages, from any starting point, with no rotation step (stabilizer.hpp for the
-// update: central or forward differences, proportional or constant step,
-// optional momentum, measured or oracle gradient).
+// `sgd`: finite-difference stochastic gradient descent on all voltages of the
+// stages it drives (all, by default), from any starting point, with no rotation
+// step (stabilizer.hpp for the update: central or forward differences,
+// proportional or constant step, optional momentum, measured or oracle gradient,
+// and the reset to an equivalent setting near the driver's limits).
 #include "framework/config/registry.hpp"
 #include "stabilizer.hpp"
 #include "start.hpp"
@@ -9,11 +10,11 @@
 namespace poltrack {
 namespace {
 
-struct SgdStrategyOptions : SgdOptions, StartOptions {};
+struct SgdStrategyOptions : SgdOptions, StartOptions, ResetOptions {};
 
 class SgdStrategy final : public Strategy {
  public:
-  SgdStrategy(const SgdStrategyOptions& o, RandomStream rng) : opt_(o), rng_(rng), sgd_(make_sgd(o)) {}
+  SgdStrategy(const SgdStrategyOptions& o, RandomStream rng) : opt_(o), rng_(rng), sgd_(make_sgd(o, o)) {}
 
   void run(Port& port) override { run_stabilizer(port, *sgd_, start_voltages(opt_, port, rng_)); }
 
@@ -29,6 +30,7 @@ void register_sgd(Registry& r) {
   Schema<SgdStrategyOptions> s;
   add_sgd_fields(s);
   add_start_fields(s);
+  add_reset_field(s);
   r.strategies.add(make_plugin<Strategy>(
       "sgd", "finite-difference stochastic gradient descent on all voltages, no rotation step", s,
       [](const SgdStrategyOptions& o, const TrialContext& ctx) { return std::make_unique<SgdStrategy>(o, ctx.rng); },

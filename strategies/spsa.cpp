@@ -1,8 +1,9 @@
 // `spsa`: simultaneous-perturbation stochastic approximation (Spall) on all
-// voltages: two measurements per gradient estimate whatever the number of
-// voltages, Rademacher perturbations from the strategy's stream; decaying gains
-// (a/(k+1+A)^0.602, c/(k+1)^0.101) for acquisition, constant or error-proportional
-// gains for tracking. No rotation step.
+// voltages of the stages it drives (all, by default): two measurements per
+// gradient estimate whatever the number of voltages, Rademacher perturbations from
+// the strategy's stream; decaying gains (a/(k+1+A)^0.602, c/(k+1)^0.101) for
+// acquisition, constant or error-proportional gains for tracking; the reset to an
+// equivalent setting near the driver's limits. No rotation step.
 #include "framework/config/registry.hpp"
 #include "stabilizer.hpp"
 #include "start.hpp"
@@ -10,7 +11,7 @@
 namespace poltrack {
 namespace {
 
-struct SpsaStrategyOptions : SpsaOptions, StartOptions {
+struct SpsaStrategyOptions : SpsaOptions, StartOptions, ResetOptions {
   double gain = 3.0;    // V^2 per unit chord (proportional gains)
   double offset = 0.1;  // V^2
 };
@@ -25,7 +26,7 @@ class SpsaStrategy final : public Strategy {
     SgdOptions p;
     p.gain = opt_.gain;
     p.offset = opt_.offset;
-    spsa_ = make_spsa(opt_, p, rng_);
+    spsa_ = make_spsa(opt_, p, opt_, rng_);
     run_stabilizer(port, *spsa_, start);
   }
 
@@ -43,6 +44,7 @@ void register_spsa(Registry& r) {
   s.number("gain", &SpsaStrategyOptions::gain, "V^2", "proportional gains: a_k = gain * error + offset")
       .number("offset", &SpsaStrategyOptions::offset, "V^2", "constant part of the proportional gain");
   add_start_fields(s);
+  add_reset_field(s);
   r.strategies.add(make_plugin<Strategy>(
       "spsa", "simultaneous-perturbation stochastic approximation: two probes per gradient, no rotation step", s,
       [](const SpsaStrategyOptions& o, const TrialContext& ctx) {

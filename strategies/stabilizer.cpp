@@ -1,5 +1,6 @@
 #include "stabilizer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace poltrack {
@@ -20,6 +21,13 @@ void run_stabilizer(Port& port, Stabilizer& stabilizer, const Voltages& start) {
     Voltages next;
     if (stabilizer.update(port, r, chord_error(meas, r->target), next)) r = &port.measure(next, Phase::sgd);
   }
+}
+
+void keep_inside(const Device& device, const ResetOptions& reset, int stages, Voltages& v) {
+  if (!(reset.reset_at > 0.0)) return;
+  const double at = reset.reset_at * device.v_limit();
+  for (int k = 0; k < std::min(stages, device.stages()); ++k)
+    if (std::abs(v.va(k)) > at || std::abs(v.vc(k)) > at) device.shortest_equivalent(k, v);
 }
 
 namespace {
@@ -46,8 +54,12 @@ struct Probe {
 
 class Sgd final : public Stabilizer {
  public:
-  explicit Sgd(const SgdOptions& o)
-      : o_(o), oracle_(o.gradient == "oracle"), central_(o.differences == "central"), constant_(o.step == "constant") {}
+  Sgd(const SgdOptions& o, const ResetOptions& reset)
+      : o_(o),
+        reset_(reset),
+        oracle_(o.gradient == "oracle"),
+        central_(o.differences == "central"),
+        constant_(o.step == "constant") {}
 
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
     const Voltages x = r->applied;
@@ -57,7 +69,8 @@ class Sgd final : public Stabilizer {
     Voltages g = Voltages::zeros(x.stages());
     const double m = static_cast<double>(o_.m);
     Voltages xp = x, xm = x;  // perturbed in one coordinate at a time, restored after
-    for (int i = 0; i < x.count; ++i) {
+    const int n = 2 * port.driven_stages();
+    for (int i = 0; i < n; ++i) {
       xp[i] = x[i] + o_.dd;
       xm[i] = x[i] - o_.dd;
       double plus = 0.0, minus = 0.0;
@@ -77,16 +90,18 @@ class Sgd final : public Stabilizer {
     }
     const double step = constant_ ? o_.rate : o_.gain * err + o_.offset;
     next = x;
-    for (int i = 0; i < x.count; ++i) {
+    for (int i = 0; i < n; ++i) {
       velocity_[i] = o_.momentum * velocity_[i] + g[i];
       next[i] -= step * velocity_[i];
     }
+    keep_inside(port.calibrated_device(), reset_, n / 2, next);
     if (!next.finite()) next = x;
     return true;
   }
 
  private:
   SgdOptions o_;
+  ResetOptions reset_;
   bool oracle_, central_, constant_;  // the option strings, compared once
   Voltages velocity_ = Voltages::zeros(kMaxStages);
   Stokes last_target_{HUGE_VAL, 0, 0};
@@ -94,8 +109,8 @@ class Sgd final : public Stabilizer {
 
 class Spsa final : public Stabilizer {
  public:
-  Spsa(const SpsaOptions& s, const SgdOptions& p, RandomStream rng)
-      : s_(s), p_(p), rng_(rng), decaying_(s.gains == "decaying"), constant_(s.gains == "constant") {}
+  Spsa(const SpsaOptions& s, const SgdOptions& p, const ResetOptions& reset, RandomStream rng)
+      : s_(s), p_(p), reset_(reset), rng_(rng), decaying_(s.gains == "decaying"), constant_(s.gains == "constant") {}
 
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
     const Voltages x = r->applied;
@@ -107,7 +122,8 @@ class Spsa final : public Stabilizer {
                       : constant_ ? s_.a
                                   : p_.gain * err + p_.offset;
     Voltages delta = Voltages::zeros(x.stages()), xp = x, xm = x;
-    for (int i = 0; i < x.count; ++i) {
+    const int n = 2 * port.driven_stages();
+    for (int i = 0; i < n; ++i) {
       delta[i] = (rng_.next_u32() & 1u) ? 1.0 : -1.0;
       xp[i] += ck * delta[i];
       xm[i] -= ck * delta[i];
@@ -120,7 +136,8 @@ class Spsa final : public Stabilizer {
       return false;
     }
     next = x;
-    for (int i = 0; i < x.count; ++i) next[i] -= ak * (yp - ym) / (2.0 * ck * delta[i]);
+    for (int i = 0; i < n; ++i) next[i] -= ak * (yp - ym) / (2.0 * ck * delta[i]);
+    keep_inside(port.calibrated_device(), reset_, n / 2, next);
     if (!next.finite()) next = x;
     ++k_;
     return true;
@@ -129,6 +146,7 @@ class Spsa final : public Stabilizer {
  private:
   SpsaOptions s_;
   SgdOptions p_;
+  ResetOptions reset_;
   RandomStream rng_;
   bool decaying_, constant_;  // the gains string, compared once
   std::int64_t k_ = 0;
@@ -137,10 +155,13 @@ class Spsa final : public Stabilizer {
 
 }  // namespace
 
-std::unique_ptr<Stabilizer> make_sgd(const SgdOptions& o) { return std::make_unique<Sgd>(o); }
+std::unique_ptr<Stabilizer> make_sgd(const SgdOptions& o, const ResetOptions& reset) {
+  return std::make_unique<Sgd>(o, reset);
+}
 
-std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& proportional, RandomStream rng) {
-  return std::make_unique<Spsa>(s, proportional, rng);
+std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& proportional, const ResetOptions& reset,
+                                      RandomStream rng) {
+  return std::make_unique<Spsa>(s, proportional, reset, rng);
 }
 
 }  // namespace poltrack

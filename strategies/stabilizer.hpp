@@ -17,7 +17,7 @@
 
 namespace poltrack {
 
-// Finite-difference stochastic gradient descent on all voltages.
+// Finite-difference stochastic gradient descent on the driven stages' voltages.
 struct SgdOptions {
   double dd = 0.2;                      // V, perturbation of each voltage
   std::int64_t m = 1;                   // evaluations averaged per difference
@@ -42,6 +42,16 @@ struct SpsaOptions {
   double gamma = 0.101;
 };
 
+// Staying inside the driver's range: when a driven voltage's magnitude passes
+// reset_at * v_limit (of the calibrated device), its stage moves to the equivalent
+// setting of least retardation (Device::shortest_equivalent) — the same rotation, a
+// retardation 2 pi m shorter along the same axis. A gradient tracker follows a
+// drifting SOP by winding its retardation up without bound and would otherwise end
+// clamped at the limit, where its gradient vanishes.
+struct ResetOptions {
+  double reset_at = 0.9;  // fraction of v_limit; 0 = never
+};
+
 class Stabilizer {
  public:
   virtual ~Stabilizer() = default;
@@ -50,8 +60,19 @@ class Stabilizer {
   virtual bool update(Port& port, const Reading*& r, double err, Voltages& next) = 0;
 };
 
-std::unique_ptr<Stabilizer> make_sgd(const SgdOptions& o);
-std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& proportional, RandomStream rng);
+std::unique_ptr<Stabilizer> make_sgd(const SgdOptions& o, const ResetOptions& reset);
+std::unique_ptr<Stabilizer> make_spsa(const SpsaOptions& s, const SgdOptions& proportional, const ResetOptions& reset,
+                                      RandomStream rng);
+
+// Applies the reset of ResetOptions to the first `stages` stages of v.
+void keep_inside(const Device& device, const ResetOptions& reset, int stages, Voltages& v);
+
+template <class Opt>
+void add_reset_field(Schema<Opt>& s) {
+  s.number("reset_at", static_cast<double Opt::*>(&ResetOptions::reset_at), "1",
+           "fraction of v_limit past which a stage moves to its equivalent setting of least retardation (0 = never)",
+           between(0, 1));
+}
 
 // The schema fields of SgdOptions / SpsaOptions for a strategy whose options
 // derive from them; `prefix` is put before the SPSA names.

@@ -1,5 +1,5 @@
 // Where a search-type strategy starts: the port's initial voltages, or a point
-// drawn uniformly in +-start_range V on every electrode from the strategy's stream.
+// drawn uniformly in +-start_range V on every driven electrode from the strategy's stream.
 #pragma once
 
 #include <algorithm>
@@ -20,7 +20,7 @@ inline Voltages start_voltages(const StartOptions& o, Port& port, RandomStream& 
   Voltages v = port.initial_voltages();
   if (o.start != "random") return v;
   const double lim = std::min(o.start_range, port.calibrated_device().v_limit());
-  for (int i = 0; i < v.count; ++i) v[i] = lim * (2.0 * rng.uniform() - 1.0);
+  for (int i = 0; i < 2 * port.driven_stages(); ++i) v[i] = lim * (2.0 * rng.uniform() - 1.0);
   return v;
 }
 

@@ -340,3 +340,91 @@ TEST(DeviceModelConfig, BadValuesAreNamedWithTheirKey) {
       << device_error("{spread: {vpi: 1}}");
   EXPECT_EQ(device_error("{spread: {v_pi: 1, v0: 1}, dac_bits: 12, tau: 1e-7, bias_drift: 0.01}"), "accepted");
 }
+
+namespace {
+// A two-stage device whose second stage starts (and, undriven, stays) at a
+// retardation far from zero.
+constexpr const char* kTwoStages =
+    "{stages: [{v_pi: -10.5, v0: 9.5, va_bias: -0.5, vc_bias: 0.5}, {v_pi: -9.0, v0: 10.0, va_bias: 0.3, "
+    "vc_bias: -0.2}], initial: [0, 0, 4.0, -6.0]}";
+
+TrialResult run_static(const std::string& device, const std::string& strategy, int periods = 60) {
+  const std::string yaml = "experiment: dm\nseed: 5\ntrials: 1\nperiods: " + std::to_string(periods) +
+                           "\nscenario:\n  start_sop: [0.6, 0, 0.8]\n  drift: {plant: static}\n"
+                           "  targets: {plant: fixed, state: [0, 1, 0]}\n  device: " +
+                           device + "\n  calibration: {error_mean: 0, error_sd: 0}\nstrategies:\n  - " + strategy +
+                           "\n";
+  return run_trial(parse_experiment(yaml, "dm.yaml", registry()), TrialKey{0, 0, 0}, true);
+}
+}  // namespace
+
+TEST(DrivenStages, UndrivenStagesHoldTheirInitialVoltages) {
+  const TrialResult one = run_static(kTwoStages, "{strategy: sgd, driven_stages: 1}");
+  const TrialResult both = run_static(kTwoStages, "{strategy: sgd}");
+  bool second_moved = false;
+  for (const TraceRow& row : one.trace) {
+    ASSERT_EQ(row.applied.count, 4);
+    ASSERT_EQ(row.applied[2], 4.0) << "period " << row.period;
+    ASSERT_EQ(row.applied[3], -6.0) << "period " << row.period;
+  }
+  for (const TraceRow& row : both.trace) second_moved = second_moved || row.applied[2] != 4.0;
+  EXPECT_TRUE(second_moved) << "sgd drives every stage by default";
+}
+
+// The rotation step aims the first stage at the target as the held later stages
+// see it: with a still input, exact parameters and an exact polarimeter, the second
+// period is on target (chord ~ 1e-16) whatever the second stage holds.
+TEST(DrivenStages, RotationStepThroughHeldLaterStagesLandsOnTarget) {
+  for (const char* strategy : {"{strategy: hybrid, stabilizer: none}", "{strategy: oracle}"}) {
+    const TrialResult r = run_static(kTwoStages, strategy);
+    ASSERT_GE(r.trace.size(), 3u);
+    EXPECT_GT(r.trace[0].chord, 0.5) << strategy;
+    for (std::size_t i = 2; i < r.trace.size(); ++i) ASSERT_LT(r.trace[i].chord, 1e-9) << strategy << " row " << i;
+    EXPECT_EQ(r.trace.back().applied[2], 4.0);
+  }
+}
+
+TEST(DrivenStages, ConfigRefusesMoreStagesThanTheStrategyOrTheDeviceHas) {
+  auto error = [](const std::string& strategy) {
+    try {
+      parse_experiment(std::string("experiment: dm\nscenario:\n  drift: {plant: static}\n  targets: {plant: fixed}\n"
+                                   "  device: ") +
+                           kTwoStages + "\nstrategies:\n  - " + strategy + "\n",
+                       "dm.yaml", registry());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string hybrid = error("{strategy: hybrid, driven_stages: 2}");
+  EXPECT_NE(hybrid.find("dm.yaml:7:"), std::string::npos) << hybrid;
+  EXPECT_NE(hybrid.find("strategies[0].driven_stages"), std::string::npos) << hybrid;
+  EXPECT_NE(hybrid.find("drives at most 1 stage"), std::string::npos) << hybrid;
+  const std::string sgd = error("{strategy: sgd, driven_stages: 3}");
+  EXPECT_NE(sgd.find("the device has 2"), std::string::npos) << sgd;
+  EXPECT_NE(error("{strategy: sgd, driven_stages: 0}").find("driven_stages"), std::string::npos);
+  EXPECT_EQ(error("{strategy: nlopt, driven_stages: 2}"), "accepted");
+  EXPECT_EQ(error("{strategy: hybrid}"), "accepted") << "the hybrid's default is its one stage";
+}
+
+// SGD started near the driver's limit: the reset moves the stage to its equivalent
+// setting of least retardation (a counted jump), stays inside the range and
+// converges; without it the voltages end clamped at the limit (measured: chord 1.3
+// against 0.06).
+TEST(DrivenStages, ResetKeepsAGradientTrackerInsideTheLimits) {
+  const std::string device =
+      "{stages: [{v_pi: -10.5, v0: 9.5, va_bias: -0.5, vc_bias: 0.5}], v_limit: 70, initial: [66, 67]}";
+  // The hybrid with eps 2 never takes a rotation step: its stabilizer alone.
+  for (const std::string strategy : {"strategy: sgd", "strategy: spsa", "strategy: hybrid, eps: 2"}) {
+    const TrialResult reset = run_static(device, "{" + strategy + "}", 1000);
+    const TrialResult off = run_static(device, "{" + strategy + ", reset_at: 0}", 1000);
+    EXPECT_GE(reset.metrics[Metric::jump_periods], 1.0) << strategy;
+    EXPECT_EQ(reset.metrics[Metric::clipped_periods], 0.0) << strategy;
+    EXPECT_LT(reset.trace.back().applied[0], 0.9 * 70.0) << strategy;
+    EXPECT_LT(reset.metrics[Metric::track_chord_p50], 0.1) << strategy << ": the dither of its probes and steps";
+    EXPECT_EQ(off.metrics[Metric::jump_periods], 0.0) << strategy;
+    EXPECT_GT(off.metrics[Metric::clipped_periods], 100.0) << strategy << ": its probes reach past the limit";
+    EXPECT_GT(off.metrics[Metric::track_chord_p50], 10.0 * reset.metrics[Metric::track_chord_p50])
+        << strategy << ": clamped at the limit, its gradient is lost";
+  }
+}

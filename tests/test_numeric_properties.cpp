@@ -41,6 +41,7 @@
 #include "framework/engine/runner.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/polarimeter.hpp"
+#include "strategies/rotation_step.hpp"
 
 using namespace poltrack;
 
@@ -501,9 +502,10 @@ TEST(NumericProperties, RotationStepLandsOnTheTargetFromAnyStart) {
 
 // The hybrid's whole rotation step on a device (docs/design.md §3.3-3.4): estimate the
 // input from a measured output through the (here exact) calibrated device, take the
-// rotation step to the target, drive stage 0 (later stages to their biases) and apply:
-// the output lands on the target. Tolerance: that of the rotation step plus the drive
-// equations' conditioning (as in the test above) for the stage's voltages.
+// rotation step to the target as the held later stages see it, drive stage 0 and apply
+// (strategies/rotation_step.hpp): the output lands on the target. Tolerance: that of the
+// rotation step plus the drive equations' conditioning (as in the test above) for the
+// stage's voltages, plus the rounding of the later stages' rotation, applied twice.
 TEST(NumericProperties, HybridRotationStepThroughTheDeviceLands) {
   Draw draw(0xC2);
   Failures lands("estimate -> rotation step -> drive -> apply lands on the target");
@@ -515,15 +517,15 @@ TEST(NumericProperties, HybridRotationStepThroughTheDeviceLands) {
     draw.pair(s_in, target);
     const Stokes meas = dev.apply(x, s_in);
     const Stokes s_hat = dev.invert(x, meas).normalized();
-    const EquatorialRotation r = equatorial_rotation(s_hat, target);
-    Voltages v = x;
-    dev.drive_rotation(0, r.axis, r.theta, v);
-    for (int k = 1; k < dev.stages(); ++k) dev.drive(k, 0.0, 0.0, v);
+    const Stokes aim = dev.rotation(x, 1, dev.stages()).conjugate() * target;
+    const EquatorialRotation r = equatorial_rotation(s_hat, aim);
+    const Voltages v = rotation_step(dev, x, s_hat, target);
     const Stokes out = dev.apply(v, s_hat);
     const StageParams& p = dev.stage(0);
     const double dv = 4.0 * kEps * (std::abs(v[0]) + std::abs(v[1]) + std::abs(p.va_bias) + std::abs(p.vc_bias));
     const double tol = landing_tolerance(s_hat, r.axis) +
-                       2.0 * kPi * dv * (1.0 / std::abs(p.v_pi) + 1.0 / (2.0 * std::abs(p.v0))) + 64.0 * kEps;
+                       2.0 * kPi * dv * (1.0 / std::abs(p.v_pi) + 1.0 / (2.0 * std::abs(p.v0))) +
+                       64.0 * kEps * dev.stages();
     lands.check(v.finite() && safe_norm(out - target) <= tol, [&] {
       return fmt::format("{}, x {}, s_in {}, target {} -> v {} -> {}, {:.3g} away (tolerance {:.3g})", device17(dev),
                          volts17(x), v17(s_in), v17(target), volts17(v), v17(out), safe_norm(out - target), tol);
@@ -583,9 +585,10 @@ namespace {
 // zero, NaN, inf; targets switch often among the equatorial states, the poles and random
 // SOPs; the true input SOP (for oracles) is degenerate too. It checks every voltage it is
 // given: the right count, finite, and within the bounds the strategy documents:
-//   - rotation steps (hybrid, oracle): stage 0 within hypot(2 v0, v_pi)/2 of its biases,
-//     later stages exactly at their biases (so within ±v_limit whenever the stage can
-//     reach every rotation inside it), and the step lands (like the tests above);
+//   - rotation steps (hybrid, oracle): stage 0 within hypot(2 v0, v_pi)/2 of its biases
+//     (so within ±v_limit whenever the stage can reach every rotation inside it), later
+//     stages held exactly at the voltages of the last reading, and the step lands on the
+//     target through them (like the tests above);
 //   - the hybrid switches to a rotation step exactly when the measured chord > eps;
 //   - probes of sgd-type updates within dd (or SPSA's c) of the update's applied voltages,
 //     and nlopt within ±v_limit (its documented bounds).
@@ -665,13 +668,12 @@ class ChaosPort final : public Port {
       ok = ok && (phase == Phase::rotation) == rotate;
     }
     if (ok && phase == Phase::rotation) {
-      // Stage 0 within its reach of the biases, the others exactly at them, and it lands.
-      for (int k = 0; k < dev_.stages(); ++k) {
-        const StageParams& p = dev_.stage(k);
-        const double reach = k == 0 ? 0.5 * std::hypot(2.0 * p.v0, p.v_pi) * (1.0 + 1e-12) : 0.0;
-        ok = ok && std::abs(v[2 * k] - p.va_bias) <= reach + 4.0 * kEps * std::abs(p.va_bias) &&
-             std::abs(v[2 * k + 1] - p.vc_bias) <= reach + 4.0 * kEps * std::abs(p.vc_bias);
-      }
+      // Stage 0 within its reach of the biases, the others held, and it lands.
+      const StageParams& p = dev_.stage(0);
+      const double reach = 0.5 * std::hypot(2.0 * p.v0, p.v_pi) * (1.0 + 1e-12);
+      ok = ok && std::abs(v[0] - p.va_bias) <= reach + 4.0 * kEps * std::abs(p.va_bias) &&
+           std::abs(v[1] - p.vc_bias) <= reach + 4.0 * kEps * std::abs(p.vc_bias);
+      for (int i = 2; i < v.count; ++i) ok = ok && v[i] == r_.applied[i];
       Stokes from = s_in_;
       bool known = true;
       if (!lim_.oracle) {
@@ -681,17 +683,19 @@ class ChaosPort final : public Port {
         known = normalize_sop(s_in_, r_.target, from);
       }
       if (ok && known) {
-        const Stokes out = dev_.apply(v, from);
+        // Stage 0 carries `from` onto the target as the held later stages see it.
+        const Stokes aim = dev_.rotation(v, 1, dev_.stages()).conjugate() * r_.target;
+        const Stokes out = dev_.rotation(v, 0, 1) * from;
         // The conditioning of the rotation step's own problem: its axis is forced (the only
-        // equatorial axis perpendicular to target - from), so the tolerance of (c) with the
+        // equatorial axis perpendicular to aim - from), so the tolerance of (c) with the
         // distance of `from` from that axis, plus the drive equations' voltage rounding.
-        const Eigen::Vector3d axis = equatorial_rotation(from, r_.target).axis;
+        const Eigen::Vector3d axis = equatorial_rotation(from, aim).axis;
         const double tol = landing_tolerance(from, axis) +
                            2.0 * kPi * 4.0 * kEps * (std::abs(v[0]) + std::abs(v[1]) + 2e4) *
                                (1.0 / std::abs(dev_.stage(0).v_pi) + 1.0 / (2.0 * std::abs(dev_.stage(0).v0)));
-        landing_.check(safe_norm(out - r_.target) <= tol, [&] {
+        landing_.check(safe_norm(out - aim) <= tol, [&] {
           return context(v, phase) +
-                 fmt::format(" -> lands {:.3g} from the target (tolerance {:.3g})", safe_norm(out - r_.target), tol);
+                 fmt::format(" -> lands {:.3g} from the target (tolerance {:.3g})", safe_norm(out - aim), tol);
         });
       }
     }

@@ -266,10 +266,12 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
   const std::map<std::string, std::set<std::string>> covered{
       {"hybrid",
        {"eps", "stabilizer", "dd", "m", "differences", "step", "gain", "offset", "rate", "momentum", "gradient",
-        "spsa_gains", "spsa_a", "spsa_c", "spsa_A", "spsa_alpha", "spsa_gamma"}},
+        "spsa_gains", "spsa_a", "spsa_c", "spsa_A", "spsa_alpha", "spsa_gamma",
+        "reset_at"}},  // reset_at: test_device_model.cpp, for hybrid, sgd and spsa
       {"sgd",
-       {"dd", "m", "differences", "step", "gain", "offset", "rate", "momentum", "gradient", "start", "start_range"}},
-      {"spsa", {"gains", "a", "c", "A", "alpha", "gamma", "gain", "offset", "start", "start_range"}},
+       {"dd", "m", "differences", "step", "gain", "offset", "rate", "momentum", "gradient", "start", "start_range",
+        "reset_at"}},
+      {"spsa", {"gains", "a", "c", "A", "alpha", "gamma", "gain", "offset", "start", "start_range", "reset_at"}},
       {"nlopt", {"algorithm", "budget", "restart_every", "restart_above", "step", "xtol", "box", "unwrap"}},
       {"oracle", {}},
       {"hold", {}},
@@ -1060,7 +1062,8 @@ TEST(OptionEffects, DeviceInitialAndVLimit) {
         parse_experiment(fmt::format("experiment: d\nseed: 1\ntrials: 1\nperiods: 200\ntraces: [0]\nscenario:\n"
                                      "  start_sop: [0, 0, 1]\n  drift: {{plant: static}}\n  targets: {{plant: fixed}}\n"
                                      "  device: {{v_limit: {}, initial: [1.25, -2.5]}}\nstrategies:\n"
-                                     "  - {{strategy: sgd, step: constant, rate: 1e6}}\n  - {{strategy: hold}}\n",
+                                     "  - {{strategy: sgd, step: constant, rate: 1e6, reset_at: 0}}\n"
+                                     "  - {{strategy: hold}}\n",
                                      limit),
                          "d.yaml", registry());
     const TrialResult sgd = run_trial(cfg, TrialKey{0, 0, 0}, true), hold = run_trial(cfg, TrialKey{0, 1, 0}, true);

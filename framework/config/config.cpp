@@ -401,6 +401,16 @@ std::vector<PropertyInfo> calibration_error_properties(int stages) {
   return out;
 }
 
+// How many stages a strategy drives on a device of `stages` stages.
+void resolve_driven_stages(StrategySpec& st, int stages) {
+  if (st.driven_requested > stages)
+    st.driven_where.fail(st.driven_mark, fmt::format("{} stage{} to drive, but the device has {}", st.driven_requested,
+                                                     st.driven_requested == 1 ? "" : "s", stages));
+  st.driven_stages = st.driven_requested > 0 ? st.driven_requested
+                     : st.max_stages > 0     ? std::min(st.max_stages, stages)
+                                             : stages;
+}
+
 // A strategy's `calibration:` section (`method: NAME` and its parameters); without one, `none`.
 Built<Calibration> build_calibration(const std::optional<Tree>& node, const Where& w, const Registry& reg,
                                      std::string& name) {
@@ -435,8 +445,19 @@ StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& r
       calibration = kv.second;
       continue;
     }
+    if (kv.first.text() == "driven_stages") {
+      const Where wd = Where{wi.file, wi.path}.child("driven_stages");
+      spec.driven_requested = static_cast<int>(parse_integer(kv.second, wd, between(1, kMaxStages)));
+      if (plugin.max_stages > 0 && spec.driven_requested > plugin.max_stages)
+        wd.fail(kv.second, fmt::format("the strategy '{}' drives at most {} stage{}", spec.name, plugin.max_stages,
+                                       plugin.max_stages == 1 ? "" : "s"));
+      spec.driven_where = wd;
+      spec.driven_mark = kv.second.mark();
+      continue;
+    }
     params.push_back(kv);
   }
+  spec.max_stages = plugin.max_stages;
   spec.built = plugin.build(params, wi, item.mark());
   spec.calibration = build_calibration(calibration, wi.child("calibration"), reg, spec.calibration_name);
   if (label_node) {
@@ -554,6 +575,7 @@ void build_points(const std::string& variant, const std::string& description, co
     p.variant = variant;
     p.description = description;
     p.strategies = strategies;
+    for (StrategySpec& st : p.strategies) resolve_driven_stages(st, static_cast<int>(p.scenario.device.stages.size()));
     for (StrategySpec& st : p.strategies)
       if (st.calibration_name != "none")
         for (PropertyInfo& i : calibration_error_properties(static_cast<int>(p.scenario.device.stages.size())))
@@ -636,6 +658,7 @@ nlohmann::json point_json(const SweepPoint& p) {
     q["label"] = st.label;
     q["calibration"] = to_json(st.calibration.params);
     q["calibration"]["method"] = st.calibration_name;
+    q["driven_stages"] = st.driven_stages;
     q["oracle"] = st.built.oracle;
     q["axes"] = axes_json(st.axes);
     jv["strategies"].push_back(q);

@@ -67,6 +67,13 @@ struct StrategySpec {
   std::string calibration_name = "none";  // its calibration stage's method
   Built<Calibration> calibration;         // its properties: the plugin's, then each fitted parameter's error
   std::vector<AxisValue> axes;            // strategy-parameter sweep values
+  // The stages it drives, the first n in the light's path (`driven_stages`; by
+  // default as many as the strategy can drive). The rest hold their initial voltages.
+  int driven_stages = 0;     // resolved per point against the device; 0 before
+  int driven_requested = 0;  // as written, 0 = not given
+  Where driven_where;        // where it was written, for errors found per point
+  Mark driven_mark;
+  int max_stages = 0;  // the strategy's own limit, 0 = any
 };
 
 // One sweep point: a variant with one combination of its scenario axes. All

@@ -46,6 +46,8 @@ struct Plugin {
   std::function<Built<Product>(const Entries&, const Where&, const Mark&)> build;
   // The per-trial properties its products report (loop/properties.hpp); set before add().
   std::vector<PropertyInfo> properties;
+  // Strategies: the most stages it can drive (0 = any number); set before add().
+  int max_stages = 0;
 };
 
 // A plugin from a Schema and a maker(options, context). `oracle_of` tells from the

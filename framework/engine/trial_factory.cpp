@@ -52,6 +52,7 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   setup.polarimeter = Polarimeter(sc.polarimeter);
   setup.s_in0 = sc.start_sop;
   setup.initial_voltages = Voltages::zeros(ctx.stages);
+  setup.driven_stages = spec.driven_stages > 0 ? spec.driven_stages : ctx.stages;
   for (std::size_t i = 0; i < sc.device.initial.size(); ++i)
     setup.initial_voltages[static_cast<int>(i)] = sc.device.initial[i];
   setup.device =

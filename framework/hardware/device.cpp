@@ -48,12 +48,16 @@ Voltages Device::saturate(const Voltages& v) const {
   return out;
 }
 
+// Gamma is linear in (C, D) = (Va - Va_bias, Vc - Vc_bias), and a rotation by
+// |Gamma| - 2 pi m about the same axis is the same rotation, so (C, D) scale by
+// (|Gamma| - 2 pi m) / |Gamma|.
 void Device::shortest_equivalent(int k, Voltages& v) const {
-  const Eigen::Vector3d g = retardation(k, v.va(k), v.vc(k));
-  const double n = g.norm();
-  if (!(n > std::numbers::pi)) return;  // also a non-finite setting: left for the caller
-  const double shorter = n - 2.0 * std::numbers::pi * std::round(n / (2.0 * std::numbers::pi));
-  drive_rotation(k, g / n, shorter, v);
+  const double g = retardation(k, v.va(k), v.vc(k)).norm();
+  if (!(g > std::numbers::pi) || !std::isfinite(g)) return;  // a non-finite setting is left for the caller
+  const double f = (g - 2.0 * std::numbers::pi * std::round(g / (2.0 * std::numbers::pi))) / g;
+  const StageParams& p = stage(k);
+  v[2 * k] = p.va_bias + f * (v[2 * k] - p.va_bias);
+  v[2 * k + 1] = p.vc_bias + f * (v[2 * k + 1] - p.vc_bias);
 }
 
 bool Device::equivalent_jump(const Voltages& before, const Voltages& after) const {

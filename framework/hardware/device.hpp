@@ -89,6 +89,13 @@ class Device {
     for (int k = 1; k < stages(); ++k) q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
     return q;
   }
+  // The rotation of stages first..last-1 alone, R_{last-1} ... R_first (identity if
+  // the range is empty): what the stages after a driven one do to its output.
+  Eigen::Quaterniond rotation(const Voltages& v, int first, int last) const {
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    for (int k = first; k < last; ++k) q = rotation_from_vector(retardation(k, v.va(k), v.vc(k))) * q;
+    return q;
+  }
   // s_out = R(v) s_in.
   Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
   // s_in = R(v)^-1 s_out: the state estimator of docs/design.md §3.

@@ -54,7 +54,11 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
                                     period_ + 1));
   bool clipped = false;
   const Voltages before = reading_.applied;
-  reading_.applied = s_.device.command(v, clipped);
+  if (calibrating_ || s_.driven_stages >= v.stages()) {
+    reading_.applied = s_.device.command(v, clipped);
+  } else {
+    reading_.applied = s_.device.command(held_undriven(v), clipped);
+  }
   const bool jumped = s_.device.device().equivalent_jump(before, reading_.applied);
   const std::int64_t k = ++period_;
   const Stokes t = s_.targets->advance(k);
@@ -82,10 +86,16 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   if (!calibrating_ && s_.calibration && s_.calibration->due(reading_)) {
     calibrate();
     calibrating_ = true;  // the period back to the strategy's voltages is not the strategy's own
-    measure(v, Phase::hold);
+    measure(s_.driven_stages >= v.stages() ? v : held_undriven(v), Phase::hold);
     calibrating_ = false;
   }
   return reading_;
+}
+
+Voltages SimEnvironment::held_undriven(const Voltages& v) const {
+  Voltages held = v;
+  for (int i = 2 * s_.driven_stages; i < held.count; ++i) held[i] = s_.initial_voltages[i];
+  return held;
 }
 
 OracleView SimEnvironment::oracle() {

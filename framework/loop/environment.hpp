@@ -3,6 +3,7 @@
 //
 // One period, as measure(v, phase) runs it (the reference code's order, §5):
 //   if the trial is over: return the last reading
+//   v = v with undriven stages held       // the strategy's stages only (not while calibrating)
 //   applied = device.command(v)           // the driver's range, the DAC's codes
 //   k = k + 1
 //   t = targets.advance(k)                // may switch the target
@@ -20,6 +21,7 @@
 // One environment per trial; not thread-safe.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 
 #include "framework/hardware/device_model.hpp"
@@ -40,6 +42,7 @@ struct EnvironmentSetup {
   Polarimeter polarimeter;
   Stokes s_in0{0.0, 0.0, 1.0};
   Voltages initial_voltages = Voltages::zeros(1);
+  int driven_stages = kMaxStages;           // the strategy's (default all); the rest hold initial_voltages
   std::unique_ptr<Drift> drift;             // built with the trial's drift stream
   std::unique_ptr<TargetSchedule> targets;  // built with the trial's targets stream
   RandomStream polarimeter_rng;
@@ -54,6 +57,7 @@ class SimEnvironment final : public Port {
   const Reading& measure(const Voltages& v, Phase phase) override;
   bool done() const override { return period_ >= s_.clock.periods; }
   const Voltages& initial_voltages() const override { return s_.initial_voltages; }
+  int driven_stages() const override { return std::min(s_.driven_stages, s_.initial_voltages.stages()); }
   const Device& calibrated_device() const override { return s_.calibrated_device; }
   OracleView oracle() override;
 
@@ -78,6 +82,8 @@ class SimEnvironment final : public Port {
   std::vector<StageParams> truth_at_fit_;  // the true stages when the last calibration ended
 
   void calibrate();
+  // `v` with the stages beyond the strategy's at their initial voltages.
+  Voltages held_undriven(const Voltages& v) const;
   std::int64_t period_ = 0;
 };
 

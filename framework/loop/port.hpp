@@ -51,6 +51,9 @@ class Port {
 
   // The voltages on the electrodes before the first period.
   virtual const Voltages& initial_voltages() const = 0;
+  // The stages the strategy drives: the first n in the light's path. The others
+  // hold their initial voltages whatever the strategy emits for them.
+  virtual int driven_stages() const { return initial_voltages().stages(); }
   // The device as the strategy's calibration knows it (estimated parameters).
   virtual const Device& calibrated_device() const = 0;
   // True state; marks the trial as oracle-informed.
