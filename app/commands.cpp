@@ -155,6 +155,12 @@ int list_command(const Registry& registry, std::ostream& out) {
   list_plugins(registry.targets, out);
   out << "calibrations (config: strategies: [{strategy: NAME, calibration: {method: NAME, PARAM: value}}]):\n";
   list_plugins(registry.calibrations, out);
+  out << "device models (config: scenario.device: {model: NAME, stages: [...], v_limit: V, PARAM: value}):\n";
+  list_plugins(registry.devices, out);
+  out << "every strategy entry also takes driven_stages: N (the first N stages; by default as many as it drives";
+  for (const auto& [name, p] : registry.strategies.all())
+    if (p.max_stages > 0) out << fmt::format(", {} at most {}", name, p.max_stages);
+  out << ")\n";
   return 0;
 }
 

@@ -117,10 +117,7 @@ PluginLoader::PluginLoader(Registry& registry) : registry_(registry) {
   auto builtin = [](const auto& reg, std::map<std::string, std::string>& sources) {
     for (const auto& name : reg.names()) sources[name] = "";
   };
-  builtin(registry_.strategies, sources_[0]);
-  builtin(registry_.drifts, sources_[1]);
-  builtin(registry_.targets, sources_[2]);
-  builtin(registry_.calibrations, sources_[3]);
+  Registry::each_kind([&](int i, auto kind) { builtin(registry_.*kind, sources_[static_cast<std::size_t>(i)]); });
 }
 
 void PluginLoader::load(const PluginRequest& r) {
@@ -164,20 +161,15 @@ void PluginLoader::load(const PluginRequest& r) {
   try {
     register_fn(&added);
   } catch (const std::exception& e) {
-    refuse(r, fmt::format("plugin {} failed to register its strategies and plants: {}", named(r), one_line(e.what())));
+    refuse(r, fmt::format("plugin {} failed to register its plugins: {}", named(r), one_line(e.what())));
   }
-  check_clashes(added.strategies, sources_[0], r);
-  check_clashes(added.drifts, sources_[1], r);
-  check_clashes(added.targets, sources_[2], r);
-  check_clashes(added.calibrations, sources_[3], r);
-  for (const auto& [name, p] : added.strategies.all()) sources_[0][name] = file.string();
-  for (const auto& [name, p] : added.drifts.all()) sources_[1][name] = file.string();
-  for (const auto& [name, p] : added.targets.all()) sources_[2][name] = file.string();
-  for (const auto& [name, p] : added.calibrations.all()) sources_[3][name] = file.string();
-  for (const auto& [name, p] : added.strategies.all()) registry_.strategies.add(p);
-  for (const auto& [name, p] : added.drifts.all()) registry_.drifts.add(p);
-  for (const auto& [name, p] : added.targets.all()) registry_.targets.add(p);
-  for (const auto& [name, p] : added.calibrations.all()) registry_.calibrations.add(p);
+  Registry::each_kind([&](int i, auto kind) { check_clashes(added.*kind, sources_[static_cast<std::size_t>(i)], r); });
+  Registry::each_kind([&](int i, auto kind) {
+    for (const auto& [name, p] : (added.*kind).all()) {
+      sources_[static_cast<std::size_t>(i)][name] = file.string();
+      (registry_.*kind).add(p);
+    }
+  });
   seen_.insert(file);
   loaded_.push_back(file);
 }

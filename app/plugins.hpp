@@ -65,9 +65,9 @@ class PluginLoader {
 
  private:
   Registry& registry_;
-  // Per kind (strategies, drifts, targets): name -> the plugin file that registered it
-  // ("" for a built-in).
-  std::array<std::map<std::string, std::string>, 4> sources_;
+  // Per kind (Registry::each_kind): name -> the plugin file that registered it ("" for
+  // a built-in).
+  std::array<std::map<std::string, std::string>, Registry::kKinds> sources_;
   std::vector<std::filesystem::path> loaded_;
   std::set<std::filesystem::path> seen_;
 };

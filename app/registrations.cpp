@@ -13,6 +13,7 @@ void register_spsa(Registry&);
 void register_nlopt(Registry&);
 void register_birefringence(Registry&);
 void register_lightning(Registry&);
+void register_linbo3_device(Registry&);
 void register_paper_arcs(Registry&);
 void register_random_walk(Registry&);
 void register_replay(Registry&);
@@ -32,6 +33,7 @@ Registry make_registry() {
   register_nlopt(r);
   register_birefringence(r);
   register_lightning(r);
+  register_linbo3_device(r);
   register_paper_arcs(r);
   register_random_walk(r);
   register_replay(r);

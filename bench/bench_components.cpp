@@ -153,12 +153,14 @@ void device_model(benchmark::State& state, bool flaws) {
   const Device d = device(stages);
   o.stages.clear();
   for (int k = 0; k < stages; ++k) o.stages.push_back(d.stage(k));
-  if (flaws) {
-    o.dac_bits = 14;
-    o.tau = 0.3e-6;
-    o.bias_drift = 1.0;
-  }
-  DeviceModel m(o, Voltages::zeros(stages), 1e-6, RandomStream(StreamKey{1, 0, 0, Purpose::device}));
+  DeviceModelContext ctx;
+  ctx.rng = RandomStream(StreamKey{1, 0, 0, Purpose::device});
+  ctx.stages = draw_stages(o, ctx.rng);
+  ctx.initial = Voltages::zeros(stages);
+  const std::string params = flaws ? "{dac_bits: 14, tau: 0.3e-6, bias_drift: 1.0}" : "{}";
+  const auto model =
+      registry().devices.build("linbo3", parse_yaml(params, "bench"), Where{"bench", "device"}).make(ctx);
+  DeviceModel& m = *model;
   const Inputs in = inputs(stages);
   Stokes s = in.from[0];
   per_call(state, [&](std::size_t i) {

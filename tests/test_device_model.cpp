@@ -9,6 +9,7 @@
 
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
+#include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/trial_factory.hpp"
 #include "framework/hardware/device_model.hpp"
@@ -34,6 +35,19 @@ const Registry& registry() {
   return r;
 }
 
+// The built-in `linbo3` model of module `o` with `params` (its YAML options), drawn
+// from the device stream of `trial` as a trial does.
+std::unique_ptr<DeviceModel> linbo3(const DeviceOptions& o, const std::string& params, int stages = 1,
+                                    std::uint32_t trial = 0) {
+  DeviceModelContext ctx;
+  ctx.rng = stream(trial);
+  ctx.stages = draw_stages(o, ctx.rng);
+  ctx.v_limit = o.v_limit;
+  ctx.initial = Voltages::zeros(stages);
+  ctx.period_s = kT;
+  return registry().devices.build("linbo3", parse_yaml(params, "test"), Where{"test", "device"}).make(ctx);
+}
+
 // One trial of the reference scenario's shape with `device` as the device section.
 TrialResult run_with_device(const std::string& device, const std::string& strategy = "{strategy: oracle}",
                             int periods = 400) {
@@ -51,7 +65,8 @@ TEST(DeviceModel, WithEveryFlawOffIsThePureFunctionBitForBit) {
   o.stages = {StageParams{}, StageParams{-9.0, 10.0, 0.3, -0.2}};
   std::mt19937_64 gen(1);
   const Device pure(o.stages, o.v_limit);
-  DeviceModel m(o, Voltages::zeros(2), kT, stream(0));
+  const auto model = linbo3(o, "{}", 2);
+  DeviceModel& m = *model;
   EXPECT_EQ(m.drawn().size(), 2u);
   EXPECT_EQ(m.drawn()[1].v0, 10.0);
   for (int i = 0; i < 2000; ++i) {
@@ -71,7 +86,8 @@ TEST(DeviceModel, WithEveryFlawOffIsThePureFunctionBitForBit) {
 TEST(DeviceModel, ClipsAtTheLimitsAndSaysSo) {
   DeviceOptions o;
   o.v_limit = 20.0;
-  DeviceModel m(o, Voltages::zeros(1), kT, stream(0));
+  const auto model = linbo3(o, "{}");
+  const DeviceModel& m = *model;
   Voltages v = Voltages::zeros(1);
   v[0] = 19.9;
   v[1] = -20.0;
@@ -86,10 +102,10 @@ TEST(DeviceModel, ClipsAtTheLimitsAndSaysSo) {
 }
 
 TEST(DeviceModel, DacRoundsToItsCodesOverTheRange) {
-  DeviceOptions o;
-  o.dac_bits = 8;
+  const DeviceOptions o;
   const double q = 2.0 * o.v_limit / 256.0;
-  DeviceModel m(o, Voltages::zeros(1), kT, stream(0));
+  const auto model = linbo3(o, "{dac_bits: 8}");
+  const DeviceModel& m = *model;
   std::mt19937_64 gen(2);
   double worst = 0.0;
   for (int i = 0; i < 20000; ++i) {
@@ -118,9 +134,8 @@ TEST(DeviceModel, DacRoundsToItsCodesOverTheRange) {
 // A step of the command from 0 to V: e(n T) = V (1 - exp(-n T / tau)).
 TEST(DeviceModel, LagFollowsTheFirstOrderStepResponse) {
   for (double tau : {0.3e-6, 1e-6, 7e-6}) {
-    DeviceOptions o;
-    o.tau = tau;
-    DeviceModel m(o, Voltages::zeros(1), kT, stream(0));
+    const auto model = linbo3(DeviceOptions{}, fmt::format("{{tau: {}}}", tau));
+    DeviceModel& m = *model;
     Voltages step = Voltages::zeros(1);
     step[0] = 12.0;
     step[1] = -30.0;
@@ -135,12 +150,11 @@ TEST(DeviceModel, LagFollowsTheFirstOrderStepResponse) {
 
 // Each bias does a random walk: after n periods its change is N(0, sigma^2 n T).
 TEST(DeviceModel, BiasesDriftAsARandomWalkOfTheAskedRate) {
-  DeviceOptions o;
-  o.bias_drift = 2.0;  // V/sqrt(s)
-  const int trials = 4000, periods = 250;
+  const int trials = 4000, periods = 250;  // bias_drift 2 V/sqrt(s)
   double sum = 0.0, sum2 = 0.0;
   for (int t = 0; t < trials; ++t) {
-    DeviceModel m(o, Voltages::zeros(1), kT, stream(static_cast<std::uint32_t>(t)));
+    const auto model = linbo3(DeviceOptions{}, "{bias_drift: 2.0}", 1, static_cast<std::uint32_t>(t));
+    DeviceModel& m = *model;
     for (int n = 0; n < periods; ++n) m.advance(Voltages::zeros(1));
     for (double d : {m.device().stage(0).va_bias + 0.5, m.device().stage(0).vc_bias - 0.5}) {
       sum += d;
@@ -427,4 +441,76 @@ TEST(DrivenStages, ResetKeepsAGradientTrackerInsideTheLimits) {
     EXPECT_GT(off.metrics[Metric::track_chord_p50], 10.0 * reset.metrics[Metric::track_chord_p50])
         << strategy << ": clamped at the limit, its gradient is lost";
   }
+}
+
+namespace {
+// A device model from outside the built-ins: a driver whose gain is `gain` instead of 1
+// (it puts out gain * the command), as a plugin would register it.
+struct GainOptions {
+  double gain = 0.5;
+};
+class GainDriver final : public DeviceModel {
+ public:
+  GainDriver(const GainOptions& o, const DeviceModelContext& ctx) : DeviceModel(ctx), gain_(o.gain) {}
+  Voltages command(const Voltages& v, bool& clipped) const override {
+    Voltages out = v;
+    for (int i = 0; i < out.count; ++i) out[i] *= gain_;
+    return DeviceModel::command(out, clipped);
+  }
+
+ private:
+  double gain_;
+};
+
+const Registry& registry_with_gain_driver() {
+  static const Registry r = [] {
+    Registry x = make_registry();
+    Schema<GainOptions> s;
+    s.number("gain", &GainOptions::gain, "1", "the driver's gain", positive());
+    x.devices.add(make_plugin<DeviceModel>(
+        "gain_driver", "a driver of the wrong gain", s,
+        [](const GainOptions& o, const DeviceModelContext& ctx) { return std::make_unique<GainDriver>(o, ctx); }));
+    return x;
+  }();
+  return r;
+}
+
+ExperimentConfig with_device(const std::string& device, const Registry& reg) {
+  return parse_experiment(
+      "experiment: dm\nseed: 3\ntrials: 1\nperiods: 300\nscenario:\n  drift: {plant: paper_arcs}\n"
+      "  targets: {plant: switching}\n  device: " +
+          device + "\nstrategies:\n  - {strategy: oracle}\n",
+      "dm.yaml", reg);
+}
+}  // namespace
+
+TEST(DeviceModelSeam, AModelFromOutsideTheBuiltInsDrivesTheTrial) {
+  const Registry& reg = registry_with_gain_driver();
+  const TrialResult ideal = run_trial(with_device("{model: linbo3}", reg), TrialKey{0, 0, 0}, true);
+  const TrialResult same = run_trial(with_device("{model: gain_driver, gain: 1}", reg), TrialKey{0, 0, 0}, true);
+  const TrialResult half = run_trial(with_device("{model: gain_driver, gain: 0.5}", reg), TrialKey{0, 0, 0}, true);
+  EXPECT_EQ(same.metrics[Metric::chord_mean], ideal.metrics[Metric::chord_mean]) << "gain 1 is the ideal driver";
+  EXPECT_GT(half.metrics[Metric::chord_mean], 3.0 * ideal.metrics[Metric::chord_mean])
+      << "the oracle's voltages reach the electrodes halved";
+  for (std::size_t i = 1; i < half.trace.size(); ++i)
+    ASSERT_LE(std::abs(half.trace[i].applied[0]), 0.5 * 70.0 + 1e-12) << "what the device received";
+}
+
+TEST(DeviceModelSeam, ModelNamesAndParametersAreChecked) {
+  const Registry& reg = registry_with_gain_driver();
+  auto error = [&](const std::string& device) {
+    try {
+      with_device(device, reg);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string unknown = error("{model: linbo}");
+  EXPECT_NE(unknown.find("scenario.device.model"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("did you mean 'linbo3'"), std::string::npos) << unknown;
+  EXPECT_NE(error("{model: gain_driver, gain: -1}").find("scenario.device.gain"), std::string::npos);
+  const std::string foreign = error("{model: gain_driver, tau: 1e-7}");
+  EXPECT_NE(foreign.find("scenario.device.tau"), std::string::npos) << "tau belongs to linbo3: " << foreign;
+  EXPECT_EQ(error("{model: gain_driver, gain: 2, v_limit: 50}"), "accepted");
 }

@@ -217,18 +217,13 @@ Built<Product> build_plugin(const Section& s, std::string_view key, const Plugin
   return plugin.build(params, w, s.mark);
 }
 
-// The device section's scalar keys (its lists, stages and initial, are read by hand).
+// The device section's own scalar key (its lists, stages and initial, are read by hand;
+// `model` names the device model, whose parameters are the section's other keys).
 const Schema<DeviceOptions>& device_schema() {
   static const Schema<DeviceOptions> s = [] {
     Schema<DeviceOptions> s;
     s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
-             Range{0.0, 1e4, true, false})
-        .integer("dac_bits", &DeviceOptions::dac_bits, "bits",
-                 "DAC resolution over +-v_limit (0 = exact voltages): codes of 2 v_limit / 2^bits", between(0, 32))
-        .number("tau", &DeviceOptions::tau, "s", "electro-optic response: first-order lag time constant (0 = instant)",
-                between(0, 1))
-        .number("bias_drift", &DeviceOptions::bias_drift, "V/sqrt(s)",
-                "random walk of every electrode bias (the DC drift of LiNbO3); 0 = none", between(0, 1e4));
+             Range{0.0, 1e4, true, false});
     return s;
   }();
   return s;
@@ -258,15 +253,26 @@ void check_spread(const DeviceOptions& d, const Where& w, const Mark& at) {
   }
 }
 
-DeviceOptions parse_device(const Section& s, const Where& w) {
+// The device section: the module (stages, spread, v_limit, initial) and its model
+// (`model: NAME`, default linbo3, with the model's parameters beside them).
+DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg, ScenarioSpec& out) {
   DeviceOptions d;
-  if (!s.present) return d;
-  Entries scalars;
-  for (const auto& e : s.entries)
-    if (e.first.text() != "stages" && e.first.text() != "initial" && e.first.text() != "spread") scalars.push_back(e);
+  const std::vector<std::string> own{"stages", "initial", "spread", "model"};
+  const Tree* model = s.present ? find_entry(s.entries, "model") : nullptr;
+  out.device_model_name = model ? parse_text(*model, w.child("model")) : "linbo3";
+  const Plugin<DeviceModel>& plugin =
+      reg.devices.find(out.device_model_name, w.child("model"), model ? *model : Tree{});
+  Entries scalars, params;
+  for (const auto& e : s.entries) {
+    if (std::find(own.begin(), own.end(), e.first.text()) != own.end()) continue;
+    (e.first.text() == "v_limit" ? scalars : params).push_back(e);
+  }
   std::vector<std::string> known = device_schema().names();
-  for (const char* k : {"stages", "initial", "spread"}) known.emplace_back(k);
-  check_keys(s.entries, known, w, "device");
+  known.insert(known.end(), own.begin(), own.end());
+  for (const ParamInfo& p : plugin.params) known.push_back(p.name);
+  if (s.present) check_keys(s.entries, known, w, "device");
+  out.device_model = plugin.build(params, w, s.mark);
+  if (!s.present) return d;
   device_schema().apply(scalars, w, s.mark, d, "device");
   if (const Tree* st = find_entry(s.entries, "stages")) {
     const Where ws = w.child("stages");
@@ -374,7 +380,7 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
   if (!partial || named(drift)) s.drift = build_plugin(drift, "plant", reg.drifts, w.child("drift"), s.drift_name);
   if (!partial || named(targets))
     s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
-  s.device = parse_device(r.device, w.child("device"));
+  s.device = parse_device(r.device, w.child("device"), reg, s);
   s.device_properties = device_properties(s.device);
   if (r.polarimeter.present)
     polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark, s.polarimeter,
@@ -646,7 +652,9 @@ nlohmann::json point_json(const SweepPoint& p) {
   js["drift"]["plant"] = s.drift_name;
   js["targets"] = to_json(s.targets.params);
   js["targets"]["plant"] = s.targets_name;
-  js["device"] = to_json(device_schema().to_tree(s.device));
+  js["device"] = to_json(s.device_model.params);
+  js["device"]["model"] = s.device_model_name;
+  js["device"]["v_limit"] = s.device.v_limit;
   js["device"]["initial"] = s.device.initial;
   for (const auto& st : s.device.stages) js["device"]["stages"].push_back(to_json(stage_schema().to_tree(st)));
   if (s.device.spread.any()) js["device"]["spread"] = to_json(spread_schema().to_tree(s.device.spread));

@@ -48,7 +48,9 @@ struct ScenarioSpec {
   std::string drift_name, targets_name;
   Built<Drift> drift;
   Built<TargetSchedule> targets;
-  DeviceOptions device;
+  DeviceOptions device;  // the module: stages, spread, range, initial voltages
+  std::string device_model_name = "linbo3";
+  Built<DeviceModel> device_model;              // its dynamics, built with the trial's DeviceModelContext
   std::vector<PropertyInfo> device_properties;  // the true parameters, when drawn per trial
   PolarimeterOptions polarimeter;
   CalibrationOptions calibration;

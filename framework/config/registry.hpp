@@ -1,4 +1,4 @@
-// Registries of strategies and plants by name. The config loader validates
+// Registries of strategies, plants, calibrations and device models by name. The config loader validates
 // against them and `poltrack list` prints them, so the two never disagree.
 //
 // A plugin is a name, a line of documentation, its parameters, and a build
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "framework/config/schema.hpp"
+#include "framework/hardware/device_model.hpp"
 #include "framework/loop/calibration.hpp"
 #include "framework/loop/plant.hpp"
 #include "framework/loop/strategy.hpp"
@@ -28,6 +29,10 @@ struct ContextOf {
 template <>
 struct ContextOf<Calibration> {
   using type = CalibrationContext;
+};
+template <>
+struct ContextOf<DeviceModel> {
+  using type = DeviceModelContext;
 };
 
 template <class Product>
@@ -145,6 +150,15 @@ struct Registry {
   PluginRegistry<Drift> drifts{"drift plant"};
   PluginRegistry<TargetSchedule> targets{"target schedule"};
   PluginRegistry<Calibration> calibrations{"calibration"};
+  PluginRegistry<DeviceModel> devices{"device model"};
+
+  static constexpr int kKinds = 5;
+  // f(i, &Registry::member) for each kind of plugin, i = 0 .. kKinds-1 in a fixed order.
+  template <class F>
+  static void each_kind(F&& f) {
+    f(0, &Registry::strategies), f(1, &Registry::drifts), f(2, &Registry::targets), f(3, &Registry::calibrations),
+        f(4, &Registry::devices);
+  }
 };
 
 }  // namespace poltrack

@@ -55,8 +55,13 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   setup.driven_stages = spec.driven_stages > 0 ? spec.driven_stages : ctx.stages;
   for (std::size_t i = 0; i < sc.device.initial.size(); ++i)
     setup.initial_voltages[static_cast<int>(i)] = sc.device.initial[i];
-  setup.device =
-      DeviceModel(sc.device, setup.initial_voltages, ctx.clock.period_s, trial_stream(cfg, key, Purpose::device));
+  DeviceModelContext dev;
+  dev.rng = trial_stream(cfg, key, Purpose::device);
+  dev.stages = draw_stages(sc.device, dev.rng);  // the model's own draws continue the stream
+  dev.v_limit = sc.device.v_limit;
+  dev.initial = setup.initial_voltages;
+  dev.period_s = ctx.clock.period_s;
+  setup.device = sc.device_model.make(dev);
   setup.drift = sc.drift.make(with_stream(Purpose::drift));
   setup.targets = sc.targets.make(with_stream(Purpose::targets));
   setup.polarimeter_rng = trial_stream(cfg, key, Purpose::polarimeter);

@@ -1,7 +1,5 @@
 #include "framework/hardware/device_model.hpp"
 
-#include "framework/core/ziggurat_normal.hpp"
-
 #include <algorithm>
 #include <cmath>
 
@@ -20,18 +18,9 @@ std::vector<StageParams> draw_stages(const DeviceOptions& o, RandomStream& rng) 
   return out;
 }
 
-DeviceModel::DeviceModel(const DeviceOptions& o, const Voltages& initial, double period_s, RandomStream rng)
-    : rng_(rng) {
-  drawn_ = draw_stages(o, rng_);
-  device_ = Device(drawn_, o.v_limit);
-  if (o.tau > 0.0) lag_ = std::exp(-period_s / o.tau);
-  if (o.dac_bits > 0) {
-    step_ = 2.0 * o.v_limit / std::ldexp(1.0, static_cast<int>(o.dac_bits));
-    code_max_ = std::ldexp(1.0, static_cast<int>(o.dac_bits) - 1) - 1.0;
-  }
-  drift_step_ = o.bias_drift * std::sqrt(period_s);
+DeviceModel::DeviceModel(const DeviceModelContext& ctx) : device_(ctx.stages, ctx.v_limit), drawn_(ctx.stages) {
   bool clipped = false;
-  electrodes_ = command(initial, clipped);
+  electrodes_ = DeviceModel::command(ctx.initial, clipped);
 }
 
 Voltages DeviceModel::command(const Voltages& v, bool& clipped) const {
@@ -41,23 +30,8 @@ Voltages DeviceModel::command(const Voltages& v, bool& clipped) const {
   for (int i = 0; i < out.count; ++i) {
     clipped = clipped || std::abs(out[i]) > lim;
     out[i] = std::clamp(out[i], -lim, lim);
-    if (step_ > 0.0) out[i] = step_ * std::clamp(std::nearbyint(out[i] / step_), -code_max_ - 1.0, code_max_);
   }
   return out;
-}
-
-void DeviceModel::advance(const Voltages& dac) {
-  if (lag_ == 0.0) {
-    electrodes_ = dac;
-  } else {
-    for (int i = 0; i < dac.count; ++i) electrodes_[i] = dac[i] + (electrodes_[i] - dac[i]) * lag_;
-  }
-  if (drift_step_ == 0.0) return;
-  for (int k = 0; k < device_.stages(); ++k) {
-    const double da = drift_step_ * ziggurat_normal(rng_);  // two statements: the order of the draws is fixed
-    const double dc = drift_step_ * ziggurat_normal(rng_);
-    device_.shift_biases(k, da, dc);
-  }
 }
 
 }  // namespace poltrack

@@ -8,8 +8,8 @@ namespace poltrack {
 
 SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
   s_in_ = s_.s_in0;
-  s_out_ = s_.device.output(s_in_);
-  reading_.applied = s_.device.electrodes();
+  s_out_ = s_.device->output(s_in_);
+  reading_.applied = s_.device->electrodes();
   reading_.sop = s_out_;
   s_.polarimeter.start(s_out_);
   recorder_.start(s_.clock.periods, s_.trace, s_.recovery);
@@ -24,7 +24,7 @@ void SimEnvironment::calibrate() {
     for (int k = 0; k < s_.calibrated_device.stages() && k < static_cast<int>(stages.size()); ++k)
       s_.calibrated_device.set_stage(k, stages[static_cast<std::size_t>(k)]);
     truth_at_fit_.clear();
-    for (int k = 0; k < s_.device.device().stages(); ++k) truth_at_fit_.push_back(s_.device.device().stage(k));
+    for (int k = 0; k < s_.device->device().stages(); ++k) truth_at_fit_.push_back(s_.device->device().stage(k));
   }
   calibrating_ = false;
 }
@@ -55,11 +55,11 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   bool clipped = false;
   const Voltages before = reading_.applied;
   if (calibrating_ || s_.driven_stages >= v.stages()) {
-    reading_.applied = s_.device.command(v, clipped);
+    reading_.applied = s_.device->command(v, clipped);
   } else {
-    reading_.applied = s_.device.command(held_undriven(v), clipped);
+    reading_.applied = s_.device->command(held_undriven(v), clipped);
   }
-  const bool jumped = s_.device.device().equivalent_jump(before, reading_.applied);
+  const bool jumped = s_.device->device().equivalent_jump(before, reading_.applied);
   const std::int64_t k = ++period_;
   const Stokes t = s_.targets->advance(k);
   const bool moved = !has_target_ || t != target_;
@@ -74,8 +74,8 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   if (check && (!unit(s_in_) || !unit(target_)))
     throw PlantError(
         fmt::format("the {} is not a unit Stokes vector at period {}", unit(s_in_) ? "target" : "input SOP", k));
-  s_.device.advance(reading_.applied);
-  s_out_ = s_.device.output(s_in_);
+  s_.device->advance(reading_.applied);
+  s_out_ = s_.device->output(s_in_);
   reading_.valid = s_.polarimeter.measure(k, s_out_, s_.polarimeter_rng, reading_.sop);
   reading_.target = target_;
   reading_.period = k;
@@ -100,7 +100,7 @@ Voltages SimEnvironment::held_undriven(const Voltages& v) const {
 
 OracleView SimEnvironment::oracle() {
   oracle_used_ = true;
-  return OracleView{&s_in_, &s_.device.device()};
+  return OracleView{&s_in_, &s_.device->device()};
 }
 
 }  // namespace poltrack

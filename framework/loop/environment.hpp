@@ -36,7 +36,7 @@ namespace poltrack {
 
 struct EnvironmentSetup {
   TrialClock clock;
-  DeviceModel device;                        // the true device, its drive chain and its state
+  std::unique_ptr<DeviceModel> device;       // the true device, its drive chain and its state
   Device calibrated_device;                  // what the strategy believes before its calibration ran
   std::unique_ptr<Calibration> calibration;  // run before the strategy's first period, then when due
   Polarimeter polarimeter;
@@ -64,7 +64,7 @@ class SimEnvironment final : public Port {
   bool oracle_used() const { return oracle_used_; }
   const Drift& drift() const { return *s_.drift; }
   const TargetSchedule& targets() const { return *s_.targets; }
-  const DeviceModel& device() const { return s_.device; }
+  const DeviceModel& device() const { return *s_.device; }
   // The calibration's own properties and the error of its estimates against the true
   // parameters when its last successful calibration ended (a measuring calibration).
   void report_calibration(TrialProperties& out, bool errors) const;
