@@ -2,15 +2,16 @@
 //   BM_DeviceForward/<stages>   Device::apply: voltages -> output SOP for an input SOP
 //                               (the stage equations of docs/design.md §2, R_N ... R_1 s_in)
 //   BM_DeviceInvert/<stages>    Device::invert: the state estimator s_in = R(v)^-1 s_out
-//   BM_DeviceInverse/<stages>   voltages for a wanted rotation: equatorial_rotation(from, to)
-//                               + Device::drive_rotation on stage 1, the other stages set to
-//                               zero retardation with Device::drive (the hybrid's rotation
-//                               step after its state estimate)
+//   BM_DeviceInverse/<stages>   voltages for a wanted rotation (strategies/rotation_step.hpp,
+//                               the hybrid's rotation step after its state estimate): the
+//                               later stages' rotation at their held voltages, then
+//                               equatorial_rotation + Device::drive_rotation on stage 1
 //   BM_DeviceDrive/<stages>     Device::drive (alpha, delta) -> (Va, Vc) on every stage
 //   BM_Polarimeter/ideal|noisy  Polarimeter::read, noise 0 and 0.25 deg
-//   BM_DeviceModel/<stages>/ideal|flaws  one period of the trial's device: DeviceModel::
-//                               command (limits, DAC) + advance (lag, bias drift) + output;
-//                               flaws: 14-bit DAC, tau = 0.3 us, bias drift 1 V/sqrt(s);
+//   BM_DeviceModel/<kind>/<stages>  one period of the trial's device (the built-in linbo3
+//                               model): command (limits, DAC) + advance (lag, bias drift) +
+//                               output; ideal: no flaw; flaws: 14-bit DAC, tau = 0.3 us,
+//                               bias drift 1 V/sqrt(s); dac, lag, drift: one of them alone;
 //                               s_per_stage is the time divided by the stages
 //   BM_PolarimeterMeasure/flaws Polarimeter::measure with every flaw on: latency 3,
 //                               0.5 deg misalignment, 0.25 deg noise, DOP 0.95, 14-bit ADC,
@@ -38,6 +39,7 @@
 #include "framework/hardware/device_model.hpp"
 #include "framework/hardware/polarimeter.hpp"
 #include "strategies/device_fit.hpp"
+#include "strategies/rotation_step.hpp"
 
 using namespace poltrack;
 
@@ -112,9 +114,7 @@ void BM_DeviceInverse(benchmark::State& state) {
   const Inputs in = inputs(stages);
   Voltages v = Voltages::zeros(stages);
   per_call(state, [&](std::size_t i) {
-    const EquatorialRotation r = equatorial_rotation(in.from[i % kTable], in.to[i % kTable]);
-    dev.drive_rotation(0, r.axis, r.theta, v);
-    for (int k = 1; k < stages; ++k) dev.drive(k, 0.0, 0.0, v);
+    v = rotation_step(dev, in.v[i % kTable], in.from[i % kTable], in.to[i % kTable]);
     benchmark::DoNotOptimize(v);
   });
 }
@@ -147,7 +147,7 @@ void BM_PolarimeterNoisy(benchmark::State& state) { polarimeter(state, 0.25 * 3.
 BENCHMARK(BM_PolarimeterIdeal)->Name("BM_Polarimeter/ideal")->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_PolarimeterNoisy)->Name("BM_Polarimeter/noisy_0.25deg")->Unit(benchmark::kNanosecond);
 
-void device_model(benchmark::State& state, bool flaws) {
+void device_model(benchmark::State& state, const std::string& params) {
   const int stages = static_cast<int>(state.range(0));
   DeviceOptions o;
   const Device d = device(stages);
@@ -157,7 +157,6 @@ void device_model(benchmark::State& state, bool flaws) {
   ctx.rng = RandomStream(StreamKey{1, 0, 0, Purpose::device});
   ctx.stages = draw_stages(o, ctx.rng);
   ctx.initial = Voltages::zeros(stages);
-  const std::string params = flaws ? "{dac_bits: 14, tau: 0.3e-6, bias_drift: 1.0}" : "{}";
   const auto model =
       registry().devices.build("linbo3", parse_yaml(params, "bench"), Where{"bench", "device"}).make(ctx);
   DeviceModel& m = *model;
@@ -174,10 +173,19 @@ void device_model(benchmark::State& state, bool flaws) {
   state.counters["s_per_stage"] =
       benchmark::Counter(stages, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-void BM_DeviceModelIdeal(benchmark::State& state) { device_model(state, false); }
-void BM_DeviceModelFlaws(benchmark::State& state) { device_model(state, true); }
-BENCHMARK(BM_DeviceModelIdeal)->Name("BM_DeviceModel/ideal")->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+void BM_DeviceModelIdeal(benchmark::State& state) { device_model(state, "{}"); }
+void BM_DeviceModelFlaws(benchmark::State& state) {
+  device_model(state, "{dac_bits: 14, tau: 0.3e-6, bias_drift: 1.0}");
+}
+// Each flaw alone, for where the time of `flaws` goes.
+void BM_DeviceModelDac(benchmark::State& state) { device_model(state, "{dac_bits: 14}"); }
+void BM_DeviceModelLag(benchmark::State& state) { device_model(state, "{tau: 0.3e-6}"); }
+void BM_DeviceModelDrift(benchmark::State& state) { device_model(state, "{bias_drift: 1.0}"); }
+BENCHMARK(BM_DeviceModelIdeal)->Name("BM_DeviceModel/ideal")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_DeviceModelFlaws)->Name("BM_DeviceModel/flaws")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_DeviceModelDac)->Name("BM_DeviceModel/dac")->Arg(4)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_DeviceModelLag)->Name("BM_DeviceModel/lag")->Arg(4)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_DeviceModelDrift)->Name("BM_DeviceModel/drift")->Arg(4)->Unit(benchmark::kNanosecond);
 
 void BM_PolarimeterMeasureFlaws(benchmark::State& state) {
   PolarimeterOptions o;

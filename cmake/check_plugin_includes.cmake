@@ -1,6 +1,6 @@
 # A plugin's translation unit includes no YAML or JSON header: plugins see options
 # only through the format-neutral tree of framework/config. For every source file
-# of strategies/ and plants/ this asks the compiler (from compile_commands.json) for
+# of strategies/ and plants/ (or unity source holding them) this asks the compiler (from compile_commands.json) for
 # the headers it includes (-M) and fails on yaml-cpp or nlohmann ones.
 # cmake -DCOMPILE_COMMANDS=build/compile_commands.json -DSOURCE_DIR=... -P check_plugin_includes.cmake
 cmake_minimum_required(VERSION 3.25)
@@ -11,7 +11,9 @@ set(checked 0)
 set(violations "")
 foreach(i RANGE ${last})
   string(JSON file GET "${json}" ${i} file)
-  if(NOT file MATCHES "^${SOURCE_DIR}/(strategies|plants)/")
+  # A unity source of the plugin libraries (POLTRACK_UNITY) includes their sources.
+  if(NOT file MATCHES "^${SOURCE_DIR}/(strategies|plants)/" AND
+     NOT file MATCHES "/(strategies|plants)/CMakeFiles/[^/]+/Unity/unity_[0-9]+_cxx\\.cxx$")
     continue()
   endif()
   string(JSON command GET "${json}" ${i} command)

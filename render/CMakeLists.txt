@@ -8,6 +8,8 @@ add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp tra
   # and, for the SOP speeds, from the traces
   csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp sop_speeds.cpp)
 add_library(poltrack::render ALIAS poltrack_render)
+# The 2D figures each keep their own cmap0 layout and helpers under the same names.
+set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # It reads only a results folder (manifest.json, CSV exports, traces): of the
 # framework it needs the SOP math alone.
 target_link_libraries(poltrack_render

@@ -117,7 +117,7 @@ std::vector<Stokes> marker(const SphereView& view, const Stokes& p, double diame
   return pts;
 }
 
-[[noreturn]] void fail(const fs::path& mp4, const std::string& what) {
+[[noreturn]] void fail_mp4(const fs::path& mp4, const std::string& what) {
   throw std::runtime_error(mp4.string() + ": " + what);
 }
 
@@ -292,10 +292,10 @@ Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, in
 }
 
 void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs::path& mp4) {
-  if (const std::string p = video_problem(t, opt); !p.empty()) fail(mp4, p);
+  if (const std::string p = video_problem(t, opt); !p.empty()) fail_mp4(mp4, p);
   const int frames = animation_frame_count(t, opt);
   const std::optional<fs::path> ffmpeg = find_on_path("ffmpeg");
-  if (!ffmpeg) fail(mp4, "ffmpeg not found on PATH (install the Debian package ffmpeg)");
+  if (!ffmpeg) fail_mp4(mp4, "ffmpeg not found on PATH (install the Debian package ffmpeg)");
 
   const fs::path dir = mp4.has_parent_path() ? mp4.parent_path() : fs::path(".");
   const fs::path tmp = temp_path_for(dir / mp4.filename());
@@ -305,7 +305,7 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   };
   {
     std::ofstream probe(tmp, std::ios::binary | std::ios::trunc);
-    if (!probe) fail(mp4, "cannot create " + tmp.string());
+    if (!probe) fail_mp4(mp4, "cannot create " + tmp.string());
   }
 
   // ffmpeg's stderr goes to a memory file, read back on failure (no pipe to drain).
@@ -314,7 +314,7 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   if (err.fd < 0 || ::pipe2(fds, O_CLOEXEC) != 0) {
     const int e = errno;
     remove_tmp();
-    fail(mp4, std::string("cannot create the pipe to ffmpeg: ") + std::strerror(e));
+    fail_mp4(mp4, std::string("cannot create the pipe to ffmpeg: ") + std::strerror(e));
   }
   Fd read_end(fds[0]), write_end(fds[1]);
 
@@ -351,7 +351,7 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   read_end.reset();
   if (spawn_error != 0) {
     remove_tmp();
-    fail(mp4, "cannot start " + ffmpeg->string() + ": " + std::strerror(spawn_error));
+    fail_mp4(mp4, "cannot start " + ffmpeg->string() + ": " + std::strerror(spawn_error));
   }
 
   // Render in parallel, write in order; at most `tokens` frames in memory.
@@ -399,7 +399,7 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
     try {
       throw;
     } catch (const std::exception& e) {
-      fail(mp4, e.what());
+      fail_mp4(mp4, e.what());
     }
   }
   write_end.reset();  // EOF: ffmpeg finishes the file
@@ -422,13 +422,13 @@ void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs:
   if (!problem.empty()) {
     remove_tmp();
     const std::string tail = stderr_tail(err.fd);
-    fail(mp4, problem + (tail.empty() ? "" : ":\n  " + tail));
+    fail_mp4(mp4, problem + (tail.empty() ? "" : ":\n  " + tail));
   }
   std::error_code ec;
   fs::rename(tmp, mp4, ec);
   if (ec) {
     remove_tmp();
-    fail(mp4, "cannot rename " + tmp.string() + ": " + ec.message());
+    fail_mp4(mp4, "cannot rename " + tmp.string() + ": " + ec.message());
   }
 }
 

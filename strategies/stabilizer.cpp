@@ -34,7 +34,7 @@ namespace {
 
 // J at x: one probe period, or the true model (oracle gradient). Sets `interrupted`
 // when the probe's reading shows a target other than `target`.
-struct Probe {
+struct CostProbe {
   Port& port;
   const Stokes target;  // a copy: the port's reading, where it came from, changes with every probe
   double fallback;
@@ -65,7 +65,7 @@ class Sgd final : public Stabilizer {
     const Voltages x = r->applied;
     if (r->target != last_target_) velocity_ = Voltages::zeros(x.stages());
     last_target_ = r->target;
-    Probe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
+    CostProbe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
     Voltages g = Voltages::zeros(x.stages());
     const double m = static_cast<double>(o_.m);
     Voltages xp = x, xm = x;  // perturbed in one coordinate at a time, restored after
@@ -128,7 +128,7 @@ class Spsa final : public Stabilizer {
       xp[i] += ck * delta[i];
       xm[i] -= ck * delta[i];
     }
-    Probe probe{port, r->target, err, OracleView{}};
+    CostProbe probe{port, r->target, err, OracleView{}};
     const double yp = probe(xp);
     const double ym = probe.interrupted ? 0.0 : probe(xm);
     if (probe.interrupted) {
