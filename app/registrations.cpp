@@ -8,6 +8,7 @@ void register_calibrations(Registry&);
 void register_hybrid(Registry&);
 void register_hold(Registry&);
 void register_oracle(Registry&);
+void register_predictive(Registry&);
 void register_sgd(Registry&);
 void register_spsa(Registry&);
 void register_nlopt(Registry&);
@@ -28,6 +29,7 @@ Registry make_registry() {
   register_hybrid(r);
   register_hold(r);
   register_oracle(r);
+  register_predictive(r);
   register_sgd(r);
   register_spsa(r);
   register_nlopt(r);

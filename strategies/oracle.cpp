@@ -1,9 +1,14 @@
-// `oracle`: reads the true input SOP and the true device every period and sets
-// the exact voltages — the first stage to the equatorial rotation carrying the
-// true input onto the current target through the later stages, which hold
-// (rotation_step.hpp). The lower bound of what any strategy can do under the
-// loop's one-period latency.
-// Marked as an oracle in every output.
+// `oracle`: reads the true state every period and sets the exact voltages — the first
+// stage to the equatorial rotation carrying the true input onto the current target
+// through the later stages, which hold (rotation_step.hpp). Two bounds, both marked as
+// oracles in every output:
+//   lookahead: 0 (default) — the latency-limited oracle: the exact voltages for where
+//     the input was at the last reading, acting one period later. Any strategy that
+//     predicts the motion can beat it; it is not a lower bound.
+//   lookahead: 1 — the clairvoyant oracle: the exact voltages for the input SOP of the
+//     period in which they act (Port::oracle_lookahead; a drift does not depend on the
+//     control). No strategy can do better on the input's motion; only a target change,
+//     which no strategy knows before its reading, still costs it a period.
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
 #include "rotation_step.hpp"
@@ -11,31 +16,43 @@
 namespace poltrack {
 namespace {
 
-struct OracleOptions {};
+struct OracleOptions {
+  std::int64_t lookahead = 0;  // periods: 0 latency-limited, 1 clairvoyant
+};
 
 class OracleStrategy final : public Strategy {
  public:
+  explicit OracleStrategy(const OracleOptions& o) : lookahead_(o.lookahead > 0) {}
+
   void run(Port& port) override {
     const OracleView truth = port.oracle();
     const Reading* r = &port.measure(port.initial_voltages(), Phase::hold);
     while (!port.done()) {
+      const Stokes now = lookahead_ ? port.oracle_lookahead() : *truth.s_in;
       Stokes s_in;
-      if (!normalize_sop(*truth.s_in, r->target, s_in)) {  // no defined truth: hold
+      if (!normalize_sop(now, r->target, s_in)) {  // no defined truth: hold
         r = &port.measure(r->applied, Phase::hold);
         continue;
       }
       r = &port.measure(rotation_step(*truth.device, r->applied, s_in, r->target), Phase::rotation);
     }
   }
+
+ private:
+  bool lookahead_;
 };
 
 }  // namespace
 
 void register_oracle(Registry& r) {
+  Schema<OracleOptions> s;
+  s.integer("lookahead", &OracleOptions::lookahead, "periods",
+            "0: exact voltages for the input at the last reading (latency-limited); 1: for the input of the period "
+            "they act in (clairvoyant)",
+            between(0, 1));
   Plugin<Strategy> p = make_plugin<Strategy>(
-      "oracle", "exact voltages from the true input SOP and true device each period: the lower bound",
-      Schema<OracleOptions>{},
-      [](const OracleOptions&, const TrialContext&) { return std::make_unique<OracleStrategy>(); },
+      "oracle", "exact voltages from the true input SOP and device: latency-limited, or clairvoyant with lookahead 1",
+      s, [](const OracleOptions& o, const TrialContext&) { return std::make_unique<OracleStrategy>(o); },
       std::function<bool(const OracleOptions&)>([](const OracleOptions&) { return true; }));
   p.max_stages = 1;  // one stage makes every rotation the loop needs
   r.strategies.add(std::move(p));

@@ -599,10 +599,11 @@ namespace {
 class ChaosPort final : public Port {
  public:
   struct Limits {
-    bool nlopt = false;   // every voltage within ±v_limit
-    double probe = -1.0;  // probes within this of the applied voltages (< 0: unchecked)
-    bool oracle = false;  // rotation steps are computed from the true input, not the reading
-    double eps = -1.0;    // hybrid: a rotation step iff the measured chord > eps (< 0: unchecked)
+    bool nlopt = false;      // every voltage within ±v_limit
+    double probe = -1.0;     // probes within this of the applied voltages (< 0: unchecked)
+    bool oracle = false;     // rotation steps are computed from the true input, not the reading
+    double eps = -1.0;       // hybrid: a rotation step iff the measured chord > eps (< 0: unchecked)
+    bool predicted = false;  // rotation steps aim at a prediction (predictive): finiteness only
   };
   ChaosPort(std::uint64_t seed, long periods, Device dev, Voltages initial, Limits lim, Failures& fail,
             Failures& landing, std::string who)
@@ -667,7 +668,7 @@ class ChaosPort final : public Port {
       const bool rotate = chord_error(meas, r_.target) > lim_.eps;
       ok = ok && (phase == Phase::rotation) == rotate;
     }
-    if (ok && phase == Phase::rotation) {
+    if (ok && phase == Phase::rotation && !lim_.predicted) {
       // Stage 0 within its reach of the biases, the others held, and it lands.
       const StageParams& p = dev_.stage(0);
       const double reach = 0.5 * std::hypot(2.0 * p.v0, p.v_pi) * (1.0 + 1e-12);
@@ -828,6 +829,7 @@ void run_strategy_cases(const std::vector<StrategyCase>& cases, long total_perio
     ChaosPort::Limits lim;
     lim.nlopt = name == "nlopt";
     lim.oracle = name == "oracle";
+    lim.predicted = name == "predictive";
     const std::string params = c.params;
     const bool spsa = name == "spsa" || params.find("stabilizer: spsa") != std::string::npos;
     if (name == "hybrid" || name == "sgd" || name == "spsa") {
@@ -852,11 +854,11 @@ void run_strategy_cases(const std::vector<StrategyCase>& cases, long total_perio
 
 }  // namespace
 
-// Every registered strategy appears in one of the four tests below.
+// Every registered strategy appears in one of the tests below.
 TEST(NumericProperties, EveryRegisteredStrategyIsCovered) {
   for (const auto& [name, plugin] : registry().strategies.all())
     EXPECT_TRUE(name == "hybrid" || name == "sgd" || name == "spsa" || name == "nlopt" || name == "oracle" ||
-                name == "hold")
+                name == "hold" || name == "predictive")
         << "strategy '" << name << "' has no degenerate-reading property test";
 }
 
@@ -898,6 +900,21 @@ TEST(NumericProperties, SgdActionsAreFiniteOnDegenerateReadings) {
                       {"spsa", "{gains: constant, a: 5e-324, c: 1e300}"},
                       {"spsa", "{gain: 1e308, offset: -1e308}"}},
                      kCases, 2);
+}
+
+// The predictive tracker's voltages aim at its prediction, so only their count and
+// finiteness are checked; its filter sees the same degenerate readings, with extreme
+// models.
+TEST(NumericProperties, PredictiveActionsAreFiniteOnDegenerateReadings) {
+  run_strategy_cases({{"predictive", "{}"},
+                      {"predictive", "{latency: 3}"},
+                      {"predictive", "{tau: 1e-6}"},
+                      {"predictive", "{gate: 1e-300}"},
+                      {"predictive", "{gate: 1e300, reacquire: 1}"},
+                      {"predictive", "{rate_prior: 1e300, rate_noise: 1e300}"},
+                      {"predictive", "{noise_deg: 1e-300, sop_noise: 1e300}"},
+                      {"predictive", "{noise_deg: 1e300, rate_noise: 0}"}},
+                     kCases, 5);
 }
 
 TEST(NumericProperties, OracleAndHoldActionsAreFiniteOnDegenerateStates) {

@@ -273,7 +273,9 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
         "reset_at"}},
       {"spsa", {"gains", "a", "c", "A", "alpha", "gamma", "gain", "offset", "start", "start_range", "reset_at"}},
       {"nlopt", {"algorithm", "budget", "restart_every", "restart_above", "step", "xtol", "box", "unwrap"}},
-      {"oracle", {}},
+      {"oracle", {"lookahead"}},  // test_predictive.cpp (OracleBounds)
+      // test_predictive.cpp (PredictiveOptions)
+      {"predictive", {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau"}},
       {"hold", {}},
       {"paper_arcs", {"speed", "every"}},
       {"random_walk", {"linewidth"}},                                   // test_drift_plants.cpp

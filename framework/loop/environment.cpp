@@ -65,7 +65,8 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   const bool moved = !has_target_ || t != target_;
   target_ = t;
   has_target_ = true;
-  const Stokes s_in = s_.drift->advance(k);
+  const Stokes s_in = has_next_ ? next_ : s_.drift->advance(k);
+  has_next_ = false;
   // Plants hold their states for many periods: a state equal to the one checked
   // the period before is not checked again (k == 1 checks both).
   const bool check = k == 1 || moved || s_in != s_in_;
@@ -96,6 +97,16 @@ Voltages SimEnvironment::held_undriven(const Voltages& v) const {
   Voltages held = v;
   for (int i = 2 * s_.driven_stages; i < held.count; ++i) held[i] = s_.initial_voltages[i];
   return held;
+}
+
+Stokes SimEnvironment::oracle_lookahead() {
+  oracle_used_ = true;
+  if (done()) return s_in_;
+  if (!has_next_) {
+    next_ = s_.drift->advance(period_ + 1);
+    has_next_ = true;
+  }
+  return next_;
 }
 
 OracleView SimEnvironment::oracle() {

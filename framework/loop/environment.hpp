@@ -60,6 +60,9 @@ class SimEnvironment final : public Port {
   int driven_stages() const override { return std::min(s_.driven_stages, s_.initial_voltages.stages()); }
   const Device& calibrated_device() const override { return s_.calibrated_device; }
   OracleView oracle() override;
+  // Advances the drift one period early (the same calls in the same order: the
+  // next measure() uses what it returned).
+  Stokes oracle_lookahead() override;
 
   bool oracle_used() const { return oracle_used_; }
   const Drift& drift() const { return *s_.drift; }
@@ -79,6 +82,8 @@ class SimEnvironment final : public Port {
   bool has_target_ = false;
   bool oracle_used_ = false;
   bool calibrating_ = false;
+  bool has_next_ = false;  // next_ is the drift's input SOP of period period_ + 1
+  Stokes next_;
   std::vector<StageParams> truth_at_fit_;  // the true stages when the last calibration ended
 
   void calibrate();

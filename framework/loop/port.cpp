@@ -1,5 +1,7 @@
 #include "framework/loop/port.hpp"
 
+#include "framework/loop/strategy.hpp"
+
 namespace poltrack {
 
 std::string_view phase_name(Phase p) {
@@ -17,5 +19,7 @@ std::string_view phase_name(Phase p) {
   }
   return "unknown";
 }
+
+Stokes Port::oracle_lookahead() { throw StrategyError("this port cannot give the next period's input SOP"); }
 
 }  // namespace poltrack

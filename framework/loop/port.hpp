@@ -58,6 +58,10 @@ class Port {
   virtual const Device& calibrated_device() const = 0;
   // True state; marks the trial as oracle-informed.
   virtual OracleView oracle() = 0;
+  // The true input SOP of the next period, the one the next measure() acts in (a drift
+  // does not depend on the control, so it is known ahead); marks the trial as
+  // oracle-informed. A port that cannot look ahead throws StrategyError.
+  virtual Stokes oracle_lookahead();
 };
 
 }  // namespace poltrack

@@ -1,0 +1,264 @@
+// The predictive tracker (strategies/predictive.cpp, strategies/sop_tracker.hpp) and the
+// two oracle bounds: steady tracking of a fast scrambler, the filter's covariance over
+// 10^6 periods, coasting through lost light and outliers, recovery from a target
+// change, and the order of the bounds.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "app/registrations.hpp"
+#include "framework/config/config.hpp"
+#include "framework/core/rotation.hpp"
+#include "framework/engine/runner.hpp"
+#include "strategies/sop_tracker.hpp"
+
+using namespace poltrack;
+
+namespace {
+
+const Registry& registry() {
+  static const Registry r = make_registry();
+  return r;
+}
+
+// One trial with an exact calibration and the given sections; strategies one per line.
+ExperimentConfig experiment(const std::string& drift, const std::string& targets, const std::string& polarimeter,
+                            const std::vector<std::string>& strategies, int periods = 2000, int trials = 1) {
+  std::string yaml = "experiment: pred\nseed: 9\ntrials: " + std::to_string(trials) +
+                     "\nperiods: " + std::to_string(periods) + "\nscenario:\n  drift: " + drift +
+                     "\n  targets: " + targets + "\n  polarimeter: " + polarimeter +
+                     "\n  calibration: {error_mean: 0, error_sd: 0}\nstrategies:\n";
+  for (const std::string& s : strategies) yaml += "  - " + s + "\n";
+  return parse_experiment(yaml, "pred.yaml", registry());
+}
+
+double max_chord_from(const TrialResult& r, std::size_t first) {
+  double worst = 0.0;
+  for (std::size_t i = first; i < r.trace.size(); ++i) worst = std::max(worst, r.trace[i].chord);
+  return worst;
+}
+
+double property(const TrialResult& r, const std::string& name) {
+  for (const auto& [n, v] : r.properties)
+    if (n == "strategy_" + name) return v;
+  ADD_FAILURE() << "no property " << name;
+  return NAN;
+}
+
+// A rotation of `rate` rad/s about the unit axis `a`, period T = 1 us.
+struct Spin {
+  Eigen::Vector3d axis;
+  double rate;
+  Eigen::Quaterniond step() const { return rotation_from_vector(axis * (rate * 1e-6)); }
+};
+
+}  // namespace
+
+// A steady 100 krad/s scrambler read without noise: the prediction sets the voltages
+// where the SOP will be, and the error settles far below the latency-limited oracle's.
+TEST(Predictive, SteadyScramblerIsTrackedBelow1e3) {
+  const ExperimentConfig cfg = experiment("{plant: scrambler, rate: 1.0e5, precession: 0}", "{plant: fixed}",
+                                          "{noise_deg: 0}", {"{strategy: predictive}", "{strategy: oracle}"});
+  const TrialResult p = run_trial(cfg, TrialKey{0, 0, 0}, true), o = run_trial(cfg, TrialKey{0, 1, 0}, true);
+  EXPECT_LT(max_chord_from(p, 200), 1e-3);
+  EXPECT_GT(o.metrics[Metric::chord_p50], 0.05) << "the latency-limited oracle lags by 0.1 rad a period";
+  EXPECT_EQ(p.metrics[Metric::jump_periods], 0.0) << "the nearest equivalent setting: no resets";
+  EXPECT_EQ(p.metrics[Metric::clipped_periods], 0.0);
+  EXPECT_LT(property(p, "prediction_error_rms"), 0.02);
+}
+
+// The filter alone, 10^6 periods of a rotation whose axis and rate wander (a random
+// walk of both), read with 0.25 deg of noise and an antipodal outlier now and then: the covariance stays finite,
+// symmetric and positive definite throughout.
+TEST(SopTrackerFilter, CovarianceStaysPositiveDefiniteOver1e6Periods) {
+  SopTrackerOptions o;
+  o.measurement_noise = 4e-3;
+  o.sop_noise = 1.0;
+  SopTracker f(o);
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> n01;
+  Spin spin{Eigen::Vector3d(0.3, -0.5, 0.8).normalized(), 3e5};
+  Stokes s(1.0, 0.0, 0.0);
+  f.acquire(s);
+  int refused = 0;
+  for (int k = 1; k <= 1000000; ++k) {
+    spin.axis = (spin.axis + 2e-4 * Eigen::Vector3d(n01(gen), n01(gen), n01(gen))).normalized();
+    spin.rate = std::clamp(spin.rate * (1.0 + 2e-4 * n01(gen)), 1e3, 2e6);
+    s = (spin.step() * s).normalized();
+    Stokes z = (s + 4e-3 * Eigen::Vector3d(n01(gen), n01(gen), n01(gen))).normalized();
+    if (k % 9973 == 0) z = -z;  // an outlier
+    f.predict();
+    refused += !f.update(z);
+    if (k % 1000 == 0 || k < 100) {
+      const SopTracker::Matrix5& p = f.covariance();
+      ASSERT_TRUE(p.allFinite()) << "period " << k;
+      ASSERT_LT((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-9 * p.cwiseAbs().maxCoeff()) << "period " << k;
+      Eigen::LLT<SopTracker::Matrix5> llt(p);
+      ASSERT_EQ(llt.info(), Eigen::Success) << "not positive definite at period " << k << "\n" << p;
+      ASSERT_LT(std::acos(std::clamp(f.sop().dot(s), -1.0, 1.0)), 0.05) << "lost the SOP at period " << k;
+    }
+  }
+  EXPECT_GE(refused, 100) << "every antipodal reading is refused";
+  EXPECT_LE(refused, 200) << "and few others";
+}
+
+// With a constant rotation and exact readings the filter learns the angular velocity
+// and predicts periods ahead.
+TEST(SopTrackerFilter, LearnsASteadyRotationAndPredictsAhead) {
+  SopTracker f;
+  const Spin spin{Eigen::Vector3d(0.0, 0.6, 0.8), 2e5};
+  Stokes s = Stokes(1.0, 0.0, 0.0);
+  f.acquire(s);
+  for (int k = 0; k < 300; ++k) {
+    s = spin.step() * s;
+    f.predict();
+    ASSERT_TRUE(f.update(s));
+  }
+  Stokes later = s;
+  for (int k = 0; k < 5; ++k) later = spin.step() * later;
+  EXPECT_LT((f.ahead(5) - later).norm(), 1e-6);
+  // Only the part of w across the SOP's path is needed; here the motion fixes all of it.
+  EXPECT_LT((f.rate() - spin.axis * spin.rate).norm(), 1e-3 * spin.rate);
+}
+
+// Light lost for 50 periods mid-trial: the strategy coasts on its prediction (finite
+// voltages throughout) and is back below 1e-3 right after.
+TEST(Predictive, CoastsThroughLostLight) {
+  const ExperimentConfig cfg =
+      experiment("{plant: scrambler, rate: 3.0e4, precession: 0}", "{plant: fixed}",
+                 "{noise_deg: 0, loss_start: 1000, loss_periods: 50}", {"{strategy: predictive}"});
+  const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
+  EXPECT_EQ(r.metrics[Metric::lost_readings], 50.0);
+  for (const TraceRow& row : r.trace) ASSERT_TRUE(row.applied.finite()) << "period " << row.period;
+  double in_window = 0.0;
+  for (std::size_t i = 1000; i < 1050; ++i) in_window = std::max(in_window, r.trace[i].chord);
+  EXPECT_LT(in_window, 1e-3) << "a steady rotation coasts exactly";
+  EXPECT_LT(max_chord_from(r, 1052), 1e-3);
+}
+
+// A reading far from the prediction is refused and the voltages follow the prediction;
+// readings far away in a row make the filter start over there.
+TEST(SopTrackerFilter, OutliersAreRefusedThenReacquired) {
+  SopTracker f;
+  Stokes s(0.0, 0.0, 1.0);
+  f.acquire(s);
+  const Spin spin{Eigen::Vector3d(1.0, 0.0, 0.0), 1e5};
+  for (int k = 0; k < 200; ++k) {
+    s = spin.step() * s;
+    f.predict();
+    ASSERT_TRUE(f.update(s));
+  }
+  const Stokes before = f.sop();
+  f.predict();
+  EXPECT_FALSE(f.update(-s)) << "an antipodal reading";
+  EXPECT_GT(f.nis(), 40.0);
+  EXPECT_LT((f.sop() - spin.step() * before).norm(), 1e-9) << "the state is the prediction";
+}
+
+TEST(Predictive, TargetChangeIsTakenInOnePeriod) {
+  const ExperimentConfig cfg = experiment("{plant: paper_arcs}", "{plant: switching}", "{noise_deg: 0}",
+                                          {"{strategy: predictive}", "{strategy: hybrid, stabilizer: none}"}, 1000);
+  const TrialResult p = run_trial(cfg, TrialKey{0, 0, 0}), h = run_trial(cfg, TrialKey{0, 1, 0});
+  ASSERT_GT(p.metrics[Metric::target_changes], 10.0);
+  EXPECT_EQ(p.metrics[Metric::recover1_max], 1.0) << "one period after the change, on target";
+  EXPECT_EQ(p.metrics[Metric::recover1_never], 0.0);
+  EXPECT_LE(p.metrics[Metric::chord_mean], h.metrics[Metric::chord_mean]);
+}
+
+// The clairvoyant oracle is the bound: at or below every strategy, the predictive
+// tracker and the latency-limited oracle included, on the same trials.
+TEST(OracleBounds, ClairvoyantIsBelowEveryStrategyAndLatencyLimitedBelowTheReactiveOnes) {
+  const ExperimentConfig cfg = experiment(
+      "{plant: scrambler, rate: 6.0e4}", "{plant: fixed}", "{noise_deg: 0.25}",
+      {"{strategy: oracle, lookahead: 1, label: clairvoyant}", "{strategy: oracle}", "{strategy: predictive}",
+       "{strategy: hybrid}", "{strategy: hybrid, stabilizer: none, label: rotation-only}", "{strategy: sgd}",
+       "{strategy: spsa}", "{strategy: nlopt}"},
+      1000, 3);
+  for (std::int64_t t = 0; t < cfg.trials; ++t) {
+    std::vector<double> mean;
+    for (int s = 0; s < 8; ++s) mean.push_back(run_trial(cfg, TrialKey{0, s, t}).metrics[Metric::chord_mean]);
+    for (int s = 1; s < 8; ++s) EXPECT_LE(mean[0], mean[static_cast<std::size_t>(s)]) << "strategy " << s;
+    for (int s = 3; s < 8; ++s) EXPECT_LE(mean[1], mean[static_cast<std::size_t>(s)]) << "strategy " << s;
+    EXPECT_LT(mean[2], mean[1]) << "the predictor beats the latency-limited oracle";
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Option effects (the coverage list of test_option_effects.cpp points here).
+
+namespace {
+double chord_mean(const ExperimentConfig& cfg, int strategy) {
+  double sum = 0.0;
+  for (std::int64_t t = 0; t < cfg.trials; ++t)
+    sum += run_trial(cfg, TrialKey{0, strategy, t}).metrics[Metric::chord_mean];
+  return sum / static_cast<double>(cfg.trials);
+}
+}  // namespace
+
+// latency: a polarimeter 3 periods late; compensated, the prediction spans 4 periods.
+TEST(PredictiveOptions, LatencyCompensatesThePolarimetersDelay) {
+  const ExperimentConfig cfg =
+      experiment("{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0, latency: 3}",
+                 {"{strategy: predictive, latency: 3}", "{strategy: predictive, label: uncompensated}"}, 1000);
+  const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}, true);
+  EXPECT_LT(max_chord_from(with, 300), 1e-3);
+  EXPECT_GT(chord_mean(cfg, 1), 20.0 * chord_mean(cfg, 0));
+}
+
+// tau: a device response of 0.5 us. In steady motion the filter's feedback absorbs the
+// lag either way; a target change is where it shows: compensated, the command
+// overdrives the lag and the new target is reached in the period after the change;
+// uncompensated the electrodes get only 1 - exp(-2) of the way.
+TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
+  const ExperimentConfig cfg = parse_experiment(
+      "experiment: pred\nseed: 9\ntrials: 1\nperiods: 2000\nscenario:\n"
+      "  drift: {plant: scrambler, rate: 5.0e4, precession: 0}\n  targets: {plant: switching, every: 100}\n"
+      "  polarimeter: {noise_deg: 0}\n  device: {tau: 0.5e-6}\n  calibration: {error_mean: 0, error_sd: 0}\n"
+      "strategies:\n  - {strategy: predictive, tau: 0.5e-6}\n  - {strategy: predictive, label: uncompensated}\n",
+      "pred.yaml", registry());
+  const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}), without = run_trial(cfg, TrialKey{0, 1, 0});
+  ASSERT_GT(with.metrics[Metric::target_changes], 10.0);
+  EXPECT_EQ(with.metrics[Metric::recover1_max], 1.0);
+  EXPECT_GT(without.metrics[Metric::recover1_mean], 1.5);
+  EXPECT_LT(with.metrics[Metric::chord_mean], without.metrics[Metric::chord_mean]);
+}
+
+// noise_deg, sop_noise, rate_noise, rate_prior: the filter's model. On an unpredictable
+// random walk read with 0.25 deg noise, a model with diffusion (sop_noise) beats one
+// without; a filter that believes its readings exact (tiny noise_deg) passes the noise
+// on; a filter with no rate noise and no prior spread never learns a rate.
+TEST(PredictiveOptions, FilterModelOptionsChangeWhatItDoes) {
+  const ExperimentConfig walk =
+      experiment("{plant: random_walk, linewidth: 2.0e3}", "{plant: fixed}", "{noise_deg: 0.25}",
+                 {"{strategy: predictive, sop_noise: 60}", "{strategy: predictive, sop_noise: 0, label: steady}",
+                  "{strategy: predictive, sop_noise: 60, noise_deg: 0.001, label: trusting}"},
+                 1000, 3);
+  const double diffusing = chord_mean(walk, 0), steady = chord_mean(walk, 1), trusting = chord_mean(walk, 2);
+  EXPECT_LT(diffusing, steady);
+  EXPECT_LT(diffusing, trusting);
+  const ExperimentConfig spin = experiment(
+      "{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0}",
+      {"{strategy: predictive}", "{strategy: predictive, rate_noise: 0, rate_prior: 1.0e-3, label: rateless}"}, 1000);
+  EXPECT_GT(chord_mean(spin, 1), 20.0 * chord_mean(spin, 0)) << "without a rate it is the latency-limited step";
+}
+
+// gate, reacquire: a target far from where the filter is... here, a drift that jumps:
+// the replay of a step in the SOP. A wide gate takes the jump as a reading; a tight one
+// refuses it until `reacquire` readings in a row start the filter over.
+TEST(PredictiveOptions, GateAndReacquireDecideWhatAJumpIs) {
+  const ExperimentConfig cfg = experiment(
+      "{plant: paper_arcs, speed: 6283.185307179586, every: 5}", "{plant: fixed}", "{noise_deg: 0}",
+      {"{strategy: predictive, gate: 1.0e9}", "{strategy: predictive, gate: 1.0e-6, reacquire: 1, label: tight}",
+       "{strategy: predictive, gate: 1.0e-6, reacquire: 50, label: slow}"},
+      1000);
+  const TrialResult wide = run_trial(cfg, TrialKey{0, 0, 0}), tight = run_trial(cfg, TrialKey{0, 1, 0}),
+                    slow = run_trial(cfg, TrialKey{0, 2, 0});
+  EXPECT_EQ(property(wide, "outliers"), 0.0);
+  EXPECT_GT(property(tight, "outliers"), 100.0);
+  EXPECT_EQ(property(tight, "reacquisitions"), property(tight, "outliers"));
+  EXPECT_LT(property(slow, "reacquisitions"), property(slow, "outliers") / 10.0);
+  EXPECT_GT(slow.metrics[Metric::chord_mean], wide.metrics[Metric::chord_mean]);
+}
