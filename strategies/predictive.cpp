@@ -32,7 +32,7 @@ namespace {
 struct PredictiveOptions {
   double noise_deg = 0.25;     // deg: angular noise of the estimated input SOP, per axis
   double sop_noise = 0.0;      // rad/sqrt(s): diffusion of the SOP (unpredictable motion)
-  double rate_noise = 1e5;     // rad/s/sqrt(s): random walk of the angular velocity
+  double rate_noise = 1e6;     // rad/s/sqrt(s): random walk of the angular velocity
   double rate_prior = 1e6;     // rad/s: spread of the angular velocity at acquisition
   double gate = 40.0;          // chi-square (2 dof) beyond which a reading is an outlier
   std::int64_t reacquire = 3;  // outliers in a row that start the filter over

@@ -18,6 +18,7 @@ void SopTracker::acquire(const Stokes& z) {
   e1_ = a.cross(s_).normalized();
   e2_ = s_.cross(e1_);
   w_.setZero();
+  since_orthonormal_ = 0;
   const double m2 = o_.measurement_noise * o_.measurement_noise, r2 = o_.rate_prior * o_.rate_prior;
   p_.setZero();
   p_.diagonal() << m2, m2, r2, r2, r2;
@@ -31,9 +32,9 @@ void SopTracker::reorthonormalize() {
   e2_ = s_.cross(e1_);
 }
 
-void SopTracker::predict() {
-  const double t = o_.period_s;
-  const Eigen::Vector3d phi = w_ * t;
+const SopTracker::Step& SopTracker::step() const {
+  if (step_.w == w_) return step_;  // ahead(1) computed the next predict()'s step
+  const Eigen::Vector3d phi = w_ * o_.period_s;
   const double theta = phi.norm();
   // Exp(phi) as a quaternion, and the left Jacobian's coefficients a = (1 - cos)/theta^2,
   // b = (theta - sin)/theta^3, from the half angle's sine and cosine (series near 0).
@@ -41,15 +42,25 @@ void SopTracker::predict() {
   const double t2 = theta * theta;
   const bool small = theta < 1e-4;
   const double k = small ? 0.5 - t2 / 48.0 : sh / theta;
-  const double a = small ? 0.5 - t2 / 24.0 : 2.0 * sh * sh / t2;
-  const double b = small ? 1.0 / 6.0 - t2 / 120.0 : (theta - 2.0 * sh * ch) / (t2 * theta);
-  const Eigen::Quaterniond q(ch, k * phi.x(), k * phi.y(), k * phi.z());
-  s_ = q * s_;
-  e1_ = q * e1_;
-  e2_ = q * e2_;
-  // A rotation keeps the frame orthonormal up to rounding; update() restores it, and
-  // a filter coasting without updates does so every 256 periods.
-  if ((++coasted_ & 255) == 0) reorthonormalize();
+  step_.a = small ? 0.5 - t2 / 24.0 : 2.0 * sh * sh / t2;
+  step_.b = small ? 1.0 / 6.0 - t2 / 120.0 : (theta - 2.0 * sh * ch) / (t2 * theta);
+  step_.q = Eigen::Quaterniond(ch, k * phi.x(), k * phi.y(), k * phi.z());
+  step_.phi = phi;
+  step_.w = w_;
+  return step_;
+}
+
+void SopTracker::predict() {
+  const double t = o_.period_s;
+  const Step& st = step();
+  const Eigen::Vector3d& phi = st.phi;
+  const double a = st.a, b = st.b;
+  s_ = st.q * s_;
+  e1_ = st.q * e1_;
+  e2_ = st.q * e2_;
+  // A rotation keeps the frame orthonormal up to rounding; it is restored every 64
+  // predictions (update() moves the frame with the SOP exactly).
+  if ((++since_orthonormal_ & 63) == 0) reorthonormalize();
 
   // Rows of B: x' J_l = x + a (x x phi) + b ((x x phi) x phi), for x = e2' and -e1'.
   auto row = [&](const Eigen::Vector3d& x) {
@@ -101,22 +112,32 @@ bool SopTracker::update(const Stokes& z) {
   p_ -= gain * p_.topRows<2>();
   p_ = 0.5 * (p_ + p_.transpose()).eval();
 
-  // Exp(s x u) s = cos|u| s + sin|u| u/|u|, by series below 0.01 rad (error < 1e-15).
+  // The rotation Exp(s x u) carries s to cos|u| s + sin|u| u/|u| and a tangent vector
+  // e to e - (e.u) ((1 - cos|u|)/|u|^2 u + sin|u|/|u| s): the frame moves with the SOP.
+  // Series below 0.01 rad (error < 1e-15).
   const Eigen::Vector3d u = dx(0) * e1_ + dx(1) * e2_;
   const double n2 = u.squaredNorm();
+  double cs, sc, vc;  // cos|u|, sin|u|/|u|, (1 - cos|u|)/|u|^2
   if (n2 < 1e-4) {
-    s_ = (1.0 - n2 * (0.5 - n2 / 24.0)) * s_ + (1.0 - n2 * (1.0 / 6.0 - n2 / 120.0)) * u;
+    cs = 1.0 - n2 * (0.5 - n2 / 24.0);
+    sc = 1.0 - n2 * (1.0 / 6.0 - n2 / 120.0);
+    vc = 0.5 - n2 / 24.0;
   } else {
     const double n = std::sqrt(n2);
-    s_ = std::cos(n) * s_ + (std::sin(n) / n) * u;
+    cs = std::cos(n);
+    sc = std::sin(n) / n;
+    vc = (1.0 - cs) / n2;
   }
+  const Eigen::Vector3d along = vc * u + sc * s_;
+  e1_ -= dx(0) * along;  // e1 . u = dx(0), e2 . u = dx(1)
+  e2_ -= dx(1) * along;
+  s_ = cs * s_ + sc * u;
   w_ += dx.tail<3>();
-  reorthonormalize();
-  coasted_ = 0;
   return true;
 }
 
 Stokes SopTracker::ahead(int periods) const {
+  if (periods == 1) return step().q * s_;
   return rotation_from_vector(w_ * (static_cast<double>(periods) * o_.period_s)) * s_;
 }
 

@@ -21,6 +21,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
 
 #include "framework/core/stokes.hpp"
 
@@ -30,7 +32,7 @@ struct SopTrackerOptions {
   double period_s = 1e-6;           // T, s
   double measurement_noise = 4e-3;  // rad, per tangent axis
   double sop_noise = 0.0;           // rad/sqrt(s), diffusion of the SOP
-  double rate_noise = 1e5;          // rad/s/sqrt(s), random walk of the angular velocity
+  double rate_noise = 1e6;          // rad/s/sqrt(s), random walk of the angular velocity
   double rate_prior = 1e6;          // rad/s, sd of the angular velocity at acquisition
   double gate = 40.0;               // chi-square(2) of an outlier (40: p = 2e-9)
 };
@@ -67,7 +69,18 @@ class SopTracker {
   Eigen::Vector3d w_ = Eigen::Vector3d::Zero();
   Matrix5 p_ = Matrix5::Identity();
   double nis_ = 0.0, innovation_angle_ = 0.0;
-  unsigned coasted_ = 0;  // predictions since the frame was last made orthonormal
+  unsigned since_orthonormal_ = 0;  // predictions since the frame was last made orthonormal
+
+  // One period's rotation Exp(w T) and the left Jacobian's coefficients, for the w it
+  // was computed with (ahead(1) and the next predict() share it).
+  struct Step {
+    Eigen::Vector3d w = Eigen::Vector3d::Constant(NAN);
+    Eigen::Vector3d phi = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    double a = 0.5, b = 1.0 / 6.0;
+  };
+  mutable Step step_;
+  const Step& step() const;
 
   void reorthonormalize();
 };
