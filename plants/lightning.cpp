@@ -101,6 +101,7 @@ class Lightning final : public Drift {
 
   Stokes advance(std::int64_t period) override {
     const double t = static_cast<double>(period) * period_s_;
+    began_ = next_arrival_ <= t;
     while (next_arrival_ <= t) arrive(period);
     RandomStream rng = rng_;  // in a local for the step: its words stay in registers
     q_ = czegledi_step(rng, sigma_, q_).next;
@@ -133,6 +134,8 @@ class Lightning final : public Drift {
       r.returned = period;
     }
   }
+
+  bool transient_began() const override { return began_; }
 
   void report(TrialProperties& out) const override {
     Totals all = totals_;
@@ -191,6 +194,7 @@ class Lightning final : public Drift {
   std::vector<Event> active_;
   double next_arrival_ = 0.0;
   std::int64_t events_ = 0, current_first_ = 0, last_ = 0;
+  bool began_ = false;  // an event arrived at the last advance
   EventResponse response_;
   Totals totals_;
   SopSpeed speed_;

@@ -252,7 +252,7 @@ void draw_curves(plstream& pls, const std::vector<Style>& styles, double lx1, do
 std::vector<std::string> title_parts(std::int64_t point, const std::string& variant,
                                      const std::vector<const Curve*>& cs, const Curve* ref,
                                      const std::vector<std::string>& axes,
-                                     const std::map<std::string, std::string>& axis_units) {
+                                     const std::map<std::string, std::string>& axis_units, const char* plural) {
   std::int64_t ev_min = -1, ev_max = -1;
   for (const Curve* c : cs) {
     ev_min = ev_min < 0 ? c->events : std::min(ev_min, c->events);
@@ -267,10 +267,24 @@ std::vector<std::string> title_parts(std::int64_t point, const std::string& vari
   }
   std::vector<std::string> parts{fmt::format("point {} ({})", point, variant)};
   for (std::size_t i = 0; i < where.size(); ++i) parts[0] += (i == 0 ? ": " : ", ") + where[i];
-  parts.push_back(ev_min == ev_max ? fmt::format("{} target changes", ev_min)
-                                   : fmt::format("{}–{} target changes", ev_min, ev_max));
+  parts.push_back(ev_min == ev_max ? fmt::format("{} {}", ev_min, plural)
+                                   : fmt::format("{}–{} {}", ev_min, ev_max, plural));
   if (!ref) parts.push_back("no oracle strategy in this run");
   return parts;
+}
+
+// What a figure's recoveries are timed from: its file, names and axis words.
+struct EventWords {
+  const char* csv;
+  const char* tag;     // in the figure's file name
+  const char* plural;  // "target changes"
+  const char* x_label;
+};
+const EventWords& words_of(const EcdfOptions& opt) {
+  static const EventWords change{"recovery.csv", "recover", "target changes", "periods after the target change"};
+  static const EventWords transient{"transient_recovery.csv", "transient", "transients",
+                                    "periods from the transient's first disturbed period"};
+  return opt.transients ? transient : change;
 }
 
 // One figure: the curves `cs` of a point and threshold.
@@ -289,7 +303,8 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
   const double lx1 = std::log10(static_cast<double>(nmax));
   const double wx0 = 0.0, wx1 = (1.0 + kEcdfXMargin) * lx1;
 
-  const fs::path png = out_dir / (fmt::format("ecdf-{}-{}-recover{}", point, variant, threshold_tag(th)) + ".png");
+  const EventWords& w = words_of(opt);
+  const fs::path png = out_dir / (fmt::format("ecdf-{}-{}-{}{}", point, variant, w.tag, threshold_tag(th)) + ".png");
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
   for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
@@ -316,10 +331,10 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
   draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
 
   pls.col0(kBlack);
-  pls.mtex("b", 3.4, 0.5, 0.5, "periods after the target change");
-  pls.mtex("l", 4.6, 0.5, 0.5, "fraction of target changes recovered");
-  draw_titles(out, scale, fmt::format("Recovery after target changes: chord < {}", th),
-              title_parts(point, variant, cs, ref, set.axes, axis_units));
+  pls.mtex("b", 3.4, 0.5, 0.5, w.x_label);
+  pls.mtex("l", 4.6, 0.5, 0.5, fmt::format("fraction of {} recovered", w.plural).c_str());
+  draw_titles(out, scale, fmt::format("Recovery after {}: chord < {}", w.plural, th),
+              title_parts(point, variant, cs, ref, set.axes, axis_units, w.plural));
   out.commit();
   return png;
 }
@@ -351,7 +366,7 @@ std::vector<double> thresholds_to_draw(const EcdfOptions& opt, const CurveSet& s
 std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::json& manifest, const EcdfOptions& opt,
                                    const fs::path& out_dir) {
   check_options(opt);
-  const CsvTable t = CsvTable::read(results_dir / "recovery.csv", "recovery table");
+  const CsvTable t = CsvTable::read(results_dir / words_of(opt).csv, "recovery table");
   const CurveSet set = read_curves(t);
   if (set.curves.empty()) return {};
   const std::vector<double> thresholds = thresholds_to_draw(opt, set, t);

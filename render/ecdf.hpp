@@ -37,6 +37,10 @@ inline constexpr double kEcdfXMargin = 0.05;
 struct EcdfOptions {
   std::vector<double> thresholds;  // recovery thresholds of chord, as in recovery.csv; empty: its first
   int width = 900, height = 650;   // pixels
+  // Recovery after the drift's transients: transient_recovery.csv (the same columns,
+  // events are transients, times from each one's first disturbed period), figures
+  // ecdf-<point>-<variant>-transient<t>.png.
+  bool transients = false;
 };
 
 // Writes the figures into out_dir (created if needed) and returns their paths (none when

@@ -184,6 +184,13 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
       if (files.empty()) report.notes.push_back("no target changes: no recovery ECDF");
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
+    // Transients are a drift's own events: only runs that had some get their figures.
+    if (lists(manifest, "transient_recovery.csv")) {
+      EcdfOptions transient = opt.ecdf_options;
+      transient.transients = true;
+      const auto files = from_exports([&] { return render_ecdfs(dir, manifest, transient, out); });
+      report.files.insert(report.files.end(), files.begin(), files.end());
+    }
   }
   if (opt.speeds) draw_speeds(dir, manifest, traces, opt, out, report);
 }

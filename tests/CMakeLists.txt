@@ -11,6 +11,7 @@ set(POLTRACK_TEST_SOURCES
   test_rotation.cpp
   test_random.cpp
   test_recorder.cpp
+  test_ert.cpp
   test_stats.cpp
   test_closed_loop.cpp
   test_config_errors.cpp

@@ -3,8 +3,8 @@
 
 Usage: python3 tests/check_outputs.py RESULTS_DIR [RESULTS_DIR...]
 
-Each RESULTS_DIR must hold trials.csv, summary.csv, comparison.csv and
-recovery.csv (a folder missing one is refused). From the per-trial rows of
+Each RESULTS_DIR must hold trials.csv, summary.csv, comparison.csv,
+recovery.csv, transient_recovery.csv and ert.csv (a folder missing one is refused). From the per-trial rows of
 trials.csv alone this script recomputes, with NumPy/SciPy and no code shared
 with the C++ (framework/report, framework/stats), what docs/design.md §7 and §11
 ("Moments and intervals", "Paired comparisons", "Recovery ECDF") promise:
@@ -40,6 +40,15 @@ with the C++ (framework/report, framework/stats), what docs/design.md §7 and §
                   mean; and the total recovery time sum(recover_<tag>_mean x
                   recovered per trial) equals the histogram's total (exact when
                   every time is below 64 periods, otherwise within bin bounds).
+  transient_recovery.csv  the same, with transients and transient_<tag>_*
+                  (no _max metric: the last row's bin is not checked).
+  ert.csv         per (point, strategy, event, threshold): events, recovered
+                  and periods_spent as sums of the trials' counts and
+                  *_spent metrics, ert = periods_spent / recovered (inf with no
+                  recovery, nan with no event), an interval holding it, and its
+                  ends within a quarter of its width of NumPy's own percentile
+                  bootstrap (2000 resamples of the trials; two bootstraps agree
+                  only to Monte Carlo error).
 
 Why: the byte-identity test only proves the outputs did not change; this proves
 they are right, by a second implementation of the definitions.
@@ -66,7 +75,10 @@ try:
 except ImportError as e:  # pragma: no cover
     sys.exit(f"check_outputs.py needs NumPy and SciPy (Debian: python3-numpy python3-scipy): {e}")
 
-FILES = ("trials.csv", "summary.csv", "comparison.csv", "recovery.csv")
+FILES = ("trials.csv", "summary.csv", "comparison.csv", "recovery.csv", "transient_recovery.csv", "ert.csv")
+# What each recovery ECDF counts: (trials.csv column of events, metric prefix, has a _max metric).
+EVENTS = {"recovery.csv": ("target_changes", "recover_", True), "transient_recovery.csv": ("transients", "transient_", False)}
+ERT_EVENTS = {"target_change": ("target_changes", "recover_"), "transient": ("transients", "transient_")}
 MOMENT_SUFFIXES = ("_mean", "_sd", "_ci95_lo", "_ci95_hi", "_n")
 KM_SUFFIXES = ("_km_median", "_km_ci95_lo", "_km_ci95_hi", "_events", "_censored")
 RTOL = 1e-9
@@ -451,6 +463,7 @@ def check_pairs(ck, table, row, strategy_rows, baseline_rows, metric):
 
 
 def check_recovery(ck, trials, recovery, groups):
+    events_column, prefix, has_max = EVENTS[recovery.name]
     keys = key_columns(trials)
     curves = {}
     for row in recovery.rows:
@@ -463,20 +476,20 @@ def check_recovery(ck, trials, recovery, groups):
             if curve is None:
                 ck.fail(recovery, None, "row", f"point {point} {label} threshold {threshold}", "missing")
                 continue
-            tag = "recover_" + threshold.replace(".", "p")
+            tag = prefix + threshold.replace(".", "p")
             if tag + "_never" not in trials.header:
                 ck.fail(recovery, curve[0], "threshold", f"columns {tag}_* in trials.csv", threshold)
                 continue
             for column in keys + ["strategy_name"]:
                 ck.text(recovery, curve[0], column, rows[0][column])
             ck.integer(recovery, curve[0], "oracle", int(any(r["oracle"] == "1" for r in rows)))
-            check_curve(ck, recovery, curve, rows, tag)
+            check_curve(ck, recovery, curve, rows, tag, events_column, has_max)
     for point, label, threshold in curves:
         ck.fail(recovery, curves[(point, label, threshold)][0], "strategy", "a strategy with trials", label)
 
 
-def check_curve(ck, table, curve, rows, tag):
-    events = sum(int(number(r["target_changes"])) for r in rows)
+def check_curve(ck, table, curve, rows, tag, events_column, has_max):
+    events = sum(int(number(r[events_column])) for r in rows)
     never = sum(int(number(r[tag + "_never"])) for r in rows)
     for row in curve:
         ck.integer(table, row, "events", events)
@@ -501,11 +514,12 @@ def check_curve(ck, table, curve, rows, tag):
                 ck.fail(table, row, "periods", f"> {periods[i - 1]}", row["periods"])
             if counts[i] <= counts[i - 1]:
                 ck.fail(table, row, "recovered", f"> {counts[i - 1]}", row["recovered"])
-    recovered = [(int(number(r["target_changes"])) - int(number(r[tag + "_never"])), r) for r in rows]
+    recovered = [(int(number(r[events_column])) - int(number(r[tag + "_never"])), r) for r in rows]
     recovered = [(k, r) for k, r in recovered if k > 0]
     if not recovered:
         return
-    check_extremes(ck, table, curve, periods, counts, recovered, tag)
+    if has_max:
+        check_extremes(ck, table, curve, periods, counts, recovered, tag)
     check_total_time(ck, table, curve, periods, counts, recovered, tag)
 
 
@@ -542,6 +556,55 @@ def check_total_time(ck, table, curve, periods, counts, recovered, tag):
         ck.fail(table, curve[-1], f"recovered(total periods to recover, trials.csv {tag}_mean x count)", total, f"{expected} from the curve")
 
 
+def check_ert(ck, trials, ert, groups):
+    """Sums, the ratio, and the bootstrap interval against NumPy's own resampling."""
+    seen = set()
+    rng = np.random.default_rng(20161216)
+    for row in ert.rows:
+        key = (row["point"], row["strategy"])
+        rows = groups.get(key)
+        ck.count(ert)
+        if rows is None:
+            ck.fail(ert, row, "strategy", "a strategy with trials", row["strategy"])
+            continue
+        if row["event"] not in ERT_EVENTS:
+            ck.fail(ert, row, "event", "target_change or transient", row["event"])
+            continue
+        seen.add(key + (row["event"], row["threshold"]))
+        events_column, prefix = ERT_EVENTS[row["event"]]
+        tag = prefix + row["threshold"].replace(".", "p")
+        ev = np.array([number(r[events_column]) for r in rows])
+        rec = ev - np.array([number(r[tag + "_never"]) for r in rows])
+        spent = np.array([number(r[tag + "_spent"]) for r in rows])
+        ck.integer(ert, row, "events", int(ev.sum()))
+        ck.integer(ert, row, "recovered", int(rec.sum()))
+        ck.integer(ert, row, "periods_spent", int(spent.sum()))
+        ratio = math.nan if ev.sum() == 0 else (spent.sum() / rec.sum() if rec.sum() > 0 else math.inf)
+        ck.real(ert, row, "ert", ratio, ratio if math.isfinite(ratio) else 0.0)
+        lo, hi = number(row["ert_ci95_lo"]), number(row["ert_ci95_hi"])
+        ck.count(ert)
+        if math.isfinite(ratio) and not (lo <= ratio <= hi):
+            ck.fail(ert, row, "ert_ci95_lo..hi", f"an interval holding {ratio}", f"{lo}..{hi}")
+        if math.isfinite(ratio) and math.isfinite(hi) and len(rows) > 1:
+            idx = rng.integers(0, len(rows), size=(2000, len(rows)))
+            r_sum = rec[idx].sum(axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                b = np.where(r_sum > 0, spent[idx].sum(axis=1) / r_sum, np.inf)
+            want_lo, want_hi = np.quantile(b, [0.025, 0.975], method="inverted_cdf")
+            # Two independent bootstraps: their percentiles agree to Monte Carlo error.
+            slack = 0.25 * (hi - lo) + 1e-9 * ratio
+            ck.count(ert, 2)
+            if not abs(lo - want_lo) <= slack:
+                ck.fail(ert, row, "ert_ci95_lo", f"{want_lo} +- {slack} (NumPy bootstrap)", lo)
+            if not (math.isfinite(want_hi) and abs(hi - want_hi) <= slack):
+                ck.fail(ert, row, "ert_ci95_hi", f"{want_hi} +- {slack} (NumPy bootstrap)", hi)
+    for point, label in groups:
+        for event in ERT_EVENTS:
+            ck.count(ert)
+            if not any(k[:3] == (point, label, event) for k in seen):
+                ck.fail(ert, None, "row", f"point {point} {label} {event}", "missing")
+
+
 # ---------------------------------------------------------------- main
 
 
@@ -550,12 +613,14 @@ def check_folder(folder):
     missing = [f for f in FILES if not os.path.isfile(os.path.join(folder, f))]
     if missing:
         return {}, [f"{folder}: missing {', '.join(missing)}"]
-    trials, summary, comparison, recovery = (Table(os.path.join(folder, f)) for f in FILES)
+    trials, summary, comparison, recovery, transients, ert = (Table(os.path.join(folder, f)) for f in FILES)
     ck = Checker()
     groups = group_trials(trials)
     check_summary(ck, trials, summary, groups, censored_properties(folder, summary))
     check_comparison(ck, trials, summary, comparison, groups)
     check_recovery(ck, trials, recovery, groups)
+    check_recovery(ck, trials, transients, groups)
+    check_ert(ck, trials, ert, groups)
     return ck.checked, [os.path.join(folder, m) for m in ck.mismatches]
 
 

@@ -3,6 +3,8 @@
 // probe count, refits, the calibration's periods apart from tracking, configuration.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <filesystem>
 
@@ -103,7 +105,8 @@ TEST(Calibration, NoneIsTheScenariosErrorModel) {
                                       "  - {strategy: hybrid}\n  - {strategy: hybrid, label: n, calibration: {method: "
                                       "none}}\n");
   const TrialResult a = run_trial(cfg, TrialKey{0, 0, 0}, false), b = run_trial(cfg, TrialKey{0, 1, 0}, false);
-  EXPECT_EQ(a.metrics.values, b.metrics.values);
+  for (std::size_t m = 0; m < kMetricCount; ++m)  // bit for bit: NaN (no transient) equals NaN
+    EXPECT_EQ(std::memcmp(&a.metrics.values[m], &b.metrics.values[m], sizeof(double)), 0) << "metric " << m;
   EXPECT_DOUBLE_EQ(a.estimated[0].v0, property(a, "device_v0_s1") + 0.25);
   EXPECT_EQ(a.metrics[Metric::calibration_periods], 0.0);
 }

@@ -178,7 +178,8 @@ TEST(CliRun, OracleIsMarkedEvenWithACustomLabel) {
 TEST(CliRun, WritesExactlyTheExpectedFiles) {
   const CliRun& r = default_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
-  std::set<std::string> expected{"summary.csv", "comparison.csv", "trials.csv", "recovery.csv", "manifest.json"};
+  std::set<std::string> expected{"summary.csv", "comparison.csv",         "trials.csv",   "recovery.csv",
+                                 "ert.csv",     "transient_recovery.csv", "manifest.json"};
   for (const auto& label : {kOracleLabel, kMeasuredLabel})
     for (int k : {0, 1}) expected.insert(trace_rel(label, k));  // traces: [0, 1]; trial 2 untraced
   std::set<std::string> got = files_below(r.out);

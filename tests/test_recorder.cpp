@@ -12,6 +12,7 @@ struct Period {
   bool moved;
   Phase phase;
   double va;
+  bool transient = false;
 };
 
 TrialMetrics record(const std::vector<Period>& ps, Recorder& rec) {
@@ -21,8 +22,8 @@ TrialMetrics record(const std::vector<Period>& ps, Recorder& rec) {
     Voltages v = Voltages::zeros(1);
     v[0] = ps[i].va;
     v[1] = -ps[i].va / 2;
-    rec.record(static_cast<std::int64_t>(i + 1),
-               PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved, false, false, false});
+    rec.record(static_cast<std::int64_t>(i + 1), PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved,
+                                                              ps[i].transient, false, false, false});
   }
   return rec.finish();
 }
@@ -49,6 +50,11 @@ TEST(Recorder, RecoveryTrackingAndCounts) {
   EXPECT_EQ(m[Metric::recover1_never], 0);
   EXPECT_EQ(m[Metric::recover2_mean], 2);  // only the first change got there
   EXPECT_EQ(m[Metric::recover2_never], 1);
+  EXPECT_EQ(m[Metric::recover1_spent], 5);  // 1 + 4
+  EXPECT_EQ(m[Metric::recover2_spent], 7);  // 2, and periods 6..10 of the change that never got there
+  EXPECT_EQ(m[Metric::transients], 0);
+  EXPECT_EQ(m[Metric::transient1_spent], 0);
+  EXPECT_TRUE(std::isnan(m[Metric::transient1_mean]));
   EXPECT_DOUBLE_EQ(m[Metric::frac_chord_gt_0p1], 0.5);
   EXPECT_EQ(m[Metric::hold_periods], 1);
   EXPECT_EQ(m[Metric::rotation_periods], 5);
@@ -123,6 +129,41 @@ TEST(Recorder, NoDataGivesNaNNotGarbage) {
   EXPECT_TRUE(std::isnan(m[Metric::track_chord_p99]));
   EXPECT_TRUE(std::isnan(m[Metric::recover1_mean]));
   EXPECT_EQ(m[Metric::recover1_never], 2);
+  EXPECT_EQ(m[Metric::recover1_spent], 2);  // each ran out after its own period
+}
+
+TEST(Recorder, TransientsAreTimedFromTheFirstDisturbedPeriodToTheReturnAfterThePeak) {
+  Recorder rec;
+  const auto p = [](double chord, bool transient = false) { return Period{chord, false, Phase::sgd, 0, transient}; };
+  // Transient at 2: above 0.1 from 3, peak at 4, back below 0.1 at 5 (the spike at 6 is under the
+  // peak) and below 0.01 at 7. Transient at 8: disturbed from 9, still up when the trial ends at 10.
+  const TrialMetrics m = record(
+      {p(0.005), p(0.005, true), p(0.2), p(0.5), p(0.05), p(0.2), p(0.005), p(0.005, true), p(0.3), p(0.4)}, rec);
+  EXPECT_EQ(m[Metric::transients], 2);
+  EXPECT_EQ(m[Metric::transient1_mean], 2);
+  EXPECT_EQ(m[Metric::transient1_never], 1);
+  EXPECT_EQ(m[Metric::transient1_spent], 4);  // 2, and periods 9..10
+  EXPECT_EQ(m[Metric::transient2_mean], 4);
+  EXPECT_EQ(m[Metric::transient2_never], 1);
+  EXPECT_EQ(m[Metric::transient2_spent], 6);
+  EXPECT_EQ(m[Metric::target_changes], 0);
+  EXPECT_EQ(rec.transient_recovery(0).counts()[2], 1);
+  EXPECT_EQ(rec.transient_recovery(0).never(), 1);
+  EXPECT_EQ(rec.transient_recovery(1).counts()[4], 1);
+}
+
+TEST(Recorder, AnUndisturbedTransientRecoversInZeroPeriods) {
+  Recorder rec;
+  const auto p = [](double chord, bool transient = false) { return Period{chord, false, Phase::sgd, 0, transient}; };
+  // The second transient's new peak (0.3 at 5) after a return at 4 restarts the wait for the return.
+  const TrialMetrics m = record({p(0.005, true), p(0.008), p(0.2, true), p(0.05), p(0.3), p(0.06)}, rec);
+  EXPECT_EQ(m[Metric::transients], 2);
+  EXPECT_EQ(m[Metric::transient1_mean], 1.5);  // 0 and 6 - 3
+  EXPECT_EQ(m[Metric::transient1_never], 0);
+  EXPECT_EQ(m[Metric::transient1_spent], 3);
+  EXPECT_EQ(m[Metric::transient2_mean], 0);  // the first; the second never got below 0.01
+  EXPECT_EQ(m[Metric::transient2_never], 1);
+  EXPECT_EQ(m[Metric::transient2_spent], 4);  // periods 3..6
 }
 
 TEST(Recorder, RestartsCleanly) {

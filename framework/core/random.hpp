@@ -22,7 +22,8 @@ enum class Purpose : std::uint32_t {
   device = 4,
   strategy = 5,
   calibration = 6,
-  probes = 7,  // a calibration's probe design (random voltages, restarts)
+  probes = 7,     // a calibration's probe design (random voltages, restarts)
+  bootstrap = 8,  // the resampled trials of an expected running time's interval (stats/ert.hpp)
 };
 
 struct StreamKey {

@@ -123,7 +123,8 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   result.oracle_used = env.oracle_used();
   result.chord_hist = env.recorder().chord_histogram();
   result.track_hist = env.recorder().track_histogram();
-  result.recover = {env.recorder().recovery(0), env.recorder().recovery(1)};
+  const Recorder& rec = env.recorder();
+  result.recover = {rec.recovery(0), rec.recovery(1), rec.transient_recovery(0), rec.transient_recovery(1)};
   result.trace = env.recorder().trace();
   // Named for a message only when one is needed (no string work per trial otherwise).
   auto who = [&](const char* role, const std::string& name) {

@@ -20,11 +20,12 @@ namespace poltrack {
 struct TrialResult {
   TrialKey key;
   TrialMetrics metrics;
-  bool oracle_used = false;                  // the strategy read true state
-  std::vector<StageParams> estimated;        // the strategy's calibrated parameters
-  ErrorHistogram chord_hist, track_hist;     // chord over all / tracking periods
-  std::array<RecoveryHistogram, 2> recover;  // recovery times to the two thresholds after target changes
-  std::vector<TraceRow> trace;               // when the trial is traced
+  bool oracle_used = false;               // the strategy read true state
+  std::vector<StageParams> estimated;     // the strategy's calibrated parameters
+  ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
+  // Recovery times to the two thresholds after target changes, then after transients.
+  std::array<RecoveryHistogram, 4> recover;
+  std::vector<TraceRow> trace;  // when the trial is traced
   // The plugins' per-trial properties, by output column (`<role>_<name>`); declared
   // ones left unset are NaN.
   std::vector<std::pair<std::string, double>> properties;

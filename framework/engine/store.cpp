@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSchemaVersion = 4;  // 2: recovery-time histograms; 3: trial properties; 4: checksums
+constexpr int kSchemaVersion = 5;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
+                                   // 5: transient recovery and periods spent
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
@@ -85,8 +86,9 @@ RepairReport repair_results(const fs::path& dir) {
 ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace)
     : file_(file_in(dir)),
       metrics_(cfg.recovery),
-      recover_kind_{"recover_" + threshold_tag(cfg.recovery.chord[0]),
-                    "recover_" + threshold_tag(cfg.recovery.chord[1])} {
+      recover_kind_{
+          "recover_" + threshold_tag(cfg.recovery.chord[0]), "recover_" + threshold_tag(cfg.recovery.chord[1]),
+          "transient_" + threshold_tag(cfg.recovery.chord[0]), "transient_" + threshold_tag(cfg.recovery.chord[1])} {
   if (replace) remove_store_files(file_);
   fs::create_directories(dir);
   if (sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
@@ -162,10 +164,8 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
         load(c.chord);
       else if (kind == "track_chord")
         load(c.track);
-      else if (kind == recover_kind_[0])
-        load(c.recover[0]);
-      else if (kind == recover_kind_[1])
-        load(c.recover[1]);
+      else if (const auto k = std::find(recover_kind_.begin(), recover_kind_.end(), kind); k != recover_kind_.end())
+        load(c.recover[static_cast<std::size_t>(k - recover_kind_.begin())]);
       else
         throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
     }
@@ -258,11 +258,10 @@ std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult
   std::vector<std::pair<std::string, RowValue>> props;
   for (const auto& [name, value] : r.properties) props.emplace_back(name, real(value));
   std::sort(props.begin(), props.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  const std::uint64_t hist =
-      histogram_check("chord", r.chord_hist.counts().data(), r.chord_hist.counts().size()) +
-      histogram_check("track_chord", r.track_hist.counts().data(), r.track_hist.counts().size()) +
-      histogram_check(recover_kind_[0], r.recover[0].counts().data(), r.recover[0].counts().size()) +
-      histogram_check(recover_kind_[1], r.recover[1].counts().data(), r.recover[1].counts().size());
+  std::uint64_t hist = histogram_check("chord", r.chord_hist.counts().data(), r.chord_hist.counts().size()) +
+                       histogram_check("track_chord", r.track_hist.counts().data(), r.track_hist.counts().size());
+  for (std::size_t i = 0; i < r.recover.size(); ++i)
+    hist += histogram_check(recover_kind_[i], r.recover[i].counts().data(), r.recover[i].counts().size());
   return {trial_checksum(row, props), hist};
 }
 
@@ -297,8 +296,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
       it->second.chord.merge(r.chord_hist);
       it->second.track.merge(r.track_hist);
-      it->second.recover[0].merge(r.recover[0]);
-      it->second.recover[1].merge(r.recover[1]);
+      for (std::size_t i = 0; i < r.recover.size(); ++i) it->second.recover[i].merge(r.recover[i]);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
     for (const auto& cell : merged) {
@@ -312,8 +310,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       };
       put("chord", h.chord);
       put("track_chord", h.track);
-      put(recover_kind_[0].c_str(), h.recover[0]);
-      put(recover_kind_[1].c_str(), h.recover[1]);
+      for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i].c_str(), h.recover[i]);
     }
     exec("COMMIT");
   } catch (...) {
@@ -374,9 +371,10 @@ const ErrorHistogram& ResultStore::histogram(std::int32_t point, std::int32_t st
   return tracking ? h.track : h.chord;
 }
 
-const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, int i) const {
+const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, int i,
+                                               RecoveryEvent event) const {
   const Cell& h = hist_.at({point, strategy});
-  return h.recover[static_cast<std::size_t>(i)];
+  return h.recover[static_cast<std::size_t>(i + (event == RecoveryEvent::transient ? 2 : 0))];
 }
 
 }  // namespace poltrack

@@ -84,8 +84,10 @@ class ResultStore {
   std::vector<std::vector<double>> metric(std::int32_t point, Metric m, std::int64_t n) const;
 
   const ErrorHistogram& histogram(std::int32_t point, std::int32_t strategy, bool tracking) const;
-  // Merged recovery times to the first (i = 0) or second (1) recovery threshold.
-  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, int i) const;
+  // Merged recovery times to the first (i = 0) or second (1) recovery threshold,
+  // after target changes or after transients.
+  const RecoveryHistogram& recovery(std::int32_t point, std::int32_t strategy, int i,
+                                    RecoveryEvent event = RecoveryEvent::target_change) const;
 
  private:
   void exec(const char* sql);
@@ -95,13 +97,14 @@ class ResultStore {
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
-  MetricTable metrics_;                      // the experiment's metric names (its recovery thresholds)
-  std::array<std::string, 2> recover_kind_;  // histogram kinds: recover_<threshold tag>
+  MetricTable metrics_;  // the experiment's metric names (its recovery thresholds)
+  // histogram kinds: recover_<threshold tag> (target changes), transient_<threshold tag>
+  std::array<std::string, 4> recover_kind_;
   std::set<TrialKey> finished_;
   // Merged counts of one (point, strategy).
   struct Cell {
     ErrorHistogram chord, track;
-    std::array<RecoveryHistogram, 2> recover;
+    std::array<RecoveryHistogram, 4> recover;  // TrialResult::recover's order
   };
   std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
 };

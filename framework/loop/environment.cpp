@@ -54,11 +54,7 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
                                     period_ + 1));
   bool clipped = false;
   const Voltages before = reading_.applied;
-  if (calibrating_ || s_.driven_stages >= v.stages()) {
-    reading_.applied = s_.device->command(v, clipped);
-  } else {
-    reading_.applied = s_.device->command(held_undriven(v), clipped);
-  }
+  reading_.applied = s_.device->command(calibrating_ ? v : held_undriven(v), clipped);
   const bool jumped = s_.device->device().equivalent_jump(before, reading_.applied);
   const std::int64_t k = ++period_;
   const Stokes t = s_.targets->advance(k);
@@ -66,6 +62,7 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   target_ = t;
   has_target_ = true;
   const Stokes s_in = has_next_ ? next_ : s_.drift->advance(k);
+  const bool transient = has_next_ ? next_transient_ : s_.drift->transient_began();
   has_next_ = false;
   // Plants hold their states for many periods: a state equal to the one checked
   // the period before is not checked again (k == 1 checks both).
@@ -82,18 +79,19 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   reading_.period = k;
   const double chord = chord_error(s_out_, target_);
   recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord, phase, moved,
-                                   clipped, jumped, !reading_.valid});
+                                   transient, clipped, jumped, !reading_.valid});
   s_.drift->observe(k, chord);
   if (!calibrating_ && s_.calibration && s_.calibration->due(reading_)) {
     calibrate();
     calibrating_ = true;  // the period back to the strategy's voltages is not the strategy's own
-    measure(s_.driven_stages >= v.stages() ? v : held_undriven(v), Phase::hold);
+    measure(held_undriven(v), Phase::hold);
     calibrating_ = false;
   }
   return reading_;
 }
 
 Voltages SimEnvironment::held_undriven(const Voltages& v) const {
+  if (s_.driven_stages >= v.stages()) return v;
   Voltages held = v;
   for (int i = 2 * s_.driven_stages; i < held.count; ++i) held[i] = s_.initial_voltages[i];
   return held;
@@ -104,6 +102,7 @@ Stokes SimEnvironment::oracle_lookahead() {
   if (done()) return s_in_;
   if (!has_next_) {
     next_ = s_.drift->advance(period_ + 1);
+    next_transient_ = s_.drift->transient_began();
     has_next_ = true;
   }
   return next_;

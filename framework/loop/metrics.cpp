@@ -5,11 +5,13 @@
 namespace poltrack {
 namespace {
 
-// Recovery metrics are patterns: the threshold's tag and value fill them in.
+// Recovery metrics are patterns: the tag and value of recovery threshold `threshold`
+// (0 or 1; -1 for none) fill them in.
 struct Pattern {
   const char* name;
   const char* unit;
   const char* definition;
+  int threshold = -1;
 };
 constexpr std::array<Pattern, kMetricCount> kInfo = {{
     {"chord_mean", "1", "mean chord error |s_out - t| over all periods"},
@@ -40,16 +42,47 @@ constexpr std::array<Pattern, kMetricCount> kInfo = {{
     {"target_changes", "count", "target changes that moved the target (period 1 counts)"},
     {"recover{}_mean", "periods",
      "mean over target changes of the periods from the change (period 0) to the first chord < {}; changes that never "
-     "recovered excluded"},
-    {"recover{}_max", "periods", "largest recovery time to chord < {}"},
+     "recovered excluded",
+     0},
+    {"recover{}_max", "periods", "largest recovery time to chord < {}", 0},
     {"recover{}_never", "count",
-     "target changes with no period of chord < {} before the next change or the trial's end"},
+     "target changes with no period of chord < {} before the next change or the trial's end", 0},
     {"recover{}_mean", "periods",
      "mean over target changes of the periods from the change (period 0) to the first chord < {}; changes that never "
-     "recovered excluded"},
-    {"recover{}_max", "periods", "largest recovery time to chord < {}"},
+     "recovered excluded",
+     1},
+    {"recover{}_max", "periods", "largest recovery time to chord < {}", 1},
     {"recover{}_never", "count",
-     "target changes with no period of chord < {} before the next change or the trial's end"},
+     "target changes with no period of chord < {} before the next change or the trial's end", 1},
+    {"recover{}_spent", "periods",
+     "periods spent on target changes until chord < {}: the recovery time of those that recovered, the periods to the "
+     "next change or past the trial's end of those that did not",
+     0},
+    {"recover{}_spent", "periods",
+     "periods spent on target changes until chord < {}: the recovery time of those that recovered, the periods to the "
+     "next change or past the trial's end of those that did not",
+     1},
+    {"transients", "count", "transients the drift reported (a lightning strike's arrival)"},
+    {"transient{}_mean", "periods",
+     "mean over transients of the periods from the first chord >= {0} in the transient's window (its arrival to the "
+     "next one or the trial's end) to the first chord < {0} after the window's peak, 0 when the chord stayed below; "
+     "unrecovered transients excluded",
+     0},
+    {"transient{}_never", "count", "transients whose window ended with no chord < {} after its peak", 0},
+    {"transient{}_spent", "periods",
+     "periods spent on transients until chord < {}: the recovery time of those that recovered, the periods from the "
+     "first disturbed one past the window's end of those that did not",
+     0},
+    {"transient{}_mean", "periods",
+     "mean over transients of the periods from the first chord >= {0} in the transient's window (its arrival to the "
+     "next one or the trial's end) to the first chord < {0} after the window's peak, 0 when the chord stayed below; "
+     "unrecovered transients excluded",
+     1},
+    {"transient{}_never", "count", "transients whose window ended with no chord < {} after its peak", 1},
+    {"transient{}_spent", "periods",
+     "periods spent on transients until chord < {}: the recovery time of those that recovered, the periods from the "
+     "first disturbed one past the window's end of those that did not",
+     1},
     {"rotation_periods", "periods", "periods whose voltages were set by a rotation step"},
     {"sgd_periods", "periods", "periods whose voltages were set by a gradient (or optimizer) update"},
     {"probe_periods", "periods", "periods spent on probes (finite-difference or optimizer evaluations)"},
@@ -77,11 +110,10 @@ std::string threshold_tag(double t) {
 }
 
 MetricTable::MetricTable(const RecoveryThresholds& t) : thresholds_(t) {
-  const auto first = static_cast<std::size_t>(Metric::recover1_mean);
   for (std::size_t m = 0; m < kMetricCount; ++m) {
     const Pattern& p = kInfo[m];
-    if (m >= first && m < first + 6) {
-      const double th = t.chord[(m - first) / 3];
+    if (p.threshold >= 0) {
+      const double th = t.chord[static_cast<std::size_t>(p.threshold)];
       info_[m] = {fmt::format(fmt::runtime(p.name), "_" + threshold_tag(th)), p.unit,
                   fmt::format(fmt::runtime(p.definition), th)};
     } else {

@@ -49,6 +49,18 @@ enum class Metric : std::size_t {
   recover2_mean,
   recover2_max,
   recover2_never,
+  // COCO's expected running time (docs/design.md §11) is a ratio of sums over trials:
+  // the periods spent, recovered or not, over the events recovered.
+  recover1_spent,
+  recover2_spent,
+  // Recovery from transients the drift reports (Drift::transient_began), to the same thresholds.
+  transients,
+  transient1_mean,
+  transient1_never,
+  transient1_spent,
+  transient2_mean,
+  transient2_never,
+  transient2_spent,
   rotation_periods,
   sgd_periods,
   probe_periods,

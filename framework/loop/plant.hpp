@@ -30,6 +30,9 @@ class Drift {
   // whose properties are the loop's response to their own motion (the speed at which
   // tracking breaks down under a ramp, the recovery from a transient).
   virtual void observe(std::int64_t /*period*/, double /*chord_error*/) {}
+  // Right after advance(k): whether a transient (an event the framework times the
+  // loop's recovery from, the recorder's transient metrics) began at period k.
+  virtual bool transient_began() const { return false; }
   // After the trial: the plant's declared per-trial properties (loop/properties.hpp).
   virtual void report(TrialProperties& /*out*/) const {}
 };

@@ -1,6 +1,7 @@
 #include "framework/loop/recorder.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace poltrack {
@@ -48,12 +49,12 @@ void Recorder::Recovery::reset() {
   since = -1;
   done = false;
   sum = max = 0.0;
-  count = never = 0;
+  count = never = spent = 0;
   hist.counts().fill(0);
 }
 
 void Recorder::Recovery::change(std::int64_t period) {
-  close();
+  close(period - 1);
   since = period;
   done = false;
 }
@@ -64,16 +65,60 @@ void Recorder::Recovery::observe(std::int64_t period, double chord) {
   sum += periods;
   max = std::max(max, periods);
   ++count;
+  spent += period - since;
   hist.add(period - since);
   done = true;
 }
 
-void Recorder::Recovery::close() {
+void Recorder::Recovery::close(std::int64_t last) {
   if (since >= 0 && !done) {
     ++never;
+    spent += last + 1 - since;
     hist.add_never();
   }
   since = -1;
+}
+
+void Recorder::Transient::reset() {
+  open = false;
+  sum = 0.0;
+  count = never = spent = 0;
+  hist.counts().fill(0);
+}
+
+void Recorder::Transient::begin(std::int64_t period) {
+  close(period - 1);
+  open = true;
+  peak = 0.0;
+  first_above = returned = -1;
+}
+
+void Recorder::Transient::observe(std::int64_t period, double chord) {
+  if (!open) return;
+  const bool above = !(chord < threshold);  // NaN counts as disturbed
+  if (above && first_above < 0) first_above = period;
+  if (!(chord <= peak)) {
+    peak = std::isnan(chord) ? 2.0 : chord;
+    returned = -1;
+  } else if (!above && returned < 0) {
+    returned = period;
+  }
+}
+
+void Recorder::Transient::close(std::int64_t last) {
+  if (!open) return;
+  open = false;
+  if (first_above >= 0 && returned < 0) {
+    ++never;
+    spent += last + 1 - first_above;
+    hist.add_never();
+    return;
+  }
+  const std::int64_t periods = first_above < 0 ? 0 : returned - first_above;
+  sum += static_cast<double>(periods);
+  spent += periods;
+  ++count;
+  hist.add(periods);
 }
 
 void Recorder::start(std::int64_t periods, bool trace, const RecoveryThresholds& recovery) {
@@ -82,8 +127,10 @@ void Recorder::start(std::int64_t periods, bool trace, const RecoveryThresholds&
     all_.reset();
     track_.reset();
     for (auto& r : rec_) r.reset();
+    for (auto& r : tr_) r.reset();
   }
-  for (std::size_t i = 0; i < rec_.size(); ++i) rec_[i].threshold = recovery.chord[i];
+  for (std::size_t i = 0; i < rec_.size(); ++i) rec_[i].threshold = tr_[i].threshold = recovery.chord[i];
+  transients_ = last_period_ = 0;
   used_ = true;
   tracing_ = trace;
   trace_.clear();
@@ -109,6 +156,14 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   }
   rec_[0].observe(period, c);
   rec_[1].observe(period, c);
+  if (r.transient) {
+    ++transients_;
+    tr_[0].begin(period);
+    tr_[1].begin(period);
+  }
+  tr_[0].observe(period, c);
+  tr_[1].observe(period, c);
+  last_period_ = period;
   penalty_sum_ += penalty_db_from_chord(c);
   if (c > 0.1) ++above_0p1_;
   clipped_ += r.clipped;
@@ -130,15 +185,24 @@ TrialMetrics Recorder::finish() {
   m[Metric::penalty_db_mean] = n > 0 ? penalty_sum_ / n : kNaN;
   m[Metric::frac_chord_gt_0p1] = n > 0 ? static_cast<double>(above_0p1_) / n : kNaN;
   m[Metric::target_changes] = static_cast<double>(changes_);
-  rec_[0].close();
-  rec_[1].close();
-  auto recovery = [&m](const Recovery& r, Metric mean, Metric max, Metric never) {
+  for (auto& r : rec_) r.close(last_period_);
+  for (auto& r : tr_) r.close(last_period_);
+  auto recovery = [&m](const Recovery& r, Metric mean, Metric max, Metric never, Metric spent) {
     m[mean] = r.count > 0 ? r.sum / static_cast<double>(r.count) : kNaN;
     m[max] = r.count > 0 ? r.max : kNaN;
     m[never] = static_cast<double>(r.never);
+    m[spent] = static_cast<double>(r.spent);
   };
-  recovery(rec_[0], Metric::recover1_mean, Metric::recover1_max, Metric::recover1_never);
-  recovery(rec_[1], Metric::recover2_mean, Metric::recover2_max, Metric::recover2_never);
+  recovery(rec_[0], Metric::recover1_mean, Metric::recover1_max, Metric::recover1_never, Metric::recover1_spent);
+  recovery(rec_[1], Metric::recover2_mean, Metric::recover2_max, Metric::recover2_never, Metric::recover2_spent);
+  auto transient = [&m](const Transient& r, Metric mean, Metric never, Metric spent) {
+    m[mean] = r.count > 0 ? r.sum / static_cast<double>(r.count) : kNaN;
+    m[never] = static_cast<double>(r.never);
+    m[spent] = static_cast<double>(r.spent);
+  };
+  m[Metric::transients] = static_cast<double>(transients_);
+  transient(tr_[0], Metric::transient1_mean, Metric::transient1_never, Metric::transient1_spent);
+  transient(tr_[1], Metric::transient2_mean, Metric::transient2_never, Metric::transient2_spent);
   m[Metric::rotation_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::rotation)]);
   m[Metric::sgd_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::sgd)]);
   m[Metric::probe_periods] = static_cast<double>(phase_count_[static_cast<int>(Phase::probe)]);

@@ -36,6 +36,7 @@ struct PeriodRecord {
   double chord;
   Phase phase;
   bool target_moved;  // the target changed at this period
+  bool transient;     // the drift reported a transient beginning at this period
   bool clipped;       // a commanded voltage was beyond the device's limits
   bool jumped;        // the command jumped to an equivalent setting (Device::equivalent_jump)
   bool lost;          // the polarimeter gave no valid reading
@@ -54,6 +55,8 @@ class Recorder {
   // Recovery times to chord < 0.1 and < 0.01 after each target change, complete after finish().
   // `i` 0 or 1: to the first or second threshold of start()'s RecoveryThresholds.
   const RecoveryHistogram& recovery(int i) const { return rec_[static_cast<std::size_t>(i)].hist; }
+  // Recovery times after each transient (the transient metrics' definition), the same way.
+  const RecoveryHistogram& transient_recovery(int i) const { return tr_[static_cast<std::size_t>(i)].hist; }
 
  private:
   struct Errors {
@@ -73,12 +76,30 @@ class Recorder {
     std::int64_t since = -1;  // period of the open change, -1 when none open
     bool done = false;
     double sum = 0.0, max = 0.0;
-    std::int64_t count = 0, never = 0;
+    std::int64_t count = 0, never = 0, spent = 0;
     RecoveryHistogram hist;
     void reset();  // as constructed, threshold kept
     void change(std::int64_t period);
     void observe(std::int64_t period, double chord);
-    void close();
+    void close(std::int64_t last);  // the last period of the open change's window
+  };
+
+  // Recovery from a transient: timed from the first disturbed period of its window
+  // (chord >= threshold) to the first undisturbed one after the window's peak, so a
+  // noise spike after the return does not decide it.
+  struct Transient {
+    explicit Transient(double t) : threshold(t) {}
+    double threshold;
+    bool open = false;
+    double peak = 0.0;
+    std::int64_t first_above = -1, returned = -1;  // -1: none yet
+    double sum = 0.0;
+    std::int64_t count = 0, never = 0, spent = 0;
+    RecoveryHistogram hist;
+    void reset();
+    void begin(std::int64_t period);
+    void observe(std::int64_t period, double chord);
+    void close(std::int64_t last);
   };
 
   Errors all_, track_;
@@ -89,6 +110,8 @@ class Recorder {
   std::int64_t phase_count_[kPhaseCount] = {};
   double v_min_ = HUGE_VAL, v_max_ = -HUGE_VAL;
   std::array<Recovery, 2> rec_{Recovery{0.1}, Recovery{0.01}};
+  std::array<Transient, 2> tr_{Transient{0.1}, Transient{0.01}};
+  std::int64_t transients_ = 0, last_period_ = 0;
   bool used_ = false;  // start() ran before: the histograms need clearing
 };
 

@@ -1,6 +1,7 @@
 #include "framework/report/output.hpp"
 
 #include "framework/engine/revision.hpp"
+#include "framework/stats/ert.hpp"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/version.h>
@@ -84,21 +85,64 @@ void write_ecdf(std::ostream& out, const std::string& head, const std::string& t
   }
 }
 
+// "<keys>,label,name,oracle" of a strategy at a point; a strategy is an oracle if it
+// says so or any of its trials read the truth.
+std::string strategy_head(const ExperimentConfig& cfg, std::int32_t p, std::int32_t s,
+                          const std::vector<PointSummary>& summaries) {
+  const StrategySpec& st = cfg.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(s)];
+  bool oracle = st.built.oracle;
+  for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
+    oracle = oracle || (r.strategy == s && r.oracle);
+  return key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
+}
+
 void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const ResultStore& store, const std::string& keys,
-                    const std::vector<PointSummary>& summaries) {
+                    const std::vector<PointSummary>& summaries, RecoveryEvent event) {
   out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
-  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
-    const SweepPoint& pt = cfg.points[static_cast<std::size_t>(p)];
-    for (std::int32_t s = 0; s < static_cast<std::int32_t>(pt.strategies.size()); ++s) {
-      const StrategySpec& st = pt.strategies[static_cast<std::size_t>(s)];
-      bool oracle = st.built.oracle;
-      for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
-        oracle = oracle || (r.strategy == s && r.oracle);
-      const std::string head = key_columns(cfg, p, s) + fmt::format(",{},{},{}", st.label, st.name, oracle ? 1 : 0);
+  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
+    for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+         ++s) {
+      const std::string head = strategy_head(cfg, p, s, summaries);
       for (int i = 0; i < 2; ++i)
         write_ecdf(out, head, fmt::format("{}", cfg.recovery.chord[static_cast<std::size_t>(i)]),
-                   store.recovery(p, s, i));
+                   store.recovery(p, s, i, event));
     }
+}
+
+// ert.csv: COCO's expected running time to each recovery threshold, after target
+// changes and after transients, with its bootstrap interval (stats/ert.hpp). The
+// resampled trial indices are the same for every strategy of a point (paired).
+void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p, const std::vector<StoredTrial>& stored,
+               const std::vector<PointSummary>& summaries) {
+  struct Kind {
+    const char* name;
+    Metric events, never[2], spent[2];
+  };
+  static const Kind kinds[] = {
+      {"target_change",
+       Metric::target_changes,
+       {Metric::recover1_never, Metric::recover2_never},
+       {Metric::recover1_spent, Metric::recover2_spent}},
+      {"transient",
+       Metric::transients,
+       {Metric::transient1_never, Metric::transient2_never},
+       {Metric::transient1_spent, Metric::transient2_spent}},
+  };
+  const RandomStream rng(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap});
+  for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+       ++s) {
+    const std::string head = strategy_head(cfg, p, s, summaries);
+    for (const Kind& k : kinds)
+      for (std::size_t i = 0; i < 2; ++i) {
+        std::vector<RecoveryRuns> runs;
+        for (const StoredTrial& t : stored)
+          if (t.key.strategy == s)
+            runs.push_back({t.metrics[k.events], t.metrics[k.events] - t.metrics[k.never[i]], t.metrics[k.spent[i]]});
+        const ExpectedRunningTime e = expected_running_time(runs, rng);
+        out << head
+            << fmt::format(",{},{},{},{},{},{},{},{}\n", k.name, cfg.recovery.chord[i], e.events, e.recovered, e.spent,
+                           num(e.ert), num(e.ci95_lo), num(e.ci95_hi));
+      }
   }
 }
 
@@ -350,11 +394,14 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
                             const RunInfo& info, const RunReport& report) {
   ExportResult ex;
   AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv"),
-      recovery(dir / "recovery.csv");
+      recovery(dir / "recovery.csv"), transients(dir / "transient_recovery.csv"), ert(dir / "ert.csv");
   const CsvRows rows(cfg);
   trials.out() << rows.trials_header();
   summary.out() << rows.summary_header();
   comparison.out() << rows.comparison_header();
+  ert.out() << rows.keys()
+            << ",strategy,strategy_name,oracle,event,threshold,events,recovered,periods_spent,ert,ert_ci95_lo,"
+               "ert_ci95_hi\n";
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
     const std::vector<StoredTrial> stored = store.trials(p);
     for (const StoredTrial& t : stored) trials.out() << rows.trial_row(p, t);
@@ -362,13 +409,18 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
     for (const SummaryRow& r : ps.rows) summary.out() << rows.summary_row(p, r);
     for (const ComparisonRow& c : ps.comparisons) comparison.out() << rows.comparison_row(p, c);
     ex.points.push_back(std::move(ps));
+    write_ert(ert.out(), cfg, p, stored, ex.points);
   }
-  write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points);
+  write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::target_change);
+  write_recovery(transients.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::transient);
   summary.commit();
   comparison.commit();
   trials.commit();
   recovery.commit();
-  ex.files = {"results.sqlite", "summary.csv", "comparison.csv", "trials.csv", "recovery.csv"};
+  transients.commit();
+  ert.commit();
+  ex.files = {"results.sqlite", "summary.csv", "comparison.csv",        "trials.csv",
+              "recovery.csv",   "ert.csv",     "transient_recovery.csv"};
   list_traces(dir, cfg, report, ex.files);
   ex.files.push_back("manifest.json");
   write_manifest(dir, cfg, info, report, ex);

@@ -1,5 +1,5 @@
 // Exports a run's outputs from the results store (docs/design.md §7): summary.csv,
-// comparison.csv, trials.csv, recovery.csv and manifest.json (traces are written by
+// comparison.csv, trials.csv, recovery.csv, transient_recovery.csv, ert.csv and manifest.json (traces are written by
 // the engine as trials finish, engine/traces.hpp). Every file is streamed to a temporary name and renamed into place,
 // so a reader never sees a half-written file and a failed export leaves the previous file intact.
 #pragma once

@@ -1,3 +1,3 @@
-# Running moments and Student-t intervals, Kaplan-Meier medians, the Wilcoxon signed-rank test, log and recovery histograms.
-poltrack_layer(stats SOURCES stats.cpp wilcoxon.cpp kaplan_meier.cpp USES core)
+# Running moments and Student-t intervals, Kaplan-Meier medians, expected running times, the Wilcoxon signed-rank test, log and recovery histograms.
+poltrack_layer(stats SOURCES stats.cpp wilcoxon.cpp kaplan_meier.cpp ert.cpp USES core)
 target_link_libraries(poltrack_stats PRIVATE Boost::headers)

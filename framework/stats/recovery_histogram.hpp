@@ -15,6 +15,9 @@
 
 namespace poltrack {
 
+// What a recovery is timed from: a target change, or a transient of the drift.
+enum class RecoveryEvent { target_change, transient };
+
 class RecoveryHistogram {
  public:
   static constexpr int kExact = 64;

@@ -1,0 +1,38 @@
+// COCO's expected running time (Hansen et al., the COCO platform's runtime measure),
+// for recovery: events (target changes or transients) are the runs, a recovery to
+// chord < threshold is a success, and every period an event spent — until its
+// recovery, or to its window's end when it never recovered — counts as running time.
+//   ERT = (periods spent over all events) / (events recovered)
+// is the expected number of periods to one recovery if unsuccessful events were
+// restarted; with every event recovered it is their mean recovery time. Its 95%
+// interval is the percentile bootstrap over trials (resampled with replacement,
+// `resamples` times, from a given random stream): trials are the independent units,
+// and resampling them keeps the events of one trial together.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "framework/core/random.hpp"
+
+namespace poltrack {
+
+// One trial's events, recoveries and periods spent.
+struct RecoveryRuns {
+  double events = 0.0, recovered = 0.0, spent = 0.0;
+};
+
+struct ExpectedRunningTime {
+  double events = 0.0, recovered = 0.0, spent = 0.0;  // sums over trials
+  double ert = 0.0;                                   // periods; +inf with no recovery, NaN with no event
+  double ci95_lo = 0.0, ci95_hi = 0.0;                // percentile bootstrap; +inf when resamples lack a recovery
+};
+
+inline constexpr int kErtResamples = 2000;
+
+// Trials with a non-finite count are left out. The stream is taken by value: every
+// call with the same stream resamples the same trial indices (paired intervals).
+ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng,
+                                          int resamples = kErtResamples);
+
+}  // namespace poltrack

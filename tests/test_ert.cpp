@@ -1,0 +1,96 @@
+// COCO's expected running time and its bootstrap interval (framework/stats/ert.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "framework/stats/ert.hpp"
+
+using namespace poltrack;
+
+namespace {
+
+RandomStream stream(std::uint32_t k = 0) { return RandomStream(StreamKey{42, k, 0, Purpose::bootstrap}); }
+
+// n trials of `events` events each; an event recovers with probability p after a
+// geometric time of mean `mean`, and otherwise runs for `window` periods.
+std::vector<RecoveryRuns> simulated(int n, int events, double p, double mean, double window, unsigned seed) {
+  std::mt19937_64 g(seed);
+  std::bernoulli_distribution ok(p);
+  std::geometric_distribution<int> time(1.0 / (mean + 1.0));
+  std::vector<RecoveryRuns> out;
+  for (int i = 0; i < n; ++i) {
+    RecoveryRuns r{static_cast<double>(events), 0.0, 0.0};
+    for (int e = 0; e < events; ++e) {
+      const bool recovered = ok(g);
+      r.recovered += recovered ? 1.0 : 0.0;
+      r.spent += recovered ? time(g) : window;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(ExpectedRunningTime, IsTheRatioOfPeriodsSpentToRecoveries) {
+  const ExpectedRunningTime e = expected_running_time({{3, 3, 12}, {2, 1, 30}, {1, 0, 50}}, stream());
+  EXPECT_EQ(e.events, 6);
+  EXPECT_EQ(e.recovered, 4);
+  EXPECT_EQ(e.spent, 92);
+  EXPECT_DOUBLE_EQ(e.ert, 23.0);
+  EXPECT_LE(e.ci95_lo, e.ert);
+  EXPECT_GE(e.ci95_hi, e.ert);
+}
+
+TEST(ExpectedRunningTime, WithEveryEventRecoveredItIsTheMeanRecoveryTime) {
+  const ExpectedRunningTime e = expected_running_time({{2, 2, 8}, {2, 2, 8}, {2, 2, 8}}, stream());
+  EXPECT_DOUBLE_EQ(e.ert, 4.0);
+  EXPECT_DOUBLE_EQ(e.ci95_lo, 4.0);  // identical trials: every resample is the same
+  EXPECT_DOUBLE_EQ(e.ci95_hi, 4.0);
+}
+
+TEST(ExpectedRunningTime, DegenerateCasesAreDefined) {
+  const ExpectedRunningTime none = expected_running_time({{2, 0, 100}, {1, 0, 40}}, stream());
+  EXPECT_TRUE(std::isinf(none.ert) && none.ert > 0);
+  EXPECT_TRUE(std::isinf(none.ci95_lo) && std::isinf(none.ci95_hi));
+  const ExpectedRunningTime empty = expected_running_time({{0, 0, 0}, {0, 0, 0}}, stream());
+  EXPECT_TRUE(std::isnan(empty.ert));
+  EXPECT_TRUE(std::isnan(expected_running_time({}, stream()).ert));
+  // A trial with a non-finite count is left out, not propagated.
+  const ExpectedRunningTime nan = expected_running_time({{2, 2, 6}, {NAN, 1, 1}, {1, 1, INFINITY}}, stream());
+  EXPECT_EQ(nan.events, 2);
+  EXPECT_DOUBLE_EQ(nan.ert, 3.0);
+  // A few trials with all but one failing: the upper end of the interval is unbounded.
+  const ExpectedRunningTime rare = expected_running_time({{1, 1, 5}, {1, 0, 50}, {1, 0, 50}, {1, 0, 50}}, stream());
+  EXPECT_DOUBLE_EQ(rare.ert, 155.0);
+  EXPECT_TRUE(std::isinf(rare.ci95_hi));
+  EXPECT_TRUE(std::isfinite(rare.ci95_lo));
+}
+
+TEST(ExpectedRunningTime, TheSameStreamResamplesTheSameTrials) {
+  const auto a = simulated(50, 3, 0.8, 10, 200, 1);
+  const ExpectedRunningTime x = expected_running_time(a, stream()), y = expected_running_time(a, stream());
+  EXPECT_EQ(x.ci95_lo, y.ci95_lo);
+  EXPECT_EQ(x.ci95_hi, y.ci95_hi);
+  const ExpectedRunningTime z = expected_running_time(a, stream(1));
+  EXPECT_NE(x.ci95_lo, z.ci95_lo);
+}
+
+TEST(ExpectedRunningTime, TheIntervalCoversTheTruthAndNarrowsAsOneOverRootN) {
+  // True ERT: (p mean + (1 - p) window) / p = (0.8 * 10 + 0.2 * 200) / 0.8 = 60 periods.
+  const double truth = (0.8 * 10 + 0.2 * 200) / 0.8;
+  int covered = 0;
+  const int reps = 100;
+  for (int r = 0; r < reps; ++r) {
+    const ExpectedRunningTime e =
+        expected_running_time(simulated(200, 3, 0.8, 10, 200, 100 + r), stream(static_cast<std::uint32_t>(r)), 500);
+    covered += e.ci95_lo <= truth && truth <= e.ci95_hi;
+  }
+  EXPECT_GE(covered, 88);  // nominal 95 of 100; the binomial 1st percentile is about 89
+  EXPECT_LE(covered, 100);
+  const ExpectedRunningTime small = expected_running_time(simulated(100, 3, 0.8, 10, 200, 7), stream());
+  const ExpectedRunningTime large = expected_running_time(simulated(1600, 3, 0.8, 10, 200, 7), stream());
+  const double ratio = (small.ci95_hi - small.ci95_lo) / (large.ci95_hi - large.ci95_lo);
+  EXPECT_NEAR(ratio, 4.0, 1.2);
+}
