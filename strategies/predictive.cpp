@@ -19,10 +19,12 @@
 // A target change is taken at once (the step aims at the reading's target). The
 // strategy never reads the true state. It reports the rms angle between its
 // prediction and the estimate from the reading it predicted (prediction_error_rms).
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "framework/config/registry.hpp"
+#include "motion_noise.hpp"
 #include "rotation_step.hpp"
 #include "sop_tracker.hpp"
 
@@ -32,12 +34,14 @@ namespace {
 struct PredictiveOptions {
   double noise_deg = 0.25;     // deg: angular noise of the estimated input SOP, per axis
   double sop_noise = 0.0;      // rad/sqrt(s): diffusion of the SOP (unpredictable motion)
-  double rate_noise = 1e6;     // rad/s/sqrt(s): random walk of the angular velocity
+  double rate_noise = 3e5;     // rad/s/sqrt(s): random walk of the angular velocity (with adapt, a floor)
   double rate_prior = 1e6;     // rad/s: spread of the angular velocity at acquisition
   double gate = 40.0;          // chi-square (2 dof) beyond which a reading is an outlier
   std::int64_t reacquire = 3;  // outliers in a row that start the filter over
   std::int64_t latency = 0;    // periods: the polarimeter latency it compensates
   double tau = 0.0;            // s: the device response time it compensates
+  bool adapt = true;           // estimate sop_noise and rate_noise online (motion_noise.hpp)
+  double memory = 4096;        // estimates: the online estimate's averaging length
 };
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -48,6 +52,8 @@ class PredictiveStrategy final : public Strategy {
       : opt_(o),
         tracker_(
             SopTrackerOptions{ctx.clock.period_s, o.noise_deg * kDeg, o.sop_noise, o.rate_noise, o.rate_prior, o.gate}),
+        motion_(o.memory),
+        period_s_(ctx.clock.period_s),
         lag_(o.tau > 0.0 ? std::exp(-ctx.clock.period_s / o.tau) : 0.0),
         history_(static_cast<std::size_t>(o.latency + 1)) {}
 
@@ -64,10 +70,12 @@ class PredictiveStrategy final : public Strategy {
       const Voltages& seen = history_[opt_.latency == 0 ? newest : oldest];  // the electrodes of the reading
       Stokes meas;
       const bool valid = r->valid && normalize_sop(r->sop, r->target, meas);
-      if (valid)
+      if (valid) {
         observe(est.invert(seen, meas).normalized());
-      else if (tracker_.acquired())
-        tracker_.predict();
+      } else {
+        motion_.gap();
+        if (tracker_.acquired()) tracker_.predict();
+      }
       if (!tracker_.acquired()) {
         r = &port.measure(r->applied, Phase::hold);
       } else {
@@ -88,12 +96,16 @@ class PredictiveStrategy final : public Strategy {
     out.set("prediction_error_rms", updates_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(updates_)) : NAN);
     out.set("outliers", static_cast<double>(outliers_));
     out.set("reacquisitions", static_cast<double>(reacquisitions_));
+    const bool adapted = opt_.adapt && motion_.samples() >= kMinSamples;
+    out.set("sop_noise_estimate", adapted ? motion_.sop_noise(period_s_) : NAN);
+    out.set("rate_noise_estimate", adapted ? motion_.rate_noise(period_s_) : NAN);
   }
 
  private:
   // One valid estimate z: acquisition, or predict + update (outliers counted). A filter
   // whose state is no longer finite (extreme noise settings) starts over at z.
   void observe(const Stokes& z) {
+    if (opt_.adapt) adapt(z);
     if (!tracker_.acquired()) {
       tracker_.acquire(z);
       return;
@@ -118,8 +130,21 @@ class PredictiveStrategy final : public Strategy {
     }
   }
 
+  // The process noise follows the motion's estimate once it has kMinSamples samples:
+  // every 4 estimates at first, when it moves fast, every 64 after 1024.
+  void adapt(const Stokes& z) {
+    motion_.add(z);
+    const std::int64_t n = motion_.samples();
+    if (n >= kMinSamples && (n & (n < 1024 ? 3 : 63)) == 0)
+      tracker_.set_motion_noise(std::max(opt_.sop_noise, motion_.sop_noise(period_s_)),
+                                std::max(opt_.rate_noise, motion_.rate_noise(period_s_)));
+  }
+  static constexpr std::int64_t kMinSamples = 16;
+
   PredictiveOptions opt_;
   SopTracker tracker_;
+  MotionNoise motion_;
+  double period_s_;
   double lag_;
   std::vector<Voltages> history_;  // electrode models of the last latency + 1 periods
   std::int64_t updates_ = 0, outliers_ = 0, reacquisitions_ = 0, in_a_row_ = 0;
@@ -133,9 +158,9 @@ void register_predictive(Registry& r) {
   s.number("noise_deg", &PredictiveOptions::noise_deg, "deg",
            "angular noise of the estimated input SOP the filter assumes, per axis", positive())
       .number("sop_noise", &PredictiveOptions::sop_noise, "rad/sqrt(s)",
-              "diffusion of the SOP the filter assumes (unpredictable motion)", at_least(0))
+              "diffusion of the SOP the filter assumes (unpredictable motion; with adapt: its floor)", at_least(0))
       .number("rate_noise", &PredictiveOptions::rate_noise, "rad/s/sqrt(s)",
-              "random walk of the angular velocity the filter assumes", at_least(0))
+              "random walk of the angular velocity the filter assumes (with adapt: its floor)", at_least(0))
       .number("rate_prior", &PredictiveOptions::rate_prior, "rad/s", "spread of the angular velocity at acquisition",
               positive())
       .number("gate", &PredictiveOptions::gate, "1",
@@ -145,7 +170,12 @@ void register_predictive(Registry& r) {
       .integer("latency", &PredictiveOptions::latency, "periods", "the polarimeter latency it compensates",
                between(0, 10000))
       .number("tau", &PredictiveOptions::tau, "s", "the device response time it compensates (0 = instant)",
-              between(0, 1));
+              between(0, 1))
+      .flag("adapt", &PredictiveOptions::adapt,
+            "estimate sop_noise and rate_noise online from the estimates' second differences (the configured "
+            "values hold for the first 16)")
+      .number("memory", &PredictiveOptions::memory, "readings", "averaging length of the online noise estimate",
+              between(16, 1e9));
   Plugin<Strategy> p = make_plugin<Strategy>(
       "predictive", "Kalman filter of the input SOP on the sphere; voltages for where it will be when they act", s,
       [](const PredictiveOptions& o, const TrialContext& ctx) { return std::make_unique<PredictiveStrategy>(o, ctx); });
@@ -154,7 +184,12 @@ void register_predictive(Registry& r) {
                    "rms angle between the filter's prediction of the input SOP and the estimate from the reading it "
                    "predicted, over the readings it used"},
                   {"outliers", "readings", "readings the filter refused as outliers"},
-                  {"reacquisitions", "count", "times the filter started over after outliers in a row"}};
+                  {"reacquisitions", "count", "times the filter started over after outliers in a row"},
+                  {"sop_noise_estimate", "rad/sqrt(s)",
+                   "the online estimate of the SOP's diffusion at the trial's end (NaN: not adapting, or too few "
+                   "readings)"},
+                  {"rate_noise_estimate", "rad/s/sqrt(s)",
+                   "the online estimate of the angular velocity's random walk at the trial's end (NaN: as above)"}};
   r.strategies.add(std::move(p));
 }
 

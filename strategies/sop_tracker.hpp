@@ -50,6 +50,11 @@ class SopTracker {
   void predict();
   // A measurement z (unit) of the SOP now. False (and no change) for an outlier.
   bool update(const Stokes& z);
+  // The process noise from now on (an online estimate of the motion, motion_noise.hpp).
+  void set_motion_noise(double sop_noise, double rate_noise) {
+    o_.sop_noise = sop_noise;
+    o_.rate_noise = rate_noise;
+  }
   // The SOP `periods` periods ahead under the current angular velocity.
   Stokes ahead(int periods) const;
 

@@ -12,6 +12,7 @@ set(POLTRACK_TEST_SOURCES
   test_random.cpp
   test_recorder.cpp
   test_ert.cpp
+  test_motion_noise.cpp
   test_stats.cpp
   test_closed_loop.cpp
   test_config_errors.cpp

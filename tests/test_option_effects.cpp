@@ -275,7 +275,9 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
       {"nlopt", {"algorithm", "budget", "restart_every", "restart_above", "step", "xtol", "box", "unwrap"}},
       {"oracle", {"lookahead"}},  // test_predictive.cpp (OracleBounds)
       // test_predictive.cpp (PredictiveOptions)
-      {"predictive", {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau"}},
+      {"predictive",
+       {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau", "adapt",
+        "memory"}},
       {"hold", {}},
       {"paper_arcs", {"speed", "every"}},
       {"random_walk", {"linewidth"}},                                   // test_drift_plants.cpp

@@ -233,16 +233,40 @@ TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
 TEST(PredictiveOptions, FilterModelOptionsChangeWhatItDoes) {
   const ExperimentConfig walk =
       experiment("{plant: random_walk, linewidth: 2.0e3}", "{plant: fixed}", "{noise_deg: 0.25}",
-                 {"{strategy: predictive, sop_noise: 60}", "{strategy: predictive, sop_noise: 0, label: steady}",
-                  "{strategy: predictive, sop_noise: 60, noise_deg: 0.001, label: trusting}"},
+                 {"{strategy: predictive, adapt: false, sop_noise: 60}",
+                  "{strategy: predictive, adapt: false, sop_noise: 0, label: steady}",
+                  "{strategy: predictive, adapt: false, sop_noise: 60, noise_deg: 0.001, label: trusting}"},
                  1000, 3);
   const double diffusing = chord_mean(walk, 0), steady = chord_mean(walk, 1), trusting = chord_mean(walk, 2);
   EXPECT_LT(diffusing, steady);
   EXPECT_LT(diffusing, trusting);
-  const ExperimentConfig spin = experiment(
-      "{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0}",
-      {"{strategy: predictive}", "{strategy: predictive, rate_noise: 0, rate_prior: 1.0e-3, label: rateless}"}, 1000);
+  const ExperimentConfig spin =
+      experiment("{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0}",
+                 {"{strategy: predictive}",
+                  "{strategy: predictive, adapt: false, rate_noise: 0, rate_prior: 1.0e-3, label: rateless}"},
+                 1000);
   EXPECT_GT(chord_mean(spin, 1), 20.0 * chord_mean(spin, 0)) << "without a rate it is the latency-limited step";
+}
+
+// adapt, memory: the online estimate of the motion. On a random walk (linewidth 200 Hz:
+// diffusion 8 pi 200 = 5027 rad^2/s per axis, sop_noise 71) a filter told there is no
+// diffusion learns it (its estimate is reported), and tracks as well as one told the
+// truth; not adapting, it is far worse. A memory of 16 readings estimates from far
+// fewer samples than 4096: a different, noisier estimate.
+TEST(PredictiveOptions, AdaptLearnsTheMotionAndMemoryIsItsAveragingLength) {
+  const ExperimentConfig walk = experiment(
+      "{plant: random_walk, linewidth: 200}", "{plant: fixed}", "{noise_deg: 0.25}",
+      {"{strategy: predictive, sop_noise: 0}", "{strategy: predictive, adapt: false, sop_noise: 0, label: fixed}",
+       "{strategy: predictive, adapt: false, sop_noise: 71, label: told}",
+       "{strategy: predictive, memory: 16, label: short}"},
+      4000, 3);
+  const double adapted = chord_mean(walk, 0), fixed = chord_mean(walk, 1), told = chord_mean(walk, 2);
+  EXPECT_LT(adapted, 0.8 * fixed);
+  EXPECT_LT(adapted, 1.05 * told);
+  const TrialResult a = run_trial(walk, TrialKey{0, 0, 0}), s = run_trial(walk, TrialKey{0, 3, 0});
+  EXPECT_NEAR(property(a, "sop_noise_estimate"), 71.0, 10.0);
+  EXPECT_NE(property(a, "sop_noise_estimate"), property(s, "sop_noise_estimate"));
+  EXPECT_TRUE(std::isnan(property(run_trial(walk, TrialKey{0, 1, 0}), "sop_noise_estimate")));
 }
 
 // gate, reacquire: a target far from where the filter is... here, a drift that jumps:
