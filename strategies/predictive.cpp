@@ -117,7 +117,9 @@ class PredictiveStrategy final : public Strategy {
       return;
     }
     if (tracker_.update(z)) {
-      in_a_row_ = 0;
+      // A used reading takes one refusal back, not all: a filter that refuses two
+      // readings in three has lost the input as surely as one that refuses three in a row.
+      in_a_row_ = std::max<std::int64_t>(0, in_a_row_ - 1);
       ++updates_;
       sum_sq_ += tracker_.innovation_angle() * tracker_.innovation_angle();
       return;
@@ -147,7 +149,8 @@ class PredictiveStrategy final : public Strategy {
   double period_s_;
   double lag_;
   std::vector<Voltages> history_;  // electrode models of the last latency + 1 periods
-  std::int64_t updates_ = 0, outliers_ = 0, reacquisitions_ = 0, in_a_row_ = 0;
+  std::int64_t updates_ = 0, outliers_ = 0, reacquisitions_ = 0;
+  std::int64_t in_a_row_ = 0;  // refusals, less one for each used reading since
   double sum_sq_ = 0.0;
 };
 
@@ -165,8 +168,8 @@ void register_predictive(Registry& r) {
               positive())
       .number("gate", &PredictiveOptions::gate, "1",
               "normalized innovation (chi-square, 2 dof) beyond which a reading is an outlier", positive())
-      .integer("reacquire", &PredictiveOptions::reacquire, "readings", "outliers in a row that start the filter over",
-               between(1, 1000000))
+      .integer("reacquire", &PredictiveOptions::reacquire, "readings",
+               "net outliers (each used reading takes one back) that start the filter over", between(1, 1000000))
       .integer("latency", &PredictiveOptions::latency, "periods", "the polarimeter latency it compensates",
                between(0, 10000))
       .number("tau", &PredictiveOptions::tau, "s", "the device response time it compensates (0 = instant)",
