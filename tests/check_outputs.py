@@ -46,9 +46,9 @@ with the C++ (framework/report, framework/stats), what docs/design.md §7 and §
                   and periods_spent as sums of the trials' counts and
                   *_spent metrics, ert = periods_spent / recovered (inf with no
                   recovery, nan with no event), an interval holding it, and its
-                  ends within a quarter of its width of NumPy's own percentile
-                  bootstrap (2000 resamples of the trials; two bootstraps agree
-                  only to Monte Carlo error).
+                  ends within the Monte Carlo spread of NumPy's own percentile
+                  bootstrap (2000 resamples of the trials): between its order
+                  statistics at ranks q B +- (6 sqrt(B q (1 - q)) + 2).
 
 Why: the byte-identity test only proves the outputs did not change; this proves
 they are right, by a second implementation of the definitions.
@@ -556,6 +556,19 @@ def check_total_time(ck, table, curve, periods, counts, recovered, tag):
         ck.fail(table, curve[-1], f"recovered(total periods to recover, trials.csv {tag}_mean x count)", total, f"{expected} from the curve")
 
 
+def check_percentile(ck, table, row, column, got, b, q):
+    """got, a q-percentile of another 2000-resample bootstrap, must lie within the
+    order statistics of NumPy's that the two estimates' Monte Carlo spread allows:
+    ranks q B +- (6 sqrt(B q (1 - q)) + 2): 4 sd of a difference of two independent
+    ranks, and two ranks more for the ties of a ratio of small counts."""
+    n = len(b)
+    k, dk = q * n, 6.0 * math.sqrt(n * q * (1 - q)) + 2
+    band = b[max(0, math.floor(k - dk))], b[min(n - 1, math.ceil(k + dk))]
+    ck.count(table)
+    if not band[0] * (1 - 1e-12) <= got <= band[1] * (1 + 1e-12):
+        ck.fail(table, row, column, f"{band[0]}..{band[1]} (NumPy bootstrap)", got)
+
+
 def check_ert(ck, trials, ert, groups):
     """Sums, the ratio, and the bootstrap interval against NumPy's own resampling."""
     seen = set()
@@ -590,14 +603,8 @@ def check_ert(ck, trials, ert, groups):
             r_sum = rec[idx].sum(axis=1)
             with np.errstate(divide="ignore", invalid="ignore"):
                 b = np.where(r_sum > 0, spent[idx].sum(axis=1) / r_sum, np.inf)
-            want_lo, want_hi = np.quantile(b, [0.025, 0.975], method="inverted_cdf")
-            # Two independent bootstraps: their percentiles agree to Monte Carlo error.
-            slack = 0.25 * (hi - lo) + 1e-9 * ratio
-            ck.count(ert, 2)
-            if not abs(lo - want_lo) <= slack:
-                ck.fail(ert, row, "ert_ci95_lo", f"{want_lo} +- {slack} (NumPy bootstrap)", lo)
-            if not (math.isfinite(want_hi) and abs(hi - want_hi) <= slack):
-                ck.fail(ert, row, "ert_ci95_hi", f"{want_hi} +- {slack} (NumPy bootstrap)", hi)
+            check_percentile(ck, ert, row, "ert_ci95_lo", lo, np.sort(b), 0.025)
+            check_percentile(ck, ert, row, "ert_ci95_hi", hi, np.sort(b), 0.975)
     for point, label in groups:
         for event in ERT_EVENTS:
             ck.count(ert)

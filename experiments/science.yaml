@@ -1,0 +1,66 @@
+# The tracking-science suite (docs/design.md §10, "The predictive tracker"): every kind
+# of strategy — both oracle bounds, the paper's hybrid with its measured gradient and
+# without its stabilizer, SGD, SPSA, COBYLA (the best NLopt tracker of experiments/
+# compare.yaml) and the predictive tracker — on every kind of drift, under the honest
+# contract: every probe is a period, 0.25 deg polarimeter noise, and the reference
+# code's calibration error (each parameter off by N(-0.05, 0.1) V per trial). The
+# target is fixed ([1, 0, 0]) for (a)-(d) and the ramp, so every error is the drift's
+# doing; (e) is the reference scenario with its switching targets. All strategies see
+# the same drift at a point (common random numbers); trial 0 is traced.
+experiment: science
+description: both oracles, hybrid, rotation-only, sgd, spsa, cobyla and predictive on every drift, fixed target
+seed: 20161218
+trials: 200
+periods: 4000          # 4 ms per trial
+period: 1.0e-6         # s
+baseline: hybrid
+traces: [0]
+
+scenario:
+  start_sop: [0, 0, 1]
+  drift: {plant: static}
+  targets: {plant: fixed, state: [1, 0, 0]}
+  device:
+    stages: [{v_pi: -10.5, v0: 9.5, va_bias: -0.5, vc_bias: 0.5}]
+  polarimeter: {noise_deg: 0.25}
+  calibration: {error_mean: -0.05, error_sd: 0.1}
+
+strategies:
+  - {strategy: oracle}                                       # latency-limited: acts on the last reading's truth
+  - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}  # the ceiling: the truth of the period it acts in
+  - {strategy: hybrid}
+  - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+  - {strategy: sgd}
+  - {strategy: spsa}
+  - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+  - {strategy: predictive}
+
+variants:
+  - name: scrambler
+    description: (a) a scrambler at a constant rate, 6 krad/s to 1 Mrad/s
+    scenario: {drift: {plant: scrambler, rate: [6000, 30000, 60000, 100000, 200000, 500000, 1000000]}}
+  - name: random_walk
+    description: (b) Czegledi et al.'s random walk, linewidths for rms SOP speeds of about 6, 30, 60, 100 and 200 krad/s
+    scenario: {drift: {plant: random_walk, linewidth: [0.716, 17.9, 71.6, 199, 796]}}
+  - name: birefringence
+    description: (c) OU birefringence rate, rms SOP speed 10 krad/s, tau 1 ms (SUNDIALS CVODE)
+    scenario: {drift: {plant: birefringence, rms_speed: 1.0e4, tau: 1.0e-3}}
+  - name: lightning
+    description: (d) 1 Hz random walk plus 100 krad/s gaussian transients (10 us wide), Poisson, one per 0.5 ms
+    scenario: {drift: {plant: lightning, peak: 1.0e5, duration: 1.0e-5, arrivals: poisson, interval: 5.0e-4}}
+  - name: reference
+    description: (e) the reference scenario - paper_arcs at 6.28 krad/s, a target from four every 20 periods
+    scenario:
+      drift: {plant: paper_arcs}
+      targets: {plant: switching, every: 20, order: random}
+  - name: ramp
+    description: a scrambler ramped from 1 krad/s to 20 Mrad/s over the trial (every strategy's breakdown speed)
+    scenario: {drift: {plant: scrambler, rate: 1000, ramp_to: 2.0e7}}
+
+render:
+  sphere: false
+  timeseries: false
+  comparison: true
+  metrics: [chord_mean, frac_chord_gt_0p1]
+  ecdf: true
+  speeds: true
