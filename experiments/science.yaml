@@ -5,7 +5,8 @@
 # contract: every probe is a period, 0.25 deg polarimeter noise, and the reference
 # code's calibration error (each parameter off by N(-0.05, 0.1) V per trial). The
 # target is fixed ([1, 0, 0]) for (a)-(d) and the ramp, so every error is the drift's
-# doing; (e) is the reference scenario with its switching targets. All strategies see
+# doing; (e) is the reference scenario with its switching targets; `fit` replaces the
+# error model by each strategy's own calibration fit. All strategies see
 # the same drift at a point (common random numbers); trial 0 is traced.
 experiment: science
 description: both oracles, hybrid, rotation-only, sgd, spsa, cobyla and predictive on every drift, fixed target
@@ -56,6 +57,19 @@ variants:
   - name: ramp
     description: a scrambler ramped from 1 krad/s to 20 Mrad/s over the trial (every strategy's breakdown speed)
     scenario: {drift: {plant: scrambler, rate: 1000, ramp_to: 2.0e7}}
+
+  - name: fit
+    description: the scrambler at 6 and 100 krad/s, every strategy calibrated by its own fit (K = 8 probes while the input moves)
+    scenario: {drift: {plant: scrambler, rate: [6000, 100000]}}
+    strategies:
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid, calibration: {method: fit, probes: 8}}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none, calibration: {method: fit, probes: 8}}
+      - {strategy: sgd, calibration: {method: fit, probes: 8}}
+      - {strategy: spsa, calibration: {method: fit, probes: 8}}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA, calibration: {method: fit, probes: 8}}
+      - {strategy: predictive, calibration: {method: fit, probes: 8}}
 
 render:
   sphere: false

@@ -67,7 +67,7 @@ class PredictiveStrategy final : public Strategy {
     std::size_t newest = 0;
     while (!port.done()) {
       const std::size_t oldest = newest + 1 == history_.size() ? 0 : newest + 1;
-      const Voltages& seen = history_[opt_.latency == 0 ? newest : oldest];  // the electrodes of the reading
+      const Voltages& seen = history_[oldest];  // the electrodes of the reading (newest when latency is 0)
       Stokes meas;
       const bool valid = r->valid && normalize_sop(r->sop, r->target, meas);
       if (valid) {

@@ -330,10 +330,11 @@ TEST(DeviceModelLoop, TrueParametersAreDrawnPerTrialAndReported) {
 }
 
 namespace {
-std::string device_error(const std::string& device) {
+// The message refusing a configuration with this device section and one strategy (line 7), or "accepted".
+std::string config_error(const std::string& device, const std::string& strategy = "{strategy: hold}") {
   try {
     parse_experiment("experiment: dm\nscenario:\n  drift: {plant: static}\n  targets: {plant: fixed}\n  device: " +
-                         device + "\nstrategies:\n  - {strategy: hold}\n",
+                         device + "\nstrategies:\n  - " + strategy + "\n",
                      "dm.yaml", registry());
   } catch (const InputError& e) {
     return e.what();
@@ -343,16 +344,16 @@ std::string device_error(const std::string& device) {
 }  // namespace
 
 TEST(DeviceModelConfig, BadValuesAreNamedWithTheirKey) {
-  EXPECT_NE(device_error("{dac_bits: 33}").find("dm.yaml:5:"), std::string::npos) << device_error("{dac_bits: 33}");
-  EXPECT_NE(device_error("{dac_bits: 33}").find("scenario.device.dac_bits"), std::string::npos);
-  EXPECT_NE(device_error("{tau: -1e-6}").find("scenario.device.tau"), std::string::npos);
-  EXPECT_NE(device_error("{bias_drift: .nan}").find("scenario.device.bias_drift"), std::string::npos);
-  const std::string wide = device_error("{spread: {v0: 9.5}}");
+  EXPECT_NE(config_error("{dac_bits: 33}").find("dm.yaml:5:"), std::string::npos) << config_error("{dac_bits: 33}");
+  EXPECT_NE(config_error("{dac_bits: 33}").find("scenario.device.dac_bits"), std::string::npos);
+  EXPECT_NE(config_error("{tau: -1e-6}").find("scenario.device.tau"), std::string::npos);
+  EXPECT_NE(config_error("{bias_drift: .nan}").find("scenario.device.bias_drift"), std::string::npos);
+  const std::string wide = config_error("{spread: {v0: 9.5}}");
   EXPECT_NE(wide.find("scenario.device.spread.v0"), std::string::npos) << wide;
   EXPECT_NE(wide.find("could draw |v0| < 1e-3 V"), std::string::npos) << wide;
-  EXPECT_NE(device_error("{spread: {vpi: 1}}").find("did you mean 'v_pi'"), std::string::npos)
-      << device_error("{spread: {vpi: 1}}");
-  EXPECT_EQ(device_error("{spread: {v_pi: 1, v0: 1}, dac_bits: 12, tau: 1e-7, bias_drift: 0.01}"), "accepted");
+  EXPECT_NE(config_error("{spread: {vpi: 1}}").find("did you mean 'v_pi'"), std::string::npos)
+      << config_error("{spread: {vpi: 1}}");
+  EXPECT_EQ(config_error("{spread: {v_pi: 1, v0: 1}, dac_bits: 12, tau: 1e-7, bias_drift: 0.01}"), "accepted");
 }
 
 namespace {
@@ -399,17 +400,7 @@ TEST(DrivenStages, RotationStepThroughHeldLaterStagesLandsOnTarget) {
 }
 
 TEST(DrivenStages, ConfigRefusesMoreStagesThanTheStrategyOrTheDeviceHas) {
-  auto error = [](const std::string& strategy) {
-    try {
-      parse_experiment(std::string("experiment: dm\nscenario:\n  drift: {plant: static}\n  targets: {plant: fixed}\n"
-                                   "  device: ") +
-                           kTwoStages + "\nstrategies:\n  - " + strategy + "\n",
-                       "dm.yaml", registry());
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  auto error = [](const std::string& strategy) { return config_error(kTwoStages, strategy); };
   const std::string hybrid = error("{strategy: hybrid, driven_stages: 2}");
   EXPECT_NE(hybrid.find("dm.yaml:7:"), std::string::npos) << hybrid;
   EXPECT_NE(hybrid.find("strategies[0].driven_stages"), std::string::npos) << hybrid;
