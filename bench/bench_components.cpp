@@ -12,7 +12,8 @@
 //                               model): command (limits, DAC) + advance (lag, bias drift) +
 //                               output; ideal: no flaw; flaws: 14-bit DAC, tau = 0.3 us,
 //                               bias drift 1 V/sqrt(s); dac, lag, drift: one of them alone;
-//                               s_per_stage is the time divided by the stages
+//                               s_per_stage is the time divided by the stages; pure: the
+//                               clamp and Device::apply alone, the bar for ideal
 //   BM_PolarimeterMeasure/flaws Polarimeter::measure with every flaw on: latency 3,
 //                               0.5 deg misalignment, 0.25 deg noise, DOP 0.95, 14-bit ADC,
 //                               1% random loss
@@ -164,8 +165,12 @@ void device_model(benchmark::State& state, const std::string& params) {
   Stokes s = in.from[0];
   per_call(state, [&](std::size_t i) {
     bool clipped = false;
-    const Voltages dac = m.command(in.v[i % kTable], clipped);
-    m.advance(dac);
+    if (m.pure()) {  // as the environment drives it
+      m.take_clamped(in.v[i % kTable], clipped);
+    } else {
+      const Voltages dac = m.command(in.v[i % kTable], clipped);
+      m.advance(dac);
+    }
     s = m.output(s);
     benchmark::DoNotOptimize(s);
     benchmark::DoNotOptimize(clipped);
@@ -173,6 +178,26 @@ void device_model(benchmark::State& state, const std::string& params) {
   state.counters["s_per_stage"] =
       benchmark::Counter(stages, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+// The same period as the pure function the loop ran before device models: clamp to
+// the range (counting a clip), then Device::apply — the bar for `ideal`.
+void BM_DevicePure(benchmark::State& state) {
+  const int stages = static_cast<int>(state.range(0));
+  const Device dev = device(stages);
+  const Inputs in = inputs(stages);
+  Stokes s = in.from[0];
+  per_call(state, [&](std::size_t i) {
+    const Voltages& v = in.v[i % kTable];
+    const Voltages held = dev.saturate(v);
+    bool clipped = false;
+    for (int k = 0; k < v.count; ++k) clipped = clipped || held[k] != v[k];
+    s = dev.apply(held, s);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(clipped);
+  });
+  state.counters["s_per_stage"] =
+      benchmark::Counter(stages, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_DevicePure)->Name("BM_DeviceModel/pure")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kNanosecond);
 void BM_DeviceModelIdeal(benchmark::State& state) { device_model(state, "{}"); }
 void BM_DeviceModelFlaws(benchmark::State& state) {
   device_model(state, "{dac_bits: 14, tau: 0.3e-6, bias_drift: 1.0}");

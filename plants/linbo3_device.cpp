@@ -33,6 +33,7 @@ class Linbo3Device final : public DeviceModel {
     drift_step_ = o.bias_drift * std::sqrt(ctx.period_s);
     bool clipped = false;
     electrodes_ = command(ctx.initial, clipped);
+    if (lag_ == 0.0 && step_ == 0.0 && drift_step_ == 0.0) declare_pure();
   }
 
   Voltages command(const Voltages& v, bool& clipped) const override {

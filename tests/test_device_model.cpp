@@ -83,6 +83,29 @@ TEST(DeviceModel, WithEveryFlawOffIsThePureFunctionBitForBit) {
   }
 }
 
+// With no flaw the model declares itself pure, and the environment's inline period
+// (take_clamped) is command() then advance() bit for bit; with any flaw it does not.
+TEST(DeviceModel, ThePureInlinePeriodIsCommandThenAdvance) {
+  DeviceOptions o;
+  o.stages = {StageParams{}, StageParams{-9.0, 10.0, 0.3, -0.2}};
+  const auto inline_model = linbo3(o, "{}", 2), called = linbo3(o, "{}", 2);
+  ASSERT_TRUE(inline_model->pure());
+  for (const char* flaw : {"{dac_bits: 12}", "{tau: 1.0e-7}", "{bias_drift: 0.1}"})
+    EXPECT_FALSE(linbo3(o, flaw, 2)->pure()) << flaw;
+  std::mt19937_64 gen(2);
+  for (int i = 0; i < 2000; ++i) {
+    const Voltages v = random_voltages(gen, 2, 100.0);
+    bool clipped_inline = false, clipped_called = false;
+    const Voltages got = inline_model->take_clamped(v, clipped_inline);
+    called->advance(called->command(v, clipped_called));
+    ASSERT_EQ(clipped_inline, clipped_called);
+    ASSERT_EQ(got.count, v.count);
+    for (int j = 0; j < v.count; ++j) ASSERT_EQ(got[j], called->electrodes()[j]);
+    const Stokes s = Stokes(0.3, -0.4, 0.866).normalized();
+    ASSERT_EQ(inline_model->output(s), called->output(s));
+  }
+}
+
 TEST(DeviceModel, ClipsAtTheLimitsAndSaysSo) {
   DeviceOptions o;
   o.v_limit = 20.0;
@@ -481,6 +504,7 @@ TEST(DeviceModelSeam, AModelFromOutsideTheBuiltInsDrivesTheTrial) {
   const TrialResult same = run_trial(with_device("{model: gain_driver, gain: 1}", reg), TrialKey{0, 0, 0}, true);
   const TrialResult half = run_trial(with_device("{model: gain_driver, gain: 0.5}", reg), TrialKey{0, 0, 0}, true);
   EXPECT_EQ(same.metrics[Metric::chord_mean], ideal.metrics[Metric::chord_mean]) << "gain 1 is the ideal driver";
+  // A model that does not declare itself pure is driven through its own command().
   EXPECT_GT(half.metrics[Metric::chord_mean], 3.0 * ideal.metrics[Metric::chord_mean])
       << "the oracle's voltages reach the electrodes halved";
   for (std::size_t i = 1; i < half.trace.size(); ++i)

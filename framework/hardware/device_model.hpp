@@ -13,6 +13,8 @@
 // stream only, after the draw of the parameters.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -63,6 +65,23 @@ class DeviceModel {
   // One period with the driver's output `dac` held. Default: the electrodes take it.
   virtual void advance(const Voltages& dac) { electrodes_ = dac; }
 
+  // Whether this trial's command() and advance() are the defaults' (declare_pure):
+  // then take_clamped() is the whole drive chain of a period.
+  bool pure() const { return pure_; }
+  // A pure model's period, inline: the clamped command written once, straight into the
+  // electrodes (what command() then advance() do, without the calls and copies);
+  // returns the electrodes.
+  const Voltages& take_clamped(const Voltages& v, bool& clipped) {
+    const double lim = device_.v_limit();
+    clipped = false;
+    electrodes_.count = v.count;
+    for (int i = 0; i < v.count; ++i) {
+      clipped = clipped || std::abs(v[i]) > lim;
+      electrodes_[i] = std::clamp(v[i], -lim, lim);
+    }
+    return electrodes_;
+  }
+
   // The trial's true parameters as drawn (before any drift).
   const std::vector<StageParams>& drawn() const { return drawn_; }
   // The true device now.
@@ -75,11 +94,17 @@ class DeviceModel {
   // (a model whose command() does more sets them again in its own constructor).
   explicit DeviceModel(const DeviceModelContext& ctx);
 
+  // For a model whose command() and advance() are, in this trial, the defaults' (the
+  // linbo3 model with no DAC, lag or drift): the environment then skips the virtual
+  // calls. A model that does not call it is always driven through its overrides.
+  void declare_pure() { pure_ = true; }
+
   Device device_;        // a model moves its parameters (set_stage, shift_biases)
   Voltages electrodes_;  // and its electrodes
 
  private:
   std::vector<StageParams> drawn_;
+  bool pure_ = false;
 };
 
 }  // namespace poltrack

@@ -54,7 +54,11 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
                                     period_ + 1));
   bool clipped = false;
   const Voltages before = reading_.applied;
-  reading_.applied = s_.device->command(calibrating_ ? v : held_undriven(v), clipped);
+  DeviceModel& device = *s_.device;
+  if (device.pure())
+    reading_.applied = device.take_clamped(calibrating_ ? v : held_undriven(v), clipped);
+  else
+    reading_.applied = device.command(calibrating_ ? v : held_undriven(v), clipped);
   const bool jumped = s_.device->device().equivalent_jump(before, reading_.applied);
   const std::int64_t k = ++period_;
   const Stokes t = s_.targets->advance(k);
@@ -72,8 +76,8 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   if (check && (!unit(s_in_) || !unit(target_)))
     throw PlantError(
         fmt::format("the {} is not a unit Stokes vector at period {}", unit(s_in_) ? "target" : "input SOP", k));
-  s_.device->advance(reading_.applied);
-  s_out_ = s_.device->output(s_in_);
+  if (!device.pure()) device.advance(reading_.applied);  // a pure model's electrodes already hold it
+  s_out_ = device.output(s_in_);
   reading_.valid = s_.polarimeter.measure(k, s_out_, s_.polarimeter_rng, reading_.sop);
   reading_.target = target_;
   reading_.period = k;
