@@ -105,6 +105,7 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     bar.add(reused);
 
     std::vector<TrialResult> pending;
+    pending.reserve(opt.commit_batch);
     auto last_commit = std::chrono::steady_clock::now();
     run_trials(cfg, keys, opt.threads, trace_missing, [&](TrialResult&& r) {
       if (!r.trace.empty()) {
@@ -120,7 +121,8 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
       ++report.computed;
       bar.add(1);
       const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
+      if (pending.size() >= opt.commit_batch ||
+          std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
         store.commit(pending);
         pending.clear();
         last_commit = now;

@@ -22,6 +22,10 @@ struct EngineOptions {
   int threads = 0;                 // worker threads; 0 = all cores
   bool progress = false;           // draw a progress bar
   double commit_interval_s = 0.1;  // finished trials are committed at least this often
+  // ... and in batches of at most this many: a finished trial holds about 28 kB of
+  // histograms until it is committed, so the batch bounds the run's memory whatever
+  // the trials' speed (100 000 short trials peaked at 180 MB with the interval alone).
+  std::size_t commit_batch = 256;
 };
 
 // Runs `keys` on `threads` threads (0 = all cores); `sink` receives each result
