@@ -48,7 +48,8 @@ with the C++ (framework/report, framework/stats), what docs/design.md §7 and §
                   recovery, nan with no event), an interval holding it, and its
                   ends within the Monte Carlo spread of NumPy's own percentile
                   bootstrap (2000 resamples of the trials): between its order
-                  statistics at ranks q B +- (6 sqrt(B q (1 - q)) + 2).
+                  statistics at ranks q B +- (6 sqrt(B q (1 - q)) + 2); beyond
+                  10 000 trials, the delta method's interval, recomputed.
 
 Why: the byte-identity test only proves the outputs did not change; this proves
 they are right, by a second implementation of the definitions.
@@ -78,6 +79,7 @@ except ImportError as e:  # pragma: no cover
 FILES = ("trials.csv", "summary.csv", "comparison.csv", "recovery.csv", "transient_recovery.csv", "ert.csv")
 # What each recovery ECDF counts: (trials.csv column of events, metric prefix, has a _max metric).
 EVENTS = {"recovery.csv": ("target_changes", "recover_", True), "transient_recovery.csv": ("transients", "transient_", False)}
+ERT_BOOTSTRAP_TRIALS = 10000  # beyond, the interval is the delta method's (framework/stats/ert.hpp)
 ERT_EVENTS = {"target_change": ("target_changes", "recover_"), "transient": ("transients", "transient_")}
 MOMENT_SUFFIXES = ("_mean", "_sd", "_ci95_lo", "_ci95_hi", "_n")
 KM_SUFFIXES = ("_km_median", "_km_ci95_lo", "_km_ci95_hi", "_events", "_censored")
@@ -598,7 +600,13 @@ def check_ert(ck, trials, ert, groups):
         ck.count(ert)
         if math.isfinite(ratio) and not (lo <= ratio <= hi):
             ck.fail(ert, row, "ert_ci95_lo..hi", f"an interval holding {ratio}", f"{lo}..{hi}")
-        if math.isfinite(ratio) and math.isfinite(hi) and len(rows) > 1:
+        if math.isfinite(ratio) and len(rows) > ERT_BOOTSTRAP_TRIALS:
+            # the delta method's interval for a ratio of means (framework/stats/ert.hpp)
+            u = spent - ratio * rec
+            h = 1.96 * math.sqrt(float((u * u).sum()) / ((len(rows) - 1) * len(rows))) / (rec.sum() / len(rows))
+            ck.real(ert, row, "ert_ci95_lo", ratio - h, ratio)
+            ck.real(ert, row, "ert_ci95_hi", ratio + h, ratio)
+        elif math.isfinite(ratio) and math.isfinite(hi) and len(rows) > 1:
             idx = rng.integers(0, len(rows), size=(2000, len(rows)))
             r_sum = rec[idx].sum(axis=1)
             with np.errstate(divide="ignore", invalid="ignore"):

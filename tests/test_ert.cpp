@@ -94,3 +94,18 @@ TEST(ExpectedRunningTime, TheIntervalCoversTheTruthAndNarrowsAsOneOverRootN) {
   const double ratio = (small.ci95_hi - small.ci95_lo) / (large.ci95_hi - large.ci95_lo);
   EXPECT_NEAR(ratio, 4.0, 1.2);
 }
+
+// Beyond kErtBootstrapTrials trials the interval is the delta method's: for such
+// samples it is the bootstrap's interval to within a few percent of its width.
+TEST(ExpectedRunningTime, BeyondTheBootstrapsSizeTheDeltaIntervalAgreesWithIt) {
+  std::vector<RecoveryRuns> runs = simulated(static_cast<int>(kErtBootstrapTrials) + 1, 3, 0.8, 10, 200, 11);
+  const ExpectedRunningTime delta = expected_running_time(runs, stream());
+  runs.pop_back();
+  const ExpectedRunningTime boot = expected_running_time(runs, stream());
+  const double width = boot.ci95_hi - boot.ci95_lo;
+  EXPECT_GT(width, 0.0);
+  EXPECT_NEAR(delta.ci95_hi - delta.ci95_lo, width, 0.1 * width);
+  EXPECT_NEAR(0.5 * (delta.ci95_lo + delta.ci95_hi), delta.ert, 1e-9 * delta.ert) << "symmetric";
+  EXPECT_NEAR(delta.ert, boot.ert, 0.02 * boot.ert);
+  EXPECT_NEAR(delta.ci95_lo, boot.ci95_lo, 0.1 * width);
+}

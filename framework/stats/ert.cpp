@@ -20,6 +20,25 @@ double percentile(const std::vector<double>& sorted, double q) {
   return sorted[std::min(i, sorted.size() - 1)];
 }
 
+// The delta method's interval for a ratio of means (ert.hpp); the ERT itself is unchanged.
+ExpectedRunningTime with_delta_interval(ExpectedRunningTime out, const std::vector<RecoveryRuns>& kept) {
+  if (!std::isfinite(out.ert)) {
+    out.ci95_lo = out.ci95_hi = out.ert;
+    return out;
+  }
+  const auto n = static_cast<double>(kept.size());
+  const double rbar = out.recovered / n;
+  double ss = 0.0;
+  for (const RecoveryRuns& t : kept) {
+    const double u = t.spent - out.ert * t.recovered;
+    ss += u * u;
+  }
+  const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / rbar;
+  out.ci95_lo = out.ert - h;
+  out.ci95_hi = out.ert + h;
+  return out;
+}
+
 }  // namespace
 
 ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng, int resamples) {
@@ -38,6 +57,7 @@ ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trial
     out.ci95_lo = out.ci95_hi = out.ert;
     return out;
   }
+  if (kept.size() > kErtBootstrapTrials) return with_delta_interval(out, kept);
   std::vector<double> erts(static_cast<std::size_t>(resamples));
   const auto n = static_cast<std::uint32_t>(kept.size());
   for (double& e : erts) {

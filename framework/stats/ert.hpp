@@ -7,9 +7,14 @@
 // restarted; with every event recovered it is their mean recovery time. Its 95%
 // interval is the percentile bootstrap over trials (resampled with replacement,
 // `resamples` times, from a given random stream): trials are the independent units,
-// and resampling them keeps the events of one trial together.
+// and resampling them keeps the events of one trial together. The bootstrap costs
+// resamples x trials draws, so beyond kErtBootstrapTrials trials — where the ratio of
+// two means is as normal as its bootstrap shows — the interval is the delta method's,
+// ERT +- 1.96 sd, sd^2 = sum (s_i - ERT r_i)^2 / ((n - 1) n rbar^2) for a trial's
+// periods spent s_i and recoveries r_i.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -29,6 +34,7 @@ struct ExpectedRunningTime {
 };
 
 inline constexpr int kErtResamples = 2000;
+inline constexpr std::size_t kErtBootstrapTrials = 10000;
 
 // Trials with a non-finite count are left out. The stream is taken by value: every
 // call with the same stream resamples the same trial indices (paired intervals).
