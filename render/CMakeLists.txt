@@ -1,7 +1,7 @@
 # Headless figures: the Poincaré sphere with OSMesa (no X server), PNG output,
 # FreeType axis labels; figures from a results folder (figures.cpp, trace_file.cpp);
 # time series, comparison, ECDF and SOP-speed figures with PLplot.
-add_library(poltrack_render STATIC image.cpp sphere.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp
+add_library(poltrack_render STATIC image.cpp sphere.cpp osmesa_api.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp
   # the MP4 trace animation: frames in parallel with oneTBB, ffmpeg encodes
   animation.cpp
   # 2D figures with PLplot pngcairo (plplot_png.cpp), read from CSV exports (csv_table.cpp)
@@ -14,7 +14,14 @@ set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_
 # framework it needs the SOP math alone.
 target_link_libraries(poltrack_render
   PUBLIC poltrack::core
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::OSMESA PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb
+  ${CMAKE_DL_LIBS})
+# OSMesa is loaded at the first sphere figure (osmesa_api.cpp), not linked: linked, it
+# and its LLVM were 45 MB of every process's resident memory. Its headers give the types.
+target_include_directories(poltrack_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+find_library(POLTRACK_OSMESA_LINK NAMES OSMesa HINTS ${OSMESA_LIBRARY_DIRS} REQUIRED)
+get_filename_component(POLTRACK_OSMESA_REAL "${POLTRACK_OSMESA_LINK}" REALPATH)
+set_source_files_properties(osmesa_api.cpp PROPERTIES COMPILE_DEFINITIONS POLTRACK_OSMESA_LIBRARY="${POLTRACK_OSMESA_REAL}")
 # Compiled-in label font; text.cpp also searches a few DejaVu paths at run time.
 set(POLTRACK_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf" CACHE FILEPATH "Font for figure labels")
 target_compile_definitions(poltrack_render PRIVATE POLTRACK_FONT_PATH="${POLTRACK_FONT_PATH}")

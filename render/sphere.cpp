@@ -16,7 +16,7 @@
 #include "sphere.hpp"
 #include "framework/core/error.hpp"
 
-#include <GL/osmesa.h>
+#include "osmesa_api.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -105,9 +105,9 @@ struct Batch {
 
   void draw() const {
     if (tris.empty()) return;
-    glVertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
-    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vtx), &tris[0].r);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size()));
+    osmesa().VertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
+    osmesa().ColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vtx), &tris[0].r);
+    osmesa().DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size()));
   }
 };
 
@@ -136,18 +136,18 @@ struct GlWorkspace {
   GlWorkspace(const GlWorkspace&) = delete;
   GlWorkspace& operator=(const GlWorkspace&) = delete;
   ~GlWorkspace() {
-    if (ctx) OSMesaDestroyContext(ctx);
+    if (ctx) osmesa().DestroyContext(ctx);
   }
   // Makes the context current on a W x H RGBA framebuffer (contents undefined).
   void bind(int W, int H) {
     if (!ctx) {
-      ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+      ctx = osmesa().CreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
       if (!ctx) throw std::runtime_error("render_sphere: OSMesaCreateContextExt failed");
     }
     const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 4;
     // Shrink a framebuffer far bigger than needed (one huge figure must not pin its memory).
     if (fb.size() < n || fb.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb);
-    if (!OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
+    if (!osmesa().MakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
       throw std::runtime_error("render_sphere: OSMesaMakeCurrent failed");
   }
 };
@@ -160,7 +160,7 @@ GlWorkspace& workspace() {
 // Releases the current context on every way out of a call, so a thread never keeps
 // a framebuffer bound to memory it may reallocate.
 struct Unbind {
-  ~Unbind() { OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
+  ~Unbind() { osmesa().MakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
 };
 
 }  // namespace
@@ -307,37 +307,37 @@ void add_hemisphere(Batch& sphere) {
 // The batches into the workspace's framebuffer: back, the translucent sphere, front.
 void draw_batches(const SphereView& view, const Frame& f, int W, int H, const Batch& back, const Batch& sphere,
                   const Batch& front) {
-  glViewport(0, 0, W, H);
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  glOrtho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  glDisable(GL_DEPTH_TEST);
-  glDepthMask(GL_TRUE);  // the previous call may have left it off; glClear must clear depth
-  glDisable(GL_DITHER);
-  glDisable(GL_LIGHTING);
-  glDisable(GL_CULL_FACE);
-  glShadeModel(GL_SMOOTH);
-  glClearColor(view.background[0] / 255.0f, view.background[1] / 255.0f, view.background[2] / 255.0f, 1.0f);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  osmesa().Viewport(0, 0, W, H);
+  osmesa().MatrixMode(GL_PROJECTION);
+  osmesa().LoadIdentity();
+  osmesa().Ortho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
+  osmesa().MatrixMode(GL_MODELVIEW);
+  osmesa().LoadIdentity();
+  osmesa().Disable(GL_DEPTH_TEST);
+  osmesa().DepthMask(GL_TRUE);  // the previous call may have left it off; glClear must clear depth
+  osmesa().Disable(GL_DITHER);
+  osmesa().Disable(GL_LIGHTING);
+  osmesa().Disable(GL_CULL_FACE);
+  osmesa().ShadeModel(GL_SMOOTH);
+  osmesa().ClearColor(view.background[0] / 255.0f, view.background[1] / 255.0f, view.background[2] / 255.0f, 1.0f);
+  osmesa().ClearDepth(1.0);
+  osmesa().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  osmesa().EnableClientState(GL_VERTEX_ARRAY);
+  osmesa().EnableClientState(GL_COLOR_ARRAY);
+  osmesa().Enable(GL_BLEND);
+  osmesa().BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
-  glEnable(GL_DEPTH_TEST);
-  glDepthMask(GL_TRUE);
-  glDepthFunc(GL_ALWAYS);  // painter's order, depth recorded for the sphere pass
+  osmesa().Enable(GL_DEPTH_TEST);
+  osmesa().DepthMask(GL_TRUE);
+  osmesa().DepthFunc(GL_ALWAYS);  // painter's order, depth recorded for the sphere pass
   back.draw();
-  glDepthFunc(GL_LESS);
-  glDepthMask(GL_FALSE);
+  osmesa().DepthFunc(GL_LESS);
+  osmesa().DepthMask(GL_FALSE);
   sphere.draw();
-  glDisable(GL_DEPTH_TEST);
+  osmesa().Disable(GL_DEPTH_TEST);
   front.draw();
-  glFinish();
-  const GLenum err = glGetError();
+  osmesa().Finish();
+  const GLenum err = osmesa().GetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("render_sphere: OpenGL error " + std::to_string(err));
 }
 
