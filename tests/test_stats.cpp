@@ -121,6 +121,35 @@ TEST(ErrorHistogram, CoarseningKeepsCountsAndQuantiles) {
   }
 }
 
+// A per-trial histogram that knows the bins it used scans only them: the same
+// quantiles, the same coarse histogram, and clearing them clears it.
+TEST(ErrorHistogram, RangeScansEqualFullScans) {
+  std::mt19937_64 g(10);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::uniform_real_distribution<double> centre(-9, 0.2);
+    const double c = centre(g);
+    std::normal_distribution<double> spread(c, 0.3);
+    FineHistogram h;
+    int first = FineHistogram::kBins, last = -1;
+    const int n = 1 + trial * 7;
+    for (int i = 0; i < n; ++i) {
+      const double x = trial % 17 == 0 && i == 0 ? 0.0 : std::pow(10.0, spread(g));  // bin 0 now and then
+      const int b = FineHistogram::bin(x);
+      h.add(x);
+      first = std::min(first, b);
+      last = std::max(last, b);
+    }
+    const double ps[] = {0.5, 0.9, 0.99};
+    double full[3], range[3];
+    h.quantiles(ps, 3, full);
+    h.quantiles(ps, 3, range, first, last, n);
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(full[i], range[i]) << trial;
+    ASSERT_EQ(coarsen(h), coarsen(h, first, last)) << trial;
+    h.clear(first, last);
+    ASSERT_EQ(h, FineHistogram{}) << trial;
+  }
+}
+
 TEST(ErrorHistogram, EdgesAndDegenerateValues) {
   EXPECT_EQ(ErrorHistogram::bin(0.0), 0);
   EXPECT_EQ(ErrorHistogram::bin(std::nan("")), 0);

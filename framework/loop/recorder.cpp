@@ -13,6 +13,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void Recorder::Errors::add(double c, int bin, double angle) {
   ++hist.counts()[static_cast<std::size_t>(bin)];
+  first = std::min(first, bin);
+  last = std::max(last, bin);
   sum += c;
   angle_sum += angle;
   min = std::min(min, c);
@@ -28,7 +30,7 @@ void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angl
   };
   const double ps[] = {0.5, 0.9, 0.99};
   double qs[3];
-  hist.quantiles(ps, 3, qs);
+  hist.quantiles(ps, 3, qs, first, last, n);
   for (int i = 0; i < 5; ++i) {
     double c = kNaN;
     if (n > 0) c = i == 0 ? sum / static_cast<double>(n) : i == 4 ? max : std::clamp(qs[i - 1], min, max);
@@ -38,7 +40,9 @@ void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angl
 }
 
 void Recorder::Errors::reset() {
-  hist.clear();
+  if (first <= last) hist.clear(first, last);
+  first = FineHistogram::kBins;
+  last = -1;
   sum = angle_sum = 0.0;
   min = HUGE_VAL;
   max = -HUGE_VAL;

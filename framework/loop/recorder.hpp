@@ -50,8 +50,8 @@ class Recorder {
 
   const std::vector<TraceRow>& trace() const { return trace_; }
   // Chord histograms of all periods and of tracking periods, for pooling.
-  ErrorHistogram chord_histogram() const { return coarsen(all_.hist); }
-  ErrorHistogram track_histogram() const { return coarsen(track_.hist); }
+  ErrorHistogram chord_histogram() const { return all_.coarse(); }
+  ErrorHistogram track_histogram() const { return track_.coarse(); }
   // Recovery times to chord < 0.1 and < 0.01 after each target change, complete after finish().
   // `i` 0 or 1: to the first or second threshold of start()'s RecoveryThresholds.
   const RecoveryHistogram& recovery(int i) const { return rec_[static_cast<std::size_t>(i)].hist; }
@@ -63,6 +63,10 @@ class Recorder {
     FineHistogram hist;
     double sum = 0.0, angle_sum = 0.0, min = HUGE_VAL, max = -HUGE_VAL;
     std::int64_t n = 0;
+    // The bins used (first > last: none): a trial's errors span a few octaves of the
+    // histogram's 31, so clearing, percentiles and coarsening scan only these.
+    int first = FineHistogram::kBins, last = -1;
+    ErrorHistogram coarse() const { return last < first ? ErrorHistogram{} : coarsen(hist, first, last); }
     // chord with its fine-histogram bin and its angle, computed once per period
     // for both the all-periods and the tracking-periods set.
     void add(double chord, int bin, double angle);

@@ -50,15 +50,17 @@ class LogHistogram {
     return q;
   }
   // quantile(ps[i]) for i < k, ps ascending, in one pass over the bins.
-  void quantiles(const double* ps, int k, double* out) const {
-    const std::int64_t n = total();
+  void quantiles(const double* ps, int k, double* out) const { quantiles(ps, k, out, 0, kBins - 1, total()); }
+  // The same when every count lies in bins first..last and they sum to n (a per-trial
+  // histogram that knows its range scans only it; the result is the same).
+  void quantiles(const double* ps, int k, double* out, int first, int last, std::int64_t n) const {
     int i = 0;
     if (n == 0) {
       for (; i < k; ++i) out[i] = std::nan("");
       return;
     }
     std::int64_t before = 0;
-    for (int b = 0; b < kBins && i < k; ++b) {
+    for (int b = first; b <= last && i < k; ++b) {
       const std::int64_t c = counts_[static_cast<std::size_t>(b)];
       if (c == 0) continue;
       for (; i < k; ++i) {
@@ -76,6 +78,10 @@ class LogHistogram {
   const std::array<std::int64_t, kBins>& counts() const { return counts_; }
   std::array<std::int64_t, kBins>& counts() { return counts_; }
   void clear() { counts_.fill(0); }
+  // Zeroes bins first..last (those a per-trial histogram used).
+  void clear(int first, int last) {
+    for (int b = first; b <= last; ++b) counts_[static_cast<std::size_t>(b)] = 0;
+  }
   bool operator==(const LogHistogram&) const = default;
 
  private:
@@ -85,10 +91,11 @@ class LogHistogram {
 using FineHistogram = LogHistogram<64>;
 using ErrorHistogram = LogHistogram<16>;
 
-inline ErrorHistogram coarsen(const FineHistogram& f) {
+// The coarse histogram of a fine one whose counts lie in bins first..last.
+inline ErrorHistogram coarsen(const FineHistogram& f, int first = 0, int last = FineHistogram::kBins - 1) {
   ErrorHistogram out;
-  out.counts()[0] = f.counts()[0];
-  for (int b = 1; b < FineHistogram::kBins; ++b)
+  if (first == 0) out.counts()[0] = f.counts()[0];
+  for (int b = first > 1 ? first : 1; b <= last; ++b)
     out.counts()[static_cast<std::size_t>(1 + (b - 1) / 4)] += f.counts()[static_cast<std::size_t>(b)];
   return out;
 }
