@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "framework/stats/ert.hpp"
@@ -108,4 +109,22 @@ TEST(ExpectedRunningTime, BeyondTheBootstrapsSizeTheDeltaIntervalAgreesWithIt) {
   EXPECT_NEAR(0.5 * (delta.ci95_lo + delta.ci95_hi), delta.ert, 1e-9 * delta.ert) << "symmetric";
   EXPECT_NEAR(delta.ert, boot.ert, 0.02 * boot.ert);
   EXPECT_NEAR(delta.ci95_lo, boot.ci95_lo, 0.1 * width);
+}
+
+// Computed together, samples get exactly what each would alone: the same stream, the
+// same resampled indices, the same sums in the same order.
+TEST(ExpectedRunningTime, TogetherEqualsAloneBitForBit) {
+  std::vector<std::vector<RecoveryRuns>> samples = {simulated(40, 3, 0.8, 10, 200, 21),
+                                                    simulated(40, 1, 0.5, 4, 50, 22),
+                                                    simulated(25, 2, 0.9, 7, 80, 23),
+                                                    {},
+                                                    simulated(40, 2, 0.0, 1, 30, 24)};
+  samples.push_back(simulated(static_cast<int>(kErtBootstrapTrials) + 5, 1, 0.7, 5, 40, 25));
+  samples[1][3].spent = NAN;  // left out: this sample has 39 trials, not 40
+  const std::vector<ExpectedRunningTime> together = expected_running_times(samples, stream(3));
+  ASSERT_EQ(together.size(), samples.size());
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    const ExpectedRunningTime alone = expected_running_time(samples[j], stream(3));
+    EXPECT_EQ(std::memcmp(&alone, &together[j], sizeof alone), 0) << "sample " << j;
+  }
 }

@@ -128,17 +128,26 @@ void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p, c
        {Metric::transient1_never, Metric::transient2_never},
        {Metric::transient1_spent, Metric::transient2_spent}},
   };
-  const RandomStream rng(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap});
-  for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
-       ++s) {
-    const std::string head = strategy_head(cfg, p, s, summaries);
+  const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+  // Every row of the point at once (strategy, event, threshold): one draw of the
+  // resampled trials serves them all.
+  std::vector<std::vector<RecoveryRuns>> rows;
+  for (std::int32_t s = 0; s < strategies; ++s)
     for (const Kind& k : kinds)
       for (std::size_t i = 0; i < 2; ++i) {
-        std::vector<RecoveryRuns> runs;
+        std::vector<RecoveryRuns>& runs = rows.emplace_back();
         for (const StoredTrial& t : stored)
           if (t.key.strategy == s)
             runs.push_back({t.metrics[k.events], t.metrics[k.events] - t.metrics[k.never[i]], t.metrics[k.spent[i]]});
-        const ExpectedRunningTime e = expected_running_time(runs, rng);
+      }
+  const std::vector<ExpectedRunningTime> erts = expected_running_times(
+      rows, RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap}));
+  std::size_t row = 0;
+  for (std::int32_t s = 0; s < strategies; ++s) {
+    const std::string head = strategy_head(cfg, p, s, summaries);
+    for (const Kind& k : kinds)
+      for (std::size_t i = 0; i < 2; ++i) {
+        const ExpectedRunningTime& e = erts[row++];
         out << head
             << fmt::format(",{},{},{},{},{},{},{},{}\n", k.name, cfg.recovery.chord[i], e.events, e.recovered, e.spent,
                            num(e.ert), num(e.ci95_lo), num(e.ci95_hi));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace poltrack {
 namespace {
@@ -39,42 +40,72 @@ ExpectedRunningTime with_delta_interval(ExpectedRunningTime out, const std::vect
   return out;
 }
 
+// The percentile intervals of the samples `members` (each of n trials), every one
+// resampled on the same indices from `rng` — for each sample exactly the sums, in the
+// same order, that resampling it alone would give.
+void bootstrap(const std::vector<std::vector<RecoveryRuns>>& kept, const std::vector<std::size_t>& members,
+               std::size_t n, RandomStream rng, int resamples, std::vector<ExpectedRunningTime>& out) {
+  const std::size_t g = members.size();
+  // Trial-major: the g samples' values of one trial side by side.
+  std::vector<RecoveryRuns> by_trial(n * g);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < g; ++j) by_trial[i * g + j] = kept[members[j]][i];
+  std::vector<RecoveryRuns> sums(g);
+  std::vector<std::vector<double>> erts(g, std::vector<double>(static_cast<std::size_t>(resamples)));
+  const auto n32 = static_cast<std::uint32_t>(n);
+  for (std::size_t b = 0; b < static_cast<std::size_t>(resamples); ++b) {
+    std::fill(sums.begin(), sums.end(), RecoveryRuns{});
+    for (std::uint32_t i = 0; i < n32; ++i) {
+      // Lemire's multiply-shift: the bias, below n / 2^32, is immaterial for n < 10^6.
+      const RecoveryRuns* t = &by_trial[static_cast<std::size_t>((std::uint64_t{rng.next_u32()} * n32) >> 32) * g];
+      for (std::size_t j = 0; j < g; ++j) {
+        sums[j].events += t[j].events;
+        sums[j].recovered += t[j].recovered;
+        sums[j].spent += t[j].spent;
+      }
+    }
+    // A resample of event-free trials has no ERT; it counts as no recovery (the pessimistic side).
+    for (std::size_t j = 0; j < g; ++j)
+      erts[j][b] = sums[j].events == 0.0 ? kInf : ratio(sums[j].spent, sums[j].recovered, sums[j].events);
+  }
+  for (std::size_t j = 0; j < g; ++j) {
+    std::sort(erts[j].begin(), erts[j].end());
+    out[members[j]].ci95_lo = percentile(erts[j], 0.025);
+    out[members[j]].ci95_hi = percentile(erts[j], 0.975);
+  }
+}
+
 }  // namespace
 
 ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng, int resamples) {
-  std::vector<RecoveryRuns> kept;
-  kept.reserve(trials.size());
-  for (const RecoveryRuns& t : trials)
-    if (std::isfinite(t.events) && std::isfinite(t.recovered) && std::isfinite(t.spent)) kept.push_back(t);
-  ExpectedRunningTime out;
-  for (const RecoveryRuns& t : kept) {
-    out.events += t.events;
-    out.recovered += t.recovered;
-    out.spent += t.spent;
-  }
-  out.ert = ratio(out.spent, out.recovered, out.events);
-  if (kept.empty() || out.events == 0.0 || resamples < 1) {
-    out.ci95_lo = out.ci95_hi = out.ert;
-    return out;
-  }
-  if (kept.size() > kErtBootstrapTrials) return with_delta_interval(out, kept);
-  std::vector<double> erts(static_cast<std::size_t>(resamples));
-  const auto n = static_cast<std::uint32_t>(kept.size());
-  for (double& e : erts) {
-    double events = 0.0, recovered = 0.0, spent = 0.0;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      // Lemire's multiply-shift: the bias, below n / 2^32, is immaterial for n < 10^6.
-      const RecoveryRuns& t = kept[static_cast<std::size_t>((std::uint64_t{rng.next_u32()} * n) >> 32)];
-      events += t.events;
-      recovered += t.recovered;
-      spent += t.spent;
+  return expected_running_times({trials}, rng, resamples).front();
+}
+
+std::vector<ExpectedRunningTime> expected_running_times(const std::vector<std::vector<RecoveryRuns>>& samples,
+                                                        RandomStream rng, int resamples) {
+  std::vector<ExpectedRunningTime> out(samples.size());
+  std::vector<std::vector<RecoveryRuns>> kept(samples.size());
+  // Samples to bootstrap, by size: one draw of the indices serves a whole group.
+  std::map<std::size_t, std::vector<std::size_t>> groups;
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    for (const RecoveryRuns& t : samples[j])
+      if (std::isfinite(t.events) && std::isfinite(t.recovered) && std::isfinite(t.spent)) kept[j].push_back(t);
+    ExpectedRunningTime& e = out[j];
+    for (const RecoveryRuns& t : kept[j]) {
+      e.events += t.events;
+      e.recovered += t.recovered;
+      e.spent += t.spent;
     }
-    // A resample of event-free trials has no ERT; it counts as no recovery (the pessimistic side).
-    e = events == 0.0 ? kInf : ratio(spent, recovered, events);
+    e.ert = ratio(e.spent, e.recovered, e.events);
+    if (kept[j].empty() || e.events == 0.0 || resamples < 1) {
+      e.ci95_lo = e.ci95_hi = e.ert;
+    } else if (kept[j].size() > kErtBootstrapTrials) {
+      e = with_delta_interval(e, kept[j]);
+    } else {
+      groups[kept[j].size()].push_back(j);
+    }
   }
-  std::sort(erts.begin(), erts.end());
-  out.ci95_lo = percentile(erts, 0.025);
-  out.ci95_hi = percentile(erts, 0.975);
+  for (const auto& [n, members] : groups) bootstrap(kept, members, n, rng, resamples, out);
   return out;
 }
 

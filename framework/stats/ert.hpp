@@ -40,5 +40,10 @@ inline constexpr std::size_t kErtBootstrapTrials = 10000;
 // call with the same stream resamples the same trial indices (paired intervals).
 ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng,
                                           int resamples = kErtResamples);
+// Each sample's expected_running_time with this stream, bit for bit, computed together:
+// samples of one size share one draw of the resampled indices (a point's every
+// strategy, event and threshold), which is most of the bootstrap's cost.
+std::vector<ExpectedRunningTime> expected_running_times(const std::vector<std::vector<RecoveryRuns>>& samples,
+                                                        RandomStream rng, int resamples = kErtResamples);
 
 }  // namespace poltrack
