@@ -7,7 +7,7 @@
 //      output through the lag `tau`, `latency` periods back).
 //   2. Filter (sop_tracker.hpp): predict one period, then update with z. A lost reading
 //      or an outlier (innovation beyond `gate`) is not used: the filter coasts on its
-//      prediction; `reacquire` outliers in a row start it over at the reading.
+//      prediction; `reacquire` net outliers (each used reading takes one back) start it over.
 //   3. Prediction for the instant the new voltages act: latency + 1 periods after the
 //      reading's.
 //   4. The rotation step from that prediction to the target (through the held later
@@ -37,7 +37,7 @@ struct PredictiveOptions {
   double rate_noise = 3e5;     // rad/s/sqrt(s): random walk of the angular velocity (with adapt, a floor)
   double rate_prior = 1e6;     // rad/s: spread of the angular velocity at acquisition
   double gate = 40.0;          // chi-square (2 dof) beyond which a reading is an outlier
-  std::int64_t reacquire = 3;  // outliers in a row that start the filter over
+  std::int64_t reacquire = 3;  // net outliers (a used reading takes one back) that start it over
   std::int64_t latency = 0;    // periods: the polarimeter latency it compensates
   double tau = 0.0;            // s: the device response time it compensates
   bool adapt = true;           // estimate sop_noise and rate_noise online (motion_noise.hpp)
@@ -187,7 +187,7 @@ void register_predictive(Registry& r) {
                    "rms angle between the filter's prediction of the input SOP and the estimate from the reading it "
                    "predicted, over the readings it used"},
                   {"outliers", "readings", "readings the filter refused as outliers"},
-                  {"reacquisitions", "count", "times the filter started over after outliers in a row"},
+                  {"reacquisitions", "count", "times the filter started over after `reacquire` net outliers"},
                   {"sop_noise_estimate", "rad/sqrt(s)",
                    "the online estimate of the SOP's diffusion at the trial's end (NaN: not adapting, or too few "
                    "readings)"},
