@@ -55,7 +55,16 @@ const ExperimentConfig& reference() {
   return cfg;
 }
 
-// The pairs' scenario with drift plant `drift` at its defaults.
+// The drift entry of plant `drift` at its defaults — but for a plant that has none for a
+// required option: `replay` plays the shipped recording as bench_components.cpp does.
+std::string drift_entry(const std::string& drift) {
+  if (drift == "replay")
+    return "{plant: replay, file: '" POLTRACK_SOURCE_DIR
+           "/experiments/data/fiber_drift.csv', time_scale: 1.0e4, loop: true}";
+  return fmt::format("{{plant: {}}}", drift);
+}
+
+// The pairs' scenario with drift plant `drift`.
 ExperimentConfig pairs_config(const std::string& drift) {
   return parse_experiment(fmt::format(R"(experiment: bench
 seed: 20160322
@@ -63,7 +72,7 @@ trials: 1
 periods: 1000
 scenario:
   start_sop: [0, 0, 1]
-  drift: {{plant: {}}}
+  drift: {}
   targets: {{plant: switching, every: 20, order: random}}
   device:
     stages: [{{v_pi: -10.5, v0: 9.5, va_bias: -0.5, vc_bias: 0.5}}]
@@ -78,7 +87,7 @@ strategies:
   - {{strategy: hold}}
   - {{strategy: nlopt, label: nlopt-sbplx, algorithm: LN_SBPLX}}
 )",
-                                      drift),
+                                      drift_entry(drift)),
                           "bench-pairs.yaml", registry());
 }
 
