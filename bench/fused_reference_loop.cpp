@@ -1,5 +1,7 @@
 #include "fused_reference_loop.hpp"
 
+#include "framework/core/fast_sincos.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -12,6 +14,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kVLimit = 70.0;                                      // V, driver saturation
 constexpr double kEps = 0.1, kDd = 0.2, kGain = 10.0, kOffset = 0.1;  // the paper's hybrid
+constexpr double kResetAt = 0.9;                                      // of the limit
+constexpr double kJumpRotation = 0.5;                                 // rad
 constexpr double kDriftSpeed = 6283.185307179586;                     // rad/s (2 pi/200 per 5 us)
 constexpr double kPeriodS = 1e-6;                                     // s
 constexpr std::int64_t kDriftEvery = 5, kTargetEvery = 20;            // periods
@@ -19,25 +23,60 @@ constexpr double kCalMean = -0.05, kCalSd = 0.1;                      // V
 constexpr std::uint32_t kDrift = 1, kTargets = 3, kCalibration = 6;   // stream purposes
 const Vec3 kStates[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
 
-// The rotation by |g| about g (series near zero).
-Quat rotation_of(const Vec3& g) {
-  const double angle = g.norm();
-  const double half = 0.5 * angle;
-  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(half) / angle;
-  return {std::cos(half), k * g.x(), k * g.y(), k * g.z()};
+// The rotation by |g| about the equatorial g = (g1, g2, 0) (series near zero).
+[[gnu::always_inline]] inline Quat rotation_of(double g1, double g2) {
+  const double angle = std::sqrt(g1 * g1 + g2 * g2);
+  double s, c;
+  fast_sincos(0.5 * angle, s, c);
+  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : s / angle;
+  return {c, k * g1, k * g2, 0.0};
 }
 
 // q v q*: v + 2w (u x v) + u x (2 u x v), u the vector part.
-Vec3 rotate(double w, const Vec3& u, const Vec3& v) {
+[[gnu::always_inline]] inline Vec3 rotate(double w, const Vec3& u, const Vec3& v) {
   const Vec3 t = 2.0 * u.cross(v);
   return v + w * t + u.cross(t);
 }
 
 // The stage's rotation for (va, vc): Gamma = (pi (D - C)/Vpi, pi (C + D)/(2 V0), 0).
 template <class Stage>
-Quat stage_rotation(const Stage& p, double va, double vc) {
+[[gnu::always_inline]] inline Quat stage_rotation(const Stage& p, double va, double vc) {
   const double c = va - p.va_bias, d = vc - p.vc_bias;
-  return rotation_of(Vec3(kPi * (d - c) / p.v_pi, kPi * (c + d) / (2.0 * p.v0), 0.0));
+  return rotation_of(p.g1 * (d - c), p.g2 * (c + d));
+}
+
+// The setting of the same rotation with the least retardation: (C, D) scaled by
+// (|Gamma| - 2 pi m) / |Gamma|.
+template <class Stage>
+void shorten(const Stage& p, double& va, double& vc) {
+  const double c = va - p.va_bias, d = vc - p.vc_bias;
+  const double g = std::sqrt(p.g1 * (d - c) * (p.g1 * (d - c)) + p.g2 * (c + d) * (p.g2 * (c + d)));
+  if (!(g > kPi) || !std::isfinite(g)) return;
+  const double f = (g - 2.0 * kPi * std::round(g / (2.0 * kPi))) / g;
+  va = p.va_bias + f * c;
+  vc = p.vc_bias + f * d;
+}
+
+// Whether (va, vc) -> (na, nc) jumped to an equivalent setting: the retardation moved
+// by more than pi while the rotation moved by less than kJumpRotation.
+template <class Stage>
+bool jumped(const Stage& p, double va, double vc, double na, double nc) {
+  const double c0 = va - p.va_bias, d0 = vc - p.vc_bias, c1 = na - p.va_bias, d1 = nc - p.vc_bias;
+  const double a1 = p.g1 * (d0 - c0), a2 = p.g2 * (c0 + d0), b1 = p.g1 * (d1 - c1), b2 = p.g2 * (c1 + d1);
+  if (!((b1 - a1) * (b1 - a1) + (b2 - a2) * (b2 - a2) > kPi * kPi)) return false;
+  const Quat qa = rotation_of(a1, a2), qb = rotation_of(b1, b2);
+  const double dot = std::abs(qa.w * qb.w + qa.x * qb.x + qa.y * qb.y);
+  return 2.0 * std::acos(std::min(dot, 1.0)) < kJumpRotation;
+}
+
+// The angle between unit vectors from their chord (series where short).
+double angle_between(const Vec3& a, const Vec3& b) {
+  const double c = (a - b).norm();
+  if (c < 0.05) {
+    const double c2 = c * c;
+    return c * (1.0 + c2 * (1.0 / 24.0 + c2 * (3.0 / 640.0)));
+  }
+  return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
 // The rotation step of docs/design.md §3: equatorial axis e and angle theta >= 0 carrying
@@ -164,6 +203,7 @@ ReferenceLoop::ReferenceLoop(std::uint64_t seed, std::uint32_t trial, bool recor
   Stream cal(seed, trial, kCalibration);
   est_ = true_;
   for (double* x : {&est_.v_pi, &est_.v0, &est_.va_bias, &est_.vc_bias}) *x += kCalMean + kCalSd * cal.normal();
+  for (Stage* p : {&true_, &est_}) p->g1 = kPi / p->v_pi, p->g2 = kPi / (2.0 * p->v0);
 }
 
 void ReferenceLoop::run(std::int64_t n) {
@@ -183,7 +223,10 @@ void ReferenceLoop::new_arc() {
     arc_left_ = static_cast<std::int64_t>(std::min(std::floor(arc.theta / drift_step_), 1e15));
     if (arc_left_ > 0 || tries >= 1000) {
       arc_left_ = std::max<std::int64_t>(arc_left_, 1);
-      turn_ = rotation_of(drift_step_ * arc.e);
+      {
+        const Vec3 g = drift_step_ * arc.e;
+        turn_ = rotation_of(g.x(), g.y());
+      }
       return;
     }
   }
@@ -214,6 +257,11 @@ void ReferenceLoop::run_periods(std::int64_t n) {
     // The driver holds the controller's voltages, saturated.
     const double va = std::clamp(va_next_, -kVLimit, kVLimit);
     const double vc = std::clamp(vc_next_, -kVLimit, kVLimit);
+    if constexpr (kRecord) {
+      clipped_ += std::abs(va_next_) > kVLimit || std::abs(vc_next_) > kVLimit;
+      jumps_ += jumped(true_, va_held_, vc_held_, va, vc);
+      va_held_ = va, vc_held_ = vc;
+    }
     // Targets: one of four states at period 1 and every 20 after.
     bool moved = false;
     if ((k - 1) % kTargetEvery == 0) {
@@ -225,7 +273,14 @@ void ReferenceLoop::run_periods(std::int64_t n) {
     // Drift: one step along the current arc every 5 periods from period 1.
     if ((k - 1) % kDriftEvery == 0) {
       if (arc_left_ == 0) new_arc();
-      s_in_ = rotate(turn_.w, Vec3(turn_.x, turn_.y, turn_.z), s_in_).normalized();
+      const Vec3 next = rotate(turn_.w, Vec3(turn_.x, turn_.y, turn_.z), s_in_).normalized();
+      if constexpr (kRecord) {
+        const double move = angle_between(s_in_, next);
+        speed_sum_ += move;
+        speed_squares_ += move * move;
+        speed_max_ = std::max(speed_max_, move);
+      }
+      s_in_ = next;
       --arc_left_;
     }
     // The true stage; the polarimeter reads it without noise.
@@ -289,15 +344,27 @@ void ReferenceLoop::run_periods(std::int64_t n) {
       vc_next_ = s + c + est_.vc_bias;
       phase_ = 1;
     } else {
-      // SGD on J = |R(x) s_in - t| with the true stage and input, central differences.
-      auto cost = [&](double a, double c) {
-        const Quat p = stage_rotation(true_, a, c);
-        return (rotate(p.w, Vec3(p.x, p.y, p.z), s_in_) - target_).norm();
-      };
-      const double ga = (cost(va + kDd, vc) - cost(va - kDd, vc)) / (2.0 * kDd);
-      const double gc = (cost(va, vc + kDd) - cost(va, vc - kDd)) / (2.0 * kDd);
+      // SGD on J = |R(x) s_in - t| with the true stage and input, central differences:
+      // the four settings evaluated in lockstep, so their chains overlap.
+      const double a[4] = {va + kDd, va - kDd, va, va}, c[4] = {vc, vc, vc + kDd, vc - kDd};
+      double g1[4], g2[4], angle[4], sn[4], cs[4], cost[4];
+      for (int j = 0; j < 4; ++j) {
+        const double cc = a[j] - true_.va_bias, dd = c[j] - true_.vc_bias;
+        g1[j] = true_.g1 * (dd - cc), g2[j] = true_.g2 * (cc + dd);
+        angle[j] = std::sqrt(g1[j] * g1[j] + g2[j] * g2[j]);
+      }
+      for (int j = 0; j < 4; ++j) fast_sincos(0.5 * angle[j], sn[j], cs[j]);
+      for (int j = 0; j < 4; ++j) {
+        const double kk = angle[j] < 1e-4 ? 0.5 - angle[j] * angle[j] / 48.0 : sn[j] / angle[j];
+        cost[j] = (rotate(cs[j], Vec3(kk * g1[j], kk * g2[j], 0.0), s_in_) - target_).norm();
+      }
+      const double ga = (cost[0] - cost[1]) / (2.0 * kDd);
+      const double gc = (cost[2] - cost[3]) / (2.0 * kDd);
       const double step = kGain * err + kOffset;
-      const double na = va - step * ga, nc = vc - step * gc;
+      double na = va - step * ga, nc = vc - step * gc;
+      // Near the driver's limits, the equivalent setting of least retardation on the
+      // calibrated stage (the framework's reset_at 0.9).
+      if (std::abs(na) > kResetAt * kVLimit || std::abs(nc) > kResetAt * kVLimit) shorten(est_, na, nc);
       const bool ok = std::isfinite(na) && std::isfinite(nc);
       va_next_ = ok ? na : va;
       vc_next_ = ok ? nc : vc;
@@ -346,6 +413,11 @@ Stats ReferenceLoop::finish() {
   s.hold_periods = phase_count_[0];
   s.rotation_periods = phase_count_[1];
   s.sgd_periods = phase_count_[2];
+  s.clipped_periods = clipped_;
+  s.jump_periods = jumps_;
+  s.mean_speed = all_.n > 0 ? speed_sum_ / n / kPeriodS : nan;
+  s.rms_speed = all_.n > 0 ? std::sqrt(speed_squares_ / n) / kPeriodS : nan;
+  s.max_speed = all_.n > 0 ? speed_max_ / kPeriodS : nan;
   s.v_min = all_.n > 0 ? v_min_ : nan;
   s.v_max = all_.n > 0 ? v_max_ : nan;
   s.chord_hist = coarsen(all_.hist);

@@ -1,6 +1,10 @@
 // A hand-fused loop of the reference scenario (docs/design.md §5, experiments/paper.yaml,
-// reproduction variant), written plainly with no framework around it: the baseline
-// the framework's closed loop is benchmarked against (bench_closed_loop.cpp).
+// reproduction variant), written as plainly and as fast as we can with no framework
+// around it: the baseline the framework's closed loop is benchmarked against
+// (bench_closed_loop.cpp). Everything is in one function on scalars in registers; the
+// small kernels are forced inline; the SGD's four cost evaluations run in lockstep so
+// their chains overlap; sine and cosine come from the same fast_sincos the framework
+// uses, and the stage gains pi/Vpi and pi/(2 V0) are multiplied, as in Device.
 //
 // One LiNbO3 stage (Vpi -10.5 V, V0 9.5 V, biases -0.5/+0.5 V, +-70 V driver), the
 // paper_arcs drift (2 pi/200 rad every 5 periods along arcs toward random points),
@@ -8,20 +12,23 @@
 // noise-free polarimeter, and the paper's hybrid with the oracle gradient: a rotation
 // step from the state estimate through the calibrated stage while the chord exceeds
 // eps = 0.1, otherwise an SGD step x <- x - (10 err + 0.1) grad J with central
-// differences of 0.2 V on the true stage and input SOP. Calibration error: each
-// estimated parameter is the true one - 0.05 + 0.1 N(0,1) V.
+// differences of 0.2 V on the true stage and input SOP, then the reset to the
+// equivalent setting of least retardation beyond 0.9 of the limit. Calibration error:
+// each estimated parameter is the true one - 0.05 + 0.1 N(0,1) V.
 //
 // Per period, in the framework's order (framework/loop/environment.hpp): saturate the held
-// voltages, maybe switch the target, maybe drift, apply the true stage, read, record
+// voltages (counting a clip, detecting a jump to an equivalent setting), maybe switch
+// the target, maybe drift (the SOP speed's sums), apply the true stage, read, record
 // the true chord, then the controller computes the next voltages.
 //
-// Recording: with `record` the loop keeps what the framework's Recorder keeps — sums,
-// minima and maxima of chord and angle over all and over tracking periods, their
-// fine log histograms (64 bins per octave), the penalty sum, periods with chord > 0.1,
-// phase counts, the voltage range, and the recovery bookkeeping to chord 0.1 and 0.01
-// with its histograms — and finish() reduces it as Recorder::finish() and run_trial()
-// do (percentiles, coarse histograms). Without `record` ("bare") it keeps only the
-// chord sum: the physics and control alone.
+// Recording: with `record` the loop keeps what the framework's Recorder and the drift
+// plant keep — sums, minima and maxima of chord and angle over all and over tracking
+// periods, their fine log histograms (64 bins per octave), the penalty sum, periods
+// with chord > 0.1, phase counts, clipped and jump periods, the voltage range, the
+// recovery bookkeeping to chord 0.1 and 0.01 with its histograms, the SOP speed's mean,
+// rms and maximum — and finish() reduces it as Recorder::finish() and run_trial() do
+// (percentiles, coarse histograms). Without `record` ("bare") it keeps only the chord
+// sum: the physics and control alone.
 //
 // Random numbers: Random123 Philox4x32-10 streams laid out as the framework's
 // (framework/core/random.hpp: key = seed, counter words = block, trial, purpose << 24 with
@@ -58,6 +65,8 @@ struct Stats {
   double recover_0p1_mean = 0, recover_0p1_max = 0, recover_0p01_mean = 0, recover_0p01_max = 0;
   std::int64_t recover_0p1_never = 0, recover_0p01_never = 0;
   std::int64_t rotation_periods = 0, sgd_periods = 0, hold_periods = 0;
+  std::int64_t clipped_periods = 0, jump_periods = 0;
+  double mean_speed = 0, rms_speed = 0, max_speed = 0;  // rad/s, the drift plant's properties
   double v_min = 0, v_max = 0;
   std::array<std::int64_t, kCoarseBins> chord_hist{}, track_hist{};
   std::array<std::int64_t, kRecoveryBins> recover_0p1_hist{}, recover_0p01_hist{};
@@ -99,6 +108,7 @@ class ReferenceLoop {
  private:
   struct Stage {
     double v_pi, v0, va_bias, vc_bias;
+    double g1 = 0, g2 = 0;  // rad/V: Gamma1 = g1 (D - C), Gamma2 = g2 (C + D)
   };
   struct Errors {
     std::array<std::int64_t, kFineBins> hist{};
@@ -135,7 +145,9 @@ class ReferenceLoop {
   Errors all_, track_;
   Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
   double penalty_sum_ = 0, v_min_ = 1e300, v_max_ = -1e300;
-  std::int64_t above_0p1_ = 0, changes_ = 0;
+  std::int64_t above_0p1_ = 0, changes_ = 0, clipped_ = 0, jumps_ = 0;
+  double va_held_ = 0, vc_held_ = 0;                          // the electrodes before this period (initial: 0 V)
+  double speed_sum_ = 0, speed_squares_ = 0, speed_max_ = 0;  // rad per period
   std::int64_t phase_count_[3] = {};
 };
 

@@ -67,6 +67,7 @@ class Sgd final : public Stabilizer {
     last_target_ = r->target;
     CostProbe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
     Voltages g = Voltages::zeros(x.stages());
+    if (oracle_ && central_ && o_.m == 1) return oracle_central(port, *r, probe.truth, err, next);
     const double m = static_cast<double>(o_.m);
     Voltages xp = x, xm = x;  // perturbed in one coordinate at a time, restored after
     const int n = 2 * port.driven_stages();
@@ -88,6 +89,33 @@ class Sgd final : public Stabilizer {
       // Forward differences take the reading at x itself as the base.
       g[i] = central_ ? (plus - minus) / (2.0 * o_.dd * m) : (plus / m - err) / o_.dd;
     }
+    return step(port, x, g, err, n, next);
+  }
+
+ private:
+  // The central differences of one evaluation each on the true model, all 2n settings
+  // evaluated together (Device::apply_each): the numbers of the probe loop above.
+  bool oracle_central(Port& port, const Reading& r, const OracleView& truth, double err, Voltages& next) {
+    const Voltages& x = r.applied;
+    const int n = 2 * port.driven_stages();
+    std::array<Voltages, Device::kMaxSettings> settings;
+    for (int i = 0; i < n; ++i) {
+      settings[static_cast<std::size_t>(2 * i)] = settings[static_cast<std::size_t>(2 * i + 1)] = x;
+      settings[static_cast<std::size_t>(2 * i)][i] = x[i] + o_.dd;
+      settings[static_cast<std::size_t>(2 * i + 1)][i] = x[i] - o_.dd;
+    }
+    std::array<Stokes, Device::kMaxSettings> out;
+    truth.device->apply_each(settings.data(), 2 * n, *truth.s_in, out.data());
+    Voltages g = Voltages::zeros(x.stages());
+    for (int i = 0; i < n; ++i) {
+      const double plus = 0.0 + chord_error(out[static_cast<std::size_t>(2 * i)], r.target);
+      const double minus = 0.0 + chord_error(out[static_cast<std::size_t>(2 * i + 1)], r.target);
+      g[i] = (plus - minus) / (2.0 * o_.dd * 1.0);
+    }
+    return step(port, x, g, err, n, next);
+  }
+
+  bool step(Port& port, const Voltages& x, const Voltages& g, double err, int n, Voltages& next) {
     const double step = constant_ ? o_.rate : o_.gain * err + o_.offset;
     next = x;
     for (int i = 0; i < n; ++i) {
@@ -99,7 +127,6 @@ class Sgd final : public Stabilizer {
     return true;
   }
 
- private:
   SgdOptions o_;
   ResetOptions reset_;
   bool oracle_, central_, constant_;  // the option strings, compared once

@@ -28,6 +28,8 @@ set(POLTRACK_TEST_SOURCES
   test_timeseries.cpp
   test_figures2d.cpp
   test_fused_baseline.cpp
+  test_reference_intervals.cpp
+  test_fast_sincos.cpp
   test_byte_identity.cpp
   test_tree.cpp
   test_properties.cpp

@@ -73,6 +73,16 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
        {},
        {}},
       {"v_max", Metric::v_max, [](const fused::Stats& s) { return s.v_max; }, {}, {}},
+      {"jump_periods",
+       Metric::jump_periods,
+       [](const fused::Stats& s) { return static_cast<double>(s.jump_periods); },
+       {},
+       {}},
+      {"clipped_periods",
+       Metric::clipped_periods,
+       [](const fused::Stats& s) { return static_cast<double>(s.clipped_periods); },
+       {},
+       {}},
   };
   int same_trials = 0;
   for (std::int64_t t = 0; t < cfg.trials; ++t) {

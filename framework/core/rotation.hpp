@@ -5,25 +5,36 @@
 // returns a finite result for every finite input, including all degenerate cases.
 #pragma once
 
+#include "framework/core/fast_sincos.hpp"
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
+
+// |v| as rotation_from_vector takes it: beyond 1.3e154 the squares overflow, and the
+// norm is taken without them (still finite).
+inline double rotation_angle(const Eigen::Vector3d& v) {
+  const double angle = v.norm();
+  return angle < 1e150 ? angle : std::hypot(v.x(), v.y(), v.z());
+}
+
+// The rotation by `angle` = rotation_angle(v) about v/|v|, from sin and cos of angle/2:
+// the last step of rotation_from_vector, apart for the callers that evaluate many
+// rotations in lockstep (Device::apply_each).
+inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v, double angle, double sin_half,
+                                               double cos_half) {
+  // sin(angle/2)/angle, with its Taylor series where the division would lose digits.
+  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : sin_half / angle;
+  return Eigen::Quaterniond(cos_half, k * v.x(), k * v.y(), k * v.z());
+}
 
 // The rotation by angle |v| about the axis v/|v|, right-handed; identity for v = 0.
 // Uses a series near zero so tiny rotation vectors keep full relative accuracy.
 // Inline: it is the inner loop of every device evaluation.
 inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v) {
-  double angle = v.norm();
-  // Beyond 1.3e154 the squares overflow: the norm without them (still finite).
-  if (!(angle < 1e150)) [[unlikely]]
-    angle = std::hypot(v.x(), v.y(), v.z());
-  const double half = 0.5 * angle;
-  // Both unconditionally, so the compiler makes them one sincos call (glibc's sincos
-  // returns the same values as sin and cos; it only shares the argument reduction).
-  const double sin_half = std::sin(half), cos_half = std::cos(half);
-  // sin(angle/2)/angle, with its Taylor series where the division would lose digits.
-  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : sin_half / angle;
-  return Eigen::Quaterniond(cos_half, k * v.x(), k * v.y(), k * v.z());
+  const double angle = rotation_angle(v);
+  double sin_half, cos_half;
+  fast_sincos(0.5 * angle, sin_half, cos_half);
+  return rotation_from_vector(v, angle, sin_half, cos_half);
 }
 
 // A rotation about an axis e on the equator (e3 = 0) by theta >= 0.

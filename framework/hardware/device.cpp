@@ -23,7 +23,26 @@ bool Voltages::finite() const {
   return true;
 }
 
-Device::Device(std::vector<StageParams> stages, double v_limit) : stages_(std::move(stages)), v_limit_(v_limit) {}
+Device::Device(std::vector<StageParams> stages, double v_limit)
+    : stages_(stages.begin(), stages.end()), v_limit_(v_limit) {}
+
+void Device::apply_each(const Voltages* v, int n, const Stokes& s_in, Stokes* out) const {
+  std::array<Eigen::Quaterniond, kMaxSettings> q;
+  std::array<Eigen::Vector3d, kMaxSettings> g;
+  std::array<double, kMaxSettings> angle, sin_half, cos_half;
+  for (int k = 0; k < stages(); ++k) {
+    for (int j = 0; j < n; ++j) {
+      g[j] = retardation(k, v[j].va(k), v[j].vc(k));
+      angle[j] = rotation_angle(g[j]);
+    }
+    for (int j = 0; j < n; ++j) fast_sincos(0.5 * angle[j], sin_half[j], cos_half[j]);
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Quaterniond r = rotation_from_vector(g[j], angle[j], sin_half[j], cos_half[j]);
+      q[j] = k == 0 ? r : r * q[j];
+    }
+  }
+  for (int j = 0; j < n; ++j) out[j] = stages_.empty() ? s_in : Stokes(q[j] * s_in);
+}
 
 void Device::drive(int k, double alpha, double delta, Voltages& v) const {
   const StageParams& p = stage(k);

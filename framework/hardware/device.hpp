@@ -62,23 +62,24 @@ class Device {
   Device(std::vector<StageParams> stages, double v_limit);
 
   int stages() const { return static_cast<int>(stages_.size()); }
-  const StageParams& stage(int k) const { return stages_[static_cast<std::size_t>(k)]; }
+  const StageParams& stage(int k) const { return stages_[static_cast<std::size_t>(k)].p; }
   double v_limit() const { return v_limit_; }
   // Replaces the parameters of stage k (a fit's trial point).
-  void set_stage(int k, const StageParams& p) { stages_[static_cast<std::size_t>(k)] = p; }
+  void set_stage(int k, const StageParams& p) { stages_[static_cast<std::size_t>(k)] = Stage(p); }
   // Moves the biases of stage k by (dva, dvc) V: the DC drift of a true device.
   void shift_biases(int k, double dva, double dvc) {
-    StageParams& p = stages_[static_cast<std::size_t>(k)];
+    StageParams& p = stages_[static_cast<std::size_t>(k)].p;
     p.va_bias += dva;
     p.vc_bias += dvc;
   }
 
-  // Retardation vector of stage k for voltages (va, vc), in rad.
+  // Retardation vector of stage k for voltages (va, vc), in rad: the gains pi/Vpi and
+  // pi/(2 V0) are kept with the stage, so a period multiplies where it divided.
   Eigen::Vector3d retardation(int k, double va, double vc) const {
-    const StageParams& p = stage(k);
-    const double c = va - p.va_bias;
-    const double d = vc - p.vc_bias;
-    return {std::numbers::pi * (d - c) / p.v_pi, std::numbers::pi * (c + d) / (2.0 * p.v0), 0.0};
+    const Stage& s = stages_[static_cast<std::size_t>(k)];
+    const double c = va - s.p.va_bias;
+    const double d = vc - s.p.vc_bias;
+    return {s.g1 * (d - c), s.g2 * (c + d), 0.0};
   }
   // The rotation of the whole device, R_N ... R_1. Inline (every closed-loop period
   // and every oracle-gradient evaluation runs it); the first stage's rotation is
@@ -98,6 +99,11 @@ class Device {
   }
   // s_out = R(v) s_in.
   Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
+  // out[j] = apply(v[j], s_in) for j < n <= kMaxSettings, the same numbers: evaluated
+  // stage by stage over all n settings, so that their independent chains of square
+  // roots, sines and divisions overlap (the oracle gradient's 2 per voltage).
+  static constexpr int kMaxSettings = 4 * kMaxStages;
+  void apply_each(const Voltages* v, int n, const Stokes& s_in, Stokes* out) const;
   // s_in = R(v)^-1 s_out: the state estimator of docs/design.md §3.
   Stokes invert(const Voltages& v, const Stokes& s_out) const { return rotation(v).conjugate() * s_out; }
 
@@ -122,7 +128,14 @@ class Device {
   static constexpr double kJumpRotation = 0.5;
 
  private:
-  std::vector<StageParams> stages_{StageParams{}};
+  struct Stage {
+    Stage() : Stage(StageParams{}) {}
+    explicit Stage(const StageParams& params)
+        : p(params), g1(std::numbers::pi / params.v_pi), g2(std::numbers::pi / (2.0 * params.v0)) {}
+    StageParams p;
+    double g1, g2;  // rad/V: Gamma1 = g1 (D - C), Gamma2 = g2 (C + D)
+  };
+  std::vector<Stage> stages_{Stage{}};
   double v_limit_ = 70.0;
 };
 
