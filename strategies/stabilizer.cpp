@@ -62,12 +62,12 @@ class Sgd final : public Stabilizer {
         constant_(o.step == "constant") {}
 
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
-    const Voltages x = r->applied;
-    if (r->target != last_target_) velocity_ = Voltages::zeros(x.stages());
+    if (r->target != last_target_) velocity_ = Voltages::zeros(r->applied.stages());
     last_target_ = r->target;
+    if (oracle_ && central_ && o_.m == 1) return oracle_central(port, *r, port.oracle(), err, next);
+    const Voltages x = r->applied;
     CostProbe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
     Voltages g = Voltages::zeros(x.stages());
-    if (oracle_ && central_ && o_.m == 1) return oracle_central(port, *r, probe.truth, err, next);
     const double m = static_cast<double>(o_.m);
     Voltages xp = x, xm = x;  // perturbed in one coordinate at a time, restored after
     const int n = 2 * port.driven_stages();
@@ -94,18 +94,12 @@ class Sgd final : public Stabilizer {
 
  private:
   // The central differences of one evaluation each on the true model, all 2n settings
-  // evaluated together (Device::apply_each): the numbers of the probe loop above.
+  // evaluated together (Device::apply_central): the numbers of the probe loop above.
   bool oracle_central(Port& port, const Reading& r, const OracleView& truth, double err, Voltages& next) {
     const Voltages& x = r.applied;
     const int n = 2 * port.driven_stages();
-    std::array<Voltages, Device::kMaxSettings> settings;
-    for (int i = 0; i < n; ++i) {
-      settings[static_cast<std::size_t>(2 * i)] = settings[static_cast<std::size_t>(2 * i + 1)] = x;
-      settings[static_cast<std::size_t>(2 * i)][i] = x[i] + o_.dd;
-      settings[static_cast<std::size_t>(2 * i + 1)][i] = x[i] - o_.dd;
-    }
     std::array<Stokes, Device::kMaxSettings> out;
-    truth.device->apply_each(settings.data(), 2 * n, *truth.s_in, out.data());
+    truth.device->apply_central(x, o_.dd, n, *truth.s_in, out.data());
     Voltages g = Voltages::zeros(x.stages());
     for (int i = 0; i < n; ++i) {
       const double plus = 0.0 + chord_error(out[static_cast<std::size_t>(2 * i)], r.target);

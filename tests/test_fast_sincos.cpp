@@ -1,7 +1,7 @@
 // fast_sincos (framework/core/fast_sincos.hpp) against long double sin and cos: within
 // its stated maximum error on random arguments (fixed seeds) across its range and at
 // the edges, and std::sin/std::cos themselves beyond it and for non-finite arguments.
-// Device::apply_each gives bit for bit the numbers of apply().
+// Device::apply_central gives bit for bit the numbers of apply().
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,29 +61,29 @@ TEST(FastSincos, EdgeCases) {
   }
 }
 
-TEST(DeviceApplyEach, TheNumbersOfApply) {
+TEST(DeviceApplyCentral, TheNumbersOfApply) {
   std::mt19937_64 g(16);
-  std::uniform_real_distribution<double> volts(-70.0, 70.0), param(0.5, 20.0);
+  std::uniform_real_distribution<double> volts(-70.0, 70.0), param(0.5, 20.0), step(1e-3, 2.0);
   for (int stages = 1; stages <= kMaxStages; ++stages) {
     std::vector<StageParams> p;
     for (int k = 0; k < stages; ++k) p.push_back({-param(g), param(g), volts(g) / 70.0, volts(g) / 70.0});
     const Device d(p, 70.0);
-    std::array<Voltages, Device::kMaxSettings> v;
     for (int trial = 0; trial < 200; ++trial) {
-      const int n = 1 + trial % Device::kMaxSettings;
-      for (int j = 0; j < n; ++j) {
-        v[static_cast<std::size_t>(j)] = Voltages::zeros(stages);
-        // Some settings at the biases exactly: the zero-retardation series.
-        for (int i = 0; i < 2 * stages; ++i)
-          v[static_cast<std::size_t>(j)][i] =
-              (trial + j) % 7 == 0 ? (i % 2 ? p[i / 2].vc_bias : p[i / 2].va_bias) : volts(g);
-      }
+      Voltages x = Voltages::zeros(stages);
+      // Some settings at the biases exactly: the zero-retardation series.
+      for (int i = 0; i < 2 * stages; ++i)
+        x[i] = trial % 7 == 0 ? (i % 2 ? p[i / 2].vc_bias : p[i / 2].va_bias) : volts(g);
+      const double dd = trial % 5 == 0 ? 0.0 : step(g);
+      const int n = 1 + trial % (2 * stages);
       const Stokes s_in = test::random_sop(g);
       std::array<Stokes, Device::kMaxSettings> out;
-      d.apply_each(v.data(), n, s_in, out.data());
-      for (int j = 0; j < n; ++j) {
-        const Stokes one = d.apply(v[static_cast<std::size_t>(j)], s_in);
-        EXPECT_EQ(out[static_cast<std::size_t>(j)], one) << stages << " stages, setting " << j;
+      d.apply_central(x, dd, n, s_in, out.data());
+      for (int i = 0; i < n; ++i) {
+        Voltages plus = x, minus = x;
+        plus[i] = x[i] + dd;
+        minus[i] = x[i] - dd;
+        EXPECT_EQ(out[static_cast<std::size_t>(2 * i)], d.apply(plus, s_in)) << stages << " stages, +" << i;
+        EXPECT_EQ(out[static_cast<std::size_t>(2 * i + 1)], d.apply(minus, s_in)) << stages << " stages, -" << i;
       }
     }
   }

@@ -19,7 +19,7 @@ inline double rotation_angle(const Eigen::Vector3d& v) {
 
 // The rotation by `angle` = rotation_angle(v) about v/|v|, from sin and cos of angle/2:
 // the last step of rotation_from_vector, apart for the callers that evaluate many
-// rotations in lockstep (Device::apply_each).
+// rotations in lockstep (Device::apply_central).
 inline Eigen::Quaterniond rotation_from_vector(const Eigen::Vector3d& v, double angle, double sin_half,
                                                double cos_half) {
   // sin(angle/2)/angle, with its Taylor series where the division would lose digits.

@@ -17,31 +17,38 @@ std::string StageParams::validate() const {
   return {};
 }
 
-bool Voltages::finite() const {
-  for (int i = 0; i < count; ++i)
-    if (!std::isfinite((*this)[i])) return false;
-  return true;
-}
-
 Device::Device(std::vector<StageParams> stages, double v_limit)
     : stages_(stages.begin(), stages.end()), v_limit_(v_limit) {}
 
-void Device::apply_each(const Voltages* v, int n, const Stokes& s_in, Stokes* out) const {
+void Device::apply_central(const Voltages& x, double dd, int n, const Stokes& s_in, Stokes* out) const {
+  const int m = 2 * n;
   std::array<Eigen::Quaterniond, kMaxSettings> q;
-  std::array<Eigen::Vector3d, kMaxSettings> g;
-  std::array<double, kMaxSettings> angle, sin_half, cos_half;
   for (int k = 0; k < stages(); ++k) {
-    for (int j = 0; j < n; ++j) {
-      g[j] = retardation(k, v[j].va(k), v[j].vc(k));
+    // Settings 4k .. 4k+3 move this stage's voltages: va + dd, va - dd, vc + dd, vc - dd;
+    // every other setting has the stage at x.
+    const int first = 4 * k, own = std::clamp(m - first, 0, 4);
+    std::array<Eigen::Vector3d, 4> g;
+    std::array<double, 4> angle, sin_half, cos_half;
+    for (int j = 0; j < own; ++j) {
+      const double va = j == 0 ? x.va(k) + dd : j == 1 ? x.va(k) - dd : x.va(k);
+      const double vc = j == 2 ? x.vc(k) + dd : j == 3 ? x.vc(k) - dd : x.vc(k);
+      g[j] = retardation(k, va, vc);
       angle[j] = rotation_angle(g[j]);
     }
-    for (int j = 0; j < n; ++j) fast_sincos(0.5 * angle[j], sin_half[j], cos_half[j]);
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Quaterniond r = rotation_from_vector(g[j], angle[j], sin_half[j], cos_half[j]);
-      q[j] = k == 0 ? r : r * q[j];
+    for (int j = 0; j < own; ++j) fast_sincos(0.5 * angle[j], sin_half[j], cos_half[j]);
+    const Eigen::Quaterniond held =
+        own < m ? rotation_from_vector(retardation(k, x.va(k), x.vc(k))) : Eigen::Quaterniond::Identity();
+    for (int j = 0; j < m; ++j) {
+      const int o = j - first;
+      const Eigen::Quaterniond r =
+          o >= 0 && o < own ? rotation_from_vector(g[o], angle[o], sin_half[o], cos_half[o]) : held;
+      if (k == 0)
+        q[j] = r;
+      else
+        q[j] = r * q[j];
     }
   }
-  for (int j = 0; j < n; ++j) out[j] = stages_.empty() ? s_in : Stokes(q[j] * s_in);
+  for (int j = 0; j < m; ++j) out[j] = stages_.empty() ? s_in : Stokes(q[j] * s_in);
 }
 
 void Device::drive(int k, double alpha, double delta, Voltages& v) const {

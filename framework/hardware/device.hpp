@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -52,7 +53,11 @@ struct Voltages {
   double operator[](int i) const { return v[static_cast<std::size_t>(i)]; }
   double va(int stage) const { return (*this)[2 * stage]; }
   double vc(int stage) const { return (*this)[2 * stage + 1]; }
-  bool finite() const;
+  bool finite() const {
+    for (int i = 0; i < count; ++i)
+      if (!std::isfinite(v[static_cast<std::size_t>(i)])) return false;
+    return true;
+  }
 };
 
 class Device {
@@ -99,11 +104,12 @@ class Device {
   }
   // s_out = R(v) s_in.
   Stokes apply(const Voltages& v, const Stokes& s_in) const { return rotation(v) * s_in; }
-  // out[j] = apply(v[j], s_in) for j < n <= kMaxSettings, the same numbers: evaluated
-  // stage by stage over all n settings, so that their independent chains of square
-  // roots, sines and divisions overlap (the oracle gradient's 2 per voltage).
+  // The central-difference settings of x's first n voltages (n <= 2 * kMaxStages):
+  // out[2i] = apply(x + dd e_i, s_in), out[2i+1] = apply(x - dd e_i, s_in), the same
+  // numbers — evaluated stage by stage over all 2n settings, so that their independent
+  // chains of square roots, sines and divisions overlap (the oracle gradient).
   static constexpr int kMaxSettings = 4 * kMaxStages;
-  void apply_each(const Voltages* v, int n, const Stokes& s_in, Stokes* out) const;
+  void apply_central(const Voltages& x, double dd, int n, const Stokes& s_in, Stokes* out) const;
   // s_in = R(v)^-1 s_out: the state estimator of docs/design.md §3.
   Stokes invert(const Voltages& v, const Stokes& s_out) const { return rotation(v).conjugate() * s_out; }
 
