@@ -1,6 +1,7 @@
 #include "fused_reference_loop.hpp"
 
 #include "framework/core/fast_sincos.hpp"
+#include "framework/stats/histogram.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -102,12 +103,9 @@ Equatorial equatorial_rotation(const Vec3& from, const Vec3& to) {
   return {e, theta};
 }
 
-// Fine log histogram bin of a chord: 0 below 2^-30, then 64 per octave up to 2.
-int fine_bin(double x) {
-  if (!(x >= 0x1p-30)) return 0;
-  const int b = 1 + static_cast<int>(std::floor((std::log2(x) + 30.0) * 64.0));
-  return b < 1 ? 1 : (b >= kFineBins ? kFineBins - 1 : b);
-}
+// Fine log histogram bin of a chord: 0 below 2^-30, then 64 per octave up to 2 — the
+// framework's table lookup (no logarithm), the fastest way we know.
+int fine_bin(double x) { return LogHistogram<64>::bin(x); }
 
 // The p-quantile of a fine histogram, interpolated geometrically within its bin.
 double quantile(const std::array<std::int64_t, kFineBins>& h, double p) {

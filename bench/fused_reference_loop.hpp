@@ -4,7 +4,8 @@
 // (bench_closed_loop.cpp). Everything is in one function on scalars in registers; the
 // small kernels are forced inline; the SGD's four cost evaluations run in lockstep so
 // their chains overlap; sine and cosine come from the same fast_sincos the framework
-// uses, and the stage gains pi/Vpi and pi/(2 V0) are multiplied, as in Device.
+// uses, the histogram bin from its table lookup, and the stage gains pi/Vpi and
+// pi/(2 V0) are multiplied, as in Device.
 //
 // One LiNbO3 stage (Vpi -10.5 V, V0 9.5 V, biases -0.5/+0.5 V, +-70 V driver), the
 // paper_arcs drift (2 pi/200 rad every 5 periods along arcs toward random points),

@@ -150,6 +150,29 @@ TEST(ErrorHistogram, RangeScansEqualFullScans) {
   }
 }
 
+// bin() finds the bin from a table instead of the logarithm: the same bin for random
+// values across the range and at every bin edge and the doubles beside it.
+template <class H>
+void expect_table_bins_equal_log2_bins() {
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> exponent(-32.0, 2.0);
+  for (int i = 0; i < 1000000; ++i) {
+    const double x = std::exp2(exponent(g));
+    ASSERT_EQ(H::bin(x), H::bin_by_log2(x)) << x;
+  }
+  for (int b = 1; b < H::kBins; ++b)
+    for (double edge : {H::lower(b), H::upper(b)})
+      for (double x : {std::nextafter(edge, 0.0), edge, std::nextafter(edge, 4.0)})
+        ASSERT_EQ(H::bin(x), H::bin_by_log2(x)) << x;
+  for (double x : {0.0, -1.0, 0x1p-30, 0x1p-31, 2.0, 1e300, std::nan(""), HUGE_VAL})
+    EXPECT_EQ(H::bin(x), H::bin_by_log2(x)) << x;
+}
+
+TEST(ErrorHistogram, TableBinsEqualLog2Bins) {
+  expect_table_bins_equal_log2_bins<FineHistogram>();
+  expect_table_bins_equal_log2_bins<ErrorHistogram>();
+}
+
 TEST(ErrorHistogram, EdgesAndDegenerateValues) {
   EXPECT_EQ(ErrorHistogram::bin(0.0), 0);
   EXPECT_EQ(ErrorHistogram::bin(std::nan("")), 0);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -25,8 +26,18 @@ class LogHistogram {
 
   void add(double x) { ++counts_[static_cast<std::size_t>(bin(x))]; }
 
+  // The bin of x: 1 + floor((log2 x + 30) PerOctave), clamped — found without the
+  // logarithm, from x's exponent and a table of each octave's bin edges (BinTable),
+  // the same bin for every x.
   static int bin(double x) {
     if (!(x >= 0x1p-30)) return 0;  // also NaN: counted, at the bottom
+    if (!(x < 0x1p1)) return kBins - 1;
+    return table().bin(x);
+  }
+  // The definition, by the logarithm: what bin() returns.
+  static int bin_by_log2(double x) {
+    if (!(x >= 0x1p-30)) return 0;
+    if (!(x < 0x1p1)) return kBins - 1;  // also +inf, whose floor() would not fit an int
     const int b = 1 + static_cast<int>(std::floor((std::log2(x) - kMinExp) * PerOctave));
     return b < 1 ? 1 : (b >= kBins ? kBins - 1 : b);
   }
@@ -85,6 +96,54 @@ class LogHistogram {
   bool operator==(const LogHistogram&) const = default;
 
  private:
+  // Per octave of [2^-30, 2): the bin within the octave at the start of each of its 256
+  // cells (the mantissa's top 8 bits), and the smallest x of each bin, found once by
+  // bisection on bin_by_log2. A cell (relative width <= 2^-8) is narrower than a bin
+  // (2^(1/PerOctave) - 1), so it holds at most one edge, and one comparison decides.
+  static_assert(PerOctave <= 64, "a table cell must be narrower than a bin");
+  struct BinTable {
+    static constexpr int kOctaves = kMaxExp - kMinExp;
+    std::array<std::array<std::uint8_t, 256>, kOctaves> first{};
+    std::array<std::array<double, PerOctave + 2>, kOctaves> edge{};
+
+    BinTable() {
+      for (int o = 0; o < kOctaves; ++o) {
+        const int base = 1 + o * PerOctave;
+        const std::uint64_t lo = std::bit_cast<std::uint64_t>(std::ldexp(1.0, kMinExp + o));
+        const std::uint64_t hi = lo + (std::uint64_t{1} << 52);  // the next octave's start
+        auto at = [](std::uint64_t b) { return bin_by_log2(std::bit_cast<double>(b)); };
+        for (int j = 0; j <= PerOctave + 1; ++j) {
+          double& e = edge[static_cast<std::size_t>(o)][static_cast<std::size_t>(j)];
+          if (at(hi - 1) < base + j) {
+            e = HUGE_VAL;
+            continue;
+          }
+          std::uint64_t a = lo, b = hi - 1;  // smallest pattern in [a, b] with at() >= base + j
+          while (a < b) {
+            const std::uint64_t mid = a + (b - a) / 2;
+            if (at(mid) >= base + j)
+              b = mid;
+            else
+              a = mid + 1;
+          }
+          e = std::bit_cast<double>(a);
+        }
+        for (std::uint64_t c = 0; c < 256; ++c)
+          first[static_cast<std::size_t>(o)][c] = static_cast<std::uint8_t>(at(lo + (c << 44)) - base);
+      }
+    }
+    int bin(double x) const {
+      const auto bits = std::bit_cast<std::uint64_t>(x);
+      const auto o = static_cast<std::size_t>(static_cast<int>(bits >> 52) - 1023 - kMinExp);
+      const std::uint8_t j = first[o][(bits >> 44) & 255u];
+      return 1 + static_cast<int>(o) * PerOctave + j + (x >= edge[o][j + 1u] ? 1 : 0);
+    }
+  };
+  static const BinTable& table() {
+    static const BinTable t;
+    return t;
+  }
+
   std::array<std::int64_t, kBins> counts_{};
 };
 
