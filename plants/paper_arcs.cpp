@@ -32,7 +32,7 @@ class PaperArcs final : public Drift {
 
   Stokes advance(std::int64_t period) override {
     if ((period - 1) % opt_.every != 0 || step_ == 0.0) {
-      speed_.add(s_, s_);
+      speed_.add_still();
       return s_;
     }
     if (left_ == 0) new_arc();

@@ -28,6 +28,8 @@ class SopSpeed {
     max_ = std::max(max_, angle);
     ++periods_;
   }
+  // A period without a move: what add(s, s) counts (its angle is exactly 0).
+  void add_still() { ++periods_; }
   void report(TrialProperties& out) const {
     const double rms = periods_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(periods_)) * per_second_
                                     : std::numeric_limits<double>::quiet_NaN();

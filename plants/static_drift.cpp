@@ -20,7 +20,7 @@ class StaticDrift final : public Drift {
   }
   // A random SOP is there before period 1: the fiber put it there, it did not move.
   Stokes advance(std::int64_t) override {
-    speed_.add(s_, s_);
+    speed_.add_still();
     return s_;
   }
   void report(TrialProperties& out) const override { speed_.report(out); }

@@ -20,6 +20,8 @@ Polarimeter::Polarimeter(PolarimeterOptions o) : opt_(o) {
   // Codes c * step, c = -(2^(b-1)) .. 2^(b-1) - 1: 0 is a code, the top one 1 - step.
   if (opt_.adc_bits > 0) adc_step_ = 2.0 / std::ldexp(1.0, static_cast<int>(opt_.adc_bits));
   delay_.assign(static_cast<std::size_t>(opt_.latency), Stokes(0.0, 0.0, 1.0));
+  ideal_ = delay_.empty() && opt_.misalignment == 0.0 && opt_.noise == 0.0 && opt_.dop == 1.0 && adc_step_ == 0.0 &&
+           !(opt_.loss > 0.0) && !(opt_.loss_periods > 0);
 }
 
 void Polarimeter::start(const Stokes& s_out) {
@@ -27,7 +29,7 @@ void Polarimeter::start(const Stokes& s_out) {
   head_ = 0;
 }
 
-bool Polarimeter::measure(std::int64_t k, const Stokes& s_out, RandomStream& rng, Stokes& out) {
+bool Polarimeter::measure_flawed(std::int64_t k, const Stokes& s_out, RandomStream& rng, Stokes& out) {
   Stokes described = s_out;
   if (!delay_.empty()) {  // the ring holds outputs k-L .. k-1; the oldest is read, s_out stored
     described = delay_[head_];

@@ -51,12 +51,21 @@ class Polarimeter {
   void start(const Stokes& s_out);
   // The reading of period k (1, 2, ...) with `s_out` the output now. Returns whether it
   // is valid; a lost reading is the zero vector.
-  bool measure(std::int64_t k, const Stokes& s_out, RandomStream& rng, Stokes& out);
+  bool measure(std::int64_t k, const Stokes& s_out, RandomStream& rng, Stokes& out) {
+    if (ideal_) [[likely]] {  // no flaw: the reading is the output (what the general path gives)
+      out = s_out;
+      return true;
+    }
+    return measure_flawed(k, s_out, rng, out);
+  }
   // The instantaneous part (misalignment, noise, dop, ADC) for one SOP.
   Stokes read(const Stokes& s_true, RandomStream& rng) const;
 
  private:
+  bool measure_flawed(std::int64_t k, const Stokes& s_out, RandomStream& rng, Stokes& out);
+
   PolarimeterOptions opt_;
+  bool ideal_ = false;  // no latency, misalignment, noise, DOP, ADC or loss
   Eigen::Quaterniond frame_ = Eigen::Quaterniond::Identity();
   double adc_step_ = 0.0;      // 0 = exact
   std::vector<Stokes> delay_;  // ring of the last L outputs

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 
 namespace poltrack {
 
@@ -53,13 +54,15 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
                                     v.count != s_.initial_voltages.count ? "the wrong number of" : "non-finite",
                                     period_ + 1));
   bool clipped = false;
-  const Voltages before = reading_.applied;
   DeviceModel& device = *s_.device;
-  if (device.pure())
-    reading_.applied = device.take_clamped(calibrating_ ? v : held_undriven(v), clipped);
-  else
-    reading_.applied = device.command(calibrating_ ? v : held_undriven(v), clipped);
-  const bool jumped = s_.device->device().equivalent_jump(before, reading_.applied);
+  std::optional<Voltages> held;  // only a strategy that drives fewer stages than there are needs one
+  if (!calibrating_ && s_.driven_stages < v.stages()) held = held_undriven(v);
+  const Voltages& command = held ? *held : v;
+  // The jump is judged against the voltages applied last period, before they are replaced.
+  const Voltages& applied =
+      device.pure() ? device.take_clamped(command, clipped) : (next_applied_ = device.command(command, clipped));
+  const bool jumped = device.device().equivalent_jump(reading_.applied, applied);
+  reading_.applied = applied;
   const std::int64_t k = ++period_;
   const Stokes t = s_.targets->advance(k);
   const bool moved = !has_target_ || t != target_;

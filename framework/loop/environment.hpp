@@ -84,6 +84,7 @@ class SimEnvironment final : public Port {
   bool calibrating_ = false;
   bool has_next_ = false;  // next_ is the drift's input SOP of period period_ + 1
   Stokes next_;
+  Voltages next_applied_;                  // an impure model's command of this period
   bool next_transient_ = false;            // a transient began at period period_ + 1
   std::vector<StageParams> truth_at_fit_;  // the true stages when the last calibration ended
 
