@@ -20,7 +20,23 @@ std::string StageParams::validate() const {
 Device::Device(std::vector<StageParams> stages, double v_limit)
     : stages_(stages.begin(), stages.end()), v_limit_(v_limit) {}
 
+// One stage and both its voltages: the settings in straight lines, every value in a
+// register (the same operations as the general loop below, so the same numbers).
+void Device::apply_central_one_stage(const Voltages& x, double dd, const Stokes& s_in, Stokes* out) const {
+  const double va[4] = {x[0] + dd, x[0] - dd, x[0], x[0]};
+  const double vc[4] = {x[1], x[1], x[1] + dd, x[1] - dd};
+  Eigen::Vector3d g[4];
+  double angle[4], sin_half[4], cos_half[4];
+  for (int j = 0; j < 4; ++j) {
+    g[j] = retardation(0, va[j], vc[j]);
+    angle[j] = rotation_angle(g[j]);
+  }
+  for (int j = 0; j < 4; ++j) fast_sincos(0.5 * angle[j], sin_half[j], cos_half[j]);
+  for (int j = 0; j < 4; ++j) out[j] = rotation_from_vector(g[j], angle[j], sin_half[j], cos_half[j]) * s_in;
+}
+
 void Device::apply_central(const Voltages& x, double dd, int n, const Stokes& s_in, Stokes* out) const {
+  if (stages() == 1 && n == 2) return apply_central_one_stage(x, dd, s_in, out);
   const int m = 2 * n;
   std::array<Eigen::Quaterniond, kMaxSettings> q;
   for (int k = 0; k < stages(); ++k) {

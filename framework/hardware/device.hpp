@@ -134,6 +134,8 @@ class Device {
   static constexpr double kJumpRotation = 0.5;
 
  private:
+  void apply_central_one_stage(const Voltages& x, double dd, const Stokes& s_in, Stokes* out) const;
+
   struct Stage {
     Stage() : Stage(StageParams{}) {}
     explicit Stage(const StageParams& params)
