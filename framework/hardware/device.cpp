@@ -102,16 +102,9 @@ void Device::shortest_equivalent(int k, Voltages& v) const {
   v[2 * k + 1] = p.vc_bias + f * (v[2 * k + 1] - p.vc_bias);
 }
 
-bool Device::equivalent_jump(const Voltages& before, const Voltages& after) const {
-  const int n = std::min({before.stages(), after.stages(), stages()});
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d a = retardation(k, before.va(k), before.vc(k));
-    const Eigen::Vector3d b = retardation(k, after.va(k), after.vc(k));
-    if (!((b - a).squaredNorm() > std::numbers::pi * std::numbers::pi)) continue;
-    const double dot = std::abs(rotation_from_vector(a).dot(rotation_from_vector(b)));
-    if (2.0 * std::acos(std::min(dot, 1.0)) < kJumpRotation) return true;
-  }
-  return false;
+bool Device::rotations_close(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double dot = std::abs(rotation_from_vector(a).dot(rotation_from_vector(b)));
+  return 2.0 * std::acos(std::min(dot, 1.0)) < kJumpRotation;
 }
 
 }  // namespace poltrack

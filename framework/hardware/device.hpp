@@ -13,6 +13,7 @@
 // (device_model.hpp, whose biases may drift). Reading it is thread-safe.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -130,10 +131,22 @@ class Device {
   // Whether going from `before` to `after` is a jump to an equivalent setting: some
   // stage's retardation moved by more than pi rad while its rotation moved by less
   // than kJumpRotation rad (a 2 pi reset, made while the SOP keeps drifting).
-  bool equivalent_jump(const Voltages& before, const Voltages& after) const;
+  // Inline: every period asks, and the answer is nearly always settled by the first test.
+  bool equivalent_jump(const Voltages& before, const Voltages& after) const {
+    const int n = std::min({before.stages(), after.stages(), stages()});
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d a = retardation(k, before.va(k), before.vc(k));
+      const Eigen::Vector3d b = retardation(k, after.va(k), after.vc(k));
+      if ((b - a).squaredNorm() > std::numbers::pi * std::numbers::pi && rotations_close(a, b)) [[unlikely]]
+        return true;
+    }
+    return false;
+  }
   static constexpr double kJumpRotation = 0.5;
 
  private:
+  // Whether the rotations by a and by b are less than kJumpRotation apart.
+  static bool rotations_close(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
   void apply_central_one_stage(const Voltages& x, double dd, const Stokes& s_in, Stokes* out) const;
 
   struct Stage {
