@@ -15,6 +15,8 @@
 //   BM_ReferenceRatio                 framework and fused interleaved on the same trials,
 //       timed by thread CPU time, so load on a shared machine hits both alike: the
 //       ratios framework / fused.
+//   BM_ReferenceRatioHonest           the same for the honest variant (measured gradient,
+//       every probe a period, 0.25 deg noise; paper.yaml's point 1).
 //
 // A steady-state benchmark runs one trial as long as the benchmark's iteration count
 // (one iteration = one period), after a warm-up trial of the same key; its timed
@@ -44,16 +46,17 @@ const Registry& registry() {
   return r;
 }
 
-// experiments/paper.yaml, reproduction variant (point 0, hybrid with oracle gradient).
-const ExperimentConfig& reference() {
+// experiments/paper.yaml: point 0 the reproduction (hybrid with oracle gradient,
+// noise-free), point 1 the honest variant (measured gradient, 0.25 deg noise).
+const ExperimentConfig& paper() {
   static const ExperimentConfig cfg = [] {
     ExperimentConfig c = load_experiment(POLTRACK_SOURCE_DIR "/experiments/paper.yaml", registry());
     c.traces.clear();
-    c.points.resize(1);
     return c;
   }();
   return cfg;
 }
+const ExperimentConfig& reference() { return paper(); }
 
 // The drift entry of plant `drift` at its defaults — but for a plant that has none for a
 // required option: `replay` plays the shipped recording as bench_components.cpp does.
@@ -168,16 +171,18 @@ double thread_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// Framework and fused loop interleaved, trial by trial, on the same trial keys.
-// Steady: 10 000-period trials, only the loop timed (not the setup). Trial: ten
-// 1000-period trials each, setup and reduction included.
-void BM_ReferenceRatio(benchmark::State& state) {
-  const ExperimentConfig& cfg = reference();
+// Framework and fused loop interleaved, trial by trial, on the same trial keys, for
+// paper.yaml's point `point` (0 reproduction, 1 honest). Steady: 10 000-period trials,
+// only the loop timed (not the setup). Trial: ten 1000-period trials each, setup and
+// reduction included.
+void reference_ratio(benchmark::State& state, std::int32_t point) {
+  const ExperimentConfig& cfg = paper();
+  const fused::Variant variant = point == 0 ? fused::Variant::reproduction : fused::Variant::honest;
   constexpr std::int64_t kSteady = 10000;
   double fw = 0, fused_rec = 0, fused_bare = 0, fw_trial = 0, fused_trial = 0;
   std::int64_t i = 0, periods = 0;
   for (auto _ : state) {
-    const TrialKey key{0, 0, i % cfg.trials};
+    const TrialKey key{point, 0, i % cfg.trials};
     const auto seed = cfg.seed;
     const auto trial = static_cast<std::uint32_t>(key.trial);
     {
@@ -187,7 +192,7 @@ void BM_ReferenceRatio(benchmark::State& state) {
       fw += thread_seconds() - t0;
     }
     for (bool record : {true, false}) {
-      fused::ReferenceLoop loop(seed, trial, record);
+      fused::ReferenceLoop loop(seed, trial, record, variant);
       const double t0 = thread_seconds();
       loop.run(kSteady);
       (record ? fused_rec : fused_bare) += thread_seconds() - t0;
@@ -195,12 +200,13 @@ void BM_ReferenceRatio(benchmark::State& state) {
     }
     double t0 = thread_seconds();
     for (int j = 0; j < 10; ++j)
-      benchmark::DoNotOptimize(run_trial(cfg, TrialKey{0, 0, (10 * i + j) % cfg.trials}).metrics.values[0]);
+      benchmark::DoNotOptimize(run_trial(cfg, TrialKey{point, 0, (10 * i + j) % cfg.trials}).metrics.values[0]);
     fw_trial += thread_seconds() - t0;
     t0 = thread_seconds();
     for (int j = 0; j < 10; ++j)
       benchmark::DoNotOptimize(
-          fused::run_trial(seed, static_cast<std::uint32_t>((10 * i + j) % cfg.trials)).chord_mean);
+          fused::run_trial(seed, static_cast<std::uint32_t>((10 * i + j) % cfg.trials), kTrialPeriods, variant)
+              .chord_mean);
     fused_trial += thread_seconds() - t0;
     periods += kSteady;
     ++i;
@@ -215,6 +221,8 @@ void BM_ReferenceRatio(benchmark::State& state) {
   state.counters["ratio_bare"] = fw / fused_bare;          // framework / fused without recording
   state.counters["ratio_trial"] = fw_trial / fused_trial;  // whole trials, setup and reduction included
 }
+void BM_ReferenceRatio(benchmark::State& state) { reference_ratio(state, 0); }
+void BM_ReferenceRatioHonest(benchmark::State& state) { reference_ratio(state, 1); }
 
 }  // namespace
 
@@ -241,6 +249,9 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("BM_ReferenceTrial/framework", BM_ReferenceTrialFramework)->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("BM_ReferenceTrial/fused", BM_ReferenceTrialFused)->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("BM_ReferenceRatio", BM_ReferenceRatio)->Unit(benchmark::kMillisecond)->Iterations(10);
+  benchmark::RegisterBenchmark("BM_ReferenceRatioHonest", BM_ReferenceRatioHonest)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(10);
 
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

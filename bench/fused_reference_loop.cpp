@@ -13,15 +13,18 @@ namespace poltrack::fused {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kVLimit = 70.0;                                      // V, driver saturation
-constexpr double kEps = 0.1, kDd = 0.2, kGain = 10.0, kOffset = 0.1;  // the paper's hybrid
-constexpr double kResetAt = 0.9;                                      // of the limit
-constexpr double kJumpRotation = 0.5;                                 // rad
-constexpr double kDriftSpeed = 6283.185307179586;                     // rad/s (2 pi/200 per 5 us)
-constexpr double kPeriodS = 1e-6;                                     // s
-constexpr std::int64_t kDriftEvery = 5, kTargetEvery = 20;            // periods
-constexpr double kCalMean = -0.05, kCalSd = 0.1;                      // V
-constexpr std::uint32_t kDrift = 1, kTargets = 3, kCalibration = 6;   // stream purposes
+constexpr double kVLimit = 70.0;                                                       // V, driver saturation
+constexpr double kEps = 0.1, kDd = 0.2, kGain = 10.0, kOffset = 0.1;                   // the paper's hybrid
+constexpr double kResetAt = 0.9;                                                       // of the limit
+constexpr double kJumpRotation = 0.5;                                                  // rad
+constexpr double kDriftSpeed = 6283.185307179586;                                      // rad/s (2 pi/200 per 5 us)
+constexpr double kPeriodS = 1e-6;                                                      // s
+constexpr std::int64_t kDriftEvery = 5, kTargetEvery = 20;                             // periods
+constexpr double kCalMean = -0.05, kCalSd = 0.1;                                       // V
+constexpr std::uint32_t kDrift = 1, kPolarimeter = 2, kTargets = 3, kCalibration = 6;  // stream purposes
+constexpr double kNoise = 0.25 * kPi / 180.0;  // rad per axis, the honest variant's polarimeter
+
+std::uint32_t point_of(Variant v) { return v == Variant::honest ? 1 : 0; }
 const Vec3 kStates[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
 
 // The rotation by |g| about the equatorial g = (g1, g2, 0) (series near zero).
@@ -152,10 +155,10 @@ int recovery_bin(std::int64_t n) {
 
 }  // namespace
 
-Stream::Stream(std::uint64_t seed, std::uint32_t trial, std::uint32_t purpose)
+Stream::Stream(std::uint64_t seed, std::uint32_t trial, std::uint32_t purpose, std::uint32_t point)
     : key_{{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)}},
       trial_(trial),
-      word3_(purpose << 24) {}
+      word3_(purpose << 24 | point) {}
 
 std::uint32_t Stream::u32() {
   if (used_ == 4) {
@@ -193,22 +196,25 @@ std::uint32_t Stream::below(std::uint32_t n) {
   }
 }
 
-ReferenceLoop::ReferenceLoop(std::uint64_t seed, std::uint32_t trial, bool record)
+ReferenceLoop::ReferenceLoop(std::uint64_t seed, std::uint32_t trial, bool record, Variant variant)
     : record_(record),
-      drift_rng_(seed, trial, kDrift),
-      target_rng_(seed, trial, kTargets),
+      variant_(variant),
+      polarimeter_rng_(seed, trial, kPolarimeter, point_of(variant)),
+      drift_rng_(seed, trial, kDrift, point_of(variant)),
+      target_rng_(seed, trial, kTargets, point_of(variant)),
       drift_step_(kDriftSpeed * static_cast<double>(kDriftEvery) * kPeriodS) {
-  Stream cal(seed, trial, kCalibration);
+  Stream cal(seed, trial, kCalibration, point_of(variant));
   est_ = true_;
   for (double* x : {&est_.v_pi, &est_.v0, &est_.va_bias, &est_.vc_bias}) *x += kCalMean + kCalSd * cal.normal();
   for (Stage* p : {&true_, &est_}) p->g1 = kPi / p->v_pi, p->g2 = kPi / (2.0 * p->v0);
 }
 
 void ReferenceLoop::run(std::int64_t n) {
+  const bool honest = variant_ == Variant::honest;
   if (record_)
-    run_periods<true>(n);
+    honest ? run_periods<true, true>(n) : run_periods<true, false>(n);
   else
-    run_periods<false>(n);
+    honest ? run_periods<false, true>(n) : run_periods<false, false>(n);
 }
 
 // A new arc toward a point uniform on the sphere; one shorter than a step is drawn again.
@@ -248,7 +254,68 @@ void ReferenceLoop::close(Recovery& r) {
   r.since = -1;
 }
 
-template <bool kRecord>
+// The polarimeter's reading of s: moved |n| rad along the great circle toward a tangent
+// Gaussian n of kNoise rad per axis (the framework's Polarimeter::read).
+Vec3 noisy_reading(const Vec3& s, Stream& rng) {
+  const Vec3 a = std::abs(s.x()) < 0.6 ? Vec3::UnitX() : std::abs(s.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ();
+  const Vec3 u = s.cross(a).normalized();
+  const Vec3 w = s.cross(u);
+  const double gu = rng.normal();
+  const double gw = rng.normal();
+  const Vec3 n = kNoise * (gu * u + gw * w);
+  const double len = n.norm();
+  return len != 0.0 ? Vec3(std::cos(len) * s + (std::sin(len) / len) * n) : s;
+}
+
+// Rotation step: estimate s_in through the calibrated stage, rotate it onto the target.
+void ReferenceLoop::rotation_step(double va, double vc, const Vec3& meas) {
+  const Quat e = stage_rotation(est_, va, vc);
+  const Vec3 s_hat = rotate(e.w, Vec3(-e.x, -e.y, -e.z), meas).normalized();
+  const Equatorial rot = equatorial_rotation(s_hat, target_);
+  const double delta = rot.theta / (2.0 * kPi);
+  const double s = 2.0 * est_.v0 * delta * rot.e.y(), c = est_.v_pi * delta * rot.e.x();
+  const double na = s - c + est_.va_bias, nc = s + c + est_.vc_bias;
+  const bool ok = std::isfinite(na) && std::isfinite(nc);
+  va_next_ = ok ? na : va;
+  vc_next_ = ok ? nc : vc;
+  phase_ = 1;
+}
+
+// The framework's hybrid with the measured gradient, one period at a time: a base
+// reading either takes a rotation step or starts four probe periods (va +- dd, vc +- dd
+// about the base voltages), whose measured chords give the central differences; a
+// probe that reads a new target ends the update and is the next base reading.
+void ReferenceLoop::honest_step(double va, double vc, bool moved, const Vec3& reading) {
+  const Vec3 meas = reading.normalized();
+  if (probe_ >= 0 && moved) probe_ = -1;  // interrupted: this reading is the base
+  if (probe_ >= 0) {
+    costs_[probe_] = (meas - base_target_).norm();
+    if (++probe_ < 4) {
+      const double a[4] = {base_va_ + kDd, base_va_ - kDd, base_va_, base_va_};
+      const double c[4] = {base_vc_, base_vc_, base_vc_ + kDd, base_vc_ - kDd};
+      va_next_ = a[probe_], vc_next_ = c[probe_], phase_ = 3;
+      return;
+    }
+    probe_ = -1;
+    const double ga = (costs_[0] - costs_[1]) / (2.0 * kDd);
+    const double gc = (costs_[2] - costs_[3]) / (2.0 * kDd);
+    const double step = kGain * base_err_ + kOffset;
+    double na = base_va_ - step * ga, nc = base_vc_ - step * gc;
+    if (std::abs(na) > kResetAt * kVLimit || std::abs(nc) > kResetAt * kVLimit) shorten(est_, na, nc);
+    const bool ok = std::isfinite(na) && std::isfinite(nc);
+    va_next_ = ok ? na : base_va_;
+    vc_next_ = ok ? nc : base_vc_;
+    phase_ = 2;
+    return;
+  }
+  const double err = (meas - target_).norm();
+  if (err > kEps) return rotation_step(va, vc, meas);
+  base_va_ = va, base_vc_ = vc, base_err_ = err, base_target_ = target_;
+  probe_ = 0;
+  va_next_ = va + kDd, vc_next_ = vc, phase_ = 3;
+}
+
+template <bool kRecord, bool kHonest>
 void ReferenceLoop::run_periods(std::int64_t n) {
   for (std::int64_t i = 0; i < n; ++i) {
     const std::int64_t k = ++period_;
@@ -323,6 +390,10 @@ void ReferenceLoop::run_periods(std::int64_t n) {
       ++all_.n;
     }
 
+    if constexpr (kHonest) {
+      honest_step(va, vc, moved, noisy_reading(s_out, polarimeter_rng_));
+      continue;
+    }
     // The controller: the paper's hybrid with the oracle gradient.
     const double norm = s_out.norm();
     if (!(norm > 1e-300) || !std::isfinite(norm)) {  // no reading: hold
@@ -332,15 +403,7 @@ void ReferenceLoop::run_periods(std::int64_t n) {
     const Vec3 meas = s_out / norm;
     const double err = (meas - target_).norm();
     if (err > kEps) {
-      // Rotation step: estimate s_in through the calibrated stage, rotate it onto the target.
-      const Quat e = stage_rotation(est_, va, vc);
-      const Vec3 s_hat = rotate(e.w, Vec3(-e.x, -e.y, -e.z), meas).normalized();
-      const Equatorial rot = equatorial_rotation(s_hat, target_);
-      const double delta = rot.theta / (2.0 * kPi);
-      const double s = 2.0 * est_.v0 * delta * rot.e.y(), c = est_.v_pi * delta * rot.e.x();
-      va_next_ = s - c + est_.va_bias;
-      vc_next_ = s + c + est_.vc_bias;
-      phase_ = 1;
+      rotation_step(va, vc, meas);
     } else {
       // SGD on J = |R(x) s_in - t| with the true stage and input, central differences:
       // the four settings evaluated in lockstep, so their chains overlap.
@@ -370,9 +433,6 @@ void ReferenceLoop::run_periods(std::int64_t n) {
     }
   }
 }
-
-template void ReferenceLoop::run_periods<true>(std::int64_t);
-template void ReferenceLoop::run_periods<false>(std::int64_t);
 
 Stats ReferenceLoop::finish() {
   Stats s;
@@ -411,6 +471,7 @@ Stats ReferenceLoop::finish() {
   s.hold_periods = phase_count_[0];
   s.rotation_periods = phase_count_[1];
   s.sgd_periods = phase_count_[2];
+  s.probe_periods = phase_count_[3];
   s.clipped_periods = clipped_;
   s.jump_periods = jumps_;
   s.mean_speed = all_.n > 0 ? speed_sum_ / n / kPeriodS : nan;
@@ -425,8 +486,8 @@ Stats ReferenceLoop::finish() {
   return s;
 }
 
-Stats run_trial(std::uint64_t seed, std::uint32_t trial, std::int64_t periods) {
-  ReferenceLoop loop(seed, trial, true);
+Stats run_trial(std::uint64_t seed, std::uint32_t trial, std::int64_t periods, Variant variant) {
+  ReferenceLoop loop(seed, trial, true, variant);
   loop.run(periods);
   return loop.finish();
 }

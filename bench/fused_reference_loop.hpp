@@ -65,7 +65,7 @@ struct Stats {
   std::int64_t target_changes = 0;
   double recover_0p1_mean = 0, recover_0p1_max = 0, recover_0p01_mean = 0, recover_0p01_max = 0;
   std::int64_t recover_0p1_never = 0, recover_0p01_never = 0;
-  std::int64_t rotation_periods = 0, sgd_periods = 0, hold_periods = 0;
+  std::int64_t rotation_periods = 0, sgd_periods = 0, hold_periods = 0, probe_periods = 0;
   std::int64_t clipped_periods = 0, jump_periods = 0;
   double mean_speed = 0, rms_speed = 0, max_speed = 0;  // rad/s, the drift plant's properties
   double v_min = 0, v_max = 0;
@@ -76,7 +76,7 @@ struct Stats {
 // Philox4x32-10 stream with the framework's layout and draws (uniform, normal, below).
 class Stream {
  public:
-  Stream(std::uint64_t seed, std::uint32_t trial, std::uint32_t purpose);
+  Stream(std::uint64_t seed, std::uint32_t trial, std::uint32_t purpose, std::uint32_t point = 0);
   std::uint32_t u32();
   double uniform();  // (0, 1), 53 bits
   double normal();   // Box-Muller, both values used
@@ -92,10 +92,17 @@ class Stream {
   double spare_ = 0.0;
 };
 
+// The two variants of experiments/paper.yaml: the reproduction (oracle gradient,
+// noise-free polarimeter; sweep point 0) and the honest one (sweep point 1): the
+// gradient measured by four probe periods whose errors count, through a polarimeter
+// with 0.25 deg of noise per axis (the framework's exponential map of a tangent
+// Gaussian), an update ended by a probe that reads a new target.
+enum class Variant { reproduction, honest };
+
 class ReferenceLoop {
  public:
   // Trial `trial` of master seed `seed`; `record`: keep the Recorder's statistics.
-  ReferenceLoop(std::uint64_t seed, std::uint32_t trial, bool record = true);
+  ReferenceLoop(std::uint64_t seed, std::uint32_t trial, bool record = true, Variant variant = Variant::reproduction);
 
   // Runs n more periods.
   void run(std::int64_t n);
@@ -125,13 +132,23 @@ class ReferenceLoop {
     std::array<std::int64_t, kRecoveryBins> hist{};
   };
 
-  template <bool kRecord>
+  template <bool kRecord, bool kHonest>
   void run_periods(std::int64_t n);
+  // The honest controller, from this period's reading (applied va, vc).
+  void honest_step(double va, double vc, bool moved, const Vec3& reading);
+  void rotation_step(double va, double vc, const Vec3& meas);
   void new_arc();
   static void observe(Recovery& r, std::int64_t period, double chord);
   static void close(Recovery& r);
 
   bool record_;
+  Variant variant_;
+  Stream polarimeter_rng_;
+  // The honest SGD update in progress: probe_ -1 none, else the probe period 0..3
+  // that the next reading belongs to; its base voltages, error and target.
+  int probe_ = -1;
+  double base_va_ = 0, base_vc_ = 0, base_err_ = 0, costs_[4] = {};
+  Vec3 base_target_{0, 0, 0};
   Stage true_{-10.5, 9.5, -0.5, 0.5}, est_{};
   Stream drift_rng_, target_rng_;
   Vec3 s_in_{0, 0, 1}, target_{1, 0, 0};
@@ -141,7 +158,7 @@ class ReferenceLoop {
   std::int64_t arc_left_ = 0;
   std::int64_t period_ = 0;
   double va_next_ = 0, vc_next_ = 0;  // what the controller asked for (initial: 0 V)
-  int phase_ = 0;                     // of the next period: 0 hold, 1 rotation, 2 sgd
+  int phase_ = 0;                     // of the next period: 0 hold, 1 rotation, 2 sgd, 3 probe
 
   Errors all_, track_;
   Recovery rec_0p1_{0.1}, rec_0p01_{0.01};
@@ -149,10 +166,11 @@ class ReferenceLoop {
   std::int64_t above_0p1_ = 0, changes_ = 0, clipped_ = 0, jumps_ = 0;
   double va_held_ = 0, vc_held_ = 0;                          // the electrodes before this period (initial: 0 V)
   double speed_sum_ = 0, speed_squares_ = 0, speed_max_ = 0;  // rad per period
-  std::int64_t phase_count_[3] = {};
+  std::int64_t phase_count_[4] = {};
 };
 
 // One whole trial of `periods` periods, recorded and reduced.
-Stats run_trial(std::uint64_t seed, std::uint32_t trial, std::int64_t periods = 1000);
+Stats run_trial(std::uint64_t seed, std::uint32_t trial, std::int64_t periods = 1000,
+                Variant variant = Variant::reproduction);
 
 }  // namespace poltrack::fused

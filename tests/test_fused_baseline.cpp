@@ -109,3 +109,44 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
   // change of the framework's arithmetic may flip a threshold decision in a few).
   EXPECT_GE(same_trials, 190) << same_trials << " of 200 trials identical";
 }
+
+// The honest variant (measured gradient, 0.25 deg noise): the same statistics as the
+// framework's point 1 of experiments/paper.yaml, and its published 0.1215 +- 0.0007.
+TEST(FusedBaseline, HonestVariantSameStatisticsAsTheFramework) {
+  const Registry reg = make_registry();
+  const ExperimentConfig cfg = load_experiment(POLTRACK_SOURCE_DIR "/experiments/paper.yaml", reg);
+  ASSERT_EQ(cfg.points.size(), 2u);
+  ASSERT_EQ(cfg.points[1].variant, "honest");
+  std::vector<double> fw_chord, fu_chord, fw_probe, fu_probe, fw_rot, fu_rot, fw_frac, fu_frac;
+  int same_trials = 0;
+  for (std::int64_t t = 0; t < cfg.trials; ++t) {
+    const TrialResult r = run_trial(cfg, TrialKey{1, 0, t});
+    const fused::Stats s = fused::run_trial(cfg.seed, static_cast<std::uint32_t>(t), 1000, fused::Variant::honest);
+    fw_chord.push_back(r.metrics[Metric::chord_mean]);
+    fu_chord.push_back(s.chord_mean);
+    fw_probe.push_back(r.metrics[Metric::probe_periods]);
+    fu_probe.push_back(static_cast<double>(s.probe_periods));
+    fw_rot.push_back(r.metrics[Metric::rotation_periods]);
+    fu_rot.push_back(static_cast<double>(s.rotation_periods));
+    fw_frac.push_back(r.metrics[Metric::frac_chord_gt_0p1]);
+    fu_frac.push_back(s.frac_chord_gt_0p1);
+    if (std::abs(r.metrics[Metric::chord_mean] - s.chord_mean) < 1e-9 &&
+        r.metrics[Metric::probe_periods] == static_cast<double>(s.probe_periods))
+      ++same_trials;
+  }
+  const std::pair<const char*, std::pair<std::vector<double>*, std::vector<double>*>> rows[] = {
+      {"chord_mean", {&fw_chord, &fu_chord}},
+      {"probe_periods", {&fw_probe, &fu_probe}},
+      {"rotation_periods", {&fw_rot, &fu_rot}},
+      {"frac_chord_gt_0p1", {&fw_frac, &fu_frac}}};
+  for (const auto& [name, v] : rows) {
+    const Sample fw = sample(*v.first), fu = sample(*v.second);
+    EXPECT_LE(std::abs(fu.mean - fw.mean), 4.0 * std::hypot(fu.se, fw.se) + 1e-12)
+        << name << ": fused " << fu.mean << " +- " << fu.se << ", framework " << fw.mean << " +- " << fw.se;
+  }
+  const Sample fu = sample(fu_chord);
+  EXPECT_LE(std::abs(fu.mean - 0.12154), 4.0 * std::hypot(fu.se, 0.00069 / 1.972)) << fu.mean;
+  // The same streams: most trials come out identical (the rotation step's arithmetic
+  // differs in its last bits, which may flip a threshold decision in a few).
+  EXPECT_GE(same_trials, 190) << same_trials << " of 200 trials identical";
+}
