@@ -281,6 +281,21 @@ void ReferenceLoop::rotation_step(double va, double vc, const Vec3& meas) {
   phase_ = 1;
 }
 
+// The SGD step from the costs at (va +- dd, vc), (va, vc +- dd): x <- x - (10 err + 0.1)
+// grad J, then, near the driver's limits, the equivalent setting of least retardation on
+// the calibrated stage (the framework's reset_at 0.9).
+void ReferenceLoop::sgd_step(double va, double vc, double err, const double cost[4]) {
+  const double ga = (cost[0] - cost[1]) / (2.0 * kDd);
+  const double gc = (cost[2] - cost[3]) / (2.0 * kDd);
+  const double step = kGain * err + kOffset;
+  double na = va - step * ga, nc = vc - step * gc;
+  if (std::abs(na) > kResetAt * kVLimit || std::abs(nc) > kResetAt * kVLimit) shorten(est_, na, nc);
+  const bool ok = std::isfinite(na) && std::isfinite(nc);
+  va_next_ = ok ? na : va;
+  vc_next_ = ok ? nc : vc;
+  phase_ = 2;
+}
+
 // The framework's hybrid with the measured gradient, one period at a time: a base
 // reading either takes a rotation step or starts four probe periods (va +- dd, vc +- dd
 // about the base voltages), whose measured chords give the central differences; a
@@ -297,16 +312,7 @@ void ReferenceLoop::honest_step(double va, double vc, bool moved, const Vec3& re
       return;
     }
     probe_ = -1;
-    const double ga = (costs_[0] - costs_[1]) / (2.0 * kDd);
-    const double gc = (costs_[2] - costs_[3]) / (2.0 * kDd);
-    const double step = kGain * base_err_ + kOffset;
-    double na = base_va_ - step * ga, nc = base_vc_ - step * gc;
-    if (std::abs(na) > kResetAt * kVLimit || std::abs(nc) > kResetAt * kVLimit) shorten(est_, na, nc);
-    const bool ok = std::isfinite(na) && std::isfinite(nc);
-    va_next_ = ok ? na : base_va_;
-    vc_next_ = ok ? nc : base_vc_;
-    phase_ = 2;
-    return;
+    return sgd_step(base_va_, base_vc_, base_err_, costs_);
   }
   const double err = (meas - target_).norm();
   if (err > kEps) return rotation_step(va, vc, meas);
@@ -419,17 +425,7 @@ void ReferenceLoop::run_periods(std::int64_t n) {
         const double kk = angle[j] < 1e-4 ? 0.5 - angle[j] * angle[j] / 48.0 : sn[j] / angle[j];
         cost[j] = (rotate(cs[j], Vec3(kk * g1[j], kk * g2[j], 0.0), s_in_) - target_).norm();
       }
-      const double ga = (cost[0] - cost[1]) / (2.0 * kDd);
-      const double gc = (cost[2] - cost[3]) / (2.0 * kDd);
-      const double step = kGain * err + kOffset;
-      double na = va - step * ga, nc = vc - step * gc;
-      // Near the driver's limits, the equivalent setting of least retardation on the
-      // calibrated stage (the framework's reset_at 0.9).
-      if (std::abs(na) > kResetAt * kVLimit || std::abs(nc) > kResetAt * kVLimit) shorten(est_, na, nc);
-      const bool ok = std::isfinite(na) && std::isfinite(nc);
-      va_next_ = ok ? na : va;
-      vc_next_ = ok ? nc : vc;
-      phase_ = 2;
+      sgd_step(va, vc, err, cost);
     }
   }
 }

@@ -137,6 +137,7 @@ class ReferenceLoop {
   // The honest controller, from this period's reading (applied va, vc).
   void honest_step(double va, double vc, bool moved, const Vec3& reading);
   void rotation_step(double va, double vc, const Vec3& meas);
+  void sgd_step(double va, double vc, double err, const double cost[4]);
   void new_arc();
   static void observe(Recovery& r, std::int64_t period, double chord);
   static void close(Recovery& r);
