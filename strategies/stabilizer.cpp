@@ -64,7 +64,10 @@ class Sgd final : public Stabilizer {
   bool update(Port& port, const Reading*& r, double err, Voltages& next) override {
     if (r->target != last_target_) velocity_ = Voltages::zeros(r->applied.stages());
     last_target_ = r->target;
-    if (oracle_ && central_ && o_.m == 1) return oracle_central(port, *r, port.oracle(), err, next);
+    if (oracle_ && central_ && o_.m == 1) {
+      const OracleView truth = port.oracle();
+      if (truth.s_in && truth.device) return oracle_central(port, *r, truth, err, next);
+    }
     const Voltages x = r->applied;
     CostProbe probe{port, r->target, err, oracle_ ? port.oracle() : OracleView{}};
     Voltages g = Voltages::zeros(x.stages());
