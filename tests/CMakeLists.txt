@@ -55,7 +55,7 @@ endif()
 
 # The fused baseline of the closed-loop benchmarks is checked against the framework.
 add_executable(poltrack_tests ${POLTRACK_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/bench/fused_reference_loop.cpp)
-target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render SQLite::SQLite3 GTest::gtest_main)
+target_link_libraries(poltrack_tests PRIVATE poltrack_app poltrack_render SQLite::SQLite3 TBB::tbb GTest::gtest_main)
 target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_BINARY="$<TARGET_FILE:poltrack>"
   POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

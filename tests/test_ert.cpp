@@ -1,8 +1,11 @@
 // COCO's expected running time and its bootstrap interval (framework/stats/ert.hpp).
 #include <gtest/gtest.h>
 
+#include <oneapi/tbb/task_arena.h>
 #include <cmath>
 #include <cstring>
+
+#include <algorithm>
 #include <random>
 
 #include "framework/stats/ert.hpp"
@@ -30,6 +33,28 @@ std::vector<RecoveryRuns> simulated(int n, int events, double p, double mean, do
     out.push_back(r);
   }
   return out;
+}
+
+// The bootstrap written plainly, one resample after another on one stream: the
+// interval the library's grouped, parallel bootstrap must equal bit for bit.
+std::pair<double, double> plain_bootstrap(const std::vector<RecoveryRuns>& trials, RandomStream rng, int resamples) {
+  const auto n = static_cast<std::uint32_t>(trials.size());
+  std::vector<double> erts;
+  for (int b = 0; b < resamples; ++b) {
+    RecoveryRuns sum;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const RecoveryRuns& t = trials[(std::uint64_t{rng.next_u32()} * n) >> 32];
+      sum.events += t.events;
+      sum.recovered += t.recovered;
+      sum.spent += t.spent;
+    }
+    erts.push_back(sum.events == 0.0 ? INFINITY : sum.recovered > 0 ? sum.spent / sum.recovered : INFINITY);
+  }
+  std::sort(erts.begin(), erts.end());
+  auto at = [&](double q) {
+    return erts[std::min(static_cast<std::size_t>(std::ceil(q * resamples)) - 1, erts.size() - 1)];
+  };
+  return {at(0.025), at(0.975)};
 }
 
 }  // namespace
@@ -126,5 +151,26 @@ TEST(ExpectedRunningTime, TogetherEqualsAloneBitForBit) {
   for (std::size_t j = 0; j < samples.size(); ++j) {
     const ExpectedRunningTime alone = expected_running_time(samples[j], stream(3));
     EXPECT_EQ(std::memcmp(&alone, &together[j], sizeof alone), 0) << "sample " << j;
+  }
+}
+
+// Any number of samples (groups of columns and a remainder), any thread count: each
+// interval is the plain sequential bootstrap's, bit for bit.
+TEST(ExpectedRunningTime, TheParallelBootstrapEqualsThePlainOneForAnyThreadCount) {
+  for (const std::size_t g : {1u, 3u, 4u, 5u, 9u}) {
+    std::vector<std::vector<RecoveryRuns>> samples;
+    for (std::size_t j = 0; j < g; ++j)
+      samples.push_back(simulated(57, 1 + static_cast<int>(j % 3), 0.3 + 0.07 * static_cast<double>(j), 6, 90,
+                                  static_cast<unsigned>(31 + j)));
+    for (const int threads : {1, 2}) {
+      std::vector<ExpectedRunningTime> got;
+      tbb::task_arena(threads).execute([&] { got = expected_running_times(samples, stream(5), 301); });
+      for (std::size_t j = 0; j < g; ++j) {
+        const auto [lo, hi] = plain_bootstrap(samples[j], stream(5), 301);
+        EXPECT_EQ(std::memcmp(&got[j].ci95_lo, &lo, sizeof lo), 0) << g << " samples, " << threads << " threads";
+        EXPECT_EQ(std::memcmp(&got[j].ci95_hi, &hi, sizeof hi), 0) << g << " samples, " << threads << " threads";
+        EXPECT_LT(got[j].ci95_lo, got[j].ci95_hi);
+      }
+    }
   }
 }

@@ -10,6 +10,7 @@
 #include "framework/config/tree_json.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/report/summary.hpp"
 #include "framework/stats/stats.hpp"
 #include "test_support.hpp"
 
@@ -205,4 +206,48 @@ TEST(MonteCarlo, StoppingRuleAddsBatchesUntilTheIntervalIsNarrow) {
   ResultStore store1(dir1.path(), cfg, false);
   opt.threads = 1;
   EXPECT_EQ(run_experiment(cfg, store1, dir1.path(), opt, std::cerr).trials, report.trials);
+}
+
+// The export's one pass: the summary of trials read one at a time, and comparisons read
+// back a group of metrics at a time, equal the comparisons of every trial held at once
+// (pairs by trial, in trial order, both values finite), whatever the group size.
+TEST(MonteCarlo, StreamedSummaryEqualsTheComparisonsOfEveryTrialHeldAtOnce) {
+  test::TempDir dir;
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  ResultStore store(dir.path(), cfg, false);
+  run_experiment(cfg, store, dir.path(), EngineOptions{}, std::cerr);
+  for (std::int32_t p = 0; p < 2; ++p) {
+    std::vector<StoredTrial> all;
+    store.for_each_trial(p, [&](const StoredTrial& t) { all.push_back(t); });
+    ASSERT_EQ(all.size(), 3u * 12u);
+    ASSERT_TRUE(std::is_sorted(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.key < b.key; }));
+    std::vector<PointSummary> got;
+    for (const std::size_t bytes : {kComparisonBytes, std::size_t{1}, std::size_t{8 * 36 * 5}}) {
+      PointSummarizer s(cfg, store, p, bytes);
+      for (const StoredTrial& t : all) s.add(t);
+      got.push_back(s.finish());
+    }
+    ASSERT_EQ(got[0].comparisons.size(), 2 * kMetricCount);
+    for (const ComparisonRow& c : got[0].comparisons) {
+      RunningMoments want;
+      for (const StoredTrial& t : all) {
+        if (t.key.strategy != c.strategy) continue;
+        for (const StoredTrial& b : all)
+          if (b.key.strategy == c.baseline && b.key.trial == t.key.trial && std::isfinite(t.metrics[c.metric]) &&
+              std::isfinite(b.metrics[c.metric]))
+            want.add(t.metrics[c.metric] - b.metrics[c.metric]);
+      }
+      EXPECT_EQ(c.diff.count(), want.count());
+      EXPECT_TRUE(same_bits(c.diff.mean(), want.mean()) || (std::isnan(want.mean()) && std::isnan(c.diff.mean())));
+    }
+    for (std::size_t k = 1; k < got.size(); ++k)
+      for (std::size_t i = 0; i < got[0].comparisons.size(); ++i) {
+        const ComparisonRow &a = got[0].comparisons[i], &b = got[k].comparisons[i];
+        EXPECT_EQ(a.strategy, b.strategy);
+        EXPECT_EQ(a.metric, b.metric);
+        EXPECT_TRUE(same_bits(a.diff.mean(), b.diff.mean()) || std::isnan(a.diff.mean()));
+        EXPECT_TRUE(same_bits(a.wilcoxon_p, b.wilcoxon_p));
+      }
+    EXPECT_EQ(got[0].rows[1].trials, 12);
+  }
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <set>
 
 #include "framework/core/random.hpp"
@@ -77,4 +78,34 @@ TEST(RandomStream, BelowIsUniform) {
   }
   for (int c : counts) EXPECT_NEAR(c, n / 4.0, 5 * std::sqrt(n * 0.25 * 0.75));
   EXPECT_EQ(r.below(1), 0u);
+}
+
+// discard(k) lands on the draw a sequential pass reaches after k more draws, from
+// every position within a block and across blocks.
+TEST(RandomStream, DiscardEqualsDrawingThatMany) {
+  const StreamKey key{9, 2, 5, Purpose::bootstrap};
+  std::mt19937_64 g(3);
+  for (int start = 0; start < 9; ++start)
+    for (const std::uint64_t k : {0ull, 1ull, 2ull, 3ull, 4ull, 5ull, 7ull, 8ull, 1000ull, 4099ull, 1ull << 33}) {
+      RandomStream skipped(key), walked(key);
+      for (int i = 0; i < start; ++i) {
+        skipped.next_u32();
+        walked.next_u32();
+      }
+      skipped.discard(k);
+      if (k < 10000)
+        for (std::uint64_t i = 0; i < k; ++i) walked.next_u32();
+      else
+        walked.discard(k / 2), walked.discard(k - k / 2);  // the far jump against two halves
+      for (int i = 0; i < 9; ++i) ASSERT_EQ(skipped.next_u32(), walked.next_u32()) << start << " + " << k;
+    }
+  // Random positions and skips.
+  for (int rep = 0; rep < 200; ++rep) {
+    RandomStream skipped(key), walked(key);
+    const auto start = g() % 50, k = g() % 300;
+    for (std::uint64_t i = 0; i < start; ++i) skipped.next_u32(), walked.next_u32();
+    skipped.discard(k);
+    for (std::uint64_t i = 0; i < k; ++i) walked.next_u32();
+    ASSERT_EQ(skipped.next_u32(), walked.next_u32());
+  }
 }

@@ -47,6 +47,19 @@ class RandomStream {
     return block_[used_++];
   }
 
+  // Skips the next k draws of next_u32() at the cost of one block: Philox is a
+  // counter-based generator, so draw p is word p % 4 of block p / 4. Lets parallel
+  // work take disjoint stretches of one stream with the bits of a sequential pass.
+  void discard(std::uint64_t k) {
+    const std::uint64_t p = 4 * counter_ - 4 + static_cast<std::uint64_t>(used_) + k;  // the next draw's index
+    counter_ = p / 4;
+    used_ = 4;
+    if (p % 4 != 0) {
+      refill();
+      used_ = static_cast<int>(p % 4);
+    }
+  }
+
   // A uniform random bit generator (std::uniform_random_bit_generator), so library
   // distributions can draw from the stream: boost::random's ziggurat normal in plants
   // whose inner loop is a normal draw (framework/core/ziggurat_normal.hpp).

@@ -321,36 +321,51 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   for (const TrialResult& r : batch) finished_.insert(r.key);
 }
 
-std::vector<StoredTrial> ResultStore::trials(std::int32_t point) const {
+void ResultStore::for_each_trial(std::int32_t point, const std::function<void(const StoredTrial&)>& visit) const {
   Statement q(db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
                                "WHERE point = ? ORDER BY strategy, trial",
                                metric_columns(metrics_, ", ")));
   q.bind(1, std::int64_t{point});
-  std::vector<StoredTrial> out;
+  // Properties in one pass over the point's rows, alongside the ordered trials.
+  Statement qp(db_,
+               "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
+               "ORDER BY strategy, trial, rowid");
+  qp.bind(1, std::int64_t{point});
+  bool property = qp.step();
+  auto corrupt = [&] {
+    return StoreError(fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
+  };
+  StoredTrial t;
   while (q.step()) {
-    StoredTrial t;
     t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
     t.oracle_used = q.integer(3) != 0;
     t.seconds = q.real(4);
     t.estimated = estimated_from(q.text(5));
     for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
-    out.push_back(std::move(t));
+    t.properties.clear();
+    for (; property; property = qp.step()) {
+      const TrialKey k{point, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
+      if (k < t.key) throw corrupt();
+      if (!(k == t.key)) break;
+      t.properties.emplace_back(qp.text(2), qp.real(3));
+    }
+    visit(t);
   }
-  // Properties in one pass over the point's rows, matched to the ordered trials.
-  Statement qp(db_,
-               "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
-               "ORDER BY strategy, trial, rowid");
-  qp.bind(1, std::int64_t{point});
-  std::size_t i = 0;
-  while (qp.step()) {
-    const TrialKey k{point, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
-    while (i < out.size() && out[i].key < k) ++i;
-    if (i == out.size() || !(out[i].key == k))
-      throw StoreError(
-          fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
-    out[i].properties.emplace_back(qp.text(2), qp.real(3));
+  if (property) throw corrupt();
+}
+
+void ResultStore::for_each_metrics(std::int32_t point, const std::vector<Metric>& metrics,
+                                   const std::function<void(const TrialKey&, const double*)>& visit) const {
+  std::string columns;
+  for (const Metric m : metrics) columns += ", " + metrics_[m].name;
+  Statement q(db_,
+              fmt::format("SELECT strategy, trial{} FROM trials WHERE point = ? ORDER BY strategy, trial", columns));
+  q.bind(1, std::int64_t{point});
+  std::vector<double> values(metrics.size());
+  while (q.step()) {
+    for (std::size_t k = 0; k < metrics.size(); ++k) values[k] = q.real(2 + static_cast<int>(k));
+    visit(TrialKey{point, static_cast<std::int32_t>(q.integer(0)), q.integer(1)}, values.data());
   }
-  return out;
 }
 
 std::vector<std::vector<double>> ResultStore::metric(std::int32_t point, Metric m, std::int64_t n) const {

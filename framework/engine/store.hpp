@@ -18,6 +18,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -78,8 +79,13 @@ class ResultStore {
   // Commits the trials in one transaction, with their histogram counts.
   void commit(const std::vector<TrialResult>& batch);
 
-  // Stored trials of one point, ordered by (strategy, trial).
-  std::vector<StoredTrial> trials(std::int32_t point) const;
+  // Each stored trial of one point, ordered by (strategy, trial), one at a time: the
+  // reader holds one row whatever the trial count.
+  void for_each_trial(std::int32_t point, const std::function<void(const StoredTrial&)>& visit) const;
+  // The values of `metrics` of each stored trial of one point, ordered by (strategy,
+  // trial): visit(key, values), values[k] the k-th metric's (NaN = undefined).
+  void for_each_metrics(std::int32_t point, const std::vector<Metric>& metrics,
+                        const std::function<void(const TrialKey&, const double*)>& visit) const;
   // Values of one metric at a point: [strategy][i] for trials 0..n-1 that are stored.
   std::vector<std::vector<double>> metric(std::int32_t point, Metric m, std::int64_t n) const;
 

@@ -109,43 +109,53 @@ void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const Result
     }
 }
 
+// The events, recoveries and periods spent of ert.csv's rows: after target changes
+// and after transients, to each recovery threshold.
+struct ErtKind {
+  const char* name;
+  Metric events, never[2], spent[2];
+};
+constexpr ErtKind kErtKinds[] = {
+    {"target_change",
+     Metric::target_changes,
+     {Metric::recover1_never, Metric::recover2_never},
+     {Metric::recover1_spent, Metric::recover2_spent}},
+    {"transient",
+     Metric::transients,
+     {Metric::transient1_never, Metric::transient2_never},
+     {Metric::transient1_spent, Metric::transient2_spent}},
+};
+
+// A point's ERT samples in ert.csv's row order (strategy, event, threshold), filled
+// trial by trial.
+class ErtRows {
+ public:
+  explicit ErtRows(std::size_t strategies) : samples_(strategies * 4) {}
+  void add(const StoredTrial& t) {
+    ErtSample* row = &samples_[static_cast<std::size_t>(t.key.strategy) * 4];
+    for (const ErtKind& k : kErtKinds)
+      for (std::size_t i = 0; i < 2; ++i)
+        (row++)->add({t.metrics[k.events], t.metrics[k.events] - t.metrics[k.never[i]], t.metrics[k.spent[i]]});
+  }
+  const std::vector<ErtSample>& samples() const { return samples_; }
+
+ private:
+  std::vector<ErtSample> samples_;
+};
+
 // ert.csv: COCO's expected running time to each recovery threshold, after target
 // changes and after transients, with its bootstrap interval (stats/ert.hpp). The
-// resampled trial indices are the same for every strategy of a point (paired).
-void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p, const std::vector<StoredTrial>& stored,
+// resampled trial indices are the same for every strategy of a point (paired): one
+// draw of them serves every row of the point.
+void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p, const ErtRows& rows,
                const std::vector<PointSummary>& summaries) {
-  struct Kind {
-    const char* name;
-    Metric events, never[2], spent[2];
-  };
-  static const Kind kinds[] = {
-      {"target_change",
-       Metric::target_changes,
-       {Metric::recover1_never, Metric::recover2_never},
-       {Metric::recover1_spent, Metric::recover2_spent}},
-      {"transient",
-       Metric::transients,
-       {Metric::transient1_never, Metric::transient2_never},
-       {Metric::transient1_spent, Metric::transient2_spent}},
-  };
-  const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
-  // Every row of the point at once (strategy, event, threshold): one draw of the
-  // resampled trials serves them all.
-  std::vector<std::vector<RecoveryRuns>> rows;
-  for (std::int32_t s = 0; s < strategies; ++s)
-    for (const Kind& k : kinds)
-      for (std::size_t i = 0; i < 2; ++i) {
-        std::vector<RecoveryRuns>& runs = rows.emplace_back();
-        for (const StoredTrial& t : stored)
-          if (t.key.strategy == s)
-            runs.push_back({t.metrics[k.events], t.metrics[k.events] - t.metrics[k.never[i]], t.metrics[k.spent[i]]});
-      }
   const std::vector<ExpectedRunningTime> erts = expected_running_times(
-      rows, RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap}));
+      rows.samples(), RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap}));
+  const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
   std::size_t row = 0;
   for (std::int32_t s = 0; s < strategies; ++s) {
     const std::string head = strategy_head(cfg, p, s, summaries);
-    for (const Kind& k : kinds)
+    for (const ErtKind& k : kErtKinds)
       for (std::size_t i = 0; i < 2; ++i) {
         const ExpectedRunningTime& e = erts[row++];
         out << head
@@ -412,13 +422,19 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
             << ",strategy,strategy_name,oracle,event,threshold,events,recovered,periods_spent,ert,ert_ci95_lo,"
                "ert_ci95_hi\n";
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
-    const std::vector<StoredTrial> stored = store.trials(p);
-    for (const StoredTrial& t : stored) trials.out() << rows.trial_row(p, t);
-    PointSummary ps = summarize_point(cfg, store, p, stored);
+    // One pass over the point's trials, one row held at a time.
+    PointSummarizer summarizer(cfg, store, p);
+    ErtRows ert_rows(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+    store.for_each_trial(p, [&](const StoredTrial& t) {
+      trials.out() << rows.trial_row(p, t);
+      summarizer.add(t);
+      ert_rows.add(t);
+    });
+    PointSummary ps = summarizer.finish();
     for (const SummaryRow& r : ps.rows) summary.out() << rows.summary_row(p, r);
     for (const ComparisonRow& c : ps.comparisons) comparison.out() << rows.comparison_row(p, c);
     ex.points.push_back(std::move(ps));
-    write_ert(ert.out(), cfg, p, stored, ex.points);
+    write_ert(ert.out(), cfg, p, ert_rows, ex.points);
   }
   write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::target_change);
   write_recovery(transients.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::transient);

@@ -1,5 +1,6 @@
 #include "framework/report/summary.hpp"
 
+#include <algorithm>
 #include <map>
 
 #include "framework/engine/runner.hpp"
@@ -19,10 +20,10 @@ std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point) {
   return 0;
 }
 
-PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
-                             const std::vector<StoredTrial>& trials) {
+PointSummarizer::PointSummarizer(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
+                                 std::size_t comparison_bytes)
+    : cfg_(cfg), store_(store), point_(point), comparison_bytes_(comparison_bytes) {
   const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
-  PointSummary out;
   for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
     SummaryRow r;
     r.point = point;
@@ -30,67 +31,98 @@ PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& sto
     r.oracle = pt.strategies[s].built.oracle;
     r.chord = store.histogram(point, r.strategy, false);
     r.track = store.histogram(point, r.strategy, true);
-    out.rows.push_back(r);
+    out_.rows.push_back(r);
   }
-  // Per strategy: trial index -> metrics, for pairing.
-  std::vector<std::map<std::int64_t, const TrialMetrics*>> by_trial(pt.strategies.size());
-  // Per strategy: censored column -> its indicator column, and the (value, censored) pairs.
-  std::vector<std::map<std::string, std::string>> censored_by(pt.strategies.size());
-  std::vector<std::map<std::string, std::vector<std::pair<double, bool>>>> censored(pt.strategies.size());
+  censored_by_.resize(pt.strategies.size());
+  censored_.resize(pt.strategies.size());
   for (std::size_t s = 0; s < pt.strategies.size(); ++s)
     for (const PropertyColumn& c : property_columns(cfg, point, static_cast<std::int32_t>(s)))
       if (!c.info.censored_by.empty())
-        censored_by[s][c.column] = c.column.substr(0, c.column.size() - c.info.name.size()) + c.info.censored_by;
-  for (const StoredTrial& t : trials) {
-    const auto s = static_cast<std::size_t>(t.key.strategy);
-    SummaryRow& r = out.rows[s];
-    ++r.trials;
-    r.oracle = r.oracle || t.oracle_used;
-    r.seconds += t.seconds;
-    for (std::size_t m = 0; m < kMetricCount; ++m) r.metrics[m].add(t.metrics.values[m]);
-    for (const auto& [column, value] : t.properties) {
-      const auto by = censored_by[s].find(column);
-      if (by == censored_by[s].end()) {
-        r.properties[column].add(value);
-        continue;
-      }
-      bool lower_bound = false;
-      for (const auto& [other, flag] : t.properties) lower_bound = lower_bound || (other == by->second && flag == 1.0);
-      censored[s][column].emplace_back(value, lower_bound);
+        censored_by_[s][c.column] = c.column.substr(0, c.column.size() - c.info.name.size()) + c.info.censored_by;
+}
+
+void PointSummarizer::add(const StoredTrial& t) {
+  const auto s = static_cast<std::size_t>(t.key.strategy);
+  SummaryRow& r = out_.rows[s];
+  ++r.trials;
+  r.oracle = r.oracle || t.oracle_used;
+  r.seconds += t.seconds;
+  for (std::size_t m = 0; m < kMetricCount; ++m) r.metrics[m].add(t.metrics.values[m]);
+  for (const auto& [column, value] : t.properties) {
+    const auto by = censored_by_[s].find(column);
+    if (by == censored_by_[s].end()) {
+      r.properties[column].add(value);
+      continue;
     }
-    by_trial[s][t.key.trial] = &t.metrics;
+    bool lower_bound = false;
+    for (const auto& [other, flag] : t.properties) lower_bound = lower_bound || (other == by->second && flag == 1.0);
+    censored_[s][column].emplace_back(value, lower_bound);
   }
-  for (std::size_t s = 0; s < pt.strategies.size(); ++s)
-    for (auto& [column, values] : censored[s]) out.rows[s].censored[column] = kaplan_meier_median(std::move(values));
-  for (SummaryRow& r : out.rows) {
-    const double mine = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean();
-    r.rank = 1;
-    for (const SummaryRow& o : out.rows)
-      if (o.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean() < mine) ++r.rank;
-  }
-  const std::int32_t b = baseline_of(cfg, point);
-  for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
-    if (static_cast<std::int32_t>(s) == b) continue;
-    for (std::size_t m = 0; m < kMetricCount; ++m) {
-      ComparisonRow c;
-      c.point = point;
+}
+
+// The comparisons of every non-baseline strategy with the baseline on the metrics of
+// `group`: differences over the trials both hold, in trial order, where both are finite.
+void PointSummarizer::compare(const std::vector<Metric>& group, std::vector<ComparisonRow>& out) const {
+  const std::size_t k = group.size(), strategies = out_.rows.size();
+  std::vector<std::vector<std::int64_t>> trial(strategies);
+  std::vector<std::vector<double>> values(strategies);  // trial-major, k a trial
+  store_.for_each_metrics(point_, group, [&](const TrialKey& key, const double* v) {
+    const auto s = static_cast<std::size_t>(key.strategy);
+    trial[s].push_back(key.trial);
+    values[s].insert(values[s].end(), v, v + k);
+  });
+  const auto b = static_cast<std::size_t>(baseline_of(cfg_, point_));
+  std::vector<double> d;
+  for (std::size_t s = 0; s < strategies; ++s) {
+    if (s == b) continue;
+    for (std::size_t g = 0; g < k; ++g) {
+      ComparisonRow& c = out[s * kMetricCount + static_cast<std::size_t>(group[g])];
+      c.point = point_;
       c.strategy = static_cast<std::int32_t>(s);
-      c.baseline = b;
-      c.metric = static_cast<Metric>(m);
-      std::vector<double> d;
-      for (const auto& [trial, metrics] : by_trial[s]) {
-        auto it = by_trial[static_cast<std::size_t>(b)].find(trial);
-        if (it == by_trial[static_cast<std::size_t>(b)].end()) continue;
-        const double x = metrics->values[m] - it->second->values[m];
-        if (!std::isfinite(metrics->values[m]) || !std::isfinite(it->second->values[m])) continue;
-        d.push_back(x);
-        c.diff.add(x);
+      c.baseline = static_cast<std::int32_t>(b);
+      c.metric = group[g];
+      d.clear();
+      for (std::size_t i = 0, j = 0; i < trial[s].size(); ++i) {
+        while (j < trial[b].size() && trial[b][j] < trial[s][i]) ++j;
+        if (j == trial[b].size() || trial[b][j] != trial[s][i]) continue;
+        const double x = values[s][i * k + g], y = values[b][j * k + g];
+        if (!std::isfinite(x) || !std::isfinite(y)) continue;
+        d.push_back(x - y);
+        c.diff.add(x - y);
       }
       c.wilcoxon_p = wilcoxon_signed_rank(d).p;
-      out.comparisons.push_back(c);
     }
   }
-  return out;
+}
+
+PointSummary PointSummarizer::finish() {
+  for (std::size_t s = 0; s < out_.rows.size(); ++s)
+    for (auto& [column, values] : censored_[s]) out_.rows[s].censored[column] = kaplan_meier_median(std::move(values));
+  for (SummaryRow& r : out_.rows) {
+    const double mine = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean();
+    r.rank = 1;
+    for (const SummaryRow& o : out_.rows)
+      if (o.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean() < mine) ++r.rank;
+  }
+  if (out_.rows.size() > 1) {
+    std::int64_t rows = 0;
+    for (const SummaryRow& r : out_.rows) rows += r.trials;
+    // As many metrics a read as fit in comparison_bytes_ (one at least).
+    const std::size_t per_group = std::clamp<std::size_t>(
+        comparison_bytes_ / (sizeof(double) * static_cast<std::size_t>(std::max<std::int64_t>(rows, 1))), 1,
+        kMetricCount);
+    std::vector<ComparisonRow> all(out_.rows.size() * kMetricCount);
+    for (std::size_t first = 0; first < kMetricCount; first += per_group) {
+      std::vector<Metric> group;
+      for (std::size_t m = first; m < std::min(kMetricCount, first + per_group); ++m)
+        group.push_back(static_cast<Metric>(m));
+      compare(group, all);
+    }
+    const auto b = static_cast<std::size_t>(baseline_of(cfg_, point_));
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (i / kMetricCount != b) out_.comparisons.push_back(all[i]);
+  }
+  return std::move(out_);
 }
 
 }  // namespace poltrack

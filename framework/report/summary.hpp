@@ -47,8 +47,33 @@ struct PointSummary {
 // The baseline's strategy index at a point.
 std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point);
 
-PointSummary summarize_point(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
-                             const std::vector<StoredTrial>& trials);
+// Reduces one point's stored trials as they are read, one at a time in
+// ResultStore::for_each_trial's order, so what it holds does not grow with the trial
+// count (beyond the values of right-censored properties, 16 bytes a trial each). The
+// paired comparisons need every trial's values at once: finish() reads them back
+// from the store a group of metrics at a time, at most `comparison_bytes` of values
+// per group (one metric at least).
+inline constexpr std::size_t kComparisonBytes = std::size_t{32} << 20;
+
+class PointSummarizer {
+ public:
+  PointSummarizer(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
+                  std::size_t comparison_bytes = kComparisonBytes);
+  void add(const StoredTrial& t);
+  PointSummary finish();
+
+ private:
+  void compare(const std::vector<Metric>& group, std::vector<ComparisonRow>& out) const;
+
+  const ExperimentConfig& cfg_;
+  const ResultStore& store_;
+  std::int32_t point_;
+  std::size_t comparison_bytes_;
+  PointSummary out_;
+  // Per strategy: censored column -> its indicator column, and the (value, censored) pairs.
+  std::vector<std::map<std::string, std::string>> censored_by_;
+  std::vector<std::map<std::string, std::vector<std::pair<double, bool>>>> censored_;
+};
 
 // Pooled percentiles reported in summary.csv.
 inline constexpr std::array<double, 4> kPooledPercentiles = {0.5, 0.9, 0.99, 0.999};

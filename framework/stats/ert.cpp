@@ -1,6 +1,10 @@
 #include "framework/stats/ert.hpp"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -21,53 +25,72 @@ double percentile(const std::vector<double>& sorted, double q) {
   return sorted[std::min(i, sorted.size() - 1)];
 }
 
-// The delta method's interval for a ratio of means (ert.hpp); the ERT itself is unchanged.
-ExpectedRunningTime with_delta_interval(ExpectedRunningTime out, const std::vector<RecoveryRuns>& kept) {
-  if (!std::isfinite(out.ert)) {
-    out.ci95_lo = out.ci95_hi = out.ert;
-    return out;
+// Up to kColumns samples side by side per trial: one resampled index adds a
+// contiguous block of 3 x columns doubles, which stay in registers.
+constexpr std::size_t kColumns = 4;
+
+// sums[k] += block(index)[k] for the resample's indices in order: each sum is added
+// in the same order as one sample's own resampling would add it.
+template <std::size_t C>
+void add_resampled(const double* blocks, const std::uint32_t* index, std::size_t n, double* sums) {
+  std::array<double, 3 * C> acc{};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* t = blocks + std::size_t{index[i]} * 3 * C;
+    for (std::size_t k = 0; k < 3 * C; ++k) acc[k] += t[k];
   }
-  const auto n = static_cast<double>(kept.size());
-  const double rbar = out.recovered / n;
-  double ss = 0.0;
-  for (const RecoveryRuns& t : kept) {
-    const double u = t.spent - out.ert * t.recovered;
-    ss += u * u;
-  }
-  const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / rbar;
-  out.ci95_lo = out.ert - h;
-  out.ci95_hi = out.ert + h;
-  return out;
+  std::copy(acc.begin(), acc.end(), sums);
 }
+
+using AddResampled = void (*)(const double*, const std::uint32_t*, std::size_t, double*);
+constexpr std::array<AddResampled, kColumns + 1> kAddResampled = {nullptr, add_resampled<1>, add_resampled<2>,
+                                                                  add_resampled<3>, add_resampled<4>};
 
 // The percentile intervals of the samples `members` (each of n trials), every one
 // resampled on the same indices from `rng` — for each sample exactly the sums, in the
-// same order, that resampling it alone would give.
-void bootstrap(const std::vector<std::vector<RecoveryRuns>>& kept, const std::vector<std::size_t>& members,
-               std::size_t n, RandomStream rng, int resamples, std::vector<ExpectedRunningTime>& out) {
+// same order, that resampling it alone would give. Resample b reads the stream's
+// draws b n .. (b + 1) n - 1, so resamples run in parallel (oneTBB, in the caller's
+// arena) with the same bits for any thread count.
+void bootstrap(const std::vector<ErtSample>& samples, const std::vector<std::size_t>& members, std::size_t n,
+               const RandomStream& rng, int resamples, std::vector<ExpectedRunningTime>& out) {
   const std::size_t g = members.size();
-  // Trial-major: the g samples' values of one trial side by side.
-  std::vector<RecoveryRuns> by_trial(n * g);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < g; ++j) by_trial[i * g + j] = kept[members[j]][i];
-  std::vector<RecoveryRuns> sums(g);
+  // Trial-major per group of columns: (events, recovered, spent) of up to kColumns samples.
+  const std::size_t groups = (g + kColumns - 1) / kColumns;
+  std::vector<std::vector<double>> blocks(groups);
+  for (std::size_t c = 0; c < groups; ++c) {
+    const std::size_t w = std::min(kColumns, g - c * kColumns);
+    blocks[c].resize(n * 3 * w);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < w; ++j) {
+        const RecoveryRuns& t = samples[members[c * kColumns + j]].kept()[i];
+        double* b = &blocks[c][(i * w + j) * 3];
+        b[0] = t.events;
+        b[1] = t.recovered;
+        b[2] = t.spent;
+      }
+  }
   std::vector<std::vector<double>> erts(g, std::vector<double>(static_cast<std::size_t>(resamples)));
   const auto n32 = static_cast<std::uint32_t>(n);
-  for (std::size_t b = 0; b < static_cast<std::size_t>(resamples); ++b) {
-    std::fill(sums.begin(), sums.end(), RecoveryRuns{});
-    for (std::uint32_t i = 0; i < n32; ++i) {
-      // Lemire's multiply-shift: the bias, below n / 2^32, is immaterial for n < 10^6.
-      const RecoveryRuns* t = &by_trial[static_cast<std::size_t>((std::uint64_t{rng.next_u32()} * n32) >> 32) * g];
-      for (std::size_t j = 0; j < g; ++j) {
-        sums[j].events += t[j].events;
-        sums[j].recovered += t[j].recovered;
-        sums[j].spent += t[j].spent;
-      }
-    }
-    // A resample of event-free trials has no ERT; it counts as no recovery (the pessimistic side).
-    for (std::size_t j = 0; j < g; ++j)
-      erts[j][b] = sums[j].events == 0.0 ? kInf : ratio(sums[j].spent, sums[j].recovered, sums[j].events);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, static_cast<std::size_t>(resamples), 16),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      RandomStream r = rng;
+                      r.discard(std::uint64_t{range.begin()} * n);
+                      std::vector<std::uint32_t> index(n);
+                      std::vector<double> sums(3 * g);
+                      for (std::size_t b = range.begin(); b != range.end(); ++b) {
+                        // Lemire's multiply-shift: the bias, below n / 2^32, is immaterial for n < 10^6.
+                        for (std::uint32_t& i : index)
+                          i = static_cast<std::uint32_t>((std::uint64_t{r.next_u32()} * n32) >> 32);
+                        for (std::size_t c = 0; c < groups; ++c) {
+                          const std::size_t w = std::min(kColumns, g - c * kColumns);
+                          kAddResampled[w](blocks[c].data(), index.data(), n, &sums[c * kColumns * 3]);
+                        }
+                        // A resample of event-free trials has no ERT; it counts as no recovery (the pessimistic side).
+                        for (std::size_t j = 0; j < g; ++j) {
+                          const double* s = &sums[3 * j];
+                          erts[j][b] = s[0] == 0.0 ? kInf : ratio(s[2], s[1], s[0]);
+                        }
+                      }
+                    });
   for (std::size_t j = 0; j < g; ++j) {
     std::sort(erts[j].begin(), erts[j].end());
     out[members[j]].ci95_lo = percentile(erts[j], 0.025);
@@ -77,35 +100,77 @@ void bootstrap(const std::vector<std::vector<RecoveryRuns>>& kept, const std::ve
 
 }  // namespace
 
+void ErtSample::add(const RecoveryRuns& t) {
+  if (!std::isfinite(t.events) || !std::isfinite(t.recovered) || !std::isfinite(t.spent)) return;
+  ++n_;
+  sum_.events += t.events;
+  sum_.recovered += t.recovered;
+  sum_.spent += t.spent;
+  const double n = static_cast<double>(n_), ds = t.spent - mean_s_, dr = t.recovered - mean_r_;
+  mean_s_ += ds / n;
+  mean_r_ += dr / n;
+  c_ss_ += ds * (t.spent - mean_s_);
+  c_rr_ += dr * (t.recovered - mean_r_);
+  c_sr_ += ds * (t.recovered - mean_r_);
+  if (n_ <= kErtBootstrapTrials) {
+    kept_.push_back(t);
+  } else if (!kept_.empty()) {
+    kept_.clear();
+    kept_.shrink_to_fit();
+  }
+}
+
+ExpectedRunningTime ErtSample::totals() const {
+  ExpectedRunningTime e;
+  e.events = sum_.events;
+  e.recovered = sum_.recovered;
+  e.spent = sum_.spent;
+  e.ert = ratio(e.spent, e.recovered, e.events);
+  e.ci95_lo = e.ci95_hi = e.ert;
+  return e;
+}
+
+ExpectedRunningTime ErtSample::with_delta_interval() const {
+  ExpectedRunningTime out = totals();
+  if (!std::isfinite(out.ert) || n_ < 2) return out;
+  const double n = static_cast<double>(n_), e = out.ert;
+  // sum (s - E r)^2 about the means; the means' own term n (mean_s - E mean_r)^2 is
+  // zero but for rounding, as E = sum s / sum r.
+  const double offset = mean_s_ - e * mean_r_;
+  const double ss = std::max(0.0, c_ss_ - 2.0 * e * c_sr_ + e * e * c_rr_ + n * offset * offset);
+  const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / (out.recovered / n);
+  out.ci95_lo = e - h;
+  out.ci95_hi = e + h;
+  return out;
+}
+
 ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng, int resamples) {
   return expected_running_times({trials}, rng, resamples).front();
 }
 
 std::vector<ExpectedRunningTime> expected_running_times(const std::vector<std::vector<RecoveryRuns>>& samples,
                                                         RandomStream rng, int resamples) {
+  std::vector<ErtSample> added(samples.size());
+  for (std::size_t j = 0; j < samples.size(); ++j)
+    for (const RecoveryRuns& t : samples[j]) added[j].add(t);
+  return expected_running_times(added, rng, resamples);
+}
+
+std::vector<ExpectedRunningTime> expected_running_times(const std::vector<ErtSample>& samples, RandomStream rng,
+                                                        int resamples) {
   std::vector<ExpectedRunningTime> out(samples.size());
-  std::vector<std::vector<RecoveryRuns>> kept(samples.size());
   // Samples to bootstrap, by size: one draw of the indices serves a whole group.
   std::map<std::size_t, std::vector<std::size_t>> groups;
   for (std::size_t j = 0; j < samples.size(); ++j) {
-    for (const RecoveryRuns& t : samples[j])
-      if (std::isfinite(t.events) && std::isfinite(t.recovered) && std::isfinite(t.spent)) kept[j].push_back(t);
     ExpectedRunningTime& e = out[j];
-    for (const RecoveryRuns& t : kept[j]) {
-      e.events += t.events;
-      e.recovered += t.recovered;
-      e.spent += t.spent;
-    }
-    e.ert = ratio(e.spent, e.recovered, e.events);
-    if (kept[j].empty() || e.events == 0.0 || resamples < 1) {
-      e.ci95_lo = e.ci95_hi = e.ert;
-    } else if (kept[j].size() > kErtBootstrapTrials) {
-      e = with_delta_interval(e, kept[j]);
-    } else {
-      groups[kept[j].size()].push_back(j);
-    }
+    e = samples[j].totals();
+    if (samples[j].size() == 0 || e.events == 0.0 || resamples < 1) continue;
+    if (samples[j].size() > kErtBootstrapTrials)
+      e = samples[j].with_delta_interval();
+    else
+      groups[samples[j].size()].push_back(j);
   }
-  for (const auto& [n, members] : groups) bootstrap(kept, members, n, rng, resamples, out);
+  for (const auto& [n, members] : groups) bootstrap(samples, members, n, rng, resamples, out);
   return out;
 }
 

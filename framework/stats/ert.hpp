@@ -11,7 +11,8 @@
 // resamples x trials draws, so beyond kErtBootstrapTrials trials — where the ratio of
 // two means is as normal as its bootstrap shows — the interval is the delta method's,
 // ERT +- 1.96 sd, sd^2 = sum (s_i - ERT r_i)^2 / ((n - 1) n rbar^2) for a trial's
-// periods spent s_i and recoveries r_i.
+// periods spent s_i and recoveries r_i; the sum is taken from running centred
+// co-moments, C_ss - 2 ERT C_sr + ERT^2 C_rr, so no trial need be kept.
 #pragma once
 
 #include <cstddef>
@@ -36,14 +37,38 @@ struct ExpectedRunningTime {
 inline constexpr int kErtResamples = 2000;
 inline constexpr std::size_t kErtBootstrapTrials = 10000;
 
+// One sample's trials, added one at a time (trials with a non-finite count are left
+// out). It keeps the trials for the bootstrap up to kErtBootstrapTrials; beyond, only
+// the sums and the centred co-moments of (spent, recovered) that the delta method
+// needs, so its memory stops growing with the trial count.
+class ErtSample {
+ public:
+  void add(const RecoveryRuns& t);
+  std::size_t size() const { return n_; }
+  const std::vector<RecoveryRuns>& kept() const { return kept_; }  // empty beyond kErtBootstrapTrials
+  // The sums and the ERT, with the interval the delta method gives (ert.hpp's formula).
+  ExpectedRunningTime with_delta_interval() const;
+  ExpectedRunningTime totals() const;
+
+ private:
+  std::size_t n_ = 0;
+  RecoveryRuns sum_;
+  double mean_s_ = 0.0, mean_r_ = 0.0, c_ss_ = 0.0, c_rr_ = 0.0, c_sr_ = 0.0;  // Welford
+  std::vector<RecoveryRuns> kept_;
+};
+
 // Trials with a non-finite count are left out. The stream is taken by value: every
 // call with the same stream resamples the same trial indices (paired intervals).
 ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trials, RandomStream rng,
                                           int resamples = kErtResamples);
 // Each sample's expected_running_time with this stream, bit for bit, computed together:
 // samples of one size share one draw of the resampled indices (a point's every
-// strategy, event and threshold), which is most of the bootstrap's cost.
+// strategy, event and threshold), which is most of the bootstrap's cost. The
+// resamples run in parallel on the calling oneTBB arena's threads, with the same
+// bits for any thread count.
 std::vector<ExpectedRunningTime> expected_running_times(const std::vector<std::vector<RecoveryRuns>>& samples,
                                                         RandomStream rng, int resamples = kErtResamples);
+std::vector<ExpectedRunningTime> expected_running_times(const std::vector<ErtSample>& samples, RandomStream rng,
+                                                        int resamples = kErtResamples);
 
 }  // namespace poltrack
