@@ -1,6 +1,6 @@
 add_library(poltrack_app STATIC commands.cpp registrations.cpp plugins.cpp)
 target_link_libraries(poltrack_app PUBLIC poltrack::report poltrack::strategies poltrack::plants poltrack::render)
-target_link_libraries(poltrack_app PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(poltrack_app PRIVATE TBB::tbb ${CMAKE_DL_LIBS})
 
 # The program exports its symbols (-rdynamic) and holds every object of the plugin
 # layers (core .. config), so a plugin's calls into the framework resolve against it

@@ -15,6 +15,7 @@
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
 
+#include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
 
 #include <thread>
@@ -54,7 +55,9 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     const RunReport report = run_experiment(cfg, store, dir, opt, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
-    const ExportResult ex = export_results(dir, cfg, store, info, report);
+    // The export's parallel statistics use the run's threads, no more.
+    ExportResult ex;
+    tbb::task_arena(info.threads).execute([&] { ex = export_results(dir, cfg, store, info, report); });
     for (std::size_t p = 0; p < cfg.points.size(); ++p)
       out << summary_table(cfg, ex.points[p], static_cast<std::int32_t>(p)) << "\n";
     out << "  chord = |s_out - target| (1, on the unit Poincaré sphere) of the true output before each action; "

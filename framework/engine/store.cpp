@@ -17,6 +17,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Beyond any trial count a configuration allows (at most 10^9 a point and strategy).
+constexpr std::int64_t kMaxTrialIndex = std::int64_t{1} << 40;
+
 constexpr int kSchemaVersion = 5;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
                                    // 5: transient recovery and periods spent
 
@@ -47,6 +50,16 @@ void remove_store_files(const fs::path& file) {
 }
 
 }  // namespace
+
+bool TrialKeySet::insert(const TrialKey& k) {
+  std::vector<bool>& b = bits_[{k.point, k.strategy}];
+  const auto i = static_cast<std::size_t>(k.trial);
+  if (i >= b.size()) b.resize(std::max(i + 1, 2 * b.size()), false);
+  if (b[i]) return false;
+  b[i] = true;
+  ++size_;
+  return true;
+}
 
 void ResultStore::exec(const char* sql) {
   if (const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr); rc != SQLITE_OK)
@@ -140,9 +153,13 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
     }
     {
       Statement q(db_, "SELECT point, strategy, trial FROM trials");
-      while (q.step())
-        finished_.insert(
-            {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)});
+      while (q.step()) {
+        const TrialKey k{static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)),
+                         q.integer(2)};
+        if (k.trial < 0 || k.trial >= kMaxTrialIndex)
+          throw StoreError(fmt::format("{}: the store is corrupt (trial index {})", file_.string(), k.trial));
+        finished_.insert(k);
+      }
     }
     for (std::size_t p = 0; p < cfg.points.size(); ++p)
       for (std::size_t s = 0; s < cfg.points[p].strategies.size(); ++s)
@@ -248,12 +265,13 @@ void ResultStore::create(const ExperimentConfig& cfg) {
 }
 
 // The row's values as SQLite will hold them (NaN as NULL), in column order.
-std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult& r) const {
+std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult& r,
+                                                               const std::string& estimated) const {
   auto integer = [](std::int64_t v) { return RowValue{RowValue::Type::integer, v, 0.0, {}}; };
   auto real = [](double v) { return std::isnan(v) ? RowValue{} : RowValue{RowValue::Type::real, 0, v, {}}; };
   std::vector<RowValue> row{integer(r.key.point), integer(r.key.strategy),
                             integer(r.key.trial), integer(r.oracle_used),
-                            real(r.seconds),      RowValue{RowValue::Type::text, 0, 0.0, estimated_json(r.estimated)}};
+                            real(r.seconds),      RowValue{RowValue::Type::text, 0, 0.0, estimated}};
   for (double v : r.metrics.values) row.push_back(real(v));
   std::vector<std::pair<std::string, RowValue>> props;
   for (const auto& [name, value] : r.properties) props.emplace_back(name, real(value));
@@ -277,7 +295,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
     Statement q(db_, sql);
     Statement qp(db_, "INSERT INTO trial_properties VALUES(?,?,?,?,?)");
     for (const TrialResult& r : batch) {
-      if (finished_.count(r.key)) continue;
+      if (finished_.contains(r.key)) continue;
       for (const auto& [name, value] : r.properties) {
         qp.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
         qp.bind(4, name).bind(5, value);
@@ -285,9 +303,10 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       }
       q.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
       q.bind(4, std::int64_t{r.oracle_used}).bind(5, r.seconds);
-      q.bind(6, estimated_json(r.estimated));
+      const std::string estimated = estimated_json(r.estimated);
+      q.bind(6, estimated);
       for (std::size_t m = 0; m < kMetricCount; ++m) q.bind(7 + static_cast<int>(m), r.metrics.values[m]);
-      const auto [checksum, hist_check] = checksums(r);
+      const auto [checksum, hist_check] = checksums(r, estimated);
       q.bind(7 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(checksum));
       q.bind(8 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(hist_check));
       q.run();

@@ -61,6 +61,25 @@ struct RepairReport {
 // Page damage cannot be repaired: a failed_precondition error says to use --force.
 RepairReport repair_results(const std::filesystem::path& dir);
 
+// The trial keys a store holds: one bit per trial index of each (point, strategy) —
+// trials are numbered from 0 without gaps, so this is 1/8 byte a trial where a
+// std::set<TrialKey> took about 64.
+class TrialKeySet {
+ public:
+  bool contains(const TrialKey& k) const {
+    const auto it = bits_.find({k.point, k.strategy});
+    return k.trial >= 0 && it != bits_.end() && static_cast<std::size_t>(k.trial) < it->second.size() &&
+           it->second[static_cast<std::size_t>(k.trial)];
+  }
+  // False if the key is already held; a trial index outside [0, 2^40) is the caller's to refuse.
+  bool insert(const TrialKey& k);
+  std::size_t size() const { return size_; }
+
+ private:
+  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<bool>> bits_;
+  std::size_t size_ = 0;
+};
+
 class ResultStore {
  public:
   // Opens or creates dir/results.sqlite for cfg. `replace` deletes the store of
@@ -73,7 +92,7 @@ class ResultStore {
 
   static std::filesystem::path file_in(const std::filesystem::path& dir) { return dir / "results.sqlite"; }
 
-  bool has(const TrialKey& k) const { return finished_.count(k) > 0; }
+  bool has(const TrialKey& k) const { return finished_.contains(k); }
   std::size_t size() const { return finished_.size(); }
 
   // Commits the trials in one transaction, with their histogram counts.
@@ -99,14 +118,15 @@ class ResultStore {
   void exec(const char* sql);
   void create(const ExperimentConfig& cfg);
   void refuse_foreign_database();
-  std::pair<std::uint64_t, std::uint64_t> checksums(const TrialResult& r) const;
+  // The row's checksum and histogram check; `estimated` is the row's estimated_json.
+  std::pair<std::uint64_t, std::uint64_t> checksums(const TrialResult& r, const std::string& estimated) const;
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
   MetricTable metrics_;  // the experiment's metric names (its recovery thresholds)
   // histogram kinds: recover_<threshold tag> (target changes), transient_<threshold tag>
   std::array<std::string, 4> recover_kind_;
-  std::set<TrialKey> finished_;
+  TrialKeySet finished_;
   // Merged counts of one (point, strategy).
   struct Cell {
     ErrorHistogram chord, track;

@@ -287,7 +287,14 @@ namespace {
 class CsvRows {
  public:
   explicit CsvRows(const ExperimentConfig& cfg)
-      : cfg_(cfg), stages_(max_stages(cfg)), keys_(key_header(cfg)), properties_(property_columns(cfg)) {}
+      : cfg_(cfg), stages_(max_stages(cfg)), keys_(key_header(cfg)), properties_(property_columns(cfg)) {
+    for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
+      auto& keys = key_columns_.emplace_back();
+      for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+           ++s)
+        keys.push_back(key_columns(cfg, p, s));
+    }
+  }
 
   const std::string& keys() const { return keys_; }
 
@@ -314,28 +321,30 @@ class CsvRows {
     return keys_ + ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
   }
 
-  std::string trial_row(std::int32_t p, const StoredTrial& t) const {
+  // Appended to `row` without a string per field: trials.csv has a row per trial.
+  void trial_row(std::int32_t p, const StoredTrial& t, fmt::memory_buffer& row) const {
     const StrategySpec& s =
         cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(t.key.strategy)];
-    std::string row = key_columns(cfg_, p, t.key.strategy) + fmt::format(",{},{},{},{},{}", s.label, s.name,
-                                                                         (s.built.oracle || t.oracle_used) ? 1 : 0,
-                                                                         t.key.trial, cfg_.seed);
+    auto out = std::back_inserter(row);
+    fmt::format_to(out, "{},{},{},{},{},{}",
+                   key_columns_[static_cast<std::size_t>(p)][static_cast<std::size_t>(t.key.strategy)], s.label, s.name,
+                   (s.built.oracle || t.oracle_used) ? 1 : 0, t.key.trial, cfg_.seed);
     for (std::size_t k = 0; k < stages_; ++k) {
       if (k >= t.estimated.size()) {
-        row += ",,,,";
+        fmt::format_to(out, ",,,,");
         continue;
       }
       const StageParams& e = t.estimated[k];
-      row += fmt::format(",{},{},{},{}", num(e.v_pi), num(e.v0), num(e.va_bias), num(e.vc_bias));
+      fmt::format_to(out, ",{},{},{},{}", e.v_pi, e.v0, e.va_bias, e.vc_bias);
     }
-    for (double x : t.metrics.values) row += "," + num(x);
+    for (double x : t.metrics.values) fmt::format_to(out, ",{}", x);
     // Empty where the trial's plugins do not declare the property, nan where it is undefined.
     for (const PropertyColumn& c : properties_) {
-      row += ",";
+      row.push_back(',');
       for (const auto& [column, value] : t.properties)
-        if (column == c.column) row += num(value);
+        if (column == c.column) fmt::format_to(out, "{}", value);
     }
-    return row + "\n";
+    row.push_back('\n');
   }
 
   std::string summary_row(std::int32_t p, const SummaryRow& r) const {
@@ -395,6 +404,7 @@ class CsvRows {
   std::size_t stages_;
   std::string keys_;
   std::vector<PropertyColumn> properties_;
+  std::vector<std::vector<std::string>> key_columns_;  // [point][strategy]
 };
 
 // The traces the run asked for that exist in the folder.
@@ -425,8 +435,11 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
     // One pass over the point's trials, one row held at a time.
     PointSummarizer summarizer(cfg, store, p);
     ErtRows ert_rows(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+    fmt::memory_buffer row;
     store.for_each_trial(p, [&](const StoredTrial& t) {
-      trials.out() << rows.trial_row(p, t);
+      row.clear();
+      rows.trial_row(p, t, row);
+      trials.out().write(row.data(), static_cast<std::streamsize>(row.size()));
       summarizer.add(t);
       ert_rows.add(t);
     });
