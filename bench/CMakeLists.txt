@@ -9,6 +9,7 @@ function(poltrack_bench name)
 endfunction()
 
 poltrack_bench(poltrack_bench bench_montecarlo.cpp)
+target_link_libraries(poltrack_bench PRIVATE TBB::tbb)
 poltrack_bench(poltrack_bench_strategies bench_strategies.cpp)
 poltrack_bench(poltrack_bench_components bench_components.cpp)
 poltrack_bench(poltrack_bench_closed_loop bench_closed_loop.cpp fused_reference_loop.cpp)

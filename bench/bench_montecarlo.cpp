@@ -1,8 +1,9 @@
 // Monte Carlo throughput on the reference scenario (experiments/paper.yaml,
 // reproduction variant): simulated periods per second of wall time with 1 and 2
 // worker threads, trials handed to a no-op sink (no store), and with the SQLite
-// store in a temporary folder.
+// store in a temporary folder; and the export of a finished run's store.
 #include <benchmark/benchmark.h>
+#include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/report/output.hpp"
 
 using namespace poltrack;
 
@@ -79,6 +81,31 @@ void BM_MonteCarloWithStore(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_MonteCarloWithStore)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+// The export of a finished run (report/output.hpp: trials.csv, summary, comparisons,
+// recovery ECDFs, ERT with its bootstrap, manifest) from a store of N reference
+// trials, on 1 or 2 threads: what a run costs after its last trial.
+void BM_Export(benchmark::State& state) {
+  const auto n = static_cast<std::int64_t>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  static const Registry reg = make_registry();
+  ExperimentConfig cfg = load_experiment(POLTRACK_SOURCE_DIR "/experiments/paper.yaml", reg, Overrides{n, {}});
+  cfg.traces.clear();
+  cfg.points.resize(1);
+  const auto dir = std::filesystem::temp_directory_path() / ("poltrack-bench-export-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  ResultStore store(dir, cfg, false);
+  const RunReport report = run_experiment(cfg, store, dir, EngineOptions{}, std::cerr);
+  RunInfo info;
+  info.threads = threads;
+  for (auto _ : state)
+    tbb::task_arena(threads).execute([&] { benchmark::DoNotOptimize(export_results(dir, cfg, store, info, report)); });
+  std::filesystem::remove_all(dir);
+  state.counters["trials_per_s"] =
+      benchmark::Counter(static_cast<double>(n * state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_Export)->Args({4000, 1})->Args({4000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
