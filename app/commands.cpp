@@ -55,6 +55,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     const RunReport report = run_experiment(cfg, store, dir, opt, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
+    store.checkpoint_in_background();  // the log into the file while the exports are written
     // The export's parallel statistics use the run's threads, no more.
     ExportResult ex;
     tbb::task_arena(info.threads).execute([&] { ex = export_results(dir, cfg, store, info, report); });

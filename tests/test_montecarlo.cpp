@@ -14,6 +14,8 @@
 #include "framework/stats/stats.hpp"
 #include "test_support.hpp"
 
+#include <sqlite3.h>
+
 using namespace poltrack;
 
 namespace {
@@ -250,4 +252,34 @@ TEST(MonteCarlo, StreamedSummaryEqualsTheComparisonsOfEveryTrialHeldAtOnce) {
       }
     EXPECT_EQ(got[0].rows[1].trials, 12);
   }
+}
+
+// The background checkpoint copies the log into the file while the store goes on
+// reading: then the file alone, read while the store is still open, holds every
+// committed trial.
+TEST(MonteCarlo, BackgroundCheckpointPutsEveryTrialInTheFileItself) {
+  test::TempDir dir;
+  const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
+  auto in_file = [&] {  // opened immutable: no log or shared memory is consulted
+    const std::string uri = "file:" + (dir.path() / "results.sqlite").string() + "?immutable=1";
+    sqlite3* db = nullptr;
+    std::int64_t n = -1;
+    sqlite3_stmt* q = nullptr;
+    if (sqlite3_open_v2(uri.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) == SQLITE_OK &&
+        sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &q, nullptr) == SQLITE_OK &&
+        sqlite3_step(q) == SQLITE_ROW)
+      n = sqlite3_column_int64(q, 0);
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    return n;
+  };
+  ResultStore store(dir.path(), cfg, false);
+  run_experiment(cfg, store, dir.path(), EngineOptions{}, std::cerr);
+  EXPECT_NE(in_file(), 72) << "before the checkpoint the trials are in the log";
+  store.checkpoint_in_background();
+  std::size_t read = 0;
+  for (std::int32_t p = 0; p < 2; ++p) store.for_each_trial(p, [&](const StoredTrial&) { ++read; });
+  EXPECT_EQ(read, 72u);
+  store.wait_for_checkpoint();
+  EXPECT_EQ(in_file(), 72);
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <thread>
 
 #include <limits>
 #include "framework/engine/revision.hpp"
@@ -194,10 +195,24 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
 }
 
 ResultStore::~ResultStore() {
+  wait_for_checkpoint();
   if (db_) sqlite3_close(db_);
 }
 
-// A database without poltrack's tables that holds tables of its own is not ours to fill.
+void ResultStore::checkpoint_in_background() {
+  wait_for_checkpoint();
+  checkpoint_ = std::thread([file = file_] {
+    // A failure here loses nothing: closing the store checkpoints whatever is left.
+    // The connection reads the schema first, or it has not yet seen that the store
+    // is in WAL mode and has nothing to checkpoint.
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK &&
+        sqlite3_exec(db, "SELECT count(*) FROM experiment", nullptr, nullptr, nullptr) == SQLITE_OK)
+      sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+    sqlite3_close(db);
+  });
+}
+
 void ResultStore::refuse_foreign_database() {
   Statement q(db_, "SELECT count(*) FROM sqlite_master");
   if (q.step() && q.integer(0) > 0)

@@ -22,6 +22,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "framework/config/config.hpp"
@@ -97,6 +98,14 @@ class ResultStore {
 
   // Commits the trials in one transaction, with their histogram counts.
   void commit(const std::vector<TrialResult>& batch);
+  // Copies the committed trials from the write-ahead log into the database file on a
+  // thread of its own (a second connection), while this one goes on reading: the copy
+  // and its sync, which closing the store makes otherwise, overlap the exports.
+  void checkpoint_in_background();
+  // Waits for that copy (the destructor does too).
+  void wait_for_checkpoint() {
+    if (checkpoint_.joinable()) checkpoint_.join();
+  }
 
   // Each stored trial of one point, ordered by (strategy, trial), one at a time: the
   // reader holds one row whatever the trial count.
@@ -123,6 +132,7 @@ class ResultStore {
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
+  std::thread checkpoint_;
   MetricTable metrics_;  // the experiment's metric names (its recovery thresholds)
   // histogram kinds: recover_<threshold tag> (target changes), transient_<threshold tag>
   std::array<std::string, 4> recover_kind_;
