@@ -355,37 +355,52 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   for (const TrialResult& r : batch) finished_.insert(r.key);
 }
 
-void ResultStore::for_each_trial(std::int32_t point, const std::function<void(const StoredTrial&)>& visit) const {
-  Statement q(db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
-                               "WHERE point = ? ORDER BY strategy, trial",
-                               metric_columns(metrics_, ", ")));
-  q.bind(1, std::int64_t{point});
-  // Properties in one pass over the point's rows, alongside the ordered trials.
-  Statement qp(db_,
-               "SELECT strategy, trial, name, value FROM trial_properties WHERE point = ? "
-               "ORDER BY strategy, trial, rowid");
-  qp.bind(1, std::int64_t{point});
-  bool property = qp.step();
+ResultStore::TrialReader::TrialReader(const ResultStore& store, std::int32_t point)
+    : file_(store.file_),
+      point_(point),
+      trials_(std::make_unique<Statement>(
+          store.db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
+                                 "WHERE point = ? ORDER BY strategy, trial",
+                                 metric_columns(store.metrics_, ", ")))),
+      // Properties in one pass over the point's rows, alongside the ordered trials.
+      properties_(std::make_unique<Statement>(store.db_,
+                                              "SELECT strategy, trial, name, value FROM trial_properties WHERE "
+                                              "point = ? ORDER BY strategy, trial, rowid")) {
+  trials_->bind(1, std::int64_t{point});
+  properties_->bind(1, std::int64_t{point});
+  property_ = properties_->step();
+}
+
+ResultStore::TrialReader::~TrialReader() = default;
+
+bool ResultStore::TrialReader::next(StoredTrial& t) {
   auto corrupt = [&] {
     return StoreError(fmt::format("{}: the store is corrupt (a property of a trial it does not hold)", file_.string()));
   };
-  StoredTrial t;
-  while (q.step()) {
-    t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
-    t.oracle_used = q.integer(3) != 0;
-    t.seconds = q.real(4);
-    t.estimated = estimated_from(q.text(5));
-    for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
-    t.properties.clear();
-    for (; property; property = qp.step()) {
-      const TrialKey k{point, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
-      if (k < t.key) throw corrupt();
-      if (!(k == t.key)) break;
-      t.properties.emplace_back(qp.text(2), qp.real(3));
-    }
-    visit(t);
+  Statement& q = *trials_;
+  if (!q.step()) {
+    if (property_) throw corrupt();
+    return false;
   }
-  if (property) throw corrupt();
+  t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
+  t.oracle_used = q.integer(3) != 0;
+  t.seconds = q.real(4);
+  t.estimated = estimated_from(q.text(5));
+  for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
+  t.properties.clear();
+  for (Statement& qp = *properties_; property_; property_ = qp.step()) {
+    const TrialKey k{point_, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
+    if (k < t.key) throw corrupt();
+    if (!(k == t.key)) break;
+    t.properties.emplace_back(qp.text(2), qp.real(3));
+  }
+  return true;
+}
+
+void ResultStore::for_each_trial(std::int32_t point, const std::function<void(const StoredTrial&)>& visit) const {
+  TrialReader reader(*this, point);
+  StoredTrial t;
+  while (reader.next(t)) visit(t);
 }
 
 void ResultStore::for_each_metrics(std::int32_t point, const std::vector<Metric>& metrics,

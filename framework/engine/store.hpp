@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <thread>
@@ -35,6 +36,8 @@
 struct sqlite3;
 
 namespace poltrack {
+
+class Statement;
 
 // A store that cannot be read or written is internal; one that belongs to another
 // configuration or build is a failed precondition (the user chooses --force or --out).
@@ -107,8 +110,24 @@ class ResultStore {
     if (checkpoint_.joinable()) checkpoint_.join();
   }
 
-  // Each stored trial of one point, ordered by (strategy, trial), one at a time: the
-  // reader holds one row whatever the trial count.
+  // The stored trials of one point, ordered by (strategy, trial), one at a time: the
+  // reader holds one row whatever the trial count. Reads through the store's
+  // connection: one thread at a time, and not across a commit.
+  class TrialReader {
+   public:
+    TrialReader(const ResultStore& store, std::int32_t point);
+    ~TrialReader();
+    TrialReader(const TrialReader&) = delete;
+    TrialReader& operator=(const TrialReader&) = delete;
+    bool next(StoredTrial& t);  // false after the last
+
+   private:
+    std::filesystem::path file_;
+    std::int32_t point_;
+    std::unique_ptr<Statement> trials_, properties_;
+    bool property_ = false;  // properties_ holds a row not yet taken
+  };
+  // Each of them through a TrialReader.
   void for_each_trial(std::int32_t point, const std::function<void(const StoredTrial&)>& visit) const;
   // The values of `metrics` of each stored trial of one point, ordered by (strategy,
   // trial): visit(key, values), values[k] the k-th metric's (NaN = undefined).

@@ -4,6 +4,9 @@
 #include "framework/stats/ert.hpp"
 
 #include <fmt/format.h>
+#include <oneapi/tbb/parallel_pipeline.h>
+#include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 #include <oneapi/tbb/version.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -126,16 +129,30 @@ constexpr ErtKind kErtKinds[] = {
      {Metric::transient1_spent, Metric::transient2_spent}},
 };
 
-// A point's ERT samples in ert.csv's row order (strategy, event, threshold), filled
-// trial by trial.
+// The metrics ert.csv reads, in the order ErtRows takes them: per kind, its events,
+// then per threshold the events never recovered and the periods spent.
+std::vector<Metric> ert_metrics() {
+  std::vector<Metric> out;
+  for (const ErtKind& k : kErtKinds) {
+    out.push_back(k.events);
+    for (std::size_t i = 0; i < 2; ++i) {
+      out.push_back(k.never[i]);
+      out.push_back(k.spent[i]);
+    }
+  }
+  return out;
+}
+
+// A point's ERT samples in ert.csv's row order (strategy, event, threshold), read from
+// the store's columns of ert_metrics() trial by trial.
 class ErtRows {
  public:
-  explicit ErtRows(std::size_t strategies) : samples_(strategies * 4) {}
-  void add(const StoredTrial& t) {
-    ErtSample* row = &samples_[static_cast<std::size_t>(t.key.strategy) * 4];
-    for (const ErtKind& k : kErtKinds)
-      for (std::size_t i = 0; i < 2; ++i)
-        (row++)->add({t.metrics[k.events], t.metrics[k.events] - t.metrics[k.never[i]], t.metrics[k.spent[i]]});
+  ErtRows(const ResultStore& store, std::int32_t point, std::size_t strategies) : samples_(strategies * 4) {
+    store.for_each_metrics(point, ert_metrics(), [&](const TrialKey& key, const double* v) {
+      ErtSample* row = &samples_[static_cast<std::size_t>(key.strategy) * 4];
+      for (std::size_t k = 0; k < std::size(kErtKinds); ++k, v += 5)
+        for (std::size_t i = 0; i < 2; ++i) (row++)->add({v[0], v[0] - v[1 + 2 * i], v[2 + 2 * i]});
+    });
   }
   const std::vector<ErtSample>& samples() const { return samples_; }
 
@@ -143,14 +160,17 @@ class ErtRows {
   std::vector<ErtSample> samples_;
 };
 
-// ert.csv: COCO's expected running time to each recovery threshold, after target
-// changes and after transients, with its bootstrap interval (stats/ert.hpp). The
-// resampled trial indices are the same for every strategy of a point (paired): one
-// draw of them serves every row of the point.
-void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p, const ErtRows& rows,
-               const std::vector<PointSummary>& summaries) {
-  const std::vector<ExpectedRunningTime> erts = expected_running_times(
+// The ERT of every row of point p (stats/ert.hpp). The resampled trial indices are
+// the same for every strategy of a point (paired): one draw of them serves every row.
+std::vector<ExpectedRunningTime> point_erts(const ExperimentConfig& cfg, std::int32_t p, const ErtRows& rows) {
+  return expected_running_times(
       rows.samples(), RandomStream(StreamKey{cfg.seed, static_cast<std::uint32_t>(p), 0, Purpose::bootstrap}));
+}
+
+// ert.csv's rows of point p: COCO's expected running time to each recovery threshold,
+// after target changes and after transients, with its bootstrap interval.
+void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p,
+               const std::vector<ExpectedRunningTime>& erts, const std::vector<PointSummary>& summaries) {
   const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
   std::size_t row = 0;
   for (std::int32_t s = 0; s < strategies; ++s) {
@@ -419,6 +439,35 @@ void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunRepo
 
 }  // namespace
 
+// One pass over a point's stored trials, a few rows in flight (never the point's
+// whole): read in order from the store, formatted as trials.csv rows in parallel,
+// then written and summarized in order (so every sum is added as in one sequential pass).
+void pass_over_trials(const ResultStore& store, std::int32_t p, const CsvRows& rows, std::ostream& out,
+                      PointSummarizer& summarizer) {
+  struct Row {
+    StoredTrial trial;
+    fmt::memory_buffer text;
+  };
+  ResultStore::TrialReader reader(store, p);
+  tbb::parallel_pipeline(
+      static_cast<std::size_t>(16 * tbb::this_task_arena::max_concurrency()),
+      tbb::make_filter<void, std::shared_ptr<Row>>(tbb::filter_mode::serial_in_order,
+                                                   [&](tbb::flow_control& fc) {
+                                                     auto r = std::make_shared<Row>();
+                                                     if (!reader.next(r->trial)) fc.stop();
+                                                     return r;
+                                                   }) &
+          tbb::make_filter<std::shared_ptr<Row>, std::shared_ptr<Row>>(tbb::filter_mode::parallel,
+                                                                       [&](std::shared_ptr<Row> r) {
+                                                                         rows.trial_row(p, r->trial, r->text);
+                                                                         return r;
+                                                                       }) &
+          tbb::make_filter<std::shared_ptr<Row>, void>(tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Row> r) {
+            out.write(r->text.data(), static_cast<std::streamsize>(r->text.size()));
+            summarizer.add(r->trial);
+          }));
+}
+
 ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
                             const RunInfo& info, const RunReport& report) {
   ExportResult ex;
@@ -431,24 +480,25 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   ert.out() << rows.keys()
             << ",strategy,strategy_name,oracle,event,threshold,events,recovered,periods_spent,ert,ert_ci95_lo,"
                "ert_ci95_hi\n";
-  for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
-    // One pass over the point's trials, one row held at a time.
+  const auto points = static_cast<std::int32_t>(cfg.points.size());
+  // Each point's ERT bootstrap, from its own read of the few columns it needs, runs as
+  // a task beside the point's main pass (and the later points').
+  std::vector<std::unique_ptr<ErtRows>> ert_rows(cfg.points.size());
+  std::vector<std::vector<ExpectedRunningTime>> erts(cfg.points.size());
+  tbb::task_group bootstraps;
+  for (std::int32_t p = 0; p < points; ++p) {
+    const auto i = static_cast<std::size_t>(p);
+    ert_rows[i] = std::make_unique<ErtRows>(store, p, cfg.points[i].strategies.size());
+    bootstraps.run([&, p, i] { erts[i] = point_erts(cfg, p, *ert_rows[i]); });
     PointSummarizer summarizer(cfg, store, p);
-    ErtRows ert_rows(cfg.points[static_cast<std::size_t>(p)].strategies.size());
-    fmt::memory_buffer row;
-    store.for_each_trial(p, [&](const StoredTrial& t) {
-      row.clear();
-      rows.trial_row(p, t, row);
-      trials.out().write(row.data(), static_cast<std::streamsize>(row.size()));
-      summarizer.add(t);
-      ert_rows.add(t);
-    });
+    pass_over_trials(store, p, rows, trials.out(), summarizer);
     PointSummary ps = summarizer.finish();
     for (const SummaryRow& r : ps.rows) summary.out() << rows.summary_row(p, r);
     for (const ComparisonRow& c : ps.comparisons) comparison.out() << rows.comparison_row(p, c);
     ex.points.push_back(std::move(ps));
-    write_ert(ert.out(), cfg, p, ert_rows, ex.points);
   }
+  bootstraps.wait();
+  for (std::int32_t p = 0; p < points; ++p) write_ert(ert.out(), cfg, p, erts[static_cast<std::size_t>(p)], ex.points);
   write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::target_change);
   write_recovery(transients.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::transient);
   summary.commit();
