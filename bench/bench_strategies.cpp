@@ -6,9 +6,14 @@
 // bench/alloc_counter.hpp.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/yaml_tree.hpp"
+#include "framework/core/fast_sincos.hpp"
+#include "framework/hardware/device.hpp"
 #include "zero_cost_port.hpp"
 
 using namespace poltrack;
@@ -53,6 +58,56 @@ STRATEGY_BENCH(Oracle, "oracle", "{}", true);
 STRATEGY_BENCH(Predictive, "predictive", "{}", true);
 STRATEGY_BENCH(PredictiveLatencyLag, "predictive", "{latency: 3, tau: 0.3e-6}", true);
 STRATEGY_BENCH(Hold, "hold", "{}", true);
+
+// The rotation-step period written as plain scalar code, as fast as we can: the same
+// work as BM_HybridRotation on the same inputs (reading (0, 0, 1), target (1, 0, 0),
+// the default stage; each period's voltages are the next one's, so the dependent
+// chain is timed as the strategy's is) — normalize the reading, its chord error, the
+// state estimate through the stage (fast_sincos), normalize it, the equatorial
+// rotation onto the target (std::atan2) and the drive equations. The floor for the
+// rotation step with these kernels on this machine.
+[[gnu::always_inline]] inline void plain_rotation_period(const StageParams& p, double g1, double g2, double& va,
+                                                         double& vc, const Eigen::Vector3d& reading,
+                                                         const Eigen::Vector3d& target, double& err) {
+  const double norm = reading.norm();
+  const Eigen::Vector3d meas = reading / norm;
+  err = (meas - target).norm();
+  const double c = va - p.va_bias, d = vc - p.vc_bias;
+  const double a1 = g1 * (d - c), a2 = g2 * (c + d);
+  const double angle = std::sqrt(a1 * a1 + a2 * a2);
+  double sn, cs;
+  fast_sincos(0.5 * angle, sn, cs);
+  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : sn / angle;
+  const Eigen::Vector3d u(-k * a1, -k * a2, 0.0);  // the inverse rotation's vector part
+  const Eigen::Vector3d t = 2.0 * u.cross(meas);
+  const Eigen::Vector3d s_hat = (meas + cs * t + u.cross(t)).normalized();
+  const Eigen::Vector3d dd = target - s_hat;
+  Eigen::Vector3d e(dd.y(), -dd.x(), 0.0);
+  const double n = e.norm();
+  e = n > 1e-290 ? Eigen::Vector3d(e / n) : Eigen::Vector3d(1.0, 0.0, 0.0);
+  const double cc = 0.5 * (e.dot(s_hat) + e.dot(target));
+  const Eigen::Vector3d p1 = s_hat - cc * e, p2 = target - cc * e;
+  double theta = std::atan2(e.dot(p1.cross(p2)), p1.dot(p2));
+  if (theta < 0.0) theta = -theta, e = -e;
+  const double delta = theta / (2.0 * std::numbers::pi);
+  const double s = 2.0 * p.v0 * delta * e.y(), cv = p.v_pi * delta * e.x();
+  const double na = s - cv + p.va_bias, nc = s + cv + p.vc_bias;
+  if (std::isfinite(na) && std::isfinite(nc)) va = na, vc = nc;
+}
+
+void BM_PlainRotationPeriod(benchmark::State& state) {
+  const StageParams p = Device{}.stage(0);
+  const double g1 = std::numbers::pi / p.v_pi, g2 = std::numbers::pi / (2.0 * p.v0);
+  const Eigen::Vector3d reading(0, 0, 1), target(1, 0, 0);
+  double va = 0.0, vc = 0.0, err = 0.0;
+  for (auto _ : state) {
+    plain_rotation_period(p, g1, g2, va, vc, reading, target, err);
+    benchmark::DoNotOptimize(err);
+  }
+  benchmark::DoNotOptimize(va);
+  bench::report_period(state, 0, static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_PlainRotationPeriod)->Unit(benchmark::kNanosecond);
 
 }  // namespace
 
