@@ -15,10 +15,9 @@
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
 
+#include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
-
-#include <thread>
 
 namespace poltrack {
 
@@ -41,7 +40,8 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   RunInfo info;
   info.command_line = cmd.command_line;
   info.start_utc = utc_now();
-  info.threads = cmd.threads > 0 ? cmd.threads : static_cast<int>(std::thread::hardware_concurrency());
+  // As many as the run's workers: oneTBB's default respects the process's CPU affinity.
+  info.threads = cmd.threads > 0 ? cmd.threads : tbb::info::default_concurrency();
   const auto t0 = std::chrono::steady_clock::now();
   try {
     // From counts alone, before the folder is made or anything is allocated.

@@ -174,3 +174,33 @@ TEST(ExpectedRunningTime, TheParallelBootstrapEqualsThePlainOneForAnyThreadCount
     }
   }
 }
+
+// Beyond the bootstrap's size the interval is the delta method's, its sum of squares
+// from a second pass over the trials in their order: the numbers of the formula
+// written plainly over every finite trial, bit for bit.
+TEST(ExpectedRunningTime, TheDeltaIntervalIsTheFormulaOverEveryTrial) {
+  std::vector<RecoveryRuns> runs = simulated(static_cast<int>(kErtBootstrapTrials) + 77, 3, 0.8, 10, 200, 41);
+  runs[5].spent = NAN;  // left out of every sum
+  double events = 0, recovered = 0, spent = 0, n = 0;
+  for (const RecoveryRuns& t : runs)
+    if (std::isfinite(t.spent)) events += t.events, recovered += t.recovered, spent += t.spent, n += 1;
+  const double ert = spent / recovered;
+  double ss = 0;
+  for (const RecoveryRuns& t : runs)
+    if (std::isfinite(t.spent)) {
+      const double u = t.spent - ert * t.recovered;
+      ss += u * u;
+    }
+  const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / (recovered / n);
+  const double lo = ert - h, hi = ert + h;
+  const ExpectedRunningTime e = expected_running_time(runs, stream());
+  EXPECT_EQ(std::memcmp(&e.ert, &ert, sizeof ert), 0);
+  EXPECT_EQ(std::memcmp(&e.ci95_lo, &lo, sizeof lo), 0);
+  EXPECT_EQ(std::memcmp(&e.ci95_hi, &hi, sizeof hi), 0);
+  // Without its second pass a sample beyond the bootstrap's size has no interval.
+  ErtSample alone;
+  for (const RecoveryRuns& t : runs) alone.add(t);
+  ASSERT_TRUE(alone.needs_residuals());
+  EXPECT_TRUE(alone.kept().empty());
+  EXPECT_TRUE(std::isnan(expected_running_times({alone}, stream()).front().ci95_lo));
+}

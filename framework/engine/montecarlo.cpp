@@ -23,10 +23,7 @@ void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, 
   if (keys.empty()) return;
   const int n = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
-  // Trials in flight: beyond one per worker, room for what the others finish while
-  // the sink commits a batch (a commit of 256 trials takes as long as about 20 trials
-  // of the reference scenario), so no worker waits for it; each holds a 28 kB result.
-  const auto tokens = static_cast<std::size_t>(4 * n + 64);
+  const std::size_t tokens = trials_in_flight(n);
   arena.execute([&] {
     std::size_t next = 0;
     tbb::parallel_pipeline(

@@ -28,6 +28,12 @@ struct EngineOptions {
   std::size_t commit_batch = 256;
 };
 
+// Trials run_trials holds at once on n threads: beyond a few per worker, room for what
+// the others finish while the sink commits a batch (a commit of 256 trials takes as long
+// as about 20 trials of the reference scenario), so no worker waits for it. Each holds
+// a 28 kB result, and its trace if it is traced.
+inline std::size_t trials_in_flight(int n) { return static_cast<std::size_t>(4 * n + 64); }
+
 // Runs `keys` on `threads` threads (0 = all cores); `sink` receives each result
 // on one thread at a time, in completion order. `trace(key)` says whether to
 // keep the trial's per-period trace. Exceptions from trials propagate.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "framework/engine/montecarlo.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/loop/recorder.hpp"
 
@@ -16,7 +17,7 @@ namespace {
 
 constexpr double kMiB = 1024.0 * 1024.0;
 constexpr double kTraceCsvBytesPerRow = 300.0;  // measured: ~292 B for one stage
-constexpr double kIndexBytesPerTrial = 100.0;   // work list key + the store's set node
+constexpr double kIndexBytesPerTrial = 24.0;    // work list key (16 bytes), the store's bit, slack
 constexpr double kCellBytes = 4.0 * 8.0 * ErrorHistogram::kBins + 1024.0;
 
 double store_row_bytes(const ExperimentConfig& cfg, std::size_t point, std::size_t strategy) {
@@ -67,7 +68,8 @@ RunCost estimate_cost(const ExperimentConfig& cfg, int threads) {
       if (traced_per_cell > 0) longest_trace = std::max(longest_trace, periods);
     }
   }
-  const double in_flight = std::min(c.traced_trials, 4.0 * std::max(1, threads) + 1.0);
+  // The traces of the trials in flight, and of one waiting at the sink.
+  const double in_flight = std::min(c.traced_trials, static_cast<double>(trials_in_flight(std::max(1, threads))) + 1.0);
   c.memory = c.trials * kIndexBytesPerTrial + cells * kCellBytes +
              in_flight * longest_trace * static_cast<double>(sizeof(TraceRow));
   return c;

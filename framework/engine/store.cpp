@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <system_error>
 #include <thread>
 
 #include <limits>
@@ -18,8 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Beyond any trial count a configuration allows (at most 10^9 a point and strategy).
-constexpr std::int64_t kMaxTrialIndex = std::int64_t{1} << 40;
+// Beyond any trial index a configuration allows (trials and max_trials are at most 10^9).
+constexpr std::int64_t kMaxTrialIndex = 1000000000;
 
 constexpr int kSchemaVersion = 5;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
                                    // 5: transient recovery and periods spent
@@ -199,18 +200,32 @@ ResultStore::~ResultStore() {
   if (db_) sqlite3_close(db_);
 }
 
+void ResultStore::check_cell(const TrialKey& k) const {
+  if (!hist_.count({k.point, k.strategy}))
+    throw StoreError(
+        fmt::format("{}: the store is corrupt (a trial of point {}, strategy {}, which the "
+                    "configuration does not have)",
+                    file_.string(), k.point, k.strategy));
+}
+
 void ResultStore::checkpoint_in_background() {
   wait_for_checkpoint();
-  checkpoint_ = std::thread([file = file_] {
-    // A failure here loses nothing: closing the store checkpoints whatever is left.
-    // The connection reads the schema first, or it has not yet seen that the store
-    // is in WAL mode and has nothing to checkpoint.
-    sqlite3* db = nullptr;
-    if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK &&
-        sqlite3_exec(db, "SELECT count(*) FROM experiment", nullptr, nullptr, nullptr) == SQLITE_OK)
-      sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
-    sqlite3_close(db);
-  });
+  try {
+    checkpoint_ = std::thread(checkpoint, file_);
+  } catch (const std::system_error&) {
+    // No thread to be had: closing the store checkpoints instead.
+  }
+}
+
+void ResultStore::checkpoint(const std::filesystem::path& file) {
+  // A failure here loses nothing: closing the store checkpoints whatever is left.
+  // The connection reads the schema first, or it has not yet seen that the store
+  // is in WAL mode and has nothing to checkpoint.
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK &&
+      sqlite3_exec(db, "SELECT count(*) FROM experiment", nullptr, nullptr, nullptr) == SQLITE_OK)
+    sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+  sqlite3_close(db);
 }
 
 void ResultStore::refuse_foreign_database() {
@@ -356,7 +371,8 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
 }
 
 ResultStore::TrialReader::TrialReader(const ResultStore& store, std::int32_t point)
-    : file_(store.file_),
+    : store_(store),
+      file_(store.file_),
       point_(point),
       trials_(std::make_unique<Statement>(
           store.db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
@@ -383,6 +399,7 @@ bool ResultStore::TrialReader::next(StoredTrial& t) {
     return false;
   }
   t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
+  store_.check_cell(t.key);
   t.oracle_used = q.integer(3) != 0;
   t.seconds = q.real(4);
   t.estimated = estimated_from(q.text(5));
@@ -413,7 +430,9 @@ void ResultStore::for_each_metrics(std::int32_t point, const std::vector<Metric>
   std::vector<double> values(metrics.size());
   while (q.step()) {
     for (std::size_t k = 0; k < metrics.size(); ++k) values[k] = q.real(2 + static_cast<int>(k));
-    visit(TrialKey{point, static_cast<std::int32_t>(q.integer(0)), q.integer(1)}, values.data());
+    const TrialKey key{point, static_cast<std::int32_t>(q.integer(0)), q.integer(1)};
+    check_cell(key);
+    visit(key, values.data());
   }
 }
 

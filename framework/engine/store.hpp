@@ -122,6 +122,7 @@ class ResultStore {
     bool next(StoredTrial& t);  // false after the last
 
    private:
+    const ResultStore& store_;
     std::filesystem::path file_;
     std::int32_t point_;
     std::unique_ptr<Statement> trials_, properties_;
@@ -144,6 +145,9 @@ class ResultStore {
 
  private:
   void exec(const char* sql);
+  // A row of a (point, strategy) the configuration does not have is corrupt.
+  void check_cell(const TrialKey& k) const;
+  static void checkpoint(const std::filesystem::path& file);
   void create(const ExperimentConfig& cfg);
   void refuse_foreign_database();
   // The row's checksum and histogram check; `estimated` is the row's estimated_json.

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <boost/version.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -148,15 +149,22 @@ std::vector<Metric> ert_metrics() {
 class ErtRows {
  public:
   ErtRows(const ResultStore& store, std::int32_t point, std::size_t strategies) : samples_(strategies * 4) {
-    store.for_each_metrics(point, ert_metrics(), [&](const TrialKey& key, const double* v) {
-      ErtSample* row = &samples_[static_cast<std::size_t>(key.strategy) * 4];
-      for (std::size_t k = 0; k < std::size(kErtKinds); ++k, v += 5)
-        for (std::size_t i = 0; i < 2; ++i) (row++)->add({v[0], v[0] - v[1 + 2 * i], v[2 + 2 * i]});
-    });
+    read(store, point, &ErtSample::add);
+    // Rows beyond the bootstrap's size take their delta interval from a second pass.
+    if (std::any_of(samples_.begin(), samples_.end(), [](const ErtSample& e) { return e.needs_residuals(); }))
+      read(store, point, &ErtSample::add_residual);
   }
   const std::vector<ErtSample>& samples() const { return samples_; }
 
  private:
+  void read(const ResultStore& store, std::int32_t point, void (ErtSample::*take)(const RecoveryRuns&)) {
+    store.for_each_metrics(point, ert_metrics(), [&](const TrialKey& key, const double* v) {
+      ErtSample* row = &samples_[static_cast<std::size_t>(key.strategy) * 4];
+      for (std::size_t k = 0; k < std::size(kErtKinds); ++k, v += 5)
+        for (std::size_t i = 0; i < 2; ++i) ((row++)->*take)({v[0], v[0] - v[1 + 2 * i], v[2 + 2 * i]});
+    });
+  }
+
   std::vector<ErtSample> samples_;
 };
 
@@ -489,7 +497,10 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   for (std::int32_t p = 0; p < points; ++p) {
     const auto i = static_cast<std::size_t>(p);
     ert_rows[i] = std::make_unique<ErtRows>(store, p, cfg.points[i].strategies.size());
-    bootstraps.run([&, p, i] { erts[i] = point_erts(cfg, p, *ert_rows[i]); });
+    bootstraps.run([&, p, i] {
+      erts[i] = point_erts(cfg, p, *ert_rows[i]);
+      ert_rows[i].reset();  // its trials are not held beyond their point's bootstrap
+    });
     PointSummarizer summarizer(cfg, store, p);
     pass_over_trials(store, p, rows, trials.out(), summarizer);
     PointSummary ps = summarizer.finish();

@@ -100,24 +100,33 @@ void bootstrap(const std::vector<ErtSample>& samples, const std::vector<std::siz
 
 }  // namespace
 
+namespace {
+bool finite(const RecoveryRuns& t) {
+  return std::isfinite(t.events) && std::isfinite(t.recovered) && std::isfinite(t.spent);
+}
+}  // namespace
+
 void ErtSample::add(const RecoveryRuns& t) {
-  if (!std::isfinite(t.events) || !std::isfinite(t.recovered) || !std::isfinite(t.spent)) return;
+  if (!finite(t)) return;
   ++n_;
   sum_.events += t.events;
   sum_.recovered += t.recovered;
   sum_.spent += t.spent;
-  const double n = static_cast<double>(n_), ds = t.spent - mean_s_, dr = t.recovered - mean_r_;
-  mean_s_ += ds / n;
-  mean_r_ += dr / n;
-  c_ss_ += ds * (t.spent - mean_s_);
-  c_rr_ += dr * (t.recovered - mean_r_);
-  c_sr_ += ds * (t.recovered - mean_r_);
   if (n_ <= kErtBootstrapTrials) {
     kept_.push_back(t);
   } else if (!kept_.empty()) {
     kept_.clear();
     kept_.shrink_to_fit();
   }
+}
+
+bool ErtSample::needs_residuals() const { return n_ > kErtBootstrapTrials && std::isfinite(totals().ert); }
+
+void ErtSample::add_residual(const RecoveryRuns& t) {
+  if (!finite(t)) return;
+  const double u = t.spent - totals().ert * t.recovered;
+  ss_ += u * u;
+  ++residuals_;
 }
 
 ExpectedRunningTime ErtSample::totals() const {
@@ -132,15 +141,15 @@ ExpectedRunningTime ErtSample::totals() const {
 
 ExpectedRunningTime ErtSample::with_delta_interval() const {
   ExpectedRunningTime out = totals();
-  if (!std::isfinite(out.ert) || n_ < 2) return out;
-  const double n = static_cast<double>(n_), e = out.ert;
-  // sum (s - E r)^2 about the means; the means' own term n (mean_s - E mean_r)^2 is
-  // zero but for rounding, as E = sum s / sum r.
-  const double offset = mean_s_ - e * mean_r_;
-  const double ss = std::max(0.0, c_ss_ - 2.0 * e * c_sr_ + e * e * c_rr_ + n * offset * offset);
-  const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / (out.recovered / n);
-  out.ci95_lo = e - h;
-  out.ci95_hi = e + h;
+  if (!std::isfinite(out.ert)) return out;
+  if (residuals_ != n_) {
+    out.ci95_lo = out.ci95_hi = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  const double n = static_cast<double>(n_);
+  const double h = 1.96 * std::sqrt(ss_ / ((n - 1.0) * n)) / (out.recovered / n);
+  out.ci95_lo = out.ert - h;
+  out.ci95_hi = out.ert + h;
   return out;
 }
 
@@ -151,8 +160,11 @@ ExpectedRunningTime expected_running_time(const std::vector<RecoveryRuns>& trial
 std::vector<ExpectedRunningTime> expected_running_times(const std::vector<std::vector<RecoveryRuns>>& samples,
                                                         RandomStream rng, int resamples) {
   std::vector<ErtSample> added(samples.size());
-  for (std::size_t j = 0; j < samples.size(); ++j)
+  for (std::size_t j = 0; j < samples.size(); ++j) {
     for (const RecoveryRuns& t : samples[j]) added[j].add(t);
+    if (added[j].needs_residuals())
+      for (const RecoveryRuns& t : samples[j]) added[j].add_residual(t);
+  }
   return expected_running_times(added, rng, resamples);
 }
 

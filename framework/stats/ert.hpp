@@ -11,8 +11,7 @@
 // resamples x trials draws, so beyond kErtBootstrapTrials trials — where the ratio of
 // two means is as normal as its bootstrap shows — the interval is the delta method's,
 // ERT +- 1.96 sd, sd^2 = sum (s_i - ERT r_i)^2 / ((n - 1) n rbar^2) for a trial's
-// periods spent s_i and recoveries r_i; the sum is taken from running centred
-// co-moments, C_ss - 2 ERT C_sr + ERT^2 C_rr, so no trial need be kept.
+// periods spent s_i and recoveries r_i.
 #pragma once
 
 #include <cstddef>
@@ -39,21 +38,27 @@ inline constexpr std::size_t kErtBootstrapTrials = 10000;
 
 // One sample's trials, added one at a time (trials with a non-finite count are left
 // out). It keeps the trials for the bootstrap up to kErtBootstrapTrials; beyond, only
-// the sums and the centred co-moments of (spent, recovered) that the delta method
-// needs, so its memory stops growing with the trial count.
+// their sums, so its memory stops growing with the trial count — and the delta
+// method's sum of squares then comes from a second pass over the same trials in the
+// same order (add_residual), the numbers a pass over kept trials would give.
 class ErtSample {
  public:
   void add(const RecoveryRuns& t);
   std::size_t size() const { return n_; }
   const std::vector<RecoveryRuns>& kept() const { return kept_; }  // empty beyond kErtBootstrapTrials
-  // The sums and the ERT, with the interval the delta method gives (ert.hpp's formula).
+  // Whether the interval needs the second pass: beyond kErtBootstrapTrials, with a finite ERT.
+  bool needs_residuals() const;
+  // The second pass: (s - ERT r)^2 of each trial added again, in the order of add().
+  void add_residual(const RecoveryRuns& t);
+  // The sums and the ERT, with the interval the delta method gives (ert.hpp's
+  // formula); NaN bounds if the second pass did not see every trial.
   ExpectedRunningTime with_delta_interval() const;
   ExpectedRunningTime totals() const;
 
  private:
-  std::size_t n_ = 0;
+  std::size_t n_ = 0, residuals_ = 0;
   RecoveryRuns sum_;
-  double mean_s_ = 0.0, mean_r_ = 0.0, c_ss_ = 0.0, c_rr_ = 0.0, c_sr_ = 0.0;  // Welford
+  double ss_ = 0.0;  // sum of (s - ERT r)^2 over the second pass
   std::vector<RecoveryRuns> kept_;
 };
 
