@@ -109,6 +109,43 @@ void BM_PlainRotationPeriod(benchmark::State& state) {
 }
 BENCHMARK(BM_PlainRotationPeriod)->Unit(benchmark::kNanosecond);
 
+// The oracle-gradient SGD period of BM_HybridSgdOracle written as plain scalar code:
+// the four model evaluations at (va +- dd, vc), (va, vc +- dd) on the true stage and
+// input in lockstep (fast_sincos), their chords to the target, the central differences
+// and the paper's step; each period's voltages are the next one's. The floor for that
+// period with these kernels.
+void BM_PlainSgdOraclePeriod(benchmark::State& state) {
+  const StageParams p = Device{}.stage(0);
+  const double g1 = std::numbers::pi / p.v_pi, g2 = std::numbers::pi / (2.0 * p.v0);
+  const double dd = 0.2, gain = 10.0, offset = 0.1, err = 0.05, reset = 0.9 * Device{}.v_limit();
+  const Eigen::Vector3d s_in(0.6, 0.0, 0.8), target(1, 0, 0);  // as the zero-cost port's oracle
+  double va = 0.0, vc = 0.0;
+  for (auto _ : state) {
+    const double a[4] = {va + dd, va - dd, va, va}, c[4] = {vc, vc, vc + dd, vc - dd};
+    double x1[4], x2[4], angle[4], sn[4], cs[4], cost[4];
+    for (int j = 0; j < 4; ++j) {
+      const double cc = a[j] - p.va_bias, d = c[j] - p.vc_bias;
+      x1[j] = g1 * (d - cc), x2[j] = g2 * (cc + d);
+      angle[j] = std::sqrt(x1[j] * x1[j] + x2[j] * x2[j]);
+    }
+    for (int j = 0; j < 4; ++j) fast_sincos(0.5 * angle[j], sn[j], cs[j]);
+    for (int j = 0; j < 4; ++j) {
+      const double k = angle[j] < 1e-4 ? 0.5 - angle[j] * angle[j] / 48.0 : sn[j] / angle[j];
+      const Eigen::Vector3d u(k * x1[j], k * x2[j], 0.0);
+      const Eigen::Vector3d t = 2.0 * u.cross(s_in);
+      cost[j] = (s_in + cs[j] * t + u.cross(t) - target).norm();
+    }
+    const double step = gain * err + offset;
+    const double na = va - step * (cost[0] - cost[1]) / (2.0 * dd), nc = vc - step * (cost[2] - cost[3]) / (2.0 * dd);
+    const bool inside = std::abs(na) <= reset && std::abs(nc) <= reset;  // the reset itself is rare
+    if (inside && std::isfinite(na) && std::isfinite(nc)) va = na, vc = nc;
+  }
+  benchmark::DoNotOptimize(va);
+  benchmark::DoNotOptimize(vc);
+  bench::report_period(state, 0, static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_PlainSgdOraclePeriod)->Unit(benchmark::kNanosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -194,6 +194,7 @@ TEST(ExpectedRunningTime, TheDeltaIntervalIsTheFormulaOverEveryTrial) {
   const double h = 1.96 * std::sqrt(ss / ((n - 1.0) * n)) / (recovered / n);
   const double lo = ert - h, hi = ert + h;
   const ExpectedRunningTime e = expected_running_time(runs, stream());
+  EXPECT_EQ(e.events, events);
   EXPECT_EQ(std::memcmp(&e.ert, &ert, sizeof ert), 0);
   EXPECT_EQ(std::memcmp(&e.ci95_lo, &lo, sizeof lo), 0);
   EXPECT_EQ(std::memcmp(&e.ci95_hi, &hi, sizeof hi), 0);
