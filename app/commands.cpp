@@ -30,8 +30,15 @@ int report_error(const std::exception& e, const std::string& context, std::ostre
 
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err) {
   ExperimentConfig cfg;
+  Shard shard;
   try {
     cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
+    if (!cmd.shard.empty()) shard = parse_shard(cmd.shard);
+    if (!shard.whole() && cfg.stop.enabled)
+      throw Error(ErrorCategory::bad_input,
+                  fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
+                              "shard does not see; run it whole (or under mpirun), or without the stop: section",
+                              cfg.file));
   } catch (const std::exception& e) {
     return report_error(e, "", err);
   }
@@ -39,6 +46,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
       cmd.out.empty() ? std::filesystem::path("results") / cfg.experiment : std::filesystem::path(cmd.out);
   RunInfo info;
   info.command_line = cmd.command_line;
+  info.shard = shard;
   info.start_utc = utc_now();
   // As many as the run's workers: oneTBB's default respects the process's CPU affinity.
   info.threads = cmd.threads > 0 ? cmd.threads : tbb::info::default_concurrency();
@@ -48,9 +56,10 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     check_cost(cfg, estimate_cost(cfg, info.threads), byte_limits(cfg.limits, dir));
     const ResultsFolder folder(dir);
     if (cmd.force) folder.clear_results();
-    ResultStore store(dir, cfg, false);
+    ResultStore store(dir, cfg, false, shard);
     EngineOptions opt;
     opt.threads = cmd.threads;
+    opt.shard = shard;
     opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);
     const RunReport report = run_experiment(cfg, store, dir, opt, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -20,6 +20,7 @@ struct RunCommand {
   int threads = 0;  // 0: all cores
   bool quiet = false;
   bool force = false;  // replace a store of another configuration
+  std::string shard;   // "I/N": only shard I of N (empty: the whole work list)
   std::string command_line;
 };
 

@@ -93,6 +93,7 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
       if (settled[static_cast<std::size_t>(p)]) continue;
       for (const TrialKey& k :
            trials_of(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)])) {
+        if (!opt.shard.holds(k)) continue;
         ++planned;
         if (!store.has(k) || trace_missing(k))
           keys.push_back(k);

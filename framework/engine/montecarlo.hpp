@@ -26,6 +26,7 @@ struct EngineOptions {
   // histograms until it is committed, so the batch bounds the run's memory whatever
   // the trials' speed (100 000 short trials peaked at 180 MB with the interval alone).
   std::size_t commit_batch = 256;
+  Shard shard;  // only this shard's trials (a job array's task); the whole work list by default
 };
 
 // Trials run_trials holds at once on n threads: beyond a few per worker, room for what

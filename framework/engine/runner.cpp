@@ -1,6 +1,7 @@
 #include "framework/engine/runner.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <limits>
 
@@ -15,6 +16,21 @@ std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point,
   for (std::int64_t t = first; t < last; ++t)
     for (std::size_t s = 0; s < n; ++s) keys.push_back({point, static_cast<std::int32_t>(s), t});
   return keys;
+}
+
+Shard parse_shard(const std::string& text) {
+  auto number = [&](std::string_view part, std::int64_t& out) {
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), out);
+    return ec == std::errc{} && end == part.data() + part.size() && !part.empty();
+  };
+  const auto slash = text.find('/');
+  Shard s;
+  if (slash == std::string::npos || !number(std::string_view(text).substr(0, slash), s.index) ||
+      !number(std::string_view(text).substr(slash + 1), s.count) || s.count < 1 || s.count > kMaxShards ||
+      s.index < 1 || s.index > s.count)
+    throw Error(ErrorCategory::bad_input,
+                fmt::format("--shard '{}': give I/N, shard I of N with 1 <= I <= N <= {}", text, kMaxShards));
+  return s;
 }
 
 bool traced(const ExperimentConfig& cfg, const TrialKey& key) {

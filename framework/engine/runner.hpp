@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "framework/config/config.hpp"
@@ -34,6 +35,19 @@ struct TrialResult {
 
 // Trials [first, last) of every strategy at point p, in a fixed order.
 std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first, std::int64_t last);
+
+// A job-array shard (`poltrack run --shard I/N`): shard I of N (1-based) runs the
+// trials whose index is I - 1 modulo N, at every point and for every strategy, so the
+// N shards partition the work list and a strategy's trials stay paired within one.
+struct Shard {
+  std::int64_t index = 1, count = 1;
+  bool whole() const { return count <= 1; }
+  bool holds(const TrialKey& k) const { return whole() || k.trial % count == index - 1; }
+  bool operator==(const Shard&) const = default;
+};
+inline constexpr std::int64_t kMaxShards = 1000000;
+// "I/N", 1 <= I <= N <= kMaxShards; anything else is bad input that names the text.
+Shard parse_shard(const std::string& text);
 
 // `trace` asks for the per-period trace (otherwise none is kept).
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);

@@ -22,8 +22,8 @@ namespace {
 // Beyond any trial index a configuration allows (trials and max_trials are at most 10^9).
 constexpr std::int64_t kMaxTrialIndex = 1000000000;
 
-constexpr int kSchemaVersion = 5;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
-                                   // 5: transient recovery and periods spent
+constexpr int kSchemaVersion = 6;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
+                                   // 5: transient recovery and periods spent; 6: the shard
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
@@ -98,8 +98,13 @@ RepairReport repair_results(const fs::path& dir) {
   return out;
 }
 
-ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace)
+std::string shard_text(const Shard& s) {
+  return s.whole() ? std::string("the whole work list") : fmt::format("shard {}/{}", s.index, s.count);
+}
+
+ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool replace, const Shard& shard)
     : file_(file_in(dir)),
+      shard_(shard),
       metrics_(cfg.recovery),
       recover_kind_{
           "recover_" + threshold_tag(cfg.recovery.chord[0]), "recover_" + threshold_tag(cfg.recovery.chord[1]),
@@ -124,7 +129,8 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
     if (!exists) refuse_foreign_database();  // before anything is changed in it
     exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
     if (exists) {
-      Statement q(db_, "SELECT identity, name, schema_version, code_revision FROM experiment");
+      Statement q(db_,
+                  "SELECT identity, name, schema_version, code_revision, shard_index, shard_count FROM experiment");
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
       const std::string identity = q.text(0), name = q.text(1);
       if (q.integer(2) != kSchemaVersion)
@@ -137,6 +143,11 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
             "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
             "this build's; use --force to replace them or --out for another folder",
             file_.string(), q.text(3), git_revision()));
+      if (const Shard held{q.integer(4), q.integer(5)}; identity == cfg.identity && !(held == shard_))
+        throw mismatch(
+            fmt::format("{}: holds the results of {} of this configuration; this run is {}; use --force "
+                        "to replace them or --out for another folder",
+                        file_.string(), shard_text(held), shard_text(shard_)));
       if (identity != cfg.identity)
         throw mismatch(
             fmt::format("{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
@@ -243,7 +254,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
             name TEXT NOT NULL, identity TEXT NOT NULL, config_json TEXT NOT NULL,
             schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL, code_revision TEXT NOT NULL,
             histogram_min_log2 INTEGER NOT NULL, histogram_bins_per_octave INTEGER NOT NULL,
-            histogram_bins INTEGER NOT NULL);
+            histogram_bins INTEGER NOT NULL, shard_index INTEGER NOT NULL, shard_count INTEGER NOT NULL);
           CREATE TABLE sweep_points(point INTEGER PRIMARY KEY, variant TEXT NOT NULL,
             axes_json TEXT NOT NULL, periods INTEGER NOT NULL, period_s REAL NOT NULL);
           CREATE TABLE strategies(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
@@ -263,11 +274,12 @@ void ResultStore::create(const ExperimentConfig& cfg) {
                    columns)
            .c_str());
   {
-    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?)");
+    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?)");
     q.bind(1, cfg.experiment).bind(2, cfg.identity).bind(3, cfg.normalized.dump());
     q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::string(git_revision()));
     q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
     q.bind(7, std::int64_t{16}).bind(8, std::int64_t{ErrorHistogram::kBins});
+    q.bind(9, shard_.index).bind(10, shard_.count);
     q.run();
   }
   Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");

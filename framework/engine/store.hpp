@@ -61,6 +61,9 @@ struct RepairReport {
   std::int64_t dropped = 0;  // trials deleted (the next run recomputes them)
 };
 
+// "shard 2/3", or "the whole work list".
+std::string shard_text(const Shard& s);
+
 // Checks the store in `dir` and drops what failed its checks (store_integrity.hpp).
 // Page damage cannot be repaired: a failed_precondition error says to use --force.
 RepairReport repair_results(const std::filesystem::path& dir);
@@ -89,7 +92,9 @@ class ResultStore {
   // Opens or creates dir/results.sqlite for cfg. `replace` deletes the store of
   // whatever configuration first (the store only: ResultsFolder::clear_results
   // removes the traces and exports).
-  ResultStore(const std::filesystem::path& dir, const ExperimentConfig& cfg, bool replace);
+  // A shard's store holds that shard's trials only, and is refused to another shard.
+  ResultStore(const std::filesystem::path& dir, const ExperimentConfig& cfg, bool replace, const Shard& shard = {});
+  const Shard& shard() const { return shard_; }
   ~ResultStore();
   ResultStore(const ResultStore&) = delete;
   ResultStore& operator=(const ResultStore&) = delete;
@@ -155,6 +160,7 @@ class ResultStore {
 
   sqlite3* db_ = nullptr;
   std::filesystem::path file_;
+  Shard shard_;
   std::thread checkpoint_;
   MetricTable metrics_;  // the experiment's metric names (its recovery thresholds)
   // histogram kinds: recover_<threshold tag> (target changes), transient_<threshold tag>

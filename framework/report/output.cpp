@@ -234,6 +234,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["end_utc"] = info.end_utc;
   j["wall_seconds"] = info.wall_seconds;
   j["threads"] = info.threads;
+  j["shard"] = {{"index", info.shard.index}, {"count", info.shard.count}};
   j["trials_run"] = report.computed;
   j["trials_reused"] = report.reused;
   j["compiler"] = compiler_name();

@@ -23,6 +23,7 @@ struct RunInfo {
   std::string start_utc, end_utc;
   double wall_seconds = 0.0;
   int threads = 0;
+  Shard shard;  // the share of the work list the run had
 };
 
 struct ExportResult {
