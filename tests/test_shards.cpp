@@ -68,7 +68,9 @@ TEST(Shard, TheShardsPartitionTheKeys) {
       int holders = 0;
       std::int64_t holder = 0;
       for (std::int64_t i = 1; i <= std::min<std::int64_t>(n, 8); ++i) holders += Shard{i, n}.holds(k);
-      if (n <= 8) ASSERT_EQ(holders, 1) << n;
+      if (n <= 8) {
+        ASSERT_EQ(holders, 1) << n;
+      }
       holder = k.trial % n + 1;
       EXPECT_TRUE((Shard{holder, n}.holds(k)));
       EXPECT_TRUE((Shard{holder, n}.holds(TrialKey{k.point, k.strategy + 1, k.trial})));
