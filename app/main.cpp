@@ -92,8 +92,9 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
   run_cmd
-      ->add_option("--shard", run.shard,
-                   "run only shard I of N of the work list (a job array's task; `poltrack merge` joins them)")
+      ->add_option(
+          "--shard", run.shard,
+          "run only shard I of N of the work list: the trials whose index is I - 1 modulo N (a job array's task)")
       ->type_name("I/N");
   std::vector<std::string> run_plugins, list_plugins;
   run_cmd->add_option("--plugin", run_plugins, "load strategies and plants from this plugin library (repeatable)")
