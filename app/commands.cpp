@@ -61,7 +61,9 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     opt.threads = cmd.threads;
     opt.shard = shard;
     opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);
-    const RunReport report = run_experiment(cfg, store, dir, opt, err);
+    ThreadExecutor executor(cmd.threads);
+    info.execution = executor.describe();
+    const RunReport report = run_experiment(cfg, store, dir, opt, executor, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
     store.checkpoint_in_background();  // the log into the file while the exports are written

@@ -257,6 +257,15 @@ TEST(CliRun, ManifestRecordsTheRun) {
   EXPECT_TRUE(std::regex_match(start, utc)) << start;
   EXPECT_TRUE(std::regex_match(end, utc)) << end;
   EXPECT_LE(start, end);
+  // One process of oneTBB threads on this host, the whole work list.
+  ASSERT_TRUE(m.contains("execution"));
+  EXPECT_EQ(m["execution"]["kind"], "threads");
+  EXPECT_EQ(m["execution"]["processes"], 1);
+  EXPECT_EQ(m["execution"]["threads_per_process"], m["threads"]);
+  EXPECT_GE(m["execution"]["threads_per_process"].get<int>(), 1);
+  ASSERT_EQ(m["execution"]["hosts"].size(), 1u);
+  EXPECT_EQ(m["execution"]["hosts"][0], m["host"]);
+  EXPECT_EQ(m["shard"], (nlohmann::json{{"index", 1}, {"count", 1}}));
 
   ASSERT_TRUE(m["strategies"].is_array());
   ASSERT_EQ(m["strategies"].size(), 2u);

@@ -76,6 +76,12 @@ bool needs_more(const ExperimentConfig& cfg, const StopOutcome& o, std::int64_t 
 
 RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
                          std::ostream& progress_out) {
+  ThreadExecutor threads(opt.threads);
+  return run_experiment(cfg, store, dir, opt, threads, progress_out);
+}
+
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
+                         Executor& executor, std::ostream& progress_out) {
   const auto t0 = std::chrono::steady_clock::now();
   RunReport report;
   const auto npoints = static_cast<std::int32_t>(cfg.points.size());
@@ -109,7 +115,7 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     std::vector<TrialResult> pending;
     pending.reserve(opt.commit_batch);
     auto last_commit = std::chrono::steady_clock::now();
-    run_trials(cfg, keys, opt.threads, trace_missing, [&](TrialResult&& r) {
+    executor.run(cfg, keys, trace_missing, [&](TrialResult&& r) {
       if (!r.trace.empty()) {
         const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
         const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/executor.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
 
@@ -56,6 +57,9 @@ struct RunReport {
   std::vector<StopOutcome> stop;     // per point, when the configuration has a stopping rule
 };
 
+// The trials run on `executor`; without one, on a ThreadExecutor of opt.threads.
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const std::filesystem::path& dir,
+                         const EngineOptions& opt, Executor& executor, std::ostream& progress_out);
 RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const std::filesystem::path& dir,
                          const EngineOptions& opt, std::ostream& progress_out);
 

@@ -235,6 +235,10 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["wall_seconds"] = info.wall_seconds;
   j["threads"] = info.threads;
   j["shard"] = {{"index", info.shard.index}, {"count", info.shard.count}};
+  j["execution"] = {{"kind", info.execution.kind},
+                    {"processes", info.execution.processes},
+                    {"threads_per_process", info.execution.threads_per_process},
+                    {"hosts", info.execution.hosts}};
   j["trials_run"] = report.computed;
   j["trials_reused"] = report.reused;
   j["compiler"] = compiler_name();

@@ -10,6 +10,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/atomic_file.hpp"
+#include "framework/engine/executor.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
@@ -23,7 +24,8 @@ struct RunInfo {
   std::string start_utc, end_utc;
   double wall_seconds = 0.0;
   int threads = 0;
-  Shard shard;  // the share of the work list the run had
+  Shard shard;             // the share of the work list the run had
+  ExecutorInfo execution;  // processes, threads of each, hosts
 };
 
 struct ExportResult {
