@@ -33,7 +33,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   Shard shard;
   try {
     cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
-    if (!cmd.shard.empty()) shard = parse_shard(cmd.shard);
+    if (cmd.shard) shard = parse_shard(*cmd.shard);
     if (!shard.whole() && cfg.stop.enabled)
       throw Error(ErrorCategory::bad_input,
                   fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
@@ -53,7 +53,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   const auto t0 = std::chrono::steady_clock::now();
   try {
     // From counts alone, before the folder is made or anything is allocated.
-    check_cost(cfg, estimate_cost(cfg, info.threads), byte_limits(cfg.limits, dir));
+    check_cost(cfg, estimate_cost(cfg, info.threads, shard), byte_limits(cfg.limits, dir));
     const ResultsFolder folder(dir);
     if (cmd.force) folder.clear_results();
     ResultStore store(dir, cfg, false, shard);

@@ -19,8 +19,8 @@ struct RunCommand {
   std::string out;  // empty: results/<experiment>/
   int threads = 0;  // 0: all cores
   bool quiet = false;
-  bool force = false;  // replace a store of another configuration
-  std::string shard;   // "I/N": only shard I of N (empty: the whole work list)
+  bool force = false;                // replace a store of another configuration
+  std::optional<std::string> shard;  // "I/N": only shard I of N (none: the whole work list)
   std::string command_line;
 };
 

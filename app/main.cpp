@@ -91,11 +91,13 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
-  run_cmd
-      ->add_option(
-          "--shard", run.shard,
-          "run only shard I of N of the work list: the trials whose index is I - 1 modulo N (a job array's task)")
-      ->type_name("I/N");
+  std::string shard_text;
+  auto* shard_opt =
+      run_cmd
+          ->add_option(
+              "--shard", shard_text,
+              "run only shard I of N of the work list: the trials whose index is I - 1 modulo N (a job array's task)")
+          ->type_name("I/N");
   std::vector<std::string> run_plugins, list_plugins;
   run_cmd->add_option("--plugin", run_plugins, "load strategies and plants from this plugin library (repeatable)")
       ->type_name("PATH")
@@ -156,6 +158,7 @@ int main(int argc, char** argv) {
       if (name == "seed")
         run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
     }
+    if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
     for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     // Plugins first, so that the configuration can name their strategies and plants.
     for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));

@@ -8,9 +8,13 @@
 #include <random>
 #include <sstream>
 
+#include "app/registrations.hpp"
 #include "framework/core/error.hpp"
+#include "framework/engine/run_cost.hpp"
 #include "framework/engine/runner.hpp"
 #include "test_support.hpp"
+
+#include <sqlite3.h>
 
 namespace fs = std::filesystem;
 using namespace poltrack;
@@ -132,4 +136,48 @@ TEST(CliShard, RefusesABadShardAStoppingRuleAndAnotherShardsFolder) {
   const test::Run whole = run_poltrack("run config.yaml --quiet --out z", dir.path());
   EXPECT_EQ(whole.status, 2);
   EXPECT_NE(whole.err.find("this run is the whole work list"), std::string::npos) << whole.err;
+}
+
+// A shard's cost is its share: the indices below the trial count that are I - 1 modulo N.
+TEST(Shard, TheCostEstimateCountsTheShardsTrials) {
+  const Registry reg = make_registry();
+  const ExperimentConfig cfg = parse_experiment(small_config(5, 100), "small.yaml", reg);
+  EXPECT_EQ(estimate_cost(cfg, 1).trials, 2 * 5);
+  EXPECT_EQ(estimate_cost(cfg, 1, Shard{1, 3}).trials, 2 * 2);  // trials 0, 3
+  EXPECT_EQ(estimate_cost(cfg, 1, Shard{2, 3}).trials, 2 * 2);  // 1, 4
+  EXPECT_EQ(estimate_cost(cfg, 1, Shard{3, 3}).trials, 2 * 1);  // 2
+  EXPECT_EQ(estimate_cost(cfg, 1, Shard{7, 10}).trials, 0);
+  EXPECT_EQ(estimate_cost(cfg, 1, Shard{2, 3}).traced_trials, 2 * 1);  // traces: [0, 1]
+}
+
+// A shard beyond the trial count runs nothing and still writes its (empty) exports.
+TEST(CliShard, AShardWithoutTrialsWritesEmptyExports) {
+  TempDir dir;
+  write_text(dir / "config.yaml", small_config(5, 60));
+  const test::Run r = run_poltrack("run config.yaml --quiet --shard 7/10 --out e", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(rows_of(dir / "e" / "trials.csv").empty());
+  EXPECT_TRUE(fs::exists(dir / "e" / "summary.csv"));
+}
+
+// A store of an older schema is refused as such (exit 2), before its columns are read.
+TEST(CliShard, AStoreOfTheFormerSchemaIsRefusedAsSuch) {
+  TempDir dir;
+  write_text(dir / "config.yaml", small_config(1, 60));
+  ASSERT_EQ(run_poltrack("run config.yaml --quiet --out old", dir.path()).status, 0);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "old" / "results.sqlite").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "ALTER TABLE experiment DROP COLUMN shard_index; ALTER TABLE experiment DROP COLUMN "
+                         "shard_count; UPDATE experiment SET schema_version = 5",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  const test::Run again = run_poltrack("run config.yaml --quiet --out old", dir.path());
+  EXPECT_EQ(again.status, 2) << again.err;
+  EXPECT_NE(again.err.find("store schema 5, this is 6"), std::string::npos) << again.err;
+  const test::Run empty = run_poltrack("run config.yaml --quiet --shard '' --out x", dir.path());
+  EXPECT_EQ(empty.status, 2);
+  EXPECT_NE(empty.err.find("--shard ''"), std::string::npos) << empty.err;
 }

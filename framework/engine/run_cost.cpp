@@ -50,12 +50,14 @@ std::string size_text(double bytes) {
 
 }  // namespace
 
-RunCost estimate_cost(const ExperimentConfig& cfg, int threads) {
+RunCost estimate_cost(const ExperimentConfig& cfg, int threads, const Shard& shard) {
   RunCost c;
+  const auto all = cfg.stop.enabled ? std::max(cfg.stop.max_trials, cfg.trials) : cfg.trials;
+  // The shard's trials of a cell: the indices below `all` that are I - 1 modulo N.
   const double per_cell =
-      static_cast<double>(cfg.stop.enabled ? std::max(cfg.stop.max_trials, cfg.trials) : cfg.trials);
+      static_cast<double>(shard.whole() ? all : (all - (shard.index - 1) + shard.count - 1) / shard.count);
   double traced_per_cell = 0;
-  for (std::int64_t k : cfg.traces) traced_per_cell += k < static_cast<std::int64_t>(per_cell) ? 1.0 : 0.0;
+  for (std::int64_t k : cfg.traces) traced_per_cell += k < all && shard.holds(TrialKey{0, 0, k}) ? 1.0 : 0.0;
   double longest_trace = 0, cells = 0;
   for (std::size_t p = 0; p < cfg.points.size(); ++p) {
     const double periods = static_cast<double>(cfg.points[p].clock.periods);

@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/runner.hpp"
 
 namespace poltrack {
 
@@ -24,7 +25,7 @@ struct RunCost {
   double disk = 0;           // bytes: store and traces
 };
 
-RunCost estimate_cost(const ExperimentConfig& cfg, int threads);
+RunCost estimate_cost(const ExperimentConfig& cfg, int threads, const Shard& shard = {});
 
 // The limits in bytes: the configuration's, or the machine's defaults (half the
 // physical memory; the free space where `dir` is or would be created).

@@ -129,15 +129,19 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
     if (!exists) refuse_foreign_database();  // before anything is changed in it
     exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
     if (exists) {
+      {  // alone first: the other columns are this schema's
+        Statement v(db_, "SELECT schema_version FROM experiment");
+        if (!v.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
+        if (v.integer(0) != kSchemaVersion)
+          throw mismatch(
+              fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
+                          "use --force to replace it or --out for another folder",
+                          file_.string(), v.integer(0), kSchemaVersion));
+      }
       Statement q(db_,
                   "SELECT identity, name, schema_version, code_revision, shard_index, shard_count FROM experiment");
       if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
       const std::string identity = q.text(0), name = q.text(1);
-      if (q.integer(2) != kSchemaVersion)
-        throw mismatch(
-            fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
-                        "use --force to replace it or --out for another folder",
-                        file_.string(), q.integer(2), kSchemaVersion));
       if (q.text(3) != git_revision())
         throw mismatch(fmt::format(
             "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
