@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/merge.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/results_folder.hpp"
 #include "framework/engine/run_cost.hpp"
@@ -27,6 +29,38 @@ int report_error(const std::exception& e, const std::string& context, std::ostre
   err << "poltrack: " << (own || context.empty() ? "" : context + ": ") << e.what() << "\n";
   return exit_status(e);
 }
+
+namespace {
+
+// A run's outputs from its store: the exports and manifest, one table per point on
+// the console (with `done`, the run's own line), and the configuration's figures.
+int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, ResultStore& store, const RunInfo& info,
+            const RunReport& report, const std::string& done, std::ostream& out, std::ostream& err) {
+  store.checkpoint_in_background();  // the log into the file while the exports are written
+  // The export's parallel statistics use the run's threads, no more.
+  ExportResult ex;
+  tbb::task_arena(info.threads).execute([&] { ex = export_results(dir, cfg, store, info, report); });
+  for (std::size_t p = 0; p < cfg.points.size(); ++p)
+    out << summary_table(cfg, ex.points[p], static_cast<std::int32_t>(p)) << "\n";
+  out << "  chord = |s_out - target| (1, on the unit Poincaré sphere) of the true output before each action; "
+         "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a target "
+         "change to chord < "
+      << cfg.recovery.chord[0] << ";\n  vs baseline: paired mean difference of mean chord to '"
+      << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
+      << "' on the same trials, Wilcoxon signed-rank p.\n";
+  out << stop_report(cfg, report);
+  out << done;
+  if (cfg.render.enabled) {
+    RenderCommand rc;
+    rc.results = dir.string();
+    rc.figures = cfg.render;
+    rc.nothing_is_error = false;
+    if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
+  }
+  return 0;
+}
+
+}  // namespace
 
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err) {
   ExperimentConfig cfg;
@@ -66,32 +100,96 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     const RunReport report = run_experiment(cfg, store, dir, opt, executor, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
-    store.checkpoint_in_background();  // the log into the file while the exports are written
-    // The export's parallel statistics use the run's threads, no more.
-    ExportResult ex;
-    tbb::task_arena(info.threads).execute([&] { ex = export_results(dir, cfg, store, info, report); });
-    for (std::size_t p = 0; p < cfg.points.size(); ++p)
-      out << summary_table(cfg, ex.points[p], static_cast<std::int32_t>(p)) << "\n";
-    out << "  chord = |s_out - target| (1, on the unit Poincaré sphere) of the true output before each action; "
-           "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a target "
-           "change to chord < "
-        << cfg.recovery.chord[0] << ";\n  vs baseline: paired mean difference of mean chord to '"
-        << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
-        << "' on the same trials, Wilcoxon signed-rank p.\n";
-    out << stop_report(cfg, report);
-    out << fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(), report.computed,
-                       report.reused, info.wall_seconds);
-    if (cfg.render.enabled) {
-      RenderCommand rc;
-      rc.results = dir.string();
-      rc.figures = cfg.render;
-      rc.nothing_is_error = false;
-      if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
-    }
+    const std::string done = fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(),
+                                         report.computed, report.reused, info.wall_seconds);
+    return publish(dir, cfg, store, info, report, done, out, err);
   } catch (const std::exception& e) {
     return report_error(e, dir.string(), err);
   }
   return 0;
+}
+
+namespace {
+
+// The configuration the shards ran, read again from the text their store keeps, with
+// the trial count and seed they ran with; refused if it no longer gives their identity.
+ExperimentConfig stored_configuration(const StoreHeader& h, const Registry& registry) {
+  Overrides ov;
+  try {
+    const nlohmann::json stored = nlohmann::json::parse(h.config_json);
+    ov = Overrides{stored.at("trials").get<std::int64_t>(), stored.at("seed").get<std::uint64_t>()};
+  } catch (const nlohmann::json::exception&) {
+    throw StoreError(fmt::format("{}: the store is corrupt (its configuration)", h.file.string()));
+  }
+  ExperimentConfig cfg = parse_experiment(h.config_text, h.config_path, registry, ov);
+  if (cfg.identity != h.identity || cfg.normalized.dump() != h.config_json)
+    throw Error(ErrorCategory::failed_precondition,
+                fmt::format("{}: its configuration ({}), read again from the text the store keeps, now gives "
+                            "identity {} where the shards ran {}: a file it reads (replay data, a plugin) has "
+                            "changed since",
+                            h.file.string(), h.config_path, cfg.identity, h.identity));
+  return cfg;
+}
+
+}  // namespace
+
+int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  ExperimentConfig cfg;
+  std::vector<ShardStore> shards;
+  const fs::path dir(cmd.out);
+  try {
+    shards = check_shard_set(std::vector<fs::path>(cmd.shards.begin(), cmd.shards.end()));
+    const StoreHeader& h = shards.front().header;
+    if (cmd.load_plugins) cmd.load_plugins(h.config_text, h.config_path);
+    cfg = stored_configuration(h, registry);
+    for (const ShardStore& s : shards)
+      if (std::error_code ec; fs::equivalent(s.dir, dir, ec))
+        throw Error(ErrorCategory::bad_input,
+                    fmt::format("--out {} is the folder of {}: the merged run goes to a folder of its own",
+                                dir.string(), shard_text(s.header.shard)));
+  } catch (const std::exception& e) {
+    return report_error(e, "", err);
+  }
+  RunInfo info;
+  info.command_line = cmd.command_line;
+  info.start_utc = utc_now();
+  info.threads = cmd.threads > 0 ? cmd.threads : tbb::info::default_concurrency();
+  ThreadExecutor here(info.threads);
+  info.execution = here.describe();
+  info.execution.kind = "merge";
+  for (const ShardStore& s : shards) info.merged_from.emplace_back(s.dir.string(), s.header.shard);
+  try {
+    check_cost(cfg, estimate_cost(cfg, info.threads, Shard{}), byte_limits(cfg.limits, dir));
+    const ResultsFolder folder(dir);
+    if (cmd.force)
+      folder.clear_results();
+    else if (fs::exists(ResultStore::file_in(dir)))
+      throw Error(ErrorCategory::failed_precondition,
+                  fmt::format("{}: already holds a results store; merge writes a new one: --force replaces it, "
+                              "or give another --out",
+                              dir.string()));
+    std::optional<ResultStore> store;
+    RunReport report;
+    try {
+      store.emplace(dir, cfg, false);
+      report.reused = merge_shards(cfg, shards, *store, dir);
+    } catch (...) {
+      store.reset();
+      folder.clear_results();  // no half-merged store or traces stay behind
+      throw;
+    }
+    report.trials.assign(cfg.points.size(), cfg.trials);
+    info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    info.end_utc = utc_now();
+    report.seconds = info.wall_seconds;
+    const std::string done = fmt::format("wrote {}: {} trials merged from {} shards ({:.2f} s)\n", dir.string(),
+                                         report.reused, shards.size(), info.wall_seconds);
+    return publish(dir, cfg, *store, info, report, done, out, err);
+  } catch (const std::exception& e) {
+    return report_error(e, dir.string(), err);
+  }
 }
 
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {

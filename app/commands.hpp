@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -24,6 +25,16 @@ struct RunCommand {
   std::string command_line;
 };
 
+struct MergeCommand {
+  std::vector<std::string> shards;  // the shards' results folders
+  std::string out;                  // the merged results folder
+  int threads = 0;                  // for the exports; 0: all cores
+  bool force = false;               // replace a store already in `out`
+  // Loads the plugins the stored configuration names (its text and path) before it is read.
+  std::function<void(const std::string& text, const std::string& path)> load_plugins;
+  std::string command_line;
+};
+
 struct RenderCommand {
   std::string results;                // the results folder
   std::optional<std::int64_t> trial;  // only this trial
@@ -39,6 +50,8 @@ int report_error(const std::exception& e, const std::string& context, std::ostre
 // Each returns the process exit status: 0, or report_error's.
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err);
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
+// Merges the stores of a job array's shards into one store and its exports (engine/merge.hpp).
+int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 int list_command(const Registry& registry, std::ostream& out);
 // Checks the store in `dir` and drops what fails (engine/store_integrity.hpp).
 int repair_command(const std::string& dir, std::ostream& out, std::ostream& err);

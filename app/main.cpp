@@ -117,6 +117,20 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--out", render.out, "figures folder (default RESULTS_DIR/figures)");
   add_schema_flags(render_cmd, poltrack::figure_schema().describe(), render_given);
 
+  poltrack::MergeCommand merge;
+  std::vector<std::string> merge_plugins;
+  auto* merge_cmd = app.add_subcommand(
+      "merge",
+      "combine the results folders of a job array's shards (run --shard I/N) into one run's store and exports");
+  merge_cmd->add_option("SHARD_DIR", merge.shards, "the shards' results folders, all N of them")->required();
+  merge_cmd->add_option("--out", merge.out, "the merged results folder")->required();
+  merge_cmd->add_option("--threads", merge.threads, "threads for the exports (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  merge_cmd->add_flag("--force", merge.force, "replace a results store already in the --out folder");
+  merge_cmd->add_option("--plugin", merge_plugins, "load strategies and plants from this plugin library (repeatable)")
+      ->type_name("PATH")
+      ->allow_extra_args(false);
+
   std::string repair_dir;
   auto* repair_cmd = app.add_subcommand(
       "repair", "check a results store and drop the trials that fail its checks (the next run recomputes them)");
@@ -152,6 +166,15 @@ int main(int argc, char** argv) {
                                       "the command line", {}, true);
       return finish(poltrack::render_command(render, std::cout, std::cerr));
     }
+    for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+    if (*merge_cmd) {
+      for (const auto& p : merge_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack merge"));
+      merge.load_plugins = [&](const std::string& text, const std::string& path) {
+        plugins.load(poltrack::config_plugins(text, path));
+      };
+      merge.command_line = run.command_line;
+      return finish(poltrack::merge_command(merge, registry, std::cout, std::cerr));
+    }
     for (const auto& [name, value] : run_given) {
       const poltrack::Where cli{"poltrack run", "--" + name};
       if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
@@ -159,7 +182,6 @@ int main(int argc, char** argv) {
         run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
     }
     if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
-    for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     // Plugins first, so that the configuration can name their strategies and plants.
     for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
     plugins.load(poltrack::config_plugins(run.config));

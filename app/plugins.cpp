@@ -87,11 +87,21 @@ PluginRequest command_line_plugin(const std::string& path, const std::string& co
 }
 
 std::vector<PluginRequest> config_plugins(const std::string& config_path) {
-  Tree doc;
+  std::string text;
   try {
-    doc = parse_yaml(read_input_file(config_path, "configuration file", kMaxConfigBytes), config_path);
+    text = read_input_file(config_path, "configuration file", kMaxConfigBytes);
   } catch (const Error&) {
     return {};  // load_experiment reports it
+  }
+  return config_plugins(text, config_path);
+}
+
+std::vector<PluginRequest> config_plugins(const std::string& text, const std::string& config_path) {
+  Tree doc;
+  try {
+    doc = parse_yaml(text, config_path);
+  } catch (const Error&) {
+    return {};  // parse_experiment reports it
   }
   if (!doc.is_mapping()) return {};
   const Tree* list = doc.find("plugins");

@@ -48,6 +48,8 @@ PluginRequest command_line_plugin(const std::string& path, const std::string& co
 // strategies and plants can be found. Empty when the file cannot be read or parsed
 // or its `plugins` is not a list of text values: load_experiment then reports that.
 std::vector<PluginRequest> config_plugins(const std::string& config_path);
+// The same from the configuration's text (as a results store keeps it).
+std::vector<PluginRequest> config_plugins(const std::string& text, const std::string& config_path);
 
 class PluginLoader {
  public:

@@ -39,6 +39,7 @@ set(POLTRACK_TEST_SOURCES
   test_hostile.cpp
   test_numeric_properties.cpp
   test_shards.cpp
+  test_merge.cpp
   test_option_effects.cpp
   test_fuzz_regressions.cpp
   test_drift_plants.cpp

@@ -943,7 +943,9 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
                                   const Overrides& ov) {
   const Tree doc = parse_yaml(text, file);
   if (!doc.defined() || doc.is_null()) Where{file, ""}.fail(Mark{}, "the file is empty");
-  return ExperimentReader(file, doc, reg).read(ov);
+  ExperimentConfig cfg = ExperimentReader(file, doc, reg).read(ov);
+  cfg.source = text;
+  return cfg;
 }
 
 ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {

@@ -133,6 +133,7 @@ struct RunLimits {
 
 struct ExperimentConfig {
   std::string file;
+  std::string source;  // the file's text as read: a store keeps it, so `poltrack merge` reads the same configuration
   std::string experiment;
   std::string description;
   std::uint64_t seed = 1;

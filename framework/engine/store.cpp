@@ -22,8 +22,9 @@ namespace {
 // Beyond any trial index a configuration allows (trials and max_trials are at most 10^9).
 constexpr std::int64_t kMaxTrialIndex = 1000000000;
 
-constexpr int kSchemaVersion = 6;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
-                                   // 5: transient recovery and periods spent; 6: the shard
+constexpr int kSchemaVersion = 7;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
+                                   // 5: transient recovery and periods spent; 6: the shard;
+                                   // 7: the configuration's text and path
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
@@ -52,6 +53,8 @@ void remove_store_files(const fs::path& file) {
 }
 
 }  // namespace
+
+void ResultStore::remove_files(const fs::path& dir) { remove_store_files(file_in(dir)); }
 
 bool TrialKeySet::insert(const TrialKey& k) {
   std::vector<bool>& b = bits_[{k.point, k.strategy}];
@@ -96,6 +99,46 @@ RepairReport repair_results(const fs::path& dir) {
   if (const IntegrityReport after = check_store(db); !after.ok())
     throw StoreError(fmt::format("{}: still damaged after the repair: {}", file.string(), after.describe()));
   return out;
+}
+
+StoreHeader read_store_header(const fs::path& dir) {
+  StoreHeader h;
+  h.file = ResultStore::file_in(dir);
+  std::error_code ec;
+  if (!fs::is_regular_file(h.file, ec))
+    throw StoreError(fmt::format("{}: no results store (results.sqlite) there", dir.string()),
+                     ErrorCategory::bad_input);
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(h.file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  std::unique_ptr<sqlite3, int (*)(sqlite3*)> hold(db, &sqlite3_close);
+  if (rc != SQLITE_OK) throw mismatch(fmt::format("{}: cannot open the store", h.file.string()));
+  sqlite3_busy_timeout(db, 5000);
+  const auto foreign = [&] {
+    return mismatch(fmt::format("{}: not a results store of this poltrack version", h.file.string()));
+  };
+  try {
+    Statement v(db, "SELECT schema_version FROM experiment");
+    if (!v.step()) throw foreign();
+    if (v.integer(0) != kSchemaVersion)
+      throw mismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {})",
+                                 h.file.string(), v.integer(0), kSchemaVersion));
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw foreign();
+  }
+  Statement q(db,
+              "SELECT name, identity, config_json, code_revision, config_text, config_path, shard_index, "
+              "shard_count FROM experiment");
+  if (!q.step()) throw foreign();
+  h.experiment = q.text(0);
+  h.identity = q.text(1);
+  h.config_json = q.text(2);
+  h.revision = q.text(3);
+  h.config_text = q.text(4);
+  h.config_path = q.text(5);
+  h.shard = {q.integer(6), q.integer(7)};
+  return h;
 }
 
 std::string shard_text(const Shard& s) {
@@ -258,7 +301,8 @@ void ResultStore::create(const ExperimentConfig& cfg) {
             name TEXT NOT NULL, identity TEXT NOT NULL, config_json TEXT NOT NULL,
             schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL, code_revision TEXT NOT NULL,
             histogram_min_log2 INTEGER NOT NULL, histogram_bins_per_octave INTEGER NOT NULL,
-            histogram_bins INTEGER NOT NULL, shard_index INTEGER NOT NULL, shard_count INTEGER NOT NULL);
+            histogram_bins INTEGER NOT NULL, shard_index INTEGER NOT NULL, shard_count INTEGER NOT NULL,
+            config_text TEXT NOT NULL, config_path TEXT NOT NULL);
           CREATE TABLE sweep_points(point INTEGER PRIMARY KEY, variant TEXT NOT NULL,
             axes_json TEXT NOT NULL, periods INTEGER NOT NULL, period_s REAL NOT NULL);
           CREATE TABLE strategies(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
@@ -278,12 +322,15 @@ void ResultStore::create(const ExperimentConfig& cfg) {
                    columns)
            .c_str());
   {
-    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?)");
+    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?,?,?)");
     q.bind(1, cfg.experiment).bind(2, cfg.identity).bind(3, cfg.normalized.dump());
     q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::string(git_revision()));
     q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
     q.bind(7, std::int64_t{16}).bind(8, std::int64_t{ErrorHistogram::kBins});
     q.bind(9, shard_.index).bind(10, shard_.count);
+    std::error_code ec;
+    const fs::path path = cfg.file.empty() ? fs::path() : fs::absolute(cfg.file, ec);
+    q.bind(11, cfg.source).bind(12, ec ? cfg.file : path.string());
     q.run();
   }
   Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");
@@ -384,6 +431,51 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   }
   for (auto& [cell, h] : merged) hist_[cell] = h;
   for (const TrialResult& r : batch) finished_.insert(r.key);
+}
+
+void ResultStore::absorb(const ResultStore& shard) {
+  {
+    Statement a(db_, "ATTACH DATABASE ? AS shard");
+    a.bind(1, shard.file_.string());
+    a.run();
+  }
+  std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged = hist_;
+  try {
+    exec("BEGIN");
+    // In the shard's row order: a trial's properties are read back in it.
+    exec(
+        "INSERT INTO main.trials SELECT * FROM shard.trials ORDER BY rowid; "
+        "INSERT INTO main.trial_properties SELECT * FROM shard.trial_properties ORDER BY rowid");
+    Statement qh(db_, "INSERT OR REPLACE INTO main.histograms VALUES(?,?,?,?)");
+    for (auto& [cell, h] : merged) {
+      const auto it = shard.hist_.find(cell);
+      if (it == shard.hist_.end()) continue;
+      h.chord.merge(it->second.chord);
+      h.track.merge(it->second.track);
+      for (std::size_t i = 0; i < h.recover.size(); ++i) h.recover[i].merge(it->second.recover[i]);
+      auto put = [&, p = cell.first, s = cell.second](const std::string& kind, const auto& x) {
+        qh.bind(1, std::int64_t{p}).bind(2, std::int64_t{s}).bind(3, kind);
+        qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
+        qh.run();
+      };
+      put("chord", h.chord);
+      put("track_chord", h.track);
+      for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i], h.recover[i]);
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_exec(db_, "DETACH DATABASE shard", nullptr, nullptr, nullptr);
+    throw;
+  }
+  hist_ = std::move(merged);
+  {
+    Statement q(db_, "SELECT point, strategy, trial FROM shard.trials");
+    while (q.step())
+      finished_.insert(
+          {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)});
+  }
+  exec("DETACH DATABASE shard");
 }
 
 ResultStore::TrialReader::TrialReader(const ResultStore& store, std::int32_t point)

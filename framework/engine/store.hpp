@@ -64,6 +64,17 @@ struct RepairReport {
 // "shard 2/3", or "the whole work list".
 std::string shard_text(const Shard& s);
 
+// What a store says of itself, read without opening it for a run (poltrack merge).
+struct StoreHeader {
+  std::filesystem::path file;
+  std::string experiment, identity, config_json, revision;
+  std::string config_text, config_path;  // the configuration as its run read it
+  Shard shard;
+};
+// Throws StoreError: no store there (bad_input); not a poltrack store, or one of
+// another schema (failed_precondition).
+StoreHeader read_store_header(const std::filesystem::path& dir);
+
 // Checks the store in `dir` and drops what failed its checks (store_integrity.hpp).
 // Page damage cannot be repaired: a failed_precondition error says to use --force.
 RepairReport repair_results(const std::filesystem::path& dir);
@@ -100,12 +111,19 @@ class ResultStore {
   ResultStore& operator=(const ResultStore&) = delete;
 
   static std::filesystem::path file_in(const std::filesystem::path& dir) { return dir / "results.sqlite"; }
+  // Deletes the store in `dir` (the file and its journals), if any.
+  static void remove_files(const std::filesystem::path& dir);
 
   bool has(const TrialKey& k) const { return finished_.contains(k); }
   std::size_t size() const { return finished_.size(); }
 
   // Commits the trials in one transaction, with their histogram counts.
   void commit(const std::vector<TrialResult>& batch);
+  // Adds every trial of `shard` (a store of the same configuration and build whose
+  // trials this one does not hold) in one transaction: rows and properties copied as
+  // stored, with their checksums, and the merged histograms summed. The caller checks
+  // that the keys are disjoint (a shared key fails the transaction, leaving this as it was).
+  void absorb(const ResultStore& shard);
   // Copies the committed trials from the write-ahead log into the database file on a
   // thread of its own (a second connection), while this one goes on reading: the copy
   // and its sync, which closing the store makes otherwise, overlap the exports.

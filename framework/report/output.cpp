@@ -239,6 +239,12 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
                     {"processes", info.execution.processes},
                     {"threads_per_process", info.execution.threads_per_process},
                     {"hosts", info.execution.hosts}};
+  if (!info.merged_from.empty()) {
+    nlohmann::json from = nlohmann::json::array();
+    for (const auto& [folder, shard] : info.merged_from)
+      from.push_back({{"folder", folder}, {"shard", {{"index", shard.index}, {"count", shard.count}}}});
+    j["merged_from"] = from;
+  }
   j["trials_run"] = report.computed;
   j["trials_reused"] = report.reused;
   j["compiler"] = compiler_name();

@@ -26,6 +26,8 @@ struct RunInfo {
   int threads = 0;
   Shard shard;             // the share of the work list the run had
   ExecutorInfo execution;  // processes, threads of each, hosts
+  // For `poltrack merge`: the shards' folders, by shard index.
+  std::vector<std::pair<std::string, Shard>> merged_from;
 };
 
 struct ExportResult {
