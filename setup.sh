@@ -18,7 +18,7 @@ packages=(
   cmake g++ make pkg-config git ca-certificates
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev libbenchmark-dev
-  libnlopt-cxx-dev libsundials-dev
+  libnlopt-cxx-dev libsundials-dev libcereal-dev libopenmpi-dev openmpi-bin
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libplplot-dev plplot-driver-cairo
   ffmpeg

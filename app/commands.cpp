@@ -62,17 +62,22 @@ int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, Resul
 
 }  // namespace
 
+ExperimentConfig load_run(const RunCommand& cmd, const Registry& registry) {
+  ExperimentConfig cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
+  if (cmd.shard && !parse_shard(*cmd.shard).whole() && cfg.stop.enabled)
+    throw Error(ErrorCategory::bad_input,
+                fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
+                            "shard does not see; run it whole (or under mpirun), or without the stop: section",
+                            cfg.file));
+  return cfg;
+}
+
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err) {
   ExperimentConfig cfg;
   Shard shard;
   try {
-    cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
+    cfg = load_run(cmd, registry);
     if (cmd.shard) shard = parse_shard(*cmd.shard);
-    if (!shard.whole() && cfg.stop.enabled)
-      throw Error(ErrorCategory::bad_input,
-                  fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
-                              "shard does not see; run it whole (or under mpirun), or without the stop: section",
-                              cfg.file));
   } catch (const std::exception& e) {
     return report_error(e, "", err);
   }
@@ -95,9 +100,10 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     opt.threads = cmd.threads;
     opt.shard = shard;
     opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);
-    ThreadExecutor executor(cmd.threads);
-    info.execution = executor.describe();
-    const RunReport report = run_experiment(cfg, store, dir, opt, executor, err);
+    const std::unique_ptr<Executor> executor =
+        cmd.executor ? cmd.executor(cfg) : std::make_unique<ThreadExecutor>(cmd.threads);
+    info.execution = executor->describe();
+    const RunReport report = run_experiment(cfg, store, dir, opt, *executor, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
     const std::string done = fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(),

@@ -5,11 +5,13 @@
 #include <exception>
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "framework/config/config.hpp"
+#include "framework/engine/executor.hpp"
 
 namespace poltrack {
 
@@ -23,6 +25,9 @@ struct RunCommand {
   bool force = false;                // replace a store of another configuration
   std::optional<std::string> shard;  // "I/N": only shard I of N (none: the whole work list)
   std::string command_line;
+  // What runs the trials, made once the configuration is read (none: this process's
+  // threads). Under mpirun, the MPI executor of rank 0.
+  std::function<std::unique_ptr<Executor>(const ExperimentConfig&)> executor;
 };
 
 struct MergeCommand {
@@ -49,6 +54,9 @@ int report_error(const std::exception& e, const std::string& context, std::ostre
 
 // Each returns the process exit status: 0, or report_error's.
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err);
+// The configuration `run` runs, with its overrides, checked against its shard; throws
+// what is wrong (every MPI rank reads it so).
+ExperimentConfig load_run(const RunCommand& cmd, const Registry& registry);
 int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 // Merges the stores of a job array's shards into one store and its exports (engine/merge.hpp).
 int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);

@@ -6,11 +6,15 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "commands.hpp"
 #include "framework/config/config.hpp"
 #include "plugins.hpp"
 #include "registrations.hpp"
+#if POLTRACK_HAVE_MPI
+#include "mpi_executor.hpp"
+#endif
 
 namespace {
 
@@ -175,16 +179,36 @@ int main(int argc, char** argv) {
       merge.command_line = run.command_line;
       return finish(poltrack::merge_command(merge, registry, std::cout, std::cerr));
     }
-    for (const auto& [name, value] : run_given) {
-      const poltrack::Where cli{"poltrack run", "--" + name};
-      if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
-      if (name == "seed")
-        run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
-    }
-    if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
-    // Plugins first, so that the configuration can name their strategies and plants.
-    for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
-    plugins.load(poltrack::config_plugins(run.config));
+    // The command line's overrides and plugins, then the configuration can name
+    // their strategies and plants.
+    const auto prepare_run = [&] {
+      for (const auto& [name, value] : run_given) {
+        const poltrack::Where cli{"poltrack run", "--" + name};
+        if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
+        if (name == "seed")
+          run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
+      }
+      if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
+      for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
+      plugins.load(poltrack::config_plugins(run.config));
+    };
+#if POLTRACK_HAVE_MPI
+    // Under mpirun or srun: rank 0 runs the command, every other rank works for it.
+    std::optional<poltrack::MpiSession> mpi;
+    if (poltrack::mpi_launched()) mpi.emplace(argc, argv);
+    if (mpi && mpi->rank() != 0)
+      return mpi->work(
+          [&] {
+            prepare_run();
+            return poltrack::load_run(run, registry);
+          },
+          run.threads);
+    if (mpi)
+      run.executor = [&](const poltrack::ExperimentConfig& cfg) {
+        return std::make_unique<poltrack::MpiExecutor>(*mpi, cfg, run.threads);
+      };
+#endif
+    prepare_run();
     return finish(poltrack::run_command(run, registry, std::cout, std::cerr));
   } catch (const std::exception& e) {
     return finish(poltrack::report_error(e, "", std::cerr));

@@ -6,10 +6,12 @@
 #include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "app/trial_archive.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/store.hpp"
@@ -110,3 +112,53 @@ BENCHMARK(BM_Export)->Args({4000, 1})->Args({4000, 2})->Unit(benchmark::kMillise
 }  // namespace
 
 BENCHMARK_MAIN();
+
+namespace {
+
+// What rank 0 of an MPI run does with each trial a worker ships (app/mpi_executor.hpp):
+// the message read back (cereal, 32 results a message, as workers send them) and the
+// trial committed to the store in batches of 256, as the engine's sink does. Its
+// trials/s is the rate beyond which rank 0, not the workers, limits a run.
+void BM_RankZeroIntake(benchmark::State& state) {
+  const ExperimentConfig& cfg = reference();
+  std::vector<TrialResult> results;
+  run_trials(
+      cfg, trials_of(cfg, 0, 0, cfg.trials), 2, [](const TrialKey&) { return false; },
+      [&](TrialResult&& r) { results.push_back(std::move(r)); });
+  std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
+  std::vector<std::string> messages;
+  std::size_t bytes = 0;
+  for (std::size_t i = 0; i < results.size(); i += 32) {
+    ResultBatch batch;
+    batch.results.assign(results.begin() + static_cast<std::ptrdiff_t>(i),
+                         results.begin() + static_cast<std::ptrdiff_t>(std::min(i + 32, results.size())));
+    messages.push_back(to_bytes(batch));
+    bytes += messages.back().size();
+  }
+  const auto dir = std::filesystem::temp_directory_path() / ("poltrack-bench-intake-" + std::to_string(::getpid()));
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::filesystem::remove_all(dir);
+    ResultStore store(dir, cfg, false);
+    std::vector<TrialResult> pending;
+    state.ResumeTiming();
+    for (const std::string& m : messages) {
+      ResultBatch batch = from_bytes<ResultBatch>(m);
+      for (TrialResult& r : batch.results) {
+        pending.push_back(std::move(r));
+        if (pending.size() == 256) {
+          store.commit(pending);
+          pending.clear();
+        }
+      }
+    }
+    store.commit(pending);
+  }
+  std::filesystem::remove_all(dir);
+  state.counters["trials_per_s"] =
+      benchmark::Counter(static_cast<double>(results.size() * state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["bytes_per_trial"] = static_cast<double>(bytes) / static_cast<double>(results.size());
+}
+BENCHMARK(BM_RankZeroIntake)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

@@ -101,6 +101,14 @@ poltrack_add_plugin(poltrack_test_clash SOURCES plugins/clash_hold.cpp REGISTER 
 add_library(poltrack_test_not_a_plugin MODULE plugins/not_a_plugin.cpp)
 add_dependencies(poltrack_tests poltrack_test_example poltrack_test_other_version poltrack_test_clash
                  poltrack_test_not_a_plugin)
+# The MPI executor's tests, with a strategy that fails on one rank.
+if(MPI_CXX_FOUND)
+  poltrack_add_plugin(poltrack_test_rank_failure SOURCES plugins/rank_failure.cpp REGISTER register_rank_failure)
+  add_dependencies(poltrack_tests poltrack_test_rank_failure)
+  target_sources(poltrack_tests PRIVATE test_mpi.cpp)
+  target_compile_definitions(poltrack_tests PRIVATE POLTRACK_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                             POLTRACK_TEST_PLUGIN_RANK_FAILURE="$<TARGET_FILE:poltrack_test_rank_failure>")
+endif()
 target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_TEST_PLUGIN_EXAMPLE="$<TARGET_FILE:poltrack_test_example>"
   POLTRACK_TEST_PLUGIN_OTHER_VERSION="$<TARGET_FILE:poltrack_test_other_version>"

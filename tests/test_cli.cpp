@@ -261,8 +261,9 @@ TEST(CliRun, ManifestRecordsTheRun) {
   ASSERT_TRUE(m.contains("execution"));
   EXPECT_EQ(m["execution"]["kind"], "threads");
   EXPECT_EQ(m["execution"]["processes"], 1);
-  EXPECT_EQ(m["execution"]["threads_per_process"], m["threads"]);
-  EXPECT_GE(m["execution"]["threads_per_process"].get<int>(), 1);
+  ASSERT_EQ(m["execution"]["threads_per_process"].size(), 1u);
+  EXPECT_EQ(m["execution"]["threads_per_process"][0], m["threads"]);
+  EXPECT_GE(m["execution"]["threads_per_process"][0].get<int>(), 1);
   ASSERT_EQ(m["execution"]["hosts"].size(), 1u);
   EXPECT_EQ(m["execution"]["hosts"][0], m["host"]);
   EXPECT_EQ(m["shard"], (nlohmann::json{{"index", 1}, {"count", 1}}));

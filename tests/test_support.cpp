@@ -38,11 +38,14 @@ std::string read_text(const fs::path& p) {
 }
 
 Run run_poltrack(const std::string& args, const fs::path& cwd, int timeout_s) {
+  return run_command("'" POLTRACK_BINARY "' " + args, cwd, timeout_s);
+}
+
+Run run_command(const std::string& command, const fs::path& cwd, int timeout_s) {
   TempDir capture;
   const fs::path out = capture / "stdout", err = capture / "stderr";
-  const std::string cmd = "cd '" + cwd.string() + "' && timeout -k 5 " + std::to_string(timeout_s) +
-                          " '" POLTRACK_BINARY "' " + args + " >'" + out.string() + "' 2>'" + err.string() +
-                          "' </dev/null";
+  const std::string cmd = "cd '" + cwd.string() + "' && timeout -k 5 " + std::to_string(timeout_s) + " " + command +
+                          " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
   const int raw = std::system(cmd.c_str());
   Run r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

@@ -34,6 +34,8 @@ struct Run {
 // Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`,
 // killed after `timeout_s` seconds (status 124) so that a hang fails the test.
 Run run_poltrack(const std::string& args, const std::filesystem::path& cwd, int timeout_s = 240);
+// Any shell command, the same way (mpirun for the MPI tests).
+Run run_command(const std::string& command, const std::filesystem::path& cwd, int timeout_s = 240);
 
 // Column `name` of every data row of a CSV without quoted fields; {"<missing>"} when
 // the header has no such column.

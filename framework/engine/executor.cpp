@@ -16,7 +16,7 @@ void ThreadExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey
 ExecutorInfo ThreadExecutor::describe() const {
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
-  return {"threads", 1, threads_ > 0 ? threads_ : tbb::info::default_concurrency(), {host}};
+  return {"threads", 1, {threads_ > 0 ? threads_ : tbb::info::default_concurrency()}, {host}};
 }
 
 }  // namespace poltrack

@@ -1,7 +1,8 @@
 // Where the trials of a work list run: the seam between the engine, which decides
 // what to run and stores what comes back (montecarlo.hpp), and what runs them.
-// ThreadExecutor runs them on this process's oneTBB threads; an executor across
-// processes (MPI ranks) ships each result back to the process that owns the store.
+// ThreadExecutor runs them on this process's oneTBB threads; MpiExecutor
+// (app/mpi_executor.hpp) across MPI ranks ships each result back to rank 0, which
+// owns the store.
 #pragma once
 
 #include <functional>
@@ -13,11 +14,12 @@
 
 namespace poltrack {
 
-// What the manifest records of the machinery: processes, the threads of each, hosts.
+// What the manifest records of the machinery: processes (MPI ranks), and per process
+// in rank order its worker threads and host.
 struct ExecutorInfo {
-  std::string kind;  // "threads"
+  std::string kind;  // "threads", "mpi" (or "merge", for poltrack merge)
   int processes = 1;
-  int threads_per_process = 1;
+  std::vector<int> threads;
   std::vector<std::string> hosts;
 };
 

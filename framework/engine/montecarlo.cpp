@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "framework/engine/atomic_file.hpp"
 #include "framework/engine/progress.hpp"
@@ -21,25 +22,49 @@ namespace fs = std::filesystem;
 void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
                 const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink) {
   if (keys.empty()) return;
+  std::size_t i = 0;
+  run_trials(
+      cfg,
+      [&](TrialKey& k, const std::atomic<bool>&) {
+        if (i == keys.size()) return false;
+        k = keys[i++];
+        return true;
+      },
+      threads, trace, sink);
+}
+
+void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
+                const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink) {
   const int n = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
   const std::size_t tokens = trials_in_flight(n);
+  std::atomic<bool> failing{false};
+  std::exception_ptr first_error;  // written once, by the thread that set `failing`
   arena.execute([&] {
-    std::size_t next = 0;
-    tbb::parallel_pipeline(
-        tokens,
-        tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> TrialKey {
-          if (next == keys.size()) {
-            fc.stop();
-            return {};
-          }
-          return keys[next++];
-        }) & tbb::make_filter<TrialKey, TrialResult>(tbb::filter_mode::parallel, [&](const TrialKey& k) {
-          return run_trial(cfg, k, trace(k));
-        }) & tbb::make_filter<TrialResult, void>(tbb::filter_mode::serial_out_of_order, [&](TrialResult r) {
-          sink(std::move(r));
-        }));
+    tbb::parallel_pipeline(tokens, tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
+                                                                    [&](tbb::flow_control& fc) -> TrialKey {
+                                                                      TrialKey k;
+                                                                      if (failing.load() || !next(k, failing))
+                                                                        fc.stop();
+                                                                      return k;
+                                                                    }) &
+                                       tbb::make_filter<TrialKey, std::optional<TrialResult>>(
+                                           tbb::filter_mode::parallel,
+                                           [&](const TrialKey& k) -> std::optional<TrialResult> {
+                                             if (failing.load()) return std::nullopt;
+                                             try {
+                                               return run_trial(cfg, k, trace(k));
+                                             } catch (...) {
+                                               if (!failing.exchange(true)) first_error = std::current_exception();
+                                               return std::nullopt;
+                                             }
+                                           }) &
+                                       tbb::make_filter<std::optional<TrialResult>, void>(
+                                           tbb::filter_mode::serial_out_of_order, [&](std::optional<TrialResult> r) {
+                                             if (r && !failing.load()) sink(std::move(*r));
+                                           }));
   });
+  if (first_error) std::rethrow_exception(first_error);
 }
 
 namespace {

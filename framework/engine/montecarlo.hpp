@@ -7,6 +7,7 @@
 // store, traces, batches of the stopping rule and the progress bar.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <ostream>
@@ -40,6 +41,16 @@ inline std::size_t trials_in_flight(int n) { return static_cast<std::size_t>(4 *
 // on one thread at a time, in completion order. `trace(key)` says whether to
 // keep the trial's per-period trace. Exceptions from trials propagate.
 void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, int threads,
+                const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink);
+
+// The same with keys from `next` (called in turn, never at once; false: no more),
+// so a pipeline can go on across a work list that arrives in pieces (an MPI rank's
+// chunks) without waiting at each piece's end for its slowest trial. `next` may wait
+// for keys, but returns false soon once `failing` is set: a trial has thrown, and
+// run_trials rethrows that once the trials already running are done (their results
+// are dropped).
+using KeySource = std::function<bool(TrialKey& key, const std::atomic<bool>& failing)>;
+void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
                 const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink);
 
 // How the stopping rule ended at one sweep point.

@@ -237,7 +237,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["shard"] = {{"index", info.shard.index}, {"count", info.shard.count}};
   j["execution"] = {{"kind", info.execution.kind},
                     {"processes", info.execution.processes},
-                    {"threads_per_process", info.execution.threads_per_process},
+                    {"threads_per_process", info.execution.threads},
                     {"hosts", info.execution.hosts}};
   if (!info.merged_from.empty()) {
     nlohmann::json from = nlohmann::json::array();
