@@ -44,13 +44,18 @@ fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 
+# The sanitizer builds leave the MPI executor out (POLTRACK_MPI=OFF): Open MPI is not
+# built for sanitizers: its runtime's leaks at exit come from components it has unloaded
+# by then (no module to suppress them by), and in the one run with it LeakSanitizer's
+# tracer crashed at the exit of a test process that links it. The Release suite runs the
+# MPI tests.
 # The suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/),
 # then each fuzz target for POLTRACK_FUZZ_SECONDS, two at a time, one per core. The
 # sanitizer builds keep line tables only (reports still name file and line; gdb sees no
 # variables): full debug info made their compiles about 10% slower, and their links too.
 sanitize_address() {
   CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
-    -DPOLTRACK_SANITIZE=address,undefined -DPOLTRACK_FUZZ=ON -DPOLTRACK_BENCH=OFF \
+    -DPOLTRACK_SANITIZE=address,undefined -DPOLTRACK_FUZZ=ON -DPOLTRACK_BENCH=OFF -DPOLTRACK_MPI=OFF \
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-asan -j"$jobs"
   (
@@ -78,7 +83,7 @@ sanitize_address() {
 sanitize_thread() {
   tests/sanitizers/onetbb.sh build-tsan/onetbb
   CC=clang-14 CXX=clang++-14 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
-    -DPOLTRACK_SANITIZE=thread -DPOLTRACK_BENCH=OFF -DTBB_DIR="$PWD/build-tsan/onetbb/lib/cmake/TBB" \
+    -DPOLTRACK_SANITIZE=thread -DPOLTRACK_BENCH=OFF -DPOLTRACK_MPI=OFF -DTBB_DIR="$PWD/build-tsan/onetbb/lib/cmake/TBB" \
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-tsan -j"$jobs" --target poltrack_threading_tests
   (

@@ -93,6 +93,10 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   try {
     // From counts alone, before the folder is made or anything is allocated.
     check_cost(cfg, estimate_cost(cfg, info.threads, shard), byte_limits(cfg.limits, dir));
+    // Before the folder too: MPI ranks that cannot run the configuration leave nothing.
+    const std::unique_ptr<Executor> executor =
+        cmd.executor ? cmd.executor(cfg) : std::make_unique<ThreadExecutor>(cmd.threads);
+    info.execution = executor->describe();
     const ResultsFolder folder(dir);
     if (cmd.force) folder.clear_results();
     ResultStore store(dir, cfg, false, shard);
@@ -100,9 +104,6 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     opt.threads = cmd.threads;
     opt.shard = shard;
     opt.progress = !cmd.quiet && ::isatty(STDERR_FILENO);
-    const std::unique_ptr<Executor> executor =
-        cmd.executor ? cmd.executor(cfg) : std::make_unique<ThreadExecutor>(cmd.threads);
-    info.execution = executor->describe();
     const RunReport report = run_experiment(cfg, store, dir, opt, *executor, err);
     info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     info.end_utc = utc_now();
@@ -128,12 +129,17 @@ ExperimentConfig stored_configuration(const StoreHeader& h, const Registry& regi
     throw StoreError(fmt::format("{}: the store is corrupt (its configuration)", h.file.string()));
   }
   ExperimentConfig cfg = parse_experiment(h.config_text, h.config_path, registry, ov);
-  if (cfg.identity != h.identity || cfg.normalized.dump() != h.config_json)
+  if (cfg.identity != h.identity)
     throw Error(ErrorCategory::failed_precondition,
                 fmt::format("{}: its configuration ({}), read again from the text the store keeps, now gives "
                             "identity {} where the shards ran {}: a file it reads (replay data, a plugin) has "
                             "changed since",
                             h.file.string(), h.config_path, cfg.identity, h.identity));
+  if (cfg.normalized.dump() != h.config_json)
+    throw Error(ErrorCategory::failed_precondition,
+                fmt::format("{}: its configuration ({}), read again from the text the store keeps, now resolves "
+                            "to other settings than the shards ran with (a plugin's defaults changed?)",
+                            h.file.string(), h.config_path));
   return cfg;
 }
 
@@ -168,6 +174,9 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
   for (const ShardStore& s : shards) info.merged_from.emplace_back(s.dir.string(), s.header.shard);
   try {
     check_cost(cfg, estimate_cost(cfg, info.threads, Shard{}), byte_limits(cfg.limits, dir));
+    // Every shard checked before the folder is touched: a refused merge leaves a store
+    // already there (even with --force) as it was.
+    check_shards(cfg, shards);
     const ResultsFolder folder(dir);
     if (cmd.force)
       folder.clear_results();
@@ -178,12 +187,18 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
                               dir.string()));
     std::optional<ResultStore> store;
     RunReport report;
+    std::vector<fs::path> traces;
     try {
       store.emplace(dir, cfg, false);
-      report.reused = merge_shards(cfg, shards, *store, dir);
+      report.reused = merge_shards(cfg, shards, *store, dir, traces);
     } catch (...) {
+      // No half-merged store or traces stay behind; the error reported is the merge's.
       store.reset();
-      folder.clear_results();  // no half-merged store or traces stay behind
+      try {
+        ResultStore::remove_files(dir);
+        for (const fs::path& t : traces) fs::remove(t);
+      } catch (const std::exception&) {
+      }
       throw;
     }
     report.trials.assign(cfg.points.size(), cfg.trials);

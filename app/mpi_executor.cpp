@@ -4,8 +4,10 @@
 #include <oneapi/tbb/info.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <climits>
+#include <condition_variable>
 #include <cstdlib>
 #include <deque>
 #include <exception>
@@ -26,8 +28,10 @@ using namespace std::chrono_literals;
 
 enum Tag : int { kHello = 1, kWork, kResults, kFailed, kStop, kBye };
 
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int s) { g_signal = s; }
+// Lock-free, so the handler may store to it and every thread read it.
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void on_signal(int s) { g_signal.store(s); }
 
 std::string host_name() {
   char host[256] = {};
@@ -45,7 +49,7 @@ struct Hello {
   int threads = 1;
   template <class A>
   void serialize(A& ar) {
-    ar(error, category, identity, revision, host, threads);
+    ar(revision, error, category, identity, host, threads);  // the revision first: any build reads it
   }
 };
 // A trial that failed on a worker: its message and category.
@@ -119,6 +123,7 @@ class PendingSends {
       it = done ? sends_.erase(it) : std::next(it);
     }
   }
+  bool empty() const { return sends_.empty(); }
   void wait_all() {
     for (auto pause = std::chrono::microseconds(10); progress(), !sends_.empty();) {
       std::this_thread::sleep_for(pause);
@@ -219,7 +224,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 }
 
 MpiSession::~MpiSession() {
-  if (g_signal) return;  // mpirun is ending the job: no handshake, no finalize to wait in
+  if (g_signal.load()) return;  // mpirun is ending the job: no handshake, no finalize to wait in
   if (rank_ == 0) {
     try {
       stop_workers();
@@ -230,7 +235,7 @@ MpiSession::~MpiSession() {
   MPI_Finalize();
 }
 
-bool MpiSession::stopped_by_signal() const { return g_signal != 0; }
+bool MpiSession::stopped_by_signal() const { return g_signal.load() != 0; }
 
 void MpiSession::greet(const ExperimentConfig& cfg) {
   if (greeted_) return;
@@ -238,7 +243,13 @@ void MpiSession::greet(const ExperimentConfig& cfg) {
     Worker& worker = workers_[static_cast<std::size_t>(w)];
     const Message m = receive(w);
     if (m.tag != kHello) throw Error(ErrorCategory::internal, fmt::format("rank {} spoke out of turn", w));
-    const Hello h = from_bytes<Hello>(m.bytes);
+    Hello h;
+    try {
+      h = from_bytes<Hello>(m.bytes);
+    } catch (const std::exception&) {
+      throw Error(ErrorCategory::failed_precondition,
+                  fmt::format("rank {} sent a hello this build cannot read: every rank must run the same build", w));
+    }
     worker.hello = true;
     worker.threads = h.threads;
     worker.host = h.host;
@@ -288,95 +299,115 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
     return 0;
   }
   // One pipeline for the worker's whole life: its input takes keys from the chunks rank
-  // 0 has sent (waiting for the next when they run out), its sink ships results back.
-  // Both may run at once on different threads: `mpi` keeps MPI calls one at a time.
-  std::mutex mpi, keys_m;
-  PendingSends sends;
+  // 0 has sent, its sink hands results back. One thread alone talks to rank 0 (the
+  // courier): it takes rank 0's chunks into the queue and starts the sinks' messages,
+  // and polls often while a message is under way, so rank 0's receive never waits on
+  // this rank's trials.
+  std::mutex m;
+  std::condition_variable cv;
   std::deque<TrialKey> queued;
   std::set<TrialKey> traced;
   std::map<TrialKey, std::size_t> chunk_of;      // the chunk each queued or running key came in
   std::map<std::size_t, std::size_t> remaining;  // its keys not yet finished, by chunk
   std::size_t chunks = 0;
-  std::exception_ptr send_error;  // the sink's own failure, for the input to end on
-  bool stop = false;
-  const auto next = [&](TrialKey& k, const std::atomic<bool>& failing) {
-    for (auto pause = std::chrono::microseconds(20); !failing.load();) {
+  std::deque<std::pair<Tag, std::string>> outbox;
+  bool stop = false, ended = false;  // rank 0 said stop; the pipeline has ended
+  std::thread courier([&] {
+    PendingSends sends;
+    bool broken = false;  // a send failed: rank 0 knows; only its stop is waited for
+    for (auto pause = std::chrono::microseconds(10);;) {
+      std::deque<std::pair<Tag, std::string>> mail;
       {
-        const std::lock_guard lock(keys_m);
-        if (send_error) return false;
-        if (!queued.empty()) {
-          k = queued.front();
-          queued.pop_front();
-          return true;
+        const std::lock_guard lock(m);
+        mail.swap(outbox);
+        if (ended && stop && mail.empty()) break;
+      }
+      try {
+        for (auto& [tag, bytes] : mail)
+          if (!broken) sends.start(0, tag, std::move(bytes));
+      } catch (const std::exception& e) {
+        send(0, kFailed, to_bytes(failure_of(e)));
+        broken = true;
+        const std::lock_guard lock(m);
+        queued.clear();
+        cv.notify_all();
+      }
+      sends.progress();
+      Message msg;
+      const bool got = try_receive(0, msg);
+      if (got && msg.tag == kStop) {
+        const std::lock_guard lock(m);
+        stop = true;
+        queued.clear();  // what is still queued is not run: rank 0 stops
+        cv.notify_all();
+      } else if (got && msg.tag == kWork && !broken) {
+        const TrialChunk c = from_bytes<TrialChunk>(msg.bytes);
+        const std::lock_guard lock(m);
+        if (!c.keys.empty()) remaining[++chunks] = c.keys.size();
+        for (std::size_t i = 0; i < c.keys.size(); ++i) {
+          queued.push_back(c.keys[i]);
+          chunk_of[c.keys[i]] = chunks;
+          if (c.traced[i]) traced.insert(c.keys[i]);
         }
+        cv.notify_all();
       }
-      if (stop) return false;
-      Message m;
-      bool got = false;
-      {
-        const std::lock_guard lock(mpi);
-        sends.progress();
-        got = try_receive(0, m);
-      }
-      if (!got) {
-        std::this_thread::sleep_for(pause);
-        pause = std::min<std::chrono::microseconds>(2 * pause, 2ms);
+      if (got || !mail.empty()) {
+        pause = std::chrono::microseconds(10);
         continue;
       }
-      pause = std::chrono::microseconds(20);
-      if (m.tag == kStop) stop = true;
-      if (m.tag != kWork) continue;
-      const TrialChunk c = from_bytes<TrialChunk>(m.bytes);
-      if (c.keys.empty()) continue;
-      const std::lock_guard lock(keys_m);
-      remaining[++chunks] = c.keys.size();
-      for (std::size_t i = 0; i < c.keys.size(); ++i) {
-        queued.push_back(c.keys[i]);
-        chunk_of[c.keys[i]] = chunks;
-        if (c.traced[i]) traced.insert(c.keys[i]);
+      std::this_thread::sleep_for(sends.empty() ? pause : std::chrono::microseconds(10));
+      pause = std::min<std::chrono::microseconds>(2 * pause, 1ms);
+    }
+    sends.wait_all();
+  });
+  const auto next = [&](TrialKey& k, const std::atomic<bool>& failing) {
+    std::unique_lock lock(m);
+    while (!failing.load()) {
+      if (!queued.empty()) {
+        k = queued.front();
+        queued.pop_front();
+        return true;
       }
+      if (stop) return false;
+      cv.wait_for(lock, 1ms);
     }
     return false;
   };
   const auto trace = [&](const TrialKey& k) {
-    const std::lock_guard lock(keys_m);
+    const std::lock_guard lock(m);
     return traced.count(k) > 0;
   };
   // Results go back in small messages (a traced trial's alone, its trace being large),
   // and whenever a chunk is done, which asks rank 0 for the next.
   ResultBatch out;
   const auto sink = [&](TrialResult&& r) {
-    try {
-      bool chunk_done = false;
-      {
-        const std::lock_guard lock(keys_m);
-        const auto it = chunk_of.find(r.key);
-        chunk_done = --remaining[it->second] == 0;
-        if (chunk_done) remaining.erase(it->second);
-        chunk_of.erase(it);
-      }
-      const bool big = !r.trace.empty();
-      out.results.push_back(std::move(r));
-      out.last = chunk_done;
-      const std::lock_guard lock(mpi);
-      if (big || chunk_done || out.results.size() >= 32) {
-        sends.start(0, kResults, to_bytes(out));
-        out.results.clear();
-      }
-      sends.progress();
-    } catch (...) {
-      const std::lock_guard lock(keys_m);
-      if (!send_error) send_error = std::current_exception();
+    {
+      const std::lock_guard lock(m);
+      const auto it = chunk_of.find(r.key);
+      out.last = --remaining[it->second] == 0;
+      if (out.last) remaining.erase(it->second);
+      chunk_of.erase(it);
+    }
+    const bool big = !r.trace.empty();
+    out.results.push_back(std::move(r));
+    if (big || out.last || out.results.size() >= 32) {
+      std::string bytes = to_bytes(out);
+      out.results.clear();
+      const std::lock_guard lock(m);
+      outbox.emplace_back(kResults, std::move(bytes));
     }
   };
   try {
     run_trials(cfg, next, h.threads, trace, sink);
-    if (send_error) std::rethrow_exception(send_error);
   } catch (const std::exception& e) {
-    sends.start(0, kFailed, to_bytes(failure_of(e)));
-    while (!stop) stop = receive(0, &sends).tag == kStop;  // rank 0 stops at a failure
+    const std::lock_guard lock(m);
+    outbox.emplace_back(kFailed, to_bytes(failure_of(e)));  // rank 0 stops at a failure
   }
-  sends.wait_all();
+  {
+    const std::lock_guard lock(m);
+    ended = true;
+  }
+  courier.join();
   send(0, kBye, {});
   return 0;
 }
@@ -420,6 +451,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
   std::thread talk;
   if (session_.ranks() > 1)
     talk = std::thread([&] {
+      PendingSends sends;  // chunks: started, never waited for, while results come in
       try {
         auto send_chunk = [&](int w) {
           const auto [first, last] = work.take(session_.workers_[static_cast<std::size_t>(w)].threads);
@@ -428,16 +460,17 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
             c.keys.push_back(keys[i]);
             c.traced.push_back(trace(keys[i]) ? 1 : 0);
           }
-          send(w, kWork, to_bytes(c));
+          sends.start(w, kWork, to_bytes(c));
         };
         // Two chunks each: the second is there when the first is done.
         for (int round = 0; round < 2; ++round)
           for (int w = 1; w < session_.ranks(); ++w) send_chunk(w);
         auto pause = std::chrono::microseconds(10);
-        while (!stop.load() && !g_signal && !all_delivered()) {
+        while (!stop.load() && !g_signal.load() && !all_delivered()) {
+          sends.progress();
           Message msg;
           if (!try_receive(MPI_ANY_SOURCE, msg)) {
-            std::this_thread::sleep_for(pause);
+            std::this_thread::sleep_for(sends.empty() ? pause : std::chrono::microseconds(10));
             pause = std::min<std::chrono::microseconds>(2 * pause, 1ms);
             continue;
           }
@@ -458,6 +491,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         talk_error = std::current_exception();
         stop = true;
       }
+      sends.wait_all();  // the workers' couriers take every message
     });
   const auto finish = [&] {
     work.close();
@@ -469,7 +503,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
     run_trials(
         cfg,
         [&](TrialKey& k, const std::atomic<bool>&) {
-          if (stop.load() || g_signal) return false;
+          if (stop.load() || g_signal.load()) return false;
           if (at == end) std::tie(at, end) = work.take(threads_);
           if (at == end) return false;
           k = keys[at++];
@@ -477,7 +511,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         },
         threads_, trace, deliver);
     // The workers' last chunks.
-    for (auto pause = std::chrono::microseconds(50); !stop.load() && !g_signal && !all_delivered();
+    for (auto pause = std::chrono::microseconds(50); !stop.load() && !g_signal.load() && !all_delivered();
          pause = std::min<std::chrono::microseconds>(2 * pause, 2ms))
       std::this_thread::sleep_for(pause);
   } catch (...) {
@@ -486,12 +520,12 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
   }
   finish();
   if (talk_error) std::rethrow_exception(talk_error);
-  if (g_signal)
+  if (const int signal = g_signal.load())
     throw Error(ErrorCategory::failed_precondition,
                 fmt::format("rank 0 stopped by signal {} (as mpirun or Slurm stop a job that is cancelled or whose "
                             "rank failed); the trials committed so far stay in the store, and running the command "
                             "again resumes",
-                            static_cast<int>(g_signal)));
+                            signal));
 }
 
 }  // namespace poltrack

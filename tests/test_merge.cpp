@@ -143,15 +143,37 @@ TEST(Merge, RefusesAnUnfinishedShardAndLeavesNoHalfMergedOutput) {
     store.commit({run_trial(cfg, {0, 0, 2})});
   }
   expect_refused(dir, "s1 s2 s3", "s3 holds an unfinished shard 3/3: 1 of its 2 trials");
-  // The refused merge had absorbed shards 1 and 2 before it failed on 3.
   EXPECT_FALSE(fs::exists(dir / "merged"));
-  // merge into a folder that holds a store: refused without --force.
-  ASSERT_EQ(run_poltrack("run config.yaml --quiet --shard 3/3 --out s3", dir.path()).status, 0);
+  // Refused with --force into a folder holding a store: the store stays as it was.
   ASSERT_EQ(run_poltrack("run config.yaml --quiet --out whole", dir.path()).status, 0);
+  const std::string before = read_text(dir / "whole" / "trials.csv");
+  expect_refused(dir, "s1 s2 s3 --out whole --force", "s3 holds an unfinished shard 3/3");
+  const test::Run kept = run_poltrack("run config.yaml --quiet --out whole", dir.path());
+  EXPECT_NE(kept.out.find("0 trials run, 8 reused"), std::string::npos) << kept.out;
+  EXPECT_EQ(read_text(dir / "whole" / "trials.csv"), before);
+  // The shard resumes: its missing trial runs, the stored one is reused.
+  const test::Run resumed = run_poltrack("run config.yaml --quiet --shard 3/3 --out s3", dir.path());
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("1 trials run, 1 reused"), std::string::npos) << resumed.out;
+  // merge into a folder that holds a store: refused without --force.
   const test::Run held = run_poltrack("merge s1 s2 s3 --out whole", dir.path());
   EXPECT_EQ(held.status, 2);
   EXPECT_NE(held.err.find("already holds a results store"), std::string::npos) << held.err;
   const test::Run forced = run_poltrack("merge s1 s2 s3 --out whole --force", dir.path());
   ASSERT_EQ(forced.status, 0) << forced.err;
   EXPECT_NE(forced.out.find("8 trials merged"), std::string::npos) << forced.out;
+}
+
+// Shards resumed with more trials (or other traces) merge as their latest run: each
+// store's header follows the run that last wrote it.
+TEST(Merge, ShardsExtendedWithMoreTrialsMergeAsTheirLatestRun) {
+  TempDir dir;
+  write_text(dir / "config.yaml", small_config(4, 60));
+  run_shards(dir, 2);
+  run_shards(dir, 2, " --trials 7");
+  ASSERT_EQ(run_poltrack("run config.yaml --quiet --trials 7 --out whole", dir.path()).status, 0);
+  const test::Run m = run_poltrack("merge s1 s2 --out merged", dir.path());
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_NE(m.out.find("14 trials merged from 2 shards"), std::string::npos) << m.out;
+  expect_same_outputs(dir / "whole", dir / "merged");
 }

@@ -31,6 +31,18 @@ using poltrack::test::write_text;
 
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 const char* const kExports[] = {"trials.csv",   "summary.csv", "comparison.csv",
                                 "recovery.csv", "ert.csv",     "transient_recovery.csv"};
 
@@ -152,11 +164,22 @@ std::pair<int, std::string> stop_rank_zero(const fs::path& dir, const std::strin
   EXPECT_EQ(posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&files);
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (stored_trials(dir / out / "results.sqlite") < at_least && std::chrono::steady_clock::now() < give_up)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const pid_t rank0 = static_cast<pid_t>(std::stol(read_text(dir / out / ".poltrack.lock")));
-  ::kill(rank0, signal);
   int status = 0;
+  while (stored_trials(dir / out / "results.sqlite") < at_least && std::chrono::steady_clock::now() < give_up) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      ADD_FAILURE() << "mpirun ended before it was stopped: " << read_text(err);
+      return {status, read_text(err)};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::string lock;
+  try {
+    lock = read_text(dir / out / ".poltrack.lock");
+    ::kill(static_cast<pid_t>(std::stol(lock)), signal);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "no rank 0 to stop (lock file '" << lock << "'): " << e.what();
+    ::kill(pid, SIGKILL);
+  }
   ::waitpid(pid, &status, 0);
   return {status, read_text(err)};
 }
@@ -166,22 +189,24 @@ std::pair<int, std::string> stop_rank_zero(const fs::path& dir, const std::strin
 // resumes to the single process's outputs. SIGTERM gets rank 0's own message.
 TEST(Mpi, AKilledRunResumes) {
   TempDir dir;
-  write_text(dir / "config.yaml", small_config(2000, 3000));
+  // Long enough to be stopped twice midway; the sanitizer builds run about ten times slower.
+  const int kTrials = kSanitized ? 300 : 2000;
+  write_text(dir / "config.yaml", small_config(kTrials, 3000));
   ASSERT_EQ(run_poltrack("run config.yaml --quiet --out whole", dir.path()).status, 0);
   const auto [term, said] = stop_rank_zero(dir.path(), "mpi", 100, SIGTERM);
   EXPECT_FALSE(WIFEXITED(term) && WEXITSTATUS(term) == 0) << "the run was to be stopped before its end";
   EXPECT_NE(said.find("poltrack: rank 0 stopped by signal 15"), std::string::npos) << said;
   const std::int64_t first = stored_trials(dir / "mpi" / "results.sqlite");
   EXPECT_GE(first, 100);
-  EXPECT_LT(first, 4000);
+  EXPECT_LT(first, 2 * kTrials);
   const auto [killed, ignored] = stop_rank_zero(dir.path(), "mpi", first + 100, SIGKILL);
   EXPECT_FALSE(WIFEXITED(killed) && WEXITSTATUS(killed) == 0);
   const std::int64_t second = stored_trials(dir / "mpi" / "results.sqlite");
   EXPECT_GE(second, first + 100);
-  EXPECT_LT(second, 4000);
+  EXPECT_LT(second, 2 * kTrials);
   const auto again = run_mpi(2, "run config.yaml --quiet --threads 1 --out mpi", dir.path());
   ASSERT_EQ(again.status, 0) << again.err;
-  EXPECT_NE(again.out.find(fmt::format("{} trials run, {} reused", 4000 - second, second)), std::string::npos)
+  EXPECT_NE(again.out.find(fmt::format("{} trials run, {} reused", 2 * kTrials - second, second)), std::string::npos)
       << again.out;
   expect_same_outputs(dir / "whole", dir / "mpi");
 }
@@ -208,4 +233,19 @@ TEST(Mpi, ARankThatDiesStopsTheRunAndTheStoreResumes) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.err.find("rank 1"), std::string::npos) << r.err;  // mpirun names the rank that died
   expect_consistent_and_resumable(dir, "mpi");
+}
+
+// A rank that cannot read the configuration (here: a strategy its plugin registers on
+// rank 0 only) is refused at the start, by rank and host, before anything is written.
+TEST(Mpi, ARankThatReadsTheConfigurationOtherwiseIsRefusedAtTheStart) {
+  TempDir dir;
+  write_text(dir / "config.yaml",
+             small_config(4, 100) +
+                 fmt::format("  - {{strategy: hold_on_rank_0}}\nplugins: ['{}']\n", POLTRACK_TEST_PLUGIN_RANK_FAILURE));
+  ASSERT_EQ(run_poltrack("run config.yaml --quiet --out whole", dir.path()).status, 0);
+  const auto r = run_mpi(2, "run config.yaml --quiet --threads 1 --out mpi", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("poltrack: rank 1 (host "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hold_on_rank_0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "mpi"));
 }

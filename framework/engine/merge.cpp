@@ -75,16 +75,17 @@ void check_complete(const ExperimentConfig& cfg, const ShardStore& s, const Resu
   if (have < want || traces_missing > 0)
     throw refused(
         fmt::format("{} holds an unfinished {}: {} of its {} trials{}; finish it with `poltrack run {} "
-                    "--shard {}/{} --out {}` (it resumes), then merge again",
+                    "--trials {} --seed {} --shard {}/{} --out {}` (it resumes), then merge again",
                     s.dir.string(), shard_text(shard), have, want,
-                    traces_missing ? fmt::format(", {} trace(s) missing", traces_missing) : "", cfg.file, shard.index,
-                    shard.count, s.dir.string()));
+                    traces_missing ? fmt::format(", {} trace(s) missing", traces_missing) : "", cfg.file, cfg.trials,
+                    cfg.seed, shard.index, shard.count, s.dir.string()));
   if (static_cast<std::int64_t>(store.size()) != want)
     throw StoreError(fmt::format("{}: the store is corrupt (it holds {} trials where {} has {})",
                                  ResultStore::file_in(s.dir).string(), store.size(), shard_text(shard), want));
 }
 
-void copy_traces(const ExperimentConfig& cfg, const ShardStore& s, const fs::path& out) {
+void copy_traces(const ExperimentConfig& cfg, const ShardStore& s, const fs::path& out,
+                 std::vector<fs::path>& written) {
   for (const std::int64_t t : cfg.traces) {
     if (t >= cfg.trials) continue;
     for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
@@ -95,6 +96,7 @@ void copy_traces(const ExperimentConfig& cfg, const ShardStore& s, const fs::pat
         file.out() << in.rdbuf();
         if (!in) throw StoreError(fmt::format("{}: cannot be read", (s.dir / trace_path(cfg, k)).string()));
         file.commit();
+        written.push_back(out / trace_path(cfg, k));
       }
   }
 }
@@ -129,15 +131,23 @@ std::vector<ShardStore> check_shard_set(const std::vector<fs::path>& dirs) {
   return ordered;
 }
 
-std::int64_t merge_shards(const ExperimentConfig& cfg, const std::vector<ShardStore>& shards, ResultStore& merged,
-                          const fs::path& out) {
-  std::int64_t trials = 0;
+void check_shards(const ExperimentConfig& cfg, const std::vector<ShardStore>& shards) {
   for (const ShardStore& s : shards) {
     const ResultsFolder folder(s.dir);  // no run writes the shard while it is read
     const ResultStore store(s.dir, cfg, false, s.header.shard);
     check_complete(cfg, s, store);
+  }
+}
+
+std::int64_t merge_shards(const ExperimentConfig& cfg, const std::vector<ShardStore>& shards, ResultStore& merged,
+                          const fs::path& out, std::vector<fs::path>& written) {
+  std::int64_t trials = 0;
+  for (const ShardStore& s : shards) {
+    const ResultsFolder folder(s.dir);
+    const ResultStore store(s.dir, cfg, false, s.header.shard);
+    check_complete(cfg, s, store);  // again: it was unlocked since check_shards
     merged.absorb(store);
-    copy_traces(cfg, s, out);
+    copy_traces(cfg, s, out, written);
     trials += static_cast<std::int64_t>(store.size());
   }
   return trials;

@@ -25,12 +25,16 @@ struct ShardStore {
 // failed_precondition (exit 2) naming the folders; nothing is written.
 std::vector<ShardStore> check_shard_set(const std::vector<std::filesystem::path>& dirs);
 
-// Adds each shard's trials to `merged` (a whole-run store of cfg, empty) and copies
-// its traces into `out`, one shard at a time. Each shard's folder is locked while it
-// is read, its store checked as a resume would, and refused unless it holds exactly
-// its share of the trials and traces (an unfinished shard names the command that
-// finishes it). Returns the trials merged.
+// Checks each shard's store as a resume would (its folder locked meanwhile) and refuses
+// it unless it holds exactly its share of the trials and traces; an unfinished shard
+// names the command that finishes it. Nothing is written.
+void check_shards(const ExperimentConfig& cfg, const std::vector<ShardStore>& shards);
+
+// Adds each shard's trials to `merged` (a whole-run store of cfg, empty) and copies its
+// traces into `out`, one shard at a time, each folder locked while it is read. The
+// traces written are added to `written`, for a caller that must take them back. Returns
+// the trials merged.
 std::int64_t merge_shards(const ExperimentConfig& cfg, const std::vector<ShardStore>& shards, ResultStore& merged,
-                          const std::filesystem::path& out);
+                          const std::filesystem::path& out, std::vector<std::filesystem::path>& written);
 
 }  // namespace poltrack

@@ -39,7 +39,8 @@ void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
   tbb::task_arena arena(n);
   const std::size_t tokens = trials_in_flight(n);
   std::atomic<bool> failing{false};
-  std::exception_ptr first_error;  // written once, by the thread that set `failing`
+  // Written once, by the thread that set `failing` (a trial's or the sink's failure).
+  std::exception_ptr first_error;
   arena.execute([&] {
     tbb::parallel_pipeline(tokens, tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
                                                                     [&](tbb::flow_control& fc) -> TrialKey {
@@ -61,7 +62,12 @@ void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
                                            }) &
                                        tbb::make_filter<std::optional<TrialResult>, void>(
                                            tbb::filter_mode::serial_out_of_order, [&](std::optional<TrialResult> r) {
-                                             if (r && !failing.load()) sink(std::move(*r));
+                                             if (!r || failing.load()) return;
+                                             try {
+                                               sink(std::move(*r));
+                                             } catch (...) {
+                                               if (!failing.exchange(true)) first_error = std::current_exception();
+                                             }
                                            }));
   });
   if (first_error) std::rethrow_exception(first_error);

@@ -46,9 +46,9 @@ void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, 
 // The same with keys from `next` (called in turn, never at once; false: no more),
 // so a pipeline can go on across a work list that arrives in pieces (an MPI rank's
 // chunks) without waiting at each piece's end for its slowest trial. `next` may wait
-// for keys, but returns false soon once `failing` is set: a trial has thrown, and
-// run_trials rethrows that once the trials already running are done (their results
-// are dropped).
+// for keys, but returns false soon once `failing` is set: a trial or the sink has
+// thrown, and run_trials rethrows that once the trials already running are done (their
+// results are dropped).
 using KeySource = std::function<bool(TrialKey& key, const std::atomic<bool>& failing)>;
 void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
                 const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink);

@@ -47,6 +47,13 @@ std::vector<StageParams> estimated_from(const std::string& text) {
   return out;
 }
 
+// Where the configuration file is, for `poltrack merge` to resolve what it names.
+std::string absolute_config_path(const ExperimentConfig& cfg) {
+  std::error_code ec;
+  const fs::path path = cfg.file.empty() ? fs::path() : fs::absolute(cfg.file, ec);
+  return ec ? cfg.file : path.string();
+}
+
 void remove_store_files(const fs::path& file) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(file.string() + suffix, ec);
@@ -208,6 +215,11 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
                                                      "recomputes them), --force starts afresh",
                                                      dir.string())
                                        : std::string("start afresh with --force")));
+      // A resume may change what the identity leaves out (trials, traces, the text that
+      // says so): the header follows the latest run, as poltrack merge reads it.
+      Statement u(db_, "UPDATE experiment SET config_json = ?, config_text = ?, config_path = ?");
+      u.bind(1, cfg.normalized.dump()).bind(2, cfg.source).bind(3, absolute_config_path(cfg));
+      u.run();
     } else {
       create(cfg);
     }
@@ -328,9 +340,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
     q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
     q.bind(7, std::int64_t{16}).bind(8, std::int64_t{ErrorHistogram::kBins});
     q.bind(9, shard_.index).bind(10, shard_.count);
-    std::error_code ec;
-    const fs::path path = cfg.file.empty() ? fs::path() : fs::absolute(cfg.file, ec);
-    q.bind(11, cfg.source).bind(12, ec ? cfg.file : path.string());
+    q.bind(11, cfg.source).bind(12, absolute_config_path(cfg));
     q.run();
   }
   Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");
