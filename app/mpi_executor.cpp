@@ -153,7 +153,7 @@ Message receive(int from, PendingSends* sends = nullptr) {
 }
 
 // The next chunk of the work list for a rank of `threads` threads: a third of what
-// remains shared among the ranks, at least a trial a thread, at most 16.
+// remains shared among the ranks, at least a trial a thread, at most 64.
 class Dispenser {
  public:
   Dispenser(std::size_t size, int ranks) : size_(size), ranks_(ranks) {}
@@ -162,7 +162,7 @@ class Dispenser {
     if (closed_ || next_ == size_) return {next_, next_};
     const std::size_t remaining = size_ - next_, t = static_cast<std::size_t>(std::max(threads, 1));
     const std::size_t n =
-        std::min(remaining, std::clamp(remaining / (3 * static_cast<std::size_t>(ranks_)), t, 16 * t));
+        std::min(remaining, std::clamp(remaining / (3 * static_cast<std::size_t>(ranks_)), t, 64 * t));
     next_ += n;
     return {next_ - n, next_};
   }
@@ -304,7 +304,7 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   // and polls often while a message is under way, so rank 0's receive never waits on
   // this rank's trials.
   std::mutex m;
-  std::condition_variable cv;
+  std::condition_variable cv, mail_cv;  // keys for the input; mail for the courier
   std::deque<TrialKey> queued;
   std::set<TrialKey> traced;
   std::map<TrialKey, std::size_t> chunk_of;      // the chunk each queued or running key came in
@@ -315,7 +315,7 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   std::thread courier([&] {
     PendingSends sends;
     bool broken = false;  // a send failed: rank 0 knows; only its stop is waited for
-    for (auto pause = std::chrono::microseconds(10);;) {
+    for (;;) {
       std::deque<std::pair<Tag, std::string>> mail;
       {
         const std::lock_guard lock(m);
@@ -351,12 +351,14 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
         }
         cv.notify_all();
       }
-      if (got || !mail.empty()) {
-        pause = std::chrono::microseconds(10);
-        continue;
-      }
-      std::this_thread::sleep_for(sends.empty() ? pause : std::chrono::microseconds(10));
-      pause = std::min<std::chrono::microseconds>(2 * pause, 1ms);
+      if (got || !mail.empty()) continue;
+      // Until the sinks have mail: every 250 µs while a send is under way (rank 0 polls
+      // each millisecond), else every millisecond — a worker holds a chunk in hand, so
+      // nothing is urgent, and each wake-up takes a core from the trials (polling every
+      // 20 µs cost a worker of one thread 5000 preemptions a second).
+      std::unique_lock lock(m);
+      mail_cv.wait_for(lock, sends.empty() ? std::chrono::microseconds(1000) : std::chrono::microseconds(250),
+                       [&] { return !outbox.empty() || ended; });
     }
     sends.wait_all();
   });
@@ -395,6 +397,7 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
       out.results.clear();
       const std::lock_guard lock(m);
       outbox.emplace_back(kResults, std::move(bytes));
+      mail_cv.notify_one();
     }
   };
   try {
@@ -406,6 +409,7 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   {
     const std::lock_guard lock(m);
     ended = true;
+    mail_cv.notify_one();
   }
   courier.join();
   send(0, kBye, {});
@@ -465,16 +469,16 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         // Two chunks each: the second is there when the first is done.
         for (int round = 0; round < 2; ++round)
           for (int w = 1; w < session_.ranks(); ++w) send_chunk(w);
-        auto pause = std::chrono::microseconds(10);
         while (!stop.load() && !g_signal.load() && !all_delivered()) {
           sends.progress();
           Message msg;
           if (!try_receive(MPI_ANY_SOURCE, msg)) {
-            std::this_thread::sleep_for(sends.empty() ? pause : std::chrono::microseconds(10));
-            pause = std::min<std::chrono::microseconds>(2 * pause, 1ms);
+            // A worker's results do not wait on this (it sent them with MPI_Isend and
+            // goes on), so a poll a millisecond is enough; 20 µs while a chunk goes out.
+            std::this_thread::sleep_for(sends.empty() ? std::chrono::microseconds(1000)
+                                                      : std::chrono::microseconds(20));
             continue;
           }
-          pause = std::chrono::microseconds(10);
           const auto& host = session_.workers_[static_cast<std::size_t>(msg.from)].host;
           if (msg.tag == kFailed) {
             const Failure f = from_bytes<Failure>(msg.bytes);

@@ -8,7 +8,7 @@
 // results back (cereal, app/trial_archive.hpp), until rank 0 says stop.
 //
 // Scheduling is dynamic: a rank gets its next chunk when it returns one, and chunks
-// shrink as the work list runs out (a share of what remains, at most 16 trials a
+// shrink as the work list runs out (a share of what remains, at most 64 trials a
 // thread), so a slow rank holds back at most its last small chunk. A trial's result
 // depends only on its key, so the store is the single process's bit for bit.
 //
