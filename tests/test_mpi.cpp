@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 using poltrack::test::read_text;
 using poltrack::test::run_poltrack;
 using poltrack::test::small_config;
+using poltrack::test::stored_trials;
 using poltrack::test::TempDir;
 using poltrack::test::write_text;
 
@@ -63,20 +64,6 @@ void expect_same_outputs(const fs::path& a, const fs::path& b) {
       const std::string t = fmt::format("traces/0-default/{}/trial_{}.csv", label, k);
       EXPECT_EQ(read_text(a / t), read_text(b / t)) << b << " " << t;
     }
-}
-
-std::int64_t stored_trials(const fs::path& store) {
-  sqlite3* db = nullptr;
-  std::int64_t n = -1;
-  if (sqlite3_open_v2(store.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* q = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &q, nullptr) == SQLITE_OK &&
-        sqlite3_step(q) == SQLITE_ROW)
-      n = sqlite3_column_int64(q, 0);
-    sqlite3_finalize(q);
-  }
-  sqlite3_close(db);
-  return n;
 }
 
 // small_config with a third strategy, which fails on rank 1 after its first `after` trials.

@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -74,6 +75,22 @@ std::vector<std::string> csv_column(const fs::path& file, const std::string& nam
   std::vector<std::string> out;
   while (std::getline(in, line)) out.push_back(split_fields(line)[static_cast<std::size_t>(it - header.begin())]);
   return out;
+}
+
+long long stored_trials(const fs::path& store) {
+  if (!fs::exists(store)) return 0;
+  sqlite3* h = nullptr;
+  long long n = 0;
+  if (sqlite3_open_v2(store.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(h, 1000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, "SELECT count(*) FROM trials", -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW)
+      n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return n;
 }
 
 std::string small_config(int trials, int periods) {

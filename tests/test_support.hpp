@@ -45,4 +45,7 @@ std::vector<std::string> csv_column(const std::filesystem::path& file, const std
 // switching targets), for tests to edit.
 std::string small_config(int trials = 3, int periods = 200);
 
+// The trials a results store holds (read-only, while a run may write it); 0 without one.
+long long stored_trials(const std::filesystem::path& store);
+
 }  // namespace poltrack::test
