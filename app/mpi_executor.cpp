@@ -124,6 +124,11 @@ class PendingSends {
     }
   }
   bool empty() const { return sends_.empty(); }
+  // A send that never completes (its receiver died) keeps its buffer: the process ends
+  // without MPI_Finalize then, and MPI may still read it.
+  ~PendingSends() {
+    if (!sends_.empty()) new std::list<Send>(std::move(sends_));  // NOLINT: kept on purpose
+  }
   void wait_all() {
     for (auto pause = std::chrono::microseconds(10); progress(), !sends_.empty();) {
       std::this_thread::sleep_for(pause);
@@ -253,12 +258,12 @@ void MpiSession::greet(const ExperimentConfig& cfg) {
     worker.hello = true;
     worker.threads = h.threads;
     worker.host = h.host;
-    if (!h.error.empty()) throw error_of(h.category, fmt::format("rank {} (host {}): {}", w, h.host, h.error));
     if (h.revision != git_revision())
       throw Error(ErrorCategory::failed_precondition,
                   fmt::format("rank {} (host {}) runs another poltrack build (revision {}; rank 0 runs {}): every "
                               "rank must run the same build",
                               w, h.host, h.revision, git_revision()));
+    if (!h.error.empty()) throw error_of(h.category, fmt::format("rank {} (host {}): {}", w, h.host, h.error));
     if (h.identity != cfg.identity)
       throw Error(ErrorCategory::failed_precondition,
                   fmt::format("rank {} (host {}) reads another configuration (identity {}; rank 0 reads {}): every "
@@ -314,7 +319,17 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   bool stop = false, ended = false;  // rank 0 said stop; the pipeline has ended
   std::thread courier([&] {
     PendingSends sends;
-    bool broken = false;  // a send failed: rank 0 knows; only its stop is waited for
+    bool broken = false;  // rank 0 has this rank's failure: only its stop is waited for
+    const auto fail = [&](const Failure& f) {
+      try {
+        if (!broken) sends.start(0, kFailed, to_bytes(f));
+      } catch (...) {  // nothing left to tell rank 0 with: mpirun's end of the job will
+      }
+      broken = true;
+      const std::lock_guard lock(m);
+      queued.clear();
+      cv.notify_all();
+    };
     for (;;) {
       std::deque<std::pair<Tag, std::string>> mail;
       {
@@ -322,43 +337,45 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
         mail.swap(outbox);
         if (ended && stop && mail.empty()) break;
       }
-      try {
-        for (auto& [tag, bytes] : mail)
-          if (!broken) sends.start(0, tag, std::move(bytes));
-      } catch (const std::exception& e) {
-        send(0, kFailed, to_bytes(failure_of(e)));
-        broken = true;
-        const std::lock_guard lock(m);
-        queued.clear();
-        cv.notify_all();
-      }
-      sends.progress();
       Message msg;
-      const bool got = try_receive(0, msg);
-      if (got && msg.tag == kStop) {
-        const std::lock_guard lock(m);
-        stop = true;
-        queued.clear();  // what is still queued is not run: rank 0 stops
-        cv.notify_all();
-      } else if (got && msg.tag == kWork && !broken) {
-        const TrialChunk c = from_bytes<TrialChunk>(msg.bytes);
-        const std::lock_guard lock(m);
-        if (!c.keys.empty()) remaining[++chunks] = c.keys.size();
-        for (std::size_t i = 0; i < c.keys.size(); ++i) {
-          queued.push_back(c.keys[i]);
-          chunk_of[c.keys[i]] = chunks;
-          if (c.traced[i]) traced.insert(c.keys[i]);
+      bool got = false;
+      try {
+        for (auto& [tag, bytes] : mail) {
+          if (tag == kFailed) broken = true;
+          if (!broken || tag == kFailed) sends.start(0, tag, std::move(bytes));
         }
-        cv.notify_all();
+        sends.progress();
+        got = try_receive(0, msg);
+        if (got && msg.tag == kStop) {
+          const std::lock_guard lock(m);
+          stop = true;
+          queued.clear();  // what is still queued is not run: rank 0 stops
+          cv.notify_all();
+        } else if (got && msg.tag == kWork && !broken) {
+          const TrialChunk c = from_bytes<TrialChunk>(msg.bytes);
+          const std::lock_guard lock(m);
+          if (!c.keys.empty()) remaining[++chunks] = c.keys.size();
+          for (std::size_t i = 0; i < c.keys.size(); ++i) {
+            queued.push_back(c.keys[i]);
+            chunk_of[c.keys[i]] = chunks;
+            if (c.traced[i]) traced.insert(c.keys[i]);
+          }
+          cv.notify_all();
+        }
+      } catch (const std::exception& e) {
+        fail(failure_of(e));
+      } catch (...) {
+        fail({"an unknown failure while talking to rank 0", static_cast<int>(ErrorCategory::internal)});
       }
       if (got || !mail.empty()) continue;
       // Until the sinks have mail: every 250 µs while a send is under way (rank 0 polls
       // each millisecond), else every millisecond — a worker holds a chunk in hand, so
       // nothing is urgent, and each wake-up takes a core from the trials (polling every
-      // 20 µs cost a worker of one thread 5000 preemptions a second).
+      // 20 µs cost a worker of one thread 5000 preemptions a second). An ended pipeline
+      // only waits for rank 0's stop.
       std::unique_lock lock(m);
       mail_cv.wait_for(lock, sends.empty() ? std::chrono::microseconds(1000) : std::chrono::microseconds(250),
-                       [&] { return !outbox.empty() || ended; });
+                       [&] { return !outbox.empty() || (ended && stop); });
     }
     sends.wait_all();
   });
@@ -389,6 +406,7 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
       out.last = --remaining[it->second] == 0;
       if (out.last) remaining.erase(it->second);
       chunk_of.erase(it);
+      traced.erase(r.key);
     }
     const bool big = !r.trace.empty();
     out.results.push_back(std::move(r));
@@ -402,9 +420,16 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   };
   try {
     run_trials(cfg, next, h.threads, trace, sink);
-  } catch (const std::exception& e) {
+  } catch (...) {
+    Failure f{"an unknown failure", static_cast<int>(ErrorCategory::internal)};
+    try {
+      throw;
+    } catch (const std::exception& e) {
+      f = failure_of(e);
+    } catch (...) {
+    }
     const std::lock_guard lock(m);
-    outbox.emplace_back(kFailed, to_bytes(failure_of(e)));  // rank 0 stops at a failure
+    outbox.emplace_back(kFailed, to_bytes(f));  // rank 0 stops at a failure
   }
   {
     const std::lock_guard lock(m);
@@ -443,9 +468,17 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
   std::size_t delivered = 0;
   std::atomic<bool> stop{false};
   std::exception_ptr talk_error;
+  bool sink_failed = false;  // after its first failure the sink sees no more results
   const auto deliver = [&](TrialResult&& r) {
     const std::lock_guard lock(sink_m);
-    sink(std::move(r));
+    if (sink_failed) return;
+    try {
+      sink(std::move(r));
+    } catch (...) {
+      sink_failed = true;
+      stop = true;
+      throw;
+    }
     ++delivered;
   };
   const auto all_delivered = [&] {
@@ -495,7 +528,9 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         talk_error = std::current_exception();
         stop = true;
       }
-      sends.wait_all();  // the workers' couriers take every message
+      // The workers' couriers take every message — unless the job is being stopped, when
+      // they may be gone (the destructor keeps the buffers).
+      if (!g_signal.load()) sends.wait_all();
     });
   const auto finish = [&] {
     work.close();
