@@ -12,7 +12,8 @@
 // thread), so a slow rank holds back at most its last small chunk. A trial's result
 // depends only on its key, so the store is the single process's bit for bit.
 //
-// Only the calling thread of each rank talks to MPI at a time (MPI_THREAD_SERIALIZED).
+// One thread of each rank talks to MPI while trials run — rank 0's talking thread, a
+// worker's courier — and the main thread only before and after (MPI_THREAD_SERIALIZED).
 // Waiting ranks poll with short sleeps instead of Open MPI's busy wait, so an idle rank
 // leaves its core to the ranks that compute.
 #pragma once
