@@ -73,12 +73,17 @@ Failure failure_of(const std::exception& e) {
   return {e.what(), static_cast<int>(own ? own->category() : ErrorCategory::internal)};
 }
 
-void send(int to, Tag tag, const std::string& bytes) {
+// The message's length as MPI counts it; beyond an int, a clear error.
+int message_size(const std::string& bytes, int to) {
   if (bytes.size() > static_cast<std::size_t>(INT_MAX))
     throw Error(ErrorCategory::internal,
                 fmt::format("a message of {} bytes to rank {} is beyond what MPI sends at once; trace fewer trials",
                             bytes.size(), to));
-  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD);
+  return static_cast<int>(bytes.size());
+}
+
+void send(int to, Tag tag, const std::string& bytes) {
+  MPI_Send(bytes.data(), message_size(bytes, to), MPI_BYTE, to, tag, MPI_COMM_WORLD);
 }
 
 struct Message {
@@ -107,13 +112,10 @@ bool try_receive(int from, Message& m) {
 class PendingSends {
  public:
   void start(int to, Tag tag, std::string bytes) {
-    if (bytes.size() > static_cast<std::size_t>(INT_MAX))
-      throw Error(
-          ErrorCategory::internal,
-          fmt::format("a message of {} bytes is beyond what MPI sends at once; trace fewer trials", bytes.size()));
+    const int size = message_size(bytes, to);
     sends_.push_back({std::move(bytes), MPI_REQUEST_NULL});
     Send& s = sends_.back();
-    MPI_Isend(s.bytes.data(), static_cast<int>(s.bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD, &s.request);
+    MPI_Isend(s.bytes.data(), size, MPI_BYTE, to, tag, MPI_COMM_WORLD, &s.request);
   }
   // Moves the sends on; drops the finished ones.
   void progress() {
@@ -146,11 +148,10 @@ class PendingSends {
 
 // Waits for a message, sleeping between polls (20 µs growing to 2 ms): Open MPI's own
 // blocking receive spins, which would take a core from the ranks that compute.
-Message receive(int from, PendingSends* sends = nullptr) {
+Message receive(int from) {
   Message m;
   auto pause = std::chrono::microseconds(20);
   while (!try_receive(from, m)) {
-    if (sends) sends->progress();
     std::this_thread::sleep_for(pause);
     pause = std::min<std::chrono::microseconds>(2 * pause, 2ms);
   }
@@ -255,7 +256,6 @@ void MpiSession::greet(const ExperimentConfig& cfg) {
       throw Error(ErrorCategory::failed_precondition,
                   fmt::format("rank {} sent a hello this build cannot read: every rank must run the same build", w));
     }
-    worker.hello = true;
     worker.threads = h.threads;
     worker.host = h.host;
     if (h.revision != git_revision())

@@ -52,7 +52,6 @@ class MpiSession {
  private:
   friend class MpiExecutor;
   struct Worker {
-    bool hello = false, bye = false, busy = false;
     int threads = 1;
     std::string host;
   };

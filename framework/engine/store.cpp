@@ -386,6 +386,18 @@ std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult
   return {trial_checksum(row, props), hist};
 }
 
+void ResultStore::write_cell(Statement& insert, const std::pair<std::int32_t, std::int32_t>& cell,
+                             const Cell& h) const {
+  auto put = [&](const std::string& kind, const auto& x) {
+    insert.bind(1, std::int64_t{cell.first}).bind(2, std::int64_t{cell.second}).bind(3, kind);
+    insert.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
+    insert.run();
+  };
+  put("chord", h.chord);
+  put("track_chord", h.track);
+  for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i], h.recover[i]);
+}
+
 void ResultStore::commit(const std::vector<TrialResult>& batch) {
   if (batch.empty()) return;
   std::string sql = "INSERT INTO trials VALUES(?,?,?,?,?,?";
@@ -421,19 +433,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       for (std::size_t i = 0; i < r.recover.size(); ++i) it->second.recover[i].merge(r.recover[i]);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
-    for (const auto& cell : merged) {
-      const std::pair<std::int32_t, std::int32_t>& ps =
-          cell.first;  // no structured binding: clang 14 cannot capture one
-      const Cell& h = cell.second;
-      auto put = [&](const char* kind, const auto& x) {
-        qh.bind(1, std::int64_t{ps.first}).bind(2, std::int64_t{ps.second}).bind(3, std::string(kind));
-        qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
-        qh.run();
-      };
-      put("chord", h.chord);
-      put("track_chord", h.track);
-      for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i].c_str(), h.recover[i]);
-    }
+    for (const auto& [cell, h] : merged) write_cell(qh, cell, h);
     exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -463,14 +463,7 @@ void ResultStore::absorb(const ResultStore& shard) {
       h.chord.merge(it->second.chord);
       h.track.merge(it->second.track);
       for (std::size_t i = 0; i < h.recover.size(); ++i) h.recover[i].merge(it->second.recover[i]);
-      auto put = [&, p = cell.first, s = cell.second](const std::string& kind, const auto& x) {
-        qh.bind(1, std::int64_t{p}).bind(2, std::int64_t{s}).bind(3, kind);
-        qh.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
-        qh.run();
-      };
-      put("chord", h.chord);
-      put("track_chord", h.track);
-      for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i], h.recover[i]);
+      write_cell(qh, cell, h);
     }
     exec("COMMIT");
   } catch (...) {

@@ -190,6 +190,8 @@ class ResultStore {
     std::array<RecoveryHistogram, 4> recover;  // TrialResult::recover's order
   };
   std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
+  // Writes one cell's merged histograms, a row per kind, through `insert` (INSERT OR REPLACE).
+  void write_cell(Statement& insert, const std::pair<std::int32_t, std::int32_t>& cell, const Cell& h) const;
 };
 
 }  // namespace poltrack
