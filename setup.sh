@@ -65,9 +65,10 @@ sanitize_address() {
     # Left to the Release run: checks that do not depend on the build (layering, format,
     # the Python recomputation of the expected outputs) and the runs that repeat there
     # byte for byte what the paper experiment and the unit tests already put under the
-    # sanitizers (the compare and drift_sweep experiments, the plugin built against an install).
+    # sanitizers (the compare and drift_sweep experiments, the plugin built against an install,
+    # the committed experiments' reruns into copies of their folders).
     cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 \
-      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$)'
+      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$|Experiments/CommittedFolder\.)'
   )
   local seconds=${POLTRACK_FUZZ_SECONDS:-60} status=0 other
   tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace fuzz_sop_series &

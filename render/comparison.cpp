@@ -1,5 +1,6 @@
 #include "comparison.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/results_layout.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -626,7 +627,7 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nloh
         if (!v.is_object() || !v.contains("censored_by")) valid.push_back(k);
     check_metrics(opt, valid);
   }
-  const CsvTable t = CsvTable::read(results_dir / "summary.csv", "summary");
+  const CsvTable t = CsvTable::read(results_dir / layout::file_of(layout::Export::summary), "summary");
   if (!defs) check_metrics(opt, metrics_in_header(t));
   const std::vector<std::string> axes = axes_of(manifest, t, opt);
   const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, defs, props);

@@ -1,5 +1,6 @@
 #include "ecdf.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/results_layout.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -275,14 +276,15 @@ std::vector<std::string> title_parts(std::int64_t point, const std::string& vari
 
 // What a figure's recoveries are timed from: its file, names and axis words.
 struct EventWords {
-  const char* csv;
+  std::string_view csv;
   const char* tag;     // in the figure's file name
   const char* plural;  // "target changes"
   const char* x_label;
 };
 const EventWords& words_of(const EcdfOptions& opt) {
-  static const EventWords change{"recovery.csv", "recover", "target changes", "periods after the target change"};
-  static const EventWords transient{"transient_recovery.csv", "transient", "transients",
+  static const EventWords change{layout::file_of(layout::Export::recovery), "recover", "target changes",
+                                 "periods after the target change"};
+  static const EventWords transient{layout::file_of(layout::Export::transient_recovery), "transient", "transients",
                                     "periods from the transient's first disturbed period"};
   return opt.transients ? transient : change;
 }

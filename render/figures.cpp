@@ -1,6 +1,7 @@
 #include "figures.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/input_file.hpp"
+#include "framework/core/results_layout.hpp"
 #include "framework/core/temp_file.hpp"
 
 #include <fmt/format.h>
@@ -19,8 +20,9 @@ namespace {
 nlohmann::json read_manifest(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw ResultsError(fmt::format("{}: not a results folder (no such folder)", dir.string()));
-  const fs::path file = dir / "manifest.json";
-  if (!fs::exists(file)) throw ResultsError(fmt::format("{}: not a results folder (no manifest.json)", dir.string()));
+  const fs::path file = dir / layout::kManifest;
+  if (!fs::exists(file))
+    throw ResultsError(fmt::format("{}: not a results folder (no {})", dir.string(), layout::kManifest));
   const std::string text = read_input_file(file, "manifest", std::uintmax_t{1} << 30);
   try {
     nlohmann::json j = nlohmann::json::parse(text);
@@ -41,7 +43,7 @@ struct TraceName {
 std::optional<TraceName> parse_trace_name(const std::string& rel) {
   const fs::path p(rel);
   auto it = p.begin();
-  if (it == p.end() || *it != "traces") return std::nullopt;
+  if (it == p.end() || *it != layout::kTraces) return std::nullopt;
   std::vector<std::string> parts;
   for (++it; it != p.end(); ++it) parts.push_back(it->string());
   if (parts.size() != 3) return std::nullopt;
@@ -69,7 +71,7 @@ double eps_of(const nlohmann::json& manifest, const TraceName& name) {
   return 0.1;
 }
 
-bool lists(const nlohmann::json& manifest, const std::string& file) {
+bool lists(const nlohmann::json& manifest, std::string_view file) {
   for (const auto& f : manifest["files"])
     if (f.is_string() && f.get<std::string>() == file) return true;
   return false;
@@ -168,8 +170,9 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
                   const RenderOptions& opt, const fs::path& out, RenderReport& report) {
   if (opt.trial) return;
   if (opt.comparison) {
-    if (!lists(manifest, "summary.csv")) {
-      report.notes.push_back("the manifest lists no summary.csv: no comparison figure");
+    if (!lists(manifest, layout::file_of(layout::Export::summary))) {
+      report.notes.push_back(
+          fmt::format("the manifest lists no {}: no comparison figure", layout::file_of(layout::Export::summary)));
     } else {
       const auto files = from_exports([&] { return render_comparisons(dir, manifest, opt.comparison_options, out); });
       if (files.empty()) report.notes.push_back("no sweep axis has two or more values: no comparison figure");
@@ -177,15 +180,16 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
     }
   }
   if (opt.ecdf) {
-    if (!lists(manifest, "recovery.csv")) {
-      report.notes.push_back("the folder has no recovery.csv (written by an older poltrack): no recovery ECDF");
+    if (!lists(manifest, layout::file_of(layout::Export::recovery))) {
+      report.notes.push_back(fmt::format("the folder has no {} (written by an older poltrack): no recovery ECDF",
+                                         layout::file_of(layout::Export::recovery)));
     } else {
       const auto files = from_exports([&] { return render_ecdfs(dir, manifest, opt.ecdf_options, out); });
       if (files.empty()) report.notes.push_back("no target changes: no recovery ECDF");
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
     // Transients are a drift's own events: only runs that had some get their figures.
-    if (lists(manifest, "transient_recovery.csv")) {
+    if (lists(manifest, layout::file_of(layout::Export::transient_recovery))) {
       EcdfOptions transient = opt.ecdf_options;
       transient.transients = true;
       const auto files = from_exports([&] { return render_ecdfs(dir, manifest, transient, out); });
@@ -224,7 +228,7 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
     for (const auto& [rel, name] : traces) load_trace(dir / rel);
   // Drawn into a temporary folder and moved into place at the end: a failure
   // half-way leaves the previous figures as they were and no new ones.
-  const fs::path out = opt.out.empty() ? dir / "figures" : opt.out;
+  const fs::path out = opt.out.empty() ? dir / layout::kFigures : opt.out;
   const bool made_out = !fs::exists(out);
   fs::create_directories(out);
   const fs::path stage = temp_path_for(out / "render");

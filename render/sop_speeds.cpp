@@ -1,5 +1,6 @@
 #include "sop_speeds.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/results_layout.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -68,7 +69,7 @@ double period_of(const nlohmann::json& manifest, std::int64_t point, const fs::p
   for (const auto& [j, key] : {std::pair{p, "period_s"}, {p, "period"}, {config, "period_s"}, {config, "period"}})
     if (const auto t = positive(j, key)) return *t;
   throw std::runtime_error(fmt::format("{}: no loop period of point {} (config.points[{}].period_s, a positive number)",
-                                       (results_dir / "manifest.json").string(), point, point));
+                                       (results_dir / layout::kManifest).string(), point, point));
 }
 
 // Speeds of one trace's consecutive periods, added to `into`.

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "app/registrations.hpp"
+#include "framework/core/results_layout.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
 #include "test_support.hpp"
@@ -21,14 +22,13 @@ using test::write_text;
 
 namespace {
 
-const char* const kExports[] = {"trials.csv",   "summary.csv", "comparison.csv",
-                                "recovery.csv", "ert.csv",     "transient_recovery.csv"};
+using poltrack::layout::kExports;
 const char* const kTraces[] = {
     "traces/0-default/hybrid[oracle]/trial_0.csv", "traces/0-default/hybrid[oracle]/trial_1.csv",
     "traces/0-default/hybrid-measured/trial_0.csv", "traces/0-default/hybrid-measured/trial_1.csv"};
 
 void expect_same_outputs(const fs::path& a, const fs::path& b) {
-  for (const char* f : kExports) EXPECT_EQ(read_text(a / f), read_text(b / f)) << f;
+  for (std::string_view f : kExports) EXPECT_EQ(read_text(a / f), read_text(b / f)) << f;
   for (const char* f : kTraces) EXPECT_EQ(read_text(a / f), read_text(b / f)) << f;
 }
 

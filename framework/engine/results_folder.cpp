@@ -13,6 +13,7 @@
 #include <cstring>
 #include <string_view>
 
+#include "framework/core/results_layout.hpp"
 #include "framework/core/temp_file.hpp"
 #include "framework/core/utf8.hpp"
 
@@ -20,12 +21,6 @@ namespace poltrack {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr std::array<std::string_view, 10> kTopFiles{
-    "results.sqlite", "results.sqlite-wal", "results.sqlite-shm", "results.sqlite-journal", "manifest.json",
-    "summary.csv",    "trials.csv",         "recovery.csv",       "comparison.csv",         ResultsFolder::kLockFile};
-constexpr std::array<std::string_view, 6> kFigureKinds{"sphere-",     "timeseries-", "animation-",
-                                                       "comparison-", "ecdf-",       "sop-speeds"};
 
 std::string shown(const fs::path& p) { return printable_utf8(p.string()); }
 
@@ -44,8 +39,8 @@ bool is_trace_name(std::string_view f) {
 }
 
 bool is_figure_name(std::string_view f) {
-  const bool kind =
-      std::any_of(kFigureKinds.begin(), kFigureKinds.end(), [&](std::string_view k) { return f.rfind(k, 0) == 0; });
+  const bool kind = std::any_of(layout::kFigureKinds.begin(), layout::kFigureKinds.end(),
+                                [&](std::string_view k) { return f.rfind(k, 0) == 0; });
   return kind && (ends_with(f, ".png") || ends_with(f, ".mp4"));
 }
 
@@ -72,13 +67,14 @@ bool is_results_file(const fs::path& rel, bool folder) {
   if (std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return is_temp_name(p); })) return true;
   const std::string& name = parts.back();
   const bool top = parts.size() == 1;
-  if (top && folder) return name == "traces" || name == "figures";
-  if (top) return is_temp_name(name) || std::find(kTopFiles.begin(), kTopFiles.end(), name) != kTopFiles.end();
-  if (parts.front() == "traces") {
+  if (top && folder) return name == layout::kTraces || name == layout::kFigures;
+  if (top) return is_temp_name(name) || layout::is_top_file(name);
+  if (parts.front() == layout::kTraces) {
     if (parts.size() <= 3) return folder;  // traces/<point>-<variant>/<label>/
     return parts.size() == 4 && !folder && (is_trace_name(name) || is_temp_name(name));
   }
-  if (parts.front() == "figures") return parts.size() == 2 && !folder && (is_figure_name(name) || is_temp_name(name));
+  if (parts.front() == layout::kFigures)
+    return parts.size() == 2 && !folder && (is_figure_name(name) || is_temp_name(name));
   return false;
 }
 
@@ -160,7 +156,7 @@ void ResultsFolder::unlock() {
 
 void ResultsFolder::check_owner() const {
   std::error_code ec;
-  if (fs::exists(dir_ / "results.sqlite", ec)) return;  // a store: the store checks it is poltrack's
+  if (fs::exists(dir_ / layout::kStore, ec)) return;  // a store: the store checks it is poltrack's
   std::vector<std::string> foreign;
   for (auto it = fs::recursive_directory_iterator(dir_, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
@@ -202,13 +198,13 @@ void ResultsFolder::clear_results() const {
       if (folder) it.disable_recursion_pending();
       continue;
     }
-    if (!folder && rel != kLockFile) files.push_back(it->path());
+    if (!folder && rel != fs::path(kLockFile)) files.push_back(it->path());
   }
   if (ec) throw refused(dir_, "cannot list the results folder: " + ec.message());
   for (const auto& f : files)
     if (!fs::remove(f, ec) && ec) throw refused(dir_, fmt::format("cannot remove {}: {}", shown(f), ec.message()));
-  remove_empty_folders(dir_ / "traces");
-  remove_empty_folders(dir_ / "figures");
+  remove_empty_folders(dir_ / layout::kTraces);
+  remove_empty_folders(dir_ / layout::kFigures);
 }
 
 }  // namespace poltrack

@@ -9,9 +9,11 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "framework/core/error.hpp"
+#include "framework/core/results_layout.hpp"
 
 namespace poltrack {
 
@@ -29,7 +31,7 @@ class ResultsFolder {
   // Deletes the store, the exports, the traces and the figures poltrack wrote there.
   void clear_results() const;
 
-  static constexpr const char* kLockFile = ".poltrack.lock";
+  static constexpr std::string_view kLockFile = layout::kLock;
 
  private:
   void lock();

@@ -28,6 +28,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/results_layout.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store_integrity.hpp"
 #include "framework/stats/histogram.hpp"
@@ -110,7 +111,7 @@ class ResultStore {
   ResultStore(const ResultStore&) = delete;
   ResultStore& operator=(const ResultStore&) = delete;
 
-  static std::filesystem::path file_in(const std::filesystem::path& dir) { return dir / "results.sqlite"; }
+  static std::filesystem::path file_in(const std::filesystem::path& dir) { return dir / layout::kStore; }
   // Deletes the store in `dir` (the file and its journals), if any.
   static void remove_files(const std::filesystem::path& dir);
 

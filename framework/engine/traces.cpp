@@ -1,5 +1,7 @@
 #include "framework/engine/traces.hpp"
 
+#include "framework/core/results_layout.hpp"
+
 #include <fmt/format.h>
 
 #include <iterator>
@@ -27,7 +29,7 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, doub
 
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
   const SweepPoint& pt = cfg.points[static_cast<std::size_t>(key.point)];
-  return fmt::format("traces/{}-{}/{}/trial_{}.csv", key.point, pt.variant,
+  return fmt::format("{}/{}-{}/{}/trial_{}.csv", layout::kTraces, key.point, pt.variant,
                      pt.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
 }
 

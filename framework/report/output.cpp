@@ -1,5 +1,6 @@
 #include "framework/report/output.hpp"
 
+#include "framework/core/results_layout.hpp"
 #include "framework/engine/revision.hpp"
 #include "framework/stats/ert.hpp"
 
@@ -315,7 +316,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["axis_scales"] = scales;
   j["files"] = ex.files;
   // Paths and the command line may hold bytes that are not UTF-8: shown as U+FFFD.
-  write_file_atomic(dir / "manifest.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write_file_atomic(dir / layout::kManifest, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace
@@ -490,8 +491,10 @@ void pass_over_trials(const ResultStore& store, std::int32_t p, const CsvRows& r
 ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, const ResultStore& store,
                             const RunInfo& info, const RunReport& report) {
   ExportResult ex;
-  AtomicFile trials(dir / "trials.csv"), summary(dir / "summary.csv"), comparison(dir / "comparison.csv"),
-      recovery(dir / "recovery.csv"), transients(dir / "transient_recovery.csv"), ert(dir / "ert.csv");
+  using layout::Export, layout::file_of;
+  AtomicFile trials(dir / file_of(Export::trials)), summary(dir / file_of(Export::summary)),
+      comparison(dir / file_of(Export::comparison)), recovery(dir / file_of(Export::recovery)),
+      transients(dir / file_of(Export::transient_recovery)), ert(dir / file_of(Export::ert));
   const CsvRows rows(cfg);
   trials.out() << rows.trials_header();
   summary.out() << rows.summary_header();
@@ -529,10 +532,10 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   recovery.commit();
   transients.commit();
   ert.commit();
-  ex.files = {"results.sqlite", "summary.csv", "comparison.csv",        "trials.csv",
-              "recovery.csv",   "ert.csv",     "transient_recovery.csv"};
+  ex.files = {std::string(layout::kStore)};
+  for (std::string_view f : layout::kExports) ex.files.emplace_back(f);
   list_traces(dir, cfg, report, ex.files);
-  ex.files.push_back("manifest.json");
+  ex.files.emplace_back(layout::kManifest);
   write_manifest(dir, cfg, info, report, ex);
   return ex;
 }
