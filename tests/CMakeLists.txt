@@ -102,13 +102,24 @@ poltrack_add_plugin(poltrack_test_clash SOURCES plugins/clash_hold.cpp REGISTER 
 add_library(poltrack_test_not_a_plugin MODULE plugins/not_a_plugin.cpp)
 add_dependencies(poltrack_tests poltrack_test_example poltrack_test_other_version poltrack_test_clash
                  poltrack_test_not_a_plugin)
-# The MPI executor's tests, with a strategy that fails on one rank.
+# The MPI executor's tests, with a strategy that fails on one rank: a binary of their
+# own, so that ctest can keep them from running beside each other (RESOURCE_LOCK):
+# two mpiruns at once share the oversubscribed cores, and a test that times a rank's
+# death against its chunks is then at their mercy.
 if(MPI_CXX_FOUND)
   poltrack_add_plugin(poltrack_test_rank_failure SOURCES plugins/rank_failure.cpp REGISTER register_rank_failure)
-  add_dependencies(poltrack_tests poltrack_test_rank_failure)
-  target_sources(poltrack_tests PRIVATE test_mpi.cpp)
-  target_compile_definitions(poltrack_tests PRIVATE POLTRACK_MPIEXEC="${MPIEXEC_EXECUTABLE}"
-                             POLTRACK_TEST_PLUGIN_RANK_FAILURE="$<TARGET_FILE:poltrack_test_rank_failure>")
+  add_executable(poltrack_mpi_tests test_mpi.cpp test_support.cpp)
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    set_source_files_properties(test_mpi.cpp PROPERTIES COMPILE_OPTIONS -O1)
+  endif()
+  target_link_libraries(poltrack_mpi_tests PRIVATE poltrack_app SQLite::SQLite3 GTest::gtest_main)
+  target_compile_definitions(poltrack_mpi_tests PRIVATE
+    POLTRACK_BINARY="$<TARGET_FILE:poltrack>"
+    POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    POLTRACK_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+    POLTRACK_TEST_PLUGIN_RANK_FAILURE="$<TARGET_FILE:poltrack_test_rank_failure>")
+  add_dependencies(poltrack_mpi_tests poltrack poltrack_test_rank_failure)
+  gtest_discover_tests(poltrack_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RESOURCE_LOCK mpirun)
 endif()
 target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_TEST_PLUGIN_EXAMPLE="$<TARGET_FILE:poltrack_test_example>"

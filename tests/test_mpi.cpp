@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "framework/core/results_layout.hpp"
 #include "test_support.hpp"
 
 extern char** environ;
@@ -44,8 +45,7 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-const char* const kExports[] = {"trials.csv",   "summary.csv", "comparison.csv",
-                                "recovery.csv", "ert.csv",     "transient_recovery.csv"};
+using poltrack::layout::kExports;
 
 const std::vector<std::string> kMpirunOptions{"--allow-run-as-root", "--oversubscribe", "--mca",
                                               "btl_vader_single_copy_mechanism", "none"};
@@ -58,7 +58,7 @@ poltrack::test::Run run_mpi(int ranks, const std::string& args, const fs::path& 
 }
 
 void expect_same_outputs(const fs::path& a, const fs::path& b) {
-  for (const char* f : kExports) EXPECT_EQ(read_text(a / f), read_text(b / f)) << b << " " << f;
+  for (std::string_view f : kExports) EXPECT_EQ(read_text(a / f), read_text(b / f)) << b << " " << f;
   for (const char* label : {"hybrid[oracle]", "hybrid-measured"})
     for (int k : {0, 1}) {
       const std::string t = fmt::format("traces/0-default/{}/trial_{}.csv", label, k);
@@ -82,7 +82,7 @@ void expect_consistent_and_resumable(const TempDir& dir, const std::string& fold
   const auto again = run_poltrack("run config.yaml --quiet --out " + folder, dir.path());
   ASSERT_EQ(again.status, 0) << again.err;
   ASSERT_EQ(run_poltrack("run config.yaml --quiet --out whole", dir.path()).status, 0);
-  for (const char* f : kExports) EXPECT_EQ(read_text(dir / "whole" / f), read_text(dir / folder / f)) << f;
+  for (std::string_view f : kExports) EXPECT_EQ(read_text(dir / "whole" / f), read_text(dir / folder / f)) << f;
 }
 
 }  // namespace
