@@ -1,14 +1,17 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
 #include <ostream>
 
 #include "framework/config/config.hpp"
+#include "framework/core/version.hpp"
 #include "framework/engine/merge.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/results_folder.hpp"
+#include "framework/engine/revision.hpp"
 #include "framework/engine/run_cost.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
@@ -16,6 +19,8 @@
 #include "framework/report/output.hpp"
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
+#include "render/osmesa_api.hpp"
+#include "starter.hpp"
 
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
@@ -269,28 +274,72 @@ int repair_command(const std::string& dir, std::ostream& out, std::ostream& err)
 }
 
 namespace {
+
+// The widths of the name, unit and default columns over every option listed.
+struct ListWidths {
+  std::size_t name = 0, unit = 1, value = 0;
+  void fit(const std::vector<ParamInfo>& params) {
+    for (const ParamInfo& q : params) {
+      name = std::max(name, q.name.size());
+      unit = std::max(unit, q.unit.size());
+      value = std::max(value, q.default_value.size());
+    }
+  }
+};
+
 template <class Product>
-void list_plugins(const PluginRegistry<Product>& reg, std::ostream& out) {
+void list_plugins(const PluginRegistry<Product>& reg, const ListWidths& w, std::ostream& out) {
   for (const auto& [name, p] : reg.all()) {
     out << fmt::format("  {}: {}\n", name, p.doc);
     for (const ParamInfo& q : p.params)
-      out << fmt::format("      {:<12} {:<10} default {:<14} {}{}\n", q.name, q.unit.empty() ? "-" : q.unit,
-                         q.default_value, q.doc, " [" + q.type + "]");
+      out << fmt::format("      {:<{}}  {:<{}}  default {:<{}}  {} [{}]\n", q.name, w.name,
+                         q.unit.empty() ? "-" : q.unit, w.unit, q.default_value, w.value, q.doc, q.type);
   }
 }
+
 }  // namespace
 
+int init_command(const std::string& file, bool force, const Registry& registry, std::ostream& out) {
+  const std::filesystem::path path(file);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(ErrorCategory::bad_input, fmt::format("{}: is a folder; give a file name", file));
+  if (!force && std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
+    throw Error(ErrorCategory::failed_precondition,
+                fmt::format("{}: already exists; give another file, or --force to replace it", file));
+  write_file_atomic(path, starter_experiment(registry));
+  out << fmt::format("wrote {}: run it with `poltrack run {} --out DIR`\n", file, file);
+  return 0;
+}
+
+std::string version_text() {
+  return fmt::format(
+      "poltrack {} (plugin ABI {})\ngit revision: {}\ncompiler: {}\nMPI executor: {}\nOSMesa (sphere figures): {}\n",
+      kVersion, kPluginVersion, git_revision(), compiler_name(),
+      POLTRACK_HAVE_MPI ? "built (mpirun -np K poltrack run ...)" : "not built (no MPI found at configure time)",
+      render::osmesa_library());
+}
+
 int list_command(const Registry& registry, std::ostream& out) {
+  ListWidths w;
+  const auto fit = [&w](const auto& reg) {
+    for (const auto& [name, p] : reg.all()) w.fit(p.params);
+  };
+  fit(registry.strategies);
+  fit(registry.drifts);
+  fit(registry.targets);
+  fit(registry.calibrations);
+  fit(registry.devices);
   out << "strategies (config: strategies: [{strategy: NAME, label: ..., PARAM: value}]):\n";
-  list_plugins(registry.strategies, out);
+  list_plugins(registry.strategies, w, out);
   out << "drift plants (config: scenario.drift: {plant: NAME, PARAM: value}):\n";
-  list_plugins(registry.drifts, out);
+  list_plugins(registry.drifts, w, out);
   out << "target schedules (config: scenario.targets: {plant: NAME, PARAM: value}):\n";
-  list_plugins(registry.targets, out);
+  list_plugins(registry.targets, w, out);
   out << "calibrations (config: strategies: [{strategy: NAME, calibration: {method: NAME, PARAM: value}}]):\n";
-  list_plugins(registry.calibrations, out);
+  list_plugins(registry.calibrations, w, out);
   out << "device models (config: scenario.device: {model: NAME, stages: [...], v_limit: V, PARAM: value}):\n";
-  list_plugins(registry.devices, out);
+  list_plugins(registry.devices, w, out);
   out << "every strategy entry also takes driven_stages: N (the first N stages; by default as many as it drives";
   for (const auto& [name, p] : registry.strategies.all())
     if (p.max_stages > 0) out << fmt::format(", {} at most {}", name, p.max_stages);

@@ -61,6 +61,11 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
 // Merges the stores of a job array's shards into one store and its exports (engine/merge.hpp).
 int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostream& out, std::ostream& err);
 int list_command(const Registry& registry, std::ostream& out);
+// Writes the starter experiment (app/starter.hpp) to `file`; refuses a file already
+// there unless `force`.
+int init_command(const std::string& file, bool force, const Registry& registry, std::ostream& out);
+// What `poltrack --version` prints: version, git revision, compiler, the optional parts built.
+std::string version_text();
 // Checks the store in `dir` and drops what fails (engine/store_integrity.hpp).
 int repair_command(const std::string& dir, std::ostream& out, std::ostream& err);
 

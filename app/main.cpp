@@ -77,14 +77,49 @@ void add_schema_flags(CLI::App* cmd, const std::vector<ParamInfo>& params, Given
   }
 }
 
+// The long names of a command's options ("--threads"), for a did-you-mean.
+std::vector<std::string> long_flags(const CLI::App* cmd) {
+  std::vector<std::string> out;
+  for (const CLI::Option* o : cmd->get_options())
+    for (const std::string& n : o->get_lnames()) out.push_back("--" + n);
+  return out;
+}
+
+// A parse error in the user's words: an unknown command or flag gets the closest
+// known name; everything else CLI11's own message. One "poltrack:" prefix.
+std::string parse_failure(const CLI::App& app, const CLI::Error& e, int argc, char** argv) {
+  const std::vector<CLI::App*> given = app.get_subcommands();
+  const auto hint = [](const std::string& word, const std::vector<std::string>& known) {
+    const std::string near = poltrack::closest_name(word, known);
+    return near.empty() ? std::string() : "; did you mean '" + near + "'?";
+  };
+  if (given.empty() && argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> commands;
+    for (const CLI::App* c : app.get_subcommands({})) commands.push_back(c->get_name());
+    return fmt::format("poltrack: unknown command '{}'{} (commands: {}; see poltrack --help)\n", argv[1],
+                       hint(argv[1], commands), poltrack::join_names(commands));
+  }
+  const CLI::App* cmd = given.empty() ? &app : given.back();
+  const std::string where = given.empty() ? "poltrack" : "poltrack " + cmd->get_name();
+  for (const std::string& extra : cmd->remaining())
+    if (extra.size() > 2 && extra.rfind("--", 0) == 0) {
+      const std::string flag = extra.substr(0, extra.find('='));
+      return fmt::format("poltrack: {}: unknown option '{}'{} (see {} --help)\n", cmd->get_name(), flag,
+                         hint(flag, long_flags(cmd)), where);
+    }
+  return fmt::format("poltrack: {} (see {} --help)\n", e.what(), where);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
   app.require_subcommand(1);
-  app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return std::string("poltrack: ") + e.what() + " (see poltrack --help)\n";
-  });
+  app.set_version_flag(
+      "--version", [] { return poltrack::version_text(); },
+      "version, git revision, compiler and the optional parts built");
+  app.failure_message(
+      [argc, argv](const CLI::App* a, const CLI::Error& e) { return parse_failure(*a, e, argc, argv); });
 
   poltrack::RunCommand run;
   Given run_given;
@@ -135,6 +170,12 @@ int main(int argc, char** argv) {
       ->type_name("PATH")
       ->allow_extra_args(false);
 
+  std::string init_file;
+  bool init_force = false;
+  auto* init_cmd = app.add_subcommand("init", "write a commented starter experiment that `run` accepts as it is");
+  init_cmd->add_option("FILE", init_file, "the experiment file to write")->required();
+  init_cmd->add_flag("--force", init_force, "replace the file if it exists");
+
   std::string repair_dir;
   auto* repair_cmd = app.add_subcommand(
       "repair", "check a results store and drop the trials that fail its checks (the next run recomputes them)");
@@ -158,21 +199,22 @@ int main(int argc, char** argv) {
     if (*repair_cmd) return finish(poltrack::repair_command(repair_dir, std::cout, std::cerr));
     poltrack::Registry registry = poltrack::make_registry();
     poltrack::PluginLoader plugins(registry);
+    if (*init_cmd) return finish(poltrack::init_command(init_file, init_force, registry, std::cout));
     if (*list_cmd) {
-      for (const auto& p : list_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack list"));
+      for (const auto& p : list_plugins) plugins.load(poltrack::command_line_plugin(p));
       return finish(poltrack::list_command(registry, std::cout));
     }
     if (*render_cmd) {
       if (*render_trial_opt) render.trial = render_trial;
       const Tree given = as_mapping(render_given);
-      const poltrack::Where cli{"poltrack render", ""};
+      const poltrack::Where cli{"command line", ""};
       poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render.figures,
                                       "the command line", {}, true);
       return finish(poltrack::render_command(render, std::cout, std::cerr));
     }
     for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     if (*merge_cmd) {
-      for (const auto& p : merge_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack merge"));
+      for (const auto& p : merge_plugins) plugins.load(poltrack::command_line_plugin(p));
       merge.load_plugins = [&](const std::string& text, const std::string& path) {
         plugins.load(poltrack::config_plugins(text, path));
       };
@@ -183,13 +225,13 @@ int main(int argc, char** argv) {
     // their strategies and plants.
     const auto prepare_run = [&] {
       for (const auto& [name, value] : run_given) {
-        const poltrack::Where cli{"poltrack run", "--" + name};
+        const poltrack::Where cli{"command line", "--" + name};
         if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
         if (name == "seed")
           run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
       }
       if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
-      for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p, "poltrack run"));
+      for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p));
       plugins.load(poltrack::config_plugins(run.config));
     };
 #if POLTRACK_HAVE_MPI

@@ -78,11 +78,11 @@ void check_clashes(const PluginRegistry<Product>& added, const std::map<std::str
 
 }  // namespace
 
-PluginRequest command_line_plugin(const std::string& path, const std::string& command) {
+PluginRequest command_line_plugin(const std::string& path) {
   PluginRequest r;
   r.given = path;
   r.path = fs::absolute(fs::path(path)).lexically_normal();
-  r.where = Where{command, "--plugin"};
+  r.where = Where{"command line", "--plugin"};
   return r;
 }
 

@@ -35,13 +35,12 @@ namespace poltrack {
 struct PluginRequest {
   std::string given;           // the path as written
   std::filesystem::path path;  // resolved: absolute
-  Where where;                 // {config file, "plugins[i]"} or {"poltrack run", "--plugin"}
+  Where where;                 // {config file, "plugins[i]"} or {"command line", "--plugin"}
   Mark mark;                   // its place in the config file, when known
 };
 
-// A --plugin PATH of the command `command` ("poltrack run"), resolved against the
-// working directory.
-PluginRequest command_line_plugin(const std::string& path, const std::string& command);
+// A --plugin PATH given on the command line, resolved against the working directory.
+PluginRequest command_line_plugin(const std::string& path);
 
 // The `plugins:` list of the configuration file `config_path`, each entry resolved
 // against the file's folder, read before the experiment is loaded so that its

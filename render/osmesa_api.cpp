@@ -14,6 +14,12 @@ namespace {
 // The library found at configure time (its real file), then its Debian soname.
 constexpr const char* kLibraries[] = {POLTRACK_OSMESA_LIBRARY, "libOSMesa.so.8"};
 
+}  // namespace
+
+const char* osmesa_library() { return kLibraries[0]; }
+
+namespace {
+
 struct Loaded {
   OsMesaApi api{};
   std::string error;  // empty once loaded

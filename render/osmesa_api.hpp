@@ -39,4 +39,8 @@ struct OsMesaApi {
 // the same.
 const OsMesaApi& osmesa();
 
+// The OSMesa library the build was configured with (its real file): loaded from there,
+// or by its Debian soname, at the first sphere.
+const char* osmesa_library();
+
 }  // namespace poltrack::render

@@ -182,10 +182,11 @@ TEST(Plugins, MissingFileIsRefused) {
       {"x.yaml:7:5: plugins[0]: no such plugin file 'build/nothing.so'", (dir / "build/nothing.so").string()});
   write_text(dir / "y.yaml", plugin_config(""));
   expect_refused(run_poltrack("run y.yaml --plugin gone.so --out out --quiet", dir.path()), dir / "out",
-                 {"poltrack run: --plugin: no such plugin file 'gone.so'"});
+                 {"poltrack: command line: --plugin: no such plugin file 'gone.so'"});
   const auto list = run_poltrack("list --plugin gone.so", dir.path());
   EXPECT_EQ(list.status, 2);
-  EXPECT_NE(list.err.find("poltrack list: --plugin: no such plugin file 'gone.so'"), std::string::npos) << list.err;
+  EXPECT_NE(list.err.find("poltrack: command line: --plugin: no such plugin file 'gone.so'"), std::string::npos)
+      << list.err;
 }
 
 TEST(Plugins, AFileThatIsNoPluginIsRefused) {

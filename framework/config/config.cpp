@@ -624,6 +624,22 @@ const Schema<FigureOptions>& figure_schema() {
   return s;
 }
 
+std::vector<OptionSection> framework_sections() {
+  std::vector<ParamInfo> top = top_schema().describe();
+  for (ParamInfo& p : clock_schema().describe()) top.push_back(std::move(p));
+  return {{"", "the experiment", std::move(top)},
+          {"scenario.device", "the controller device (its stages below)", device_schema().describe()},
+          {"scenario.device.stages[]", "one LiNbO3 stage, in series from the input", stage_schema().describe()},
+          {"scenario.device.spread", "per-trial draws of the true stage parameters", spread_schema().describe()},
+          {"scenario.polarimeter", "the polarimeter", polarimeter_schema().describe()},
+          {"scenario.calibration", "what the strategies' estimated device parameters miss",
+           calibration_schema().describe()},
+          {"stop", "a stopping rule: trials in batches until a metric's mean is known well enough",
+           stop_schema().describe()},
+          {"render", "figures drawn at the end of the run", figure_schema().describe()},
+          {"limits", "what the run may use, by its estimate", limits_schema().describe()}};
+}
+
 std::vector<ParamInfo> override_params() {
   std::vector<ParamInfo> out;
   for (ParamInfo& p : top_schema().describe())
@@ -743,7 +759,7 @@ class ExperimentReader {
       Tree given = Tree::mapping();
       if (ov.trials) given.add("trials", Tree::integer(*ov.trials));
       if (ov.seed) given.add("seed", Tree::integer(static_cast<std::int64_t>(*ov.seed)));
-      const Where cli{"the command line", ""};
+      const Where cli{"command line", ""};
       top_schema().apply(entries_of(given, cli), cli, Mark{}, top, "the command line", {}, true);
     }
     cfg_.experiment = top.experiment;

@@ -166,6 +166,15 @@ const Schema<FigureOptions>& figure_schema();
 // seed), as their schema describes them.
 std::vector<ParamInfo> override_params();
 
+// The framework's own sections of an experiment file (not a plugin's), each as its
+// schema describes it: `path` where it stands ("" = the top level,
+// "scenario.polarimeter", "scenario.device.stages[]", ...) and what it is for.
+struct OptionSection {
+  std::string path, doc;
+  std::vector<ParamInfo> params;
+};
+std::vector<OptionSection> framework_sections();
+
 struct Overrides {
   std::optional<std::int64_t> trials;
   std::optional<std::uint64_t> seed;

@@ -194,17 +194,6 @@ void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p,
   }
 }
 
-// The compiler that built this file (the whole program is built with one).
-std::string compiler_name() {
-#if defined(__clang__)
-  return std::string("clang ") + __clang_version__;
-#elif defined(__GNUC__)
-  return std::string("g++ ") + __VERSION__;
-#else
-  return "unknown";
-#endif
-}
-
 // "model name" of /proc/cpuinfo (Linux), or "unknown".
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
@@ -538,6 +527,17 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   ex.files.emplace_back(layout::kManifest);
   write_manifest(dir, cfg, info, report, ex);
   return ex;
+}
+
+// The compiler that built this file (the whole program is built with one).
+std::string compiler_name() {
+#if defined(__clang__)
+  return std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  return std::string("g++ ") + __VERSION__;
+#else
+  return "unknown";
+#endif
 }
 
 std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {

@@ -45,6 +45,9 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
 // the widest half-width and whose); "" without a rule.
 std::string stop_report(const ExperimentConfig& cfg, const RunReport& report);
 
+// The compiler that built the program ("g++ 12.2.0").
+std::string compiler_name();
+
 // "2026-12-14T01:02:03Z"
 std::string utc_now();
 
