@@ -485,6 +485,14 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
     const std::lock_guard lock(sink_m);
     return delivered == keys.size();
   };
+  // The workers' first chunks are dealt before this rank takes any: they are the
+  // same chunks however the threads are scheduled (rank 0 may otherwise run nearly
+  // the whole work list of small trials before a loaded machine runs this thread).
+  std::atomic<bool> dealt{session_.ranks() == 1};
+  const auto deal_done = [&dealt] {
+    dealt = true;
+    dealt.notify_all();
+  };
   std::thread talk;
   if (session_.ranks() > 1)
     talk = std::thread([&] {
@@ -502,6 +510,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         // Two chunks each: the second is there when the first is done.
         for (int round = 0; round < 2; ++round)
           for (int w = 1; w < session_.ranks(); ++w) send_chunk(w);
+        deal_done();
         while (!stop.load() && !g_signal.load() && !all_delivered()) {
           sends.progress();
           Message msg;
@@ -527,6 +536,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
       } catch (...) {
         talk_error = std::current_exception();
         stop = true;
+        deal_done();
       }
       // The workers' couriers take every message — unless the job is being stopped, when
       // they may be gone (the destructor keeps the buffers).
@@ -542,6 +552,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
     run_trials(
         cfg,
         [&](TrialKey& k, const std::atomic<bool>&) {
+          dealt.wait(false);
           if (stop.load() || g_signal.load()) return false;
           if (at == end) std::tie(at, end) = work.take(threads_);
           if (at == end) return false;

@@ -67,6 +67,10 @@ void expect_same_outputs(const fs::path& a, const fs::path& b) {
 }
 
 // small_config with a third strategy, which fails on rank 1 after its first `after` trials.
+// Rank 1's first two chunks are dealt before rank 0 takes any (app/mpi_executor.cpp):
+// of 12 trials x 3 strategies with 2 ranks of one thread, keys [0, 6) and [6, 11), which
+// hold the fail_on_rank trials 0, 1 and 2, so `after` up to 2 fails on rank 1 however
+// the machine schedules the ranks.
 std::string failing_config(const std::string& how, int after) {
   return small_config(12, 300) +
          fmt::format("  - {{strategy: fail_on_rank, rank: 1, after: {}, how: {}}}\nplugins: ['{}']\n", after, how,
