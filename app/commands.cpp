@@ -74,6 +74,11 @@ ExperimentConfig load_run(const RunCommand& cmd, const Registry& registry) {
                 fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
                             "shard does not see; run it whole (or under mpirun), or without the stop: section",
                             cfg.file));
+  if (cmd.strict && !cfg.warnings.empty()) {
+    std::string all;
+    for (const std::string& w : cfg.warnings) all += w + "\npoltrack: ";
+    throw Error(ErrorCategory::bad_input, all + "--strict: the warnings above are errors");
+  }
   return cfg;
 }
 
@@ -86,6 +91,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
   } catch (const std::exception& e) {
     return report_error(e, "", err);
   }
+  for (const std::string& w : cfg.warnings) err << "poltrack: warning: " << w << "\n";
   const std::filesystem::path dir =
       cmd.out.empty() ? std::filesystem::path("results") / cfg.experiment : std::filesystem::path(cmd.out);
   RunInfo info;
@@ -277,23 +283,36 @@ namespace {
 
 // The widths of the name, unit and default columns over every option listed.
 struct ListWidths {
+  static constexpr std::size_t kMaxValue = 24;
   std::size_t name = 0, unit = 1, value = 0;
   void fit(const std::vector<ParamInfo>& params) {
     for (const ParamInfo& q : params) {
       name = std::max(name, q.name.size());
       unit = std::max(unit, q.unit.size());
-      value = std::max(value, q.default_value.size());
+      value = std::clamp(q.default_value.size(), value, kMaxValue);
     }
   }
 };
+
+// A default longer than the column (a list of SOPs) puts its meaning on the next line.
+void list_params(const std::vector<ParamInfo>& params, const ListWidths& w, std::ostream& out) {
+  for (const ParamInfo& q : params) {
+    const std::string head =
+        fmt::format("      {:<{}}  {:<{}}  default ", q.name, w.name, q.unit.empty() ? "-" : q.unit, w.unit);
+    const std::string meaning =
+        fmt::format("{} [{}{}]", q.doc, q.type, q.plausible.empty() ? "" : "; plausible " + q.plausible);
+    if (q.default_value.size() > w.value)
+      out << head << q.default_value << "\n" << std::string(head.size() + w.value + 2, ' ') << meaning << "\n";
+    else
+      out << head << fmt::format("{:<{}}  ", q.default_value, w.value) << meaning << "\n";
+  }
+}
 
 template <class Product>
 void list_plugins(const PluginRegistry<Product>& reg, const ListWidths& w, std::ostream& out) {
   for (const auto& [name, p] : reg.all()) {
     out << fmt::format("  {}: {}\n", name, p.doc);
-    for (const ParamInfo& q : p.params)
-      out << fmt::format("      {:<{}}  {:<{}}  default {:<{}}  {} [{}]\n", q.name, w.name,
-                         q.unit.empty() ? "-" : q.unit, w.unit, q.default_value, w.value, q.doc, q.type);
+    list_params(p.params, w, out);
   }
 }
 
@@ -330,6 +349,14 @@ int list_command(const Registry& registry, std::ostream& out) {
   fit(registry.targets);
   fit(registry.calibrations);
   fit(registry.devices);
+  const std::vector<OptionSection> sections = framework_sections();
+  for (const OptionSection& s : sections) w.fit(s.params);
+  out << "experiment file sections (a number with a unit is accepted where an option has one: "
+         "1 us, 0.25 deg, 100 krad/s, 10 mV):\n";
+  for (const OptionSection& s : sections) {
+    out << fmt::format("  {}: {}\n", s.path.empty() ? "(top level)" : s.path, s.doc);
+    list_params(s.params, w, out);
+  }
   out << "strategies (config: strategies: [{strategy: NAME, label: ..., PARAM: value}]):\n";
   list_plugins(registry.strategies, w, out);
   out << "drift plants (config: scenario.drift: {plant: NAME, PARAM: value}):\n";

@@ -23,6 +23,7 @@ struct RunCommand {
   int threads = 0;  // 0: all cores
   bool quiet = false;
   bool force = false;                // replace a store of another configuration
+  bool strict = false;               // the configuration's warnings are errors
   std::optional<std::string> shard;  // "I/N": only shard I of N (none: the whole work list)
   std::string command_line;
   // What runs the trials, made once the configuration is read (none: this process's

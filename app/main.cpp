@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
   run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
+  run_cmd->add_flag("--strict", run.strict,
+                    "refuse a configuration with warnings (values outside their plausible range)");
   std::string shard_text;
   auto* shard_opt =
       run_cmd

@@ -87,7 +87,7 @@ TEST(CliUsability, ListKeepsItsColumns) {
   std::istringstream in(r.out);
   std::size_t default_at = std::string::npos, rows = 0;
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("      ", 0) != 0) continue;  // an option row
+    if (line.size() < 7 || line.rfind("      ", 0) != 0 || line[6] == ' ') continue;  // an option row
     const auto at = line.find(" default ");
     ASSERT_NE(at, std::string::npos) << line;
     if (default_at == std::string::npos) default_at = at;

@@ -1,6 +1,7 @@
 #include "framework/config/config.hpp"
 
 #include "framework/config/tree_json.hpp"
+#include "framework/config/units.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/core/fnv1a.hpp"
 #include "framework/core/input_file.hpp"
@@ -74,7 +75,8 @@ const Schema<ClockOptions>& clock_schema() {
   static const Schema<ClockOptions> s = [] {
     Schema<ClockOptions> s;
     s.integer("periods", &ClockOptions::periods, "periods", "loop periods per trial", between(1, 1e8))
-        .number("period", &ClockOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false});
+        .number("period", &ClockOptions::period, "s", "loop period T", Range{0.0, 1.0, true, false})
+        .plausible("period", 1e-9, 1e-3, "us");
     return s;
   }();
   return s;
@@ -128,6 +130,8 @@ const Schema<PolarimeterOptions>& polarimeter_schema() {
              between(0, 3.14159265358979323846))
         .number_alias("noise_deg", &PolarimeterOptions::noise, "deg", 3.14159265358979323846 / 180.0,
                       "the same in degrees", between(0, 180))
+        .plausible("noise", 0, 10 * 3.14159265358979323846 / 180.0, "deg")
+        .plausible("noise_deg", 0, 10)
         .integer("adc_bits", &PolarimeterOptions::adc_bits, "bits",
                  "ADC resolution of each normalized Stokes component over [-1, 1] (0 = exact)", between(0, 32))
         .number("misalignment", &PolarimeterOptions::misalignment, "rad",
@@ -155,7 +159,8 @@ const Schema<CalibrationOptions>& calibration_schema() {
   static const Schema<CalibrationOptions> s = [] {
     Schema<CalibrationOptions> s;
     s.number("error_mean", &CalibrationOptions::error_mean, "V", "mean error of each estimated device parameter")
-        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error", at_least(0));
+        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error", at_least(0))
+        .plausible("error_sd", 0, 5, "mV");
     return s;
   }();
   return s;
@@ -223,7 +228,8 @@ const Schema<DeviceOptions>& device_schema() {
   static const Schema<DeviceOptions> s = [] {
     Schema<DeviceOptions> s;
     s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
-             Range{0.0, 1e4, true, false});
+             Range{0.0, 1e4, true, false})
+        .plausible("v_limit", 1, 200);
     return s;
   }();
   return s;
@@ -547,6 +553,7 @@ void build_points(const std::string& variant, const std::string& description, co
     clock_schema().apply(top, wt, top_mark, clock, "the experiment", top_level_keys());
     p.clock.periods = clock.periods;
     p.clock.period_s = clock.period;
+    const ConfigWarnings::PeriodScope period(clock.period);
     p.scenario = build_scenario(raw, scen_mark, ws, reg);
   };
   SweepPoint first;
@@ -959,8 +966,10 @@ ExperimentConfig parse_experiment(const std::string& text, const std::string& fi
                                   const Overrides& ov) {
   const Tree doc = parse_yaml(text, file);
   if (!doc.defined() || doc.is_null()) Where{file, ""}.fail(Mark{}, "the file is empty");
+  const ConfigWarnings warnings;
   ExperimentConfig cfg = ExperimentReader(file, doc, reg).read(ov);
   cfg.source = text;
+  cfg.warnings = warnings.all();
   return cfg;
 }
 

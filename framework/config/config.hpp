@@ -154,6 +154,10 @@ struct ExperimentConfig {
   };
   std::map<std::string, AxisInfo> axis_info;  // by axis name
 
+  // Values the schemas allow but that are unlikely (units.hpp), located as input
+  // errors are: the console and the manifest show them; `run --strict` refuses them.
+  std::vector<std::string> warnings;
+
   nlohmann::json normalized;  // the resolved configuration, for manifests
   std::string hash;           // FNV-1a 64 of normalized, hex
   std::string identity;       // hash of what determines a trial's numbers (not trials, stop, traces)

@@ -6,11 +6,13 @@
 
 namespace poltrack {
 
-void Where::fail(const Mark& m, std::string_view message) const {
+std::string Where::located(const Mark& m, std::string_view message) const {
   std::string loc = file;
   if (m.known()) loc += fmt::format(":{}:{}", m.line + 1, m.column + 1);
-  throw InputError(fmt::format("{}: {}{}{}", loc, path, path.empty() ? "" : ": ", message));
+  return fmt::format("{}: {}{}{}", loc, path, path.empty() ? "" : ": ", message);
 }
+
+void Where::fail(const Mark& m, std::string_view message) const { throw InputError(located(m, message)); }
 
 void Where::fail(const Tree& at, std::string_view message) const { fail(at.mark(), message); }
 

@@ -32,6 +32,7 @@ struct Where {
   Where with_sweep(SweepContext* s) const { return {file, path, s}; }
 
   // "file:line:col: key: message" (line and column when the node has them).
+  std::string located(const Mark& at, std::string_view message) const;
   [[noreturn]] void fail(const Tree& at, std::string_view message) const;
   [[noreturn]] void fail(const Mark& at, std::string_view message) const;
 };

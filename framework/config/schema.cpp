@@ -1,5 +1,6 @@
 #include "framework/config/schema.hpp"
 
+#include <numbers>
 #include <unordered_map>
 
 #include "framework/config/sweep.hpp"
@@ -43,10 +44,10 @@ std::string check_value(const ParamInfo& p, const std::string& text) {
   try {
     switch (p.kind) {
       case K::number:
-        parse_number(v, w, p.range);
+        parse_quantity(v, w, p.range, p.unit);
         break;
       case K::integer:
-        parse_integer(v, w, p.range);
+        parse_integer_quantity(v, w, p.range, p.unit);
         break;
       case K::flag:
         parse_flag(v, w);
@@ -93,6 +94,80 @@ double parse_number(const Tree& node, const Where& w, const Range& r) {
   if (!std::isfinite(x)) w.fail(at, fmt::format("must be finite, got '{}'", n.text()));
   if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
   return x;
+}
+
+namespace {
+
+// The value of `n` in `unit`: its plain number, or its number times the factor of the
+// unit it is written in. `written` tells which.
+double quantity_of(const Tree& n, const Mark& at, const Where& w, std::string_view unit, std::string_view expected,
+                   bool& written) {
+  double x;
+  written = false;
+  if (scalar_to_double(n.scalar(), x)) return x;
+  const std::optional<WrittenQuantity> q = split_quantity(n.text());
+  const std::vector<UnitFactor> units = units_for(unit);
+  if (!q || units.empty())
+    w.fail(at, units.size() <= 1 ? fmt::format("expected {}, got '{}'", expected, n.text())
+                                 : fmt::format("expected {}, plain (in {}) or with a unit ({}), got '{}'", expected,
+                                               unit, accepted_units(unit), n.text()));
+  for (const UnitFactor& u : units)
+    if (u.name == q->unit) {
+      written = true;
+      return q->number * u.factor;
+    }
+  w.fail(at, fmt::format("unknown unit '{}' for a value in {}; accepted: {}", q->unit, unit, accepted_units(unit)));
+}
+
+void warn_if_implausible(double x, const Tree& n, const Mark& at, const Where& w, std::string_view unit,
+                         const Plausible& p) {
+  if (x >= p.lo && x <= p.hi) return;
+  std::string hint;
+  if (!p.meant_unit.empty()) {
+    double plain;
+    if (scalar_to_double(n.scalar(), plain)) hint = fmt::format("; did you mean {} {}?", n.text(), p.meant_unit);
+  }
+  ConfigWarnings::add(w.located(at, fmt::format("{} {} is outside the plausible range {}{}", fmt::format("{:g}", x),
+                                                unit, describe_plausible(p, unit), hint)));
+}
+
+}  // namespace
+
+double parse_quantity(const Tree& node, const Where& w, const Range& r, std::string_view unit,
+                      const std::optional<Plausible>& plausible) {
+  Mark at;
+  const Tree n = resolve(node, w, "a number", at);
+  bool written = false;
+  const double x = quantity_of(n, at, w, unit, "a number", written);
+  if (!std::isfinite(x)) w.fail(at, fmt::format("must be finite, got '{}'", n.text()));
+  if (!r.contains(x))
+    w.fail(at, written ? fmt::format("must be {} (in {}), got {} = {:g} {}", r.describe(), unit, n.text(), x, unit)
+                       : fmt::format("must be {}, got {}", r.describe(), n.text()));
+  if (written && w.sweep) w.sweep->note_value(w.path, fmt::format("{}", x));
+  if (plausible) warn_if_implausible(x, n, at, w, unit, *plausible);
+  if (const double T = ConfigWarnings::period(); unit == "rad/s" && T > 0.0 && std::abs(x) * T > std::numbers::pi)
+    ConfigWarnings::add(w.located(at, fmt::format("{:g} rad/s turns the SOP by {:.3g} rad in a loop period of {:g} s: "
+                                                  "above pi per period its readings alias",
+                                                  x, std::abs(x) * T, T)));
+  return x;
+}
+
+std::int64_t parse_integer_quantity(const Tree& node, const Where& w, const Range& r, std::string_view unit) {
+  Mark at;
+  const Tree n = resolve(node, w, "an integer", at);
+  bool written = false;
+  const double x = quantity_of(n, at, w, unit, "an integer", written);
+  if (!std::isfinite(x) || x != std::floor(x) || std::abs(x) > 9.007199254740992e15)
+    w.fail(at, fmt::format("expected an integer, got '{}'", n.text()));
+  if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
+  if (written && w.sweep) w.sweep->note_value(w.path, fmt::format("{}", static_cast<std::int64_t>(x)));
+  return static_cast<std::int64_t>(x);
+}
+
+std::string describe_plausible(const Plausible& p, std::string_view unit) {
+  const std::string u = unit.empty() || unit == "1" ? "" : " " + std::string(unit);
+  if (p.lo <= 0.0 && p.lo >= 0.0) return fmt::format("<= {:g}{}", p.hi, u);
+  return fmt::format("{:g} to {:g}{}", p.lo, p.hi, u);
 }
 
 std::int64_t parse_integer(const Tree& node, const Where& w, const Range& r) {

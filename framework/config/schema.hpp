@@ -27,6 +27,7 @@
 
 #include "framework/config/input_error.hpp"
 #include "framework/config/sweep.hpp"
+#include "framework/config/units.hpp"
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
@@ -98,6 +99,7 @@ struct ParamInfo {
   bool required = false;
   bool default_flag = false;  // a flag's default
   std::string cli;            // its command-line name when not its own (e.g. metric for metrics)
+  std::string plausible;      // the range a value is expected in ("" = any the type allows)
 };
 
 // Checks one value given as text (a command-line argument) as the schema would
@@ -107,6 +109,13 @@ std::string check_value(const ParamInfo& p, const std::string& text);
 // Parsing of single scalars with located errors.
 double parse_number(const Tree& n, const Where& w, const Range& r);
 std::int64_t parse_integer(const Tree& n, const Where& w, const Range& r);
+// A number in `unit`, written plain or with any unit of its dimension (units.hpp);
+// `r` is in `unit`. Outside `plausible` it is a warning (ConfigWarnings).
+double parse_quantity(const Tree& n, const Where& w, const Range& r, std::string_view unit,
+                      const std::optional<Plausible>& plausible = std::nullopt);
+std::int64_t parse_integer_quantity(const Tree& n, const Where& w, const Range& r, std::string_view unit);
+// "0.1745 (10 deg)"-style text of a plausible range, in `unit`.
+std::string describe_plausible(const Plausible& p, std::string_view unit);
 bool parse_flag(const Tree& n, const Where& w);
 std::string parse_text(const Tree& n, const Where& w);
 std::string parse_choice(const Tree& n, const Where& w, const std::vector<std::string>& choices);
@@ -132,6 +141,7 @@ class Schema {
     bool alias = false;  // another spelling (unit) of an earlier field; not written back
     bool required = false;
     std::string cli;  // command-line name, when not `name`
+    std::optional<Plausible> plausible;
 
     Field(std::string n, Member m, std::string u, std::string d, Range r = any_finite())
         : name(std::move(n)), member(m), unit(std::move(u)), doc(std::move(d)), range(r) {}
@@ -181,6 +191,13 @@ class Schema {
   Schema& cli_name(std::string_view name, std::string cli) {
     for (auto& f : fields_)
       if (f.name == name) f.cli = cli;
+    return *this;
+  }
+  // Values of `name` outside [lo, hi] (in its own unit) are allowed but warned of,
+  // naming `meant_unit` as the likely mistake ("did you mean 1 deg?").
+  Schema& plausible(std::string_view name, double lo, double hi, std::string_view meant_unit = "") {
+    for (auto& f : fields_)
+      if (f.name == name) f.plausible = Plausible{lo, hi, meant_unit};
     return *this;
   }
   Schema& require(std::string_view name) {
@@ -243,6 +260,7 @@ class Schema {
       p.alias = f.alias;
       p.required = f.required;
       p.cli = f.cli;
+      if (f.plausible) p.plausible = describe_plausible(*f.plausible, f.unit);
       if (const bool* b = std::get_if<bool>(&default_value.scalar()); b && p.kind == ParamInfo::Kind::flag)
         p.default_flag = *b;
       if (!f.choices.empty())
@@ -353,9 +371,9 @@ class Schema {
           auto& x = o.*m;
           using T = std::decay_t<decltype(x)>;
           if constexpr (std::is_same_v<T, double>)
-            x = parse_number(v, w, f.range) * f.scale;
+            x = parse_quantity(v, w, f.range, f.unit, f.plausible) * f.scale;
           else if constexpr (std::is_same_v<T, std::int64_t>)
-            x = parse_integer(v, w, f.range);
+            x = parse_integer_quantity(v, w, f.range, f.unit);
           else if constexpr (std::is_same_v<T, bool>)
             x = parse_flag(v, w);
           else if constexpr (std::is_same_v<T, Stokes>)

@@ -1,5 +1,7 @@
 #include "framework/config/sweep.hpp"
 
+#include "framework/config/units.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -53,8 +55,22 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
     if (!x) plain.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
     return *x;
   };
-  const double from = parse_number(need("from"), plain.child("from"), any_finite());
-  const double to = parse_number(need("to"), plain.child("to"), any_finite());
+  // The ends may carry a unit, the same for both: each value is then written with it,
+  // for the option's schema to read (and to record in its own unit).
+  std::string unit;
+  const auto end = [&](const char* key) {
+    const Tree& x = need(key);
+    const bool to = std::string_view(key) == "to";
+    const std::optional<WrittenQuantity> q = x.is_scalar() ? split_quantity(x.text()) : std::nullopt;
+    if (to && (q ? q->unit : std::string()) != unit)
+      plain.child(key).fail(
+          x, fmt::format("give from and to in one unit (from is in '{}')", unit.empty() ? "its option's unit" : unit));
+    if (!q) return parse_number(x, plain.child(key), any_finite());
+    unit = q->unit;
+    return q->number;
+  };
+  const double from = end("from");
+  const double to = end("to");
   const std::int64_t steps = parse_integer(need("steps"), plain.child("steps"), between(1, 100000));
   std::string scale = "linear";
   if (const Tree* s = find_entry(e, "scale")) {
@@ -65,7 +81,8 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
   }
   a.scale = scale;
   for (std::int64_t i = 0; i < steps; ++i) {
-    const std::string text = fmt::format("{}", range_value(from, to, steps, i, scale == "log"));
+    const double v = range_value(from, to, steps, i, scale == "log");
+    const std::string text = unit.empty() ? fmt::format("{}", v) : fmt::format("{} {}", v, unit);
     a.values.push_back(Tree::text(text));
     a.texts.push_back(text);
   }
@@ -92,6 +109,11 @@ Tree SweepContext::pick(const Tree& n, const Where& w, Mark& mark) {
 void SweepContext::note_unit(const std::string& path, const std::string& unit) {
   for (auto& a : axes_)
     if (a.path == path) a.unit = unit;
+}
+
+void SweepContext::note_value(const std::string& path, const std::string& text) {
+  for (std::size_t i = 0; i < axes_.size(); ++i)
+    if (axes_[i].path == path) axes_[i].texts[assigning_ ? choice_[i] : 0] = text;
 }
 
 void SweepContext::assign(const std::vector<std::size_t>& choice) {

@@ -38,6 +38,9 @@ class SweepContext {
   const std::vector<SweepAxis>& axes() const { return axes_; }
   // Records the unit of the value parsed at `path`, if that value is an axis.
   void note_unit(const std::string& path, const std::string& unit);
+  // Records how the current value of the axis at `path` is written in outputs (the
+  // number in the option's unit, when it was written with another).
+  void note_value(const std::string& path, const std::string& text);
   // Switches to assignment mode with value index choice[i] for axis i.
   void assign(const std::vector<std::size_t>& choice);
   // Number of combinations (product of axis lengths; 1 with no axes; saturated at SIZE_MAX).

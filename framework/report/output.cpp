@@ -237,6 +237,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   }
   j["trials_run"] = report.computed;
   j["trials_reused"] = report.reused;
+  if (!cfg.warnings.empty()) j["warnings"] = cfg.warnings;
   j["compiler"] = compiler_name();
   j["cpu"] = {{"model", cpu_model()}, {"logical_cores", std::thread::hardware_concurrency()}};
   j["libraries"] = {
