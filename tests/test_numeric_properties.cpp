@@ -1017,7 +1017,7 @@ TEST(NumericProperties, PolarimeterReadingsAreUnit) {
   }
 }
 
-// Any noise the configuration accepts (finite, >= 0: README "noise: >= 0"). Expected to
+// Any noise the configuration accepts (finite, >= 0: docs/configuration.md "noise: >= 0"). Expected to
 // fail while the tangent vector's length is computed as sqrt(n.n): for noise above ~1e153
 // rad it overflows to inf and the reading is NaN.
 TEST(NumericProperties, PolarimeterReadingsAreUnitForAnyAcceptedNoise) {

@@ -1,5 +1,5 @@
 // Every documented option of every strategy and plant changes behaviour as documented
-// (docs/design.md §3, §9, §10; README "Strategies", "Plants"; `poltrack list`): each
+// (docs/design.md §3, §9, §10; docs/strategies-and-plants.md; `poltrack list`): each
 // test asserts the documented relation — exact where the documentation states a
 // formula (probe offsets, step sizes, schedules), a direction where it states one.
 // Strategies are driven through a port that applies an exact device model to a fixed

@@ -95,7 +95,7 @@ TEST(Strategies, ReachTheirNoiseFloorOnAStaticInput) {
 
 TEST(Strategies, ForwardDifferencesStallAtTheirFloor) {
   // On the cone-shaped chord cost a forward difference is biased by about dd * pi/|v_pi|,
-  // so forward-difference SGD acquires but stalls near that floor (documented in README).
+  // so forward-difference SGD acquires but stalls near that floor (documented in docs/strategies-and-plants.md).
   std::mt19937_64 gen(18);
   int acquired = 0;
   for (int k = 0; k < 10; ++k) {

@@ -1,6 +1,6 @@
 // Experiment configuration: the YAML schema, its validation, and the resolved
 // (normalized) form the runner and the manifests use. The schema is documented
-// in README.md ("Experiment configuration").
+// in docs/configuration.md.
 //
 // A file holds one experiment; `variants` name versions of it that override parts
 // of `scenario` (key by key) or replace `strategies`. Without `variants` the

@@ -1,6 +1,6 @@
 // The results store: one SQLite database, results.sqlite, in a run's folder.
 //
-// Tables (documented in README.md, "Results store"):
+// Tables (documented in docs/outputs.md, "Results store"):
 //   experiment    one row: name, identity hash, normalized configuration, versions
 //   sweep_points  point index, variant, axis values, clock
 //   strategies    (point, strategy index): label, registry name, oracle flag, parameters
