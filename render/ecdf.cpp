@@ -1,5 +1,6 @@
 #include "ecdf.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/file_names.hpp"
 #include "framework/core/results_layout.hpp"
 
 #include <fmt/format.h>
@@ -249,6 +250,20 @@ void draw_curves(plstream& pls, const std::vector<Style>& styles, double lx1, do
   }
 }
 
+// The point's own axis values (a strategy's swept parameters are not the point's), as
+// its traces' folder names them (core/file_names.hpp).
+std::vector<AxisText> point_axes(const std::vector<const Curve*>& cs, const std::vector<std::string>& axes,
+                                 const std::map<std::string, std::string>& axis_units) {
+  std::vector<AxisText> out;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const std::string& v = cs.front()->axes[a];
+    if (v.empty() || strategy_axis_tag(cs.front()->label, axes[a], v)) continue;
+    const auto u = axis_units.find(axes[a]);
+    out.push_back({axes[a], v, u != axis_units.end() ? u->second : ""});
+  }
+  return out;
+}
+
 // The subtitle lines: the point with its axis values, the number of target changes.
 std::vector<std::string> title_parts(std::int64_t point, const std::string& variant,
                                      const std::vector<const Curve*>& cs, const Curve* ref,
@@ -306,7 +321,10 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
   const double wx0 = 0.0, wx1 = (1.0 + kEcdfXMargin) * lx1;
 
   const EventWords& w = words_of(opt);
-  const fs::path png = out_dir / (fmt::format("ecdf-{}-{}-{}{}", point, variant, w.tag, threshold_tag(th)) + ".png");
+  const fs::path png =
+      out_dir / (fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, point_axes(cs, set.axes, axis_units)),
+                             w.tag, threshold_tag(th)) +
+                 ".png");
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
   for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));

@@ -14,7 +14,7 @@
 // staircase per strategy ending in a marker at its final fraction (below 1 when changes
 // never recovered). The strategy named "oracle" is the reference: a thick black dashed
 // line "<label> (oracle, reference)"; other oracle strategies get "(oracle)". Points
-// without target changes give no figure. File: ecdf-<point>-<variant>-recover<t>.png with
+// without target changes give no figure. File: ecdf-<point>-recover<t>.png with
 // the threshold's '.' as 'p' (0.1 -> recover0p1).
 //
 // Thread-safety: PLplot figures are serialized (see plplot_png.hpp).
@@ -39,7 +39,7 @@ struct EcdfOptions {
   int width = 900, height = 650;   // pixels
   // Recovery after the drift's transients: transient_recovery.csv (the same columns,
   // events are transients, times from each one's first disturbed period), figures
-  // ecdf-<point>-<variant>-transient<t>.png.
+  // ecdf-<point>-transient<t>.png.
   bool transients = false;
 };
 

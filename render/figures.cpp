@@ -1,5 +1,6 @@
 #include "figures.hpp"
 #include "framework/core/error.hpp"
+#include "framework/core/file_names.hpp"
 #include "framework/core/input_file.hpp"
 #include "framework/core/results_layout.hpp"
 #include "framework/core/temp_file.hpp"
@@ -64,7 +65,8 @@ double eps_of(const nlohmann::json& manifest, const TraceName& name) {
   try {
     const std::int64_t point = std::stoll(name.point_variant.substr(0, name.point_variant.find('-')));
     for (const auto& s : manifest.at("config").at("points").at(static_cast<std::size_t>(point)).at("strategies"))
-      if (s.at("label") == name.label && s.contains("eps") && s["eps"].is_number() && s["eps"].get<double>() > 0)
+      if ((s.at("label") == name.label || file_safe(s.at("label").get<std::string>()) == name.label) &&
+          s.contains("eps") && s["eps"].is_number() && s["eps"].get<double>() > 0)
         return s["eps"].get<double>();
   } catch (...) {
   }
@@ -115,7 +117,9 @@ TraceFile load_trace(const fs::path& file) {
 
 void draw_trace(const TraceFile& t, const TraceName& name, const nlohmann::json& manifest, const RenderOptions& opt,
                 const fs::path& out, RenderReport& report) {
-  const std::string stem = fmt::format("{}-{}-trial{}", name.point_variant, name.label, name.trial);
+  // Safe names whatever folder the trace is in (older folders kept the label as it is).
+  const std::string stem =
+      fmt::format("{}-{}-trial{}", file_safe(name.point_variant), file_safe(name.label), name.trial);
   if (opt.sphere) {
     // Targets are few and the figure is about them: black rings around the outputs held there.
     PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};

@@ -50,7 +50,8 @@ set(POLTRACK_TEST_SOURCES
   test_predictive.cpp
   test_results_folder.cpp
   test_cli_usability.cpp
-  test_units.cpp)
+  test_units.cpp
+  test_file_names.cpp)
 
 # The tests' own code is built at -O1 in Release: what they test is built with the
 # project's flags, and -O1 compiles them about 20% faster (a sample of 9 files).

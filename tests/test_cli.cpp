@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/core/file_names.hpp"
 #include "framework/hardware/device.hpp"
 #include "test_support.hpp"
 
@@ -115,7 +116,7 @@ const CliRun& default_run() {
 }
 
 std::string trace_rel(const std::string& label, int trial) {
-  return "traces/0-default/" + label + "/trial_" + std::to_string(trial) + ".csv";
+  return "traces/0-default/" + poltrack::file_safe(label) + "/trial_" + std::to_string(trial) + ".csv";
 }
 
 Eigen::Vector3d vec(const Csv& c, std::size_t row, const std::string& prefix) {

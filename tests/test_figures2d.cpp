@@ -266,7 +266,7 @@ TEST(EcdfFigure, StaircasesPerStrategyWithTheOracleDashedInBlack) {
   write_text(dir / "recovery.csv", recovery_fixture());
   const auto files = render_ecdfs(dir.path(), kMinimalManifest, EcdfOptions{}, dir / "figs");
   ASSERT_EQ(files.size(), 1u);  // point 1 has no target changes
-  EXPECT_EQ(files[0], dir / "figs" / "ecdf-0-default-recover0p1.png");
+  EXPECT_EQ(files[0], dir / "figs" / "ecdf-0-default-speed=1000-recover0p1.png");
   const Image img = read_png(files[0]);
   ASSERT_EQ(img.width, 900);
   ASSERT_EQ(img.height, 650);
@@ -328,7 +328,7 @@ TEST(EcdfFigure, ThresholdsAreSelectableAndUnknownOnesListTheOthers) {
   opt.height = 400;
   const auto files = render_ecdfs(dir.path(), kMinimalManifest, opt, dir / "figs");
   ASSERT_EQ(files.size(), 2u);
-  EXPECT_EQ(files[1].filename(), "ecdf-0-default-recover0p01.png");
+  EXPECT_EQ(files[1].filename(), "ecdf-0-default-speed=1000-recover0p01.png");
   EXPECT_EQ(read_png(files[1]).width, 500);
   EXPECT_EQ(read_png(files[1]).height, 400);
 
@@ -346,7 +346,7 @@ TEST(EcdfFigure, NoFigureWithoutTargetChangesAndNoReferenceWithoutOracle) {
   TempDir dir;
   write_text(dir / "recovery.csv", std::string(kRecoveryHeader) + "default,0,1000,fast,hybrid,0,0.1,,0,0\n");
   EXPECT_TRUE(render_ecdfs(dir.path(), kMinimalManifest, EcdfOptions{}, dir / "figs").empty());
-  EXPECT_FALSE(fs::exists(dir / "figs" / "ecdf-0-default-recover0p1.png"));
+  EXPECT_FALSE(fs::exists(dir / "figs" / "ecdf-0-default-speed=1000-recover0p1.png"));
 
   write_text(dir / "recovery.csv", std::string(kRecoveryHeader) +
                                        "default,0,1000,fast,hybrid,0,0.1,1,4,5\n"

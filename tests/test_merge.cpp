@@ -24,7 +24,7 @@ namespace {
 
 using poltrack::layout::kExports;
 const char* const kTraces[] = {
-    "traces/0-default/hybrid[oracle]/trial_0.csv", "traces/0-default/hybrid[oracle]/trial_1.csv",
+    "traces/0-default/hybrid-oracle/trial_0.csv", "traces/0-default/hybrid-oracle/trial_1.csv",
     "traces/0-default/hybrid-measured/trial_0.csv", "traces/0-default/hybrid-measured/trial_1.csv"};
 
 void expect_same_outputs(const fs::path& a, const fs::path& b) {

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "framework/core/file_names.hpp"
 #include "framework/core/results_layout.hpp"
 #include "test_support.hpp"
 
@@ -61,7 +62,7 @@ void expect_same_outputs(const fs::path& a, const fs::path& b) {
   for (std::string_view f : kExports) EXPECT_EQ(read_text(a / f), read_text(b / f)) << b << " " << f;
   for (const char* label : {"hybrid[oracle]", "hybrid-measured"})
     for (int k : {0, 1}) {
-      const std::string t = fmt::format("traces/0-default/{}/trial_{}.csv", label, k);
+      const std::string t = fmt::format("traces/0-default/{}/trial_{}.csv", poltrack::file_safe(label), k);
       EXPECT_EQ(read_text(a / t), read_text(b / t)) << b << " " << t;
     }
 }

@@ -126,7 +126,7 @@ TEST(RenderCli, RunDrawsTheFiguresItsConfigAsksFor) {
   ASSERT_EQ(run.status, 0) << run.err;
   const auto img = poltrack::render::read_png(dir / "out" / "figures" / "sphere-0-default-hybrid-measured-trial0.png");
   EXPECT_EQ(img.width, 200);
-  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "sphere-0-default-hybrid[oracle]-trial0.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "sphere-0-default-hybrid-oracle-trial0.png"));
 
   write_text(dir / "bad.yaml", small_config(1, 80) + "render: {sphere: true, sise: 200}\n");
   const auto bad = run_poltrack("run bad.yaml --out out2 --quiet", dir.path());
@@ -160,7 +160,7 @@ TEST(RenderCli, AnimationOfATracedTrialAsAnMp4) {
   ASSERT_EQ(run.status, 0) << run.err;
   const fs::path mp4 = r.dir / "out" / "figures" / "animation-0-default-hybrid-measured-trial0.mp4";
   ASSERT_TRUE(fs::exists(mp4)) << run.out;
-  EXPECT_TRUE(fs::exists(r.dir / "out" / "figures" / "animation-0-default-hybrid[oracle]-trial0.mp4"));
+  EXPECT_TRUE(fs::exists(r.dir / "out" / "figures" / "animation-0-default-hybrid-oracle-trial0.mp4"));
   EXPECT_NE(run.out.find("2 figure(s)"), std::string::npos) << run.out;
   // The video has the asked frames and size (ffprobe comes with ffmpeg).
   const std::string cmd =

@@ -77,7 +77,7 @@ TEST(Resume, KilledRunResumesToIdenticalOutputs) {
   const poltrack::test::Run uninterrupted =
       run_poltrack("run '" + cfg + "' --out '" + whole.string() + "'", dir.path());
   ASSERT_EQ(uninterrupted.status, 0) << uninterrupted.err;
-  for (const char* f : {"summary.csv", "comparison.csv", "trials.csv", "traces/0-default/hybrid[oracle]/trial_0.csv",
+  for (const char* f : {"summary.csv", "comparison.csv", "trials.csv", "traces/0-default/hybrid-oracle/trial_0.csv",
                         "traces/0-default/hybrid-measured/trial_1.csv"})
     EXPECT_EQ(read_text(killed / f), read_text(whole / f)) << f;
   EXPECT_EQ(stored_trials(killed / "results.sqlite"), 2 * trials);

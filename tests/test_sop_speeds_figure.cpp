@@ -214,11 +214,11 @@ TEST(SopSpeedsFigure, OneCurvePerVariantFromARealRun) {
 
   // Each trial once, of one strategy: 2 traced trials of 150 periods per point.
   const std::vector<std::pair<std::string, std::string>> traces{
-      {"traces/0-arcs/hybrid[oracle]/trial_0.csv", "0-arcs"},
+      {"traces/0-arcs/hybrid-oracle/trial_0.csv", "0-arcs"},
       {"traces/0-arcs/hybrid-measured/trial_0.csv", "0-arcs"},
-      {"traces/0-arcs/hybrid[oracle]/trial_1.csv", "0-arcs"},
-      {"traces/1-still/hybrid[oracle]/trial_0.csv", "1-still"},
-      {"traces/1-still/hybrid[oracle]/trial_1.csv", "1-still"}};
+      {"traces/0-arcs/hybrid-oracle/trial_1.csv", "0-arcs"},
+      {"traces/1-still/hybrid-oracle/trial_0.csv", "1-still"},
+      {"traces/1-still/hybrid-oracle/trial_1.csv", "1-still"}};
   const auto points = collect_sop_speeds(r.out, r.manifest, traces);
   ASSERT_EQ(points.size(), 2u);
   EXPECT_EQ(points[0].periods(), 2 * 149);
@@ -256,7 +256,7 @@ TEST(SopSpeedsFigure, SwitchedOffByTheRenderSectionAndTheFlag) {
 
   const auto flag = run_poltrack("render on --no-speeds --out flag", dir.path());
   ASSERT_EQ(flag.status, 0) << flag.err;
-  EXPECT_TRUE(fs::exists(dir / "flag" / "sphere-0-arcs-hybrid[oracle]-trial0.png"));
+  EXPECT_TRUE(fs::exists(dir / "flag" / "sphere-0-arcs-hybrid-oracle-trial0.png"));
   EXPECT_FALSE(fs::exists(dir / "flag" / "sop-speeds.png"));
   // One trial's figures only: not the figure of every traced trial.
   const auto one = run_poltrack("render on --trial 1 --out one --size 64 --samples 1", dir.path());
@@ -269,7 +269,7 @@ TEST(SopSpeedsFigure, ABadTraceIsAResultsErrorAndNothingIsDrawn) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   TempDir copy;
   fs::copy(r.out, copy / "out", fs::copy_options::recursive);
-  for (const char* label : {"hybrid-measured", "hybrid[oracle]"}) {  // whichever the figure reads
+  for (const char* label : {"hybrid-measured", "hybrid-oracle"}) {  // whichever the figure reads
     const fs::path trace = copy / "out" / "traces" / "1-still" / label / "trial_1.csv";
     std::string text = read_text(trace);
     text.replace(text.find('\n') + 1, 1, "x");  // the first period's number

@@ -3,6 +3,7 @@
 #include "framework/config/tree_json.hpp"
 #include "framework/config/units.hpp"
 #include "framework/config/yaml_tree.hpp"
+#include "framework/core/file_names.hpp"
 #include "framework/core/fnv1a.hpp"
 #include "framework/core/input_file.hpp"
 #include "framework/core/utf8.hpp"
@@ -489,6 +490,7 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
     w.fail(n, fmt::format("expected a non-empty list of strategies; valid: {}", join_names(reg.strategies.names())));
   std::vector<StrategySpec> out;
   std::set<std::string> labels;
+  std::map<std::string, std::string> file_names;  // file_safe(label) -> label
   for (std::size_t i = 0; i < n.size(); ++i) {
     const Tree& item = n[i];
     SweepContext sweep;
@@ -527,6 +529,11 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
         wi.child("label").fail(
             label_node ? *label_node : item,
             fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
+      if (const auto [f, fresh] = file_names.emplace(file_safe(spec.label), spec.label); !fresh)
+        wi.child("label").fail(label_node ? *label_node : item,
+                               fmt::format("labels '{}' and '{}' have the same file name '{}' (core/file_names.hpp); "
+                                           "give one another 'label'",
+                                           f->second, spec.label, f->first));
       out.push_back(std::move(spec));
     }
     for (const auto& nm : names)

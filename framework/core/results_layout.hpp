@@ -5,7 +5,7 @@
 // written without being known as poltrack's (two lists of one thing once broke a rerun).
 //
 // A results folder holds, at its top, the store with its journals, the lock, the
-// exports and the manifest; below it traces/<point>-<variant>/<label>/trial_<k>.csv
+// exports and the manifest; below it traces/<point>/<label>/trial_<k>.csv
 // and figures/<kind>…(.png|.mp4). Temporary files (core/temp_file.hpp) may stand
 // anywhere inside.
 #pragma once

@@ -46,7 +46,7 @@ class ResultsFolder {
 
 // Whether `rel` (relative to a results folder; `folder`: it is one) names a file or
 // folder poltrack writes there: the store (results.sqlite and its journals), the
-// exports, the lock, traces/<point>-<variant>/<label>/trial_<k>.csv,
+// exports, the lock, traces/<point>/<label>/trial_<k>.csv,
 // figures/<kind>-*.png|mp4, and temporary files (temp_file.hpp).
 bool is_results_file(const std::filesystem::path& rel, bool folder);
 

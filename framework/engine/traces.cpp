@@ -1,5 +1,6 @@
 #include "framework/engine/traces.hpp"
 
+#include "framework/core/file_names.hpp"
 #include "framework/core/results_layout.hpp"
 
 #include <fmt/format.h>
@@ -27,10 +28,20 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, doub
   }
 }
 
+std::string point_folder(const ExperimentConfig& cfg, std::int32_t point) {
+  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  std::vector<AxisText> axes;
+  for (const AxisValue& a : pt.axes) {
+    const auto info = cfg.axis_info.find(a.axis);
+    axes.push_back({a.axis, a.value, info == cfg.axis_info.end() ? "" : info->second.unit});
+  }
+  return point_file_name(point, pt.variant, axes);
+}
+
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
   const SweepPoint& pt = cfg.points[static_cast<std::size_t>(key.point)];
-  return fmt::format("{}/{}-{}/{}/trial_{}.csv", layout::kTraces, key.point, pt.variant,
-                     pt.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
+  return fmt::format("{}/{}/{}/trial_{}.csv", layout::kTraces, point_folder(cfg, key.point),
+                     file_safe(pt.strategies[static_cast<std::size_t>(key.strategy)].label), key.trial);
 }
 
 }  // namespace poltrack
