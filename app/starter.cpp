@@ -79,6 +79,8 @@ std::string starter_experiment(const Registry& registry) {
   const std::vector<ParamInfo>& stage = section(all, "scenario.device.stages[]").params;
   for (std::size_t i = 0; i < stage.size(); ++i)  // one stage: a list item, its first key after the dash
     w.option(i == 0 ? 6 : 8, stage[i], stage[i].default_value, "", i == 0 ? "- " : "");
+  w.line("    spread:");
+  w.options(6, section(all, "scenario.device.spread").params);
   for (const char* s : {"scenario.polarimeter", "scenario.calibration"}) {
     w.line(fmt::format("  {}:", std::string_view(s).substr(9)));
     w.options(4, section(all, s).params);
@@ -88,6 +90,15 @@ std::string starter_experiment(const Registry& registry) {
   for (const char* s : kStrategies)
     w.line(fmt::format("{:<43} # {}", fmt::format("  - {{strategy: {}}}", s),
                        registry.strategies.find(s, Where{"poltrack init", ""}, Tree{}).doc));
+  w.line("");
+  w.line("# variants:                                 # named versions of the experiment (uncomment to use):");
+  w.line("#   - {name: slow, scenario: {drift: {speed: 1 krad/s}}}");
+  w.line("#   - {name: fast, scenario: {drift: {speed: 100 krad/s}}}");
+  w.line("");
+  const RecoveryThresholds recovery;
+  w.line(fmt::format("{:<43} # the two chord thresholds recovery is timed to",
+                     fmt::format("# recovery: [{}, {}]", recovery.chord[0], recovery.chord[1])));
+  w.line(fmt::format("{:<43} # plugin libraries of strategies and plants", "# plugins: [path/to/libmine.so]"));
   w.line("");
   w.line("# stop:                                     # a stopping rule (uncomment to use it):");
   w.line("#   metric: chord_mean                      # the metric whose mean must be known well enough");

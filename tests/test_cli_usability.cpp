@@ -109,6 +109,17 @@ TEST(CliUsability, InitWritesAStarterThatRunsAsItIs) {
   const auto run = run_poltrack("run starter.yaml --quiet --out out", dir.path());
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.out.find("60 trials run"), std::string::npos) << run.out;  // 20 trials x 3 strategies
+  // Its commented sections run too, once uncommented.
+  std::string all = text;
+  for (const char* line : {"# variants:", "#   - {name: slow", "#   - {name: fast", "# recovery:"}) {
+    const auto at = all.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    all.erase(at, 2);
+  }
+  write_text(dir / "all.yaml", all);
+  const auto variants = run_poltrack("run all.yaml --quiet --trials 2 --out all", dir.path());
+  ASSERT_EQ(variants.status, 0) << variants.err;
+  EXPECT_NE(variants.out.find("12 trials run"), std::string::npos) << variants.out;  // 2 x 3 x 2 variants
   // An existing file is kept unless --force.
   write_text(dir / "mine.yaml", "my own\n");
   const auto again = run_poltrack("init mine.yaml", dir.path());
