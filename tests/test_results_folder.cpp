@@ -4,11 +4,14 @@
 // leaves is one the folder's ownership check knows (core/results_layout.hpp), so an
 // export, trace or figure the exporter adds cannot break a rerun unnoticed.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "framework/core/results_layout.hpp"
@@ -19,6 +22,7 @@ namespace fs = std::filesystem;
 using poltrack::test::read_text;
 using poltrack::test::run_poltrack;
 using poltrack::test::TempDir;
+using poltrack::test::write_text;
 
 namespace {
 
@@ -68,6 +72,43 @@ TEST_P(CommittedFolder, RunsAgainWithForceAndThenResumes) {
 
 INSTANTIATE_TEST_SUITE_P(Experiments, CommittedFolder, ::testing::ValuesIn(committed_experiments()),
                          [](const auto& info) { return info.param; });
+
+// A run holds its folder; a second run (another configuration) is refused and leaves
+// the first run's lock in place, so a third with --force, and a repair, are refused as
+// well, and the first run ends with every one of its trials. (A refused run once
+// removed the lock on its way out: the --force run then got in and deleted the first
+// run's store.)
+TEST(FolderLock, ARefusedCommandNeverUnlocksAnothersFolder) {
+  TempDir dir;
+  const int kTrials = 2000;  // seconds of work: the other commands come while it runs
+  write_text(dir / "first.yaml", poltrack::test::small_config(kTrials, 3000));
+  write_text(dir / "other.yaml", poltrack::test::small_config(4, 100));
+  const int pid = poltrack::test::spawn_poltrack(
+      {"run", (dir / "first.yaml").string(), "--quiet", "--threads", "1", "--out", (dir / "out").string()},
+      dir / "log");
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  bool ended = false;
+  while (poltrack::test::stored_trials(dir / "out" / "results.sqlite") < 1 && !ended) {
+    ended = ::waitpid(pid, &status, WNOHANG) == pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_FALSE(ended) << "the first run ended before the others were tried: " << read_text(dir / "log");
+  const std::string lock = read_text(dir / "out" / std::string(poltrack::layout::kLock));
+  for (const char* args : {"run other.yaml --quiet --out out", "run other.yaml --quiet --force --out out", "repair out",
+                           "run first.yaml --quiet --force --out out"}) {
+    const auto r = run_poltrack(args, dir.path());
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("another poltrack run is using this folder (pid " + std::to_string(pid) + ")"),
+              std::string::npos)
+        << args << ": " << r.err;
+    EXPECT_EQ(read_text(dir / "out" / std::string(poltrack::layout::kLock)), lock) << args;
+  }
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "log");
+  EXPECT_EQ(poltrack::test::csv_column(dir / "out" / "trials.csv", "trial").size(), 2u * kTrials);
+  EXPECT_FALSE(fs::exists(dir / "out" / std::string(poltrack::layout::kLock))) << "the holder removes it at its end";
+}
 
 TEST(ResultsLayout, EveryExportIsATopFileAndNoOtherName) {
   for (std::string_view e : poltrack::layout::kExports) {

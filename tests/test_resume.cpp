@@ -2,7 +2,6 @@
 // again with the same command ends with outputs identical to an uninterrupted run.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
 
@@ -13,28 +12,12 @@
 
 #include "test_support.hpp"
 
-extern char** environ;
-
 using namespace poltrack::test;
 namespace fs = std::filesystem;
 
 namespace {
 
 std::string long_config(int trials) { return small_config(trials, 1000); }
-
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, POLTRACK_BINARY, &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
 
 }  // namespace
 
@@ -50,7 +33,7 @@ TEST(Resume, KilledRunResumesToIdenticalOutputs) {
   for (int attempt = 0; attempt < 3 && !was_killed; ++attempt, trials *= 10) {
     fs::remove_all(killed);
     write_text(dir / "long.yaml", long_config(trials));
-    const pid_t pid = spawn({POLTRACK_BINARY, "run", cfg, "--out", killed.string(), "--threads", "1"}, dir / "log");
+    const pid_t pid = spawn_poltrack({"run", cfg, "--out", killed.string(), "--threads", "1"}, dir / "log");
     int status = 0;
     pid_t done = 0;
     while (stored_trials(killed / "results.sqlite") < 50 && (done = ::waitpid(pid, &status, WNOHANG)) == 0)

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +12,8 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+
+extern char** environ;
 
 namespace poltrack::test {
 namespace fs = std::filesystem;
@@ -119,6 +123,20 @@ std::string small_config(int trials, int periods) {
        "  - {strategy: hybrid, gradient: oracle, eps: 0.1}\n"
        "  - {strategy: hybrid, label: hybrid-measured, gradient: measured}\n";
   return s.str();
+}
+
+int spawn_poltrack(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<char*> argv{const_cast<char*>(POLTRACK_BINARY)};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, POLTRACK_BINARY, &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
 }
 
 }  // namespace poltrack::test

@@ -48,4 +48,8 @@ std::string small_config(int trials = 3, int periods = 200);
 // The trials a results store holds (read-only, while a run may write it); 0 without one.
 long long stored_trials(const std::filesystem::path& store);
 
+// Starts the poltrack binary with `args` (argv[1..]) in the background, stdout and
+// stderr into `log`; returns its pid (waitpid it).
+int spawn_poltrack(const std::vector<std::string>& args, const std::filesystem::path& log);
+
 }  // namespace poltrack::test

@@ -124,6 +124,9 @@ void ResultsFolder::lock() {
     if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
       std::array<char, 32> buf{};
       const ssize_t n = ::pread(lock_fd_, buf.data(), buf.size() - 1, 0);
+      // Not ours: closed at once, so that nothing on the way out (unlock) takes it for ours.
+      ::close(lock_fd_);
+      lock_fd_ = -1;
       std::string pid = n > 0 ? std::string(buf.data(), static_cast<std::size_t>(n)) : std::string();
       pid = pid.substr(0, pid.find_first_not_of("0123456789"));
       throw refused(dir_, fmt::format("another poltrack run is using this folder (pid {}); wait for it to finish or "
@@ -146,6 +149,8 @@ void ResultsFolder::lock() {
   throw refused(dir_, "cannot take the lock file: it keeps being replaced");
 }
 
+// Only the holder gets here with a descriptor (lock() keeps none it failed to lock), so
+// a refused command never removes the lock file of the run that holds the folder.
 void ResultsFolder::unlock() {
   if (lock_fd_ < 0) return;
   std::error_code ec;
