@@ -104,8 +104,8 @@ std::string parse_failure(const CLI::App& app, const CLI::Error& e, int argc, ch
   for (const std::string& extra : cmd->remaining())
     if (extra.size() > 2 && extra.rfind("--", 0) == 0) {
       const std::string flag = extra.substr(0, extra.find('='));
-      return fmt::format("poltrack: {}: unknown option '{}'{} (see {} --help)\n", cmd->get_name(), flag,
-                         hint(flag, long_flags(cmd)), where);
+      return fmt::format("poltrack: {}unknown option '{}'{} (see {} --help)\n",
+                         given.empty() ? "" : cmd->get_name() + ": ", flag, hint(flag, long_flags(cmd)), where);
     }
   return fmt::format("poltrack: {} (see {} --help)\n", e.what(), where);
 }

@@ -59,6 +59,10 @@ TEST(CliUsability, AMistypedFlagGetsTheClosestName) {
         << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir / "results")) << args;
   }
+  const auto top = run_poltrack("--versoin", dir.path());
+  EXPECT_EQ(top.status, 2);
+  EXPECT_NE(top.err.find("poltrack: unknown option '--versoin'; did you mean '--version'?"), std::string::npos)
+      << top.err;
   const auto render = run_poltrack("render out --azimut 3", dir.path());
   EXPECT_EQ(render.status, 2);
   EXPECT_NE(render.err.find("did you mean '--azimuth'?"), std::string::npos) << render.err;
