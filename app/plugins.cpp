@@ -81,7 +81,8 @@ void check_clashes(const PluginRegistry<Product>& added, const std::map<std::str
 PluginRequest command_line_plugin(const std::string& path) {
   PluginRequest r;
   r.given = path;
-  r.path = fs::absolute(fs::path(path)).lexically_normal();
+  std::error_code ec;  // "" has no absolute path: load() refuses it by name
+  r.path = path.empty() ? fs::path() : fs::absolute(fs::path(path), ec).lexically_normal();
   r.where = Where{"command line", "--plugin"};
   return r;
 }
@@ -131,10 +132,14 @@ PluginLoader::PluginLoader(Registry& registry) : registry_(registry) {
 }
 
 void PluginLoader::load(const PluginRequest& r) {
+  if (r.given.empty()) refuse(r, "an empty path: give a plugin library file");
   std::error_code ec;
   const fs::file_status st = fs::status(r.path, ec);
   if (!fs::exists(st)) refuse(r, fmt::format("no such plugin file {}", named(r)));
   if (fs::is_directory(st)) refuse(r, fmt::format("plugin {} is a directory, not a plugin library", named(r)));
+  // Before anything reads it: dlopen (and the version marker's read) would wait on a FIFO.
+  if (!fs::is_regular_file(st))
+    refuse(r, fmt::format("plugin {} is not a regular file (a FIFO, a device or a socket?)", named(r)));
   const fs::path canonical = fs::canonical(r.path, ec);
   const fs::path file = ec ? r.path : canonical;
   if (seen_.count(file)) return;  // the same library asked for twice
@@ -172,6 +177,10 @@ void PluginLoader::load(const PluginRequest& r) {
     register_fn(&added);
   } catch (const std::exception& e) {
     refuse(r, fmt::format("plugin {} failed to register its plugins: {}", named(r), one_line(e.what())));
+  } catch (...) {
+    refuse(r, fmt::format("plugin {} failed to register its plugins: it threw something that is not a "
+                          "std::exception",
+                          named(r)));
   }
   Registry::each_kind([&](int i, auto kind) { check_clashes(added.*kind, sources_[static_cast<std::size_t>(i)], r); });
   Registry::each_kind([&](int i, auto kind) {

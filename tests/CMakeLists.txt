@@ -102,8 +102,9 @@ poltrack_add_plugin(poltrack_test_example
 poltrack_add_plugin(poltrack_test_other_version SOURCES plugins/other_version.cpp REGISTER register_other_version)
 target_compile_definitions(poltrack_test_other_version PRIVATE POLTRACK_TEST_PLUGIN_VERSION="0.0.1+abi0")
 poltrack_add_plugin(poltrack_test_clash SOURCES plugins/clash_hold.cpp REGISTER register_clash_hold)
+poltrack_add_plugin(poltrack_test_throw_int SOURCES plugins/throw_int.cpp REGISTER register_throw_int)
 add_library(poltrack_test_not_a_plugin MODULE plugins/not_a_plugin.cpp)
-add_dependencies(poltrack_tests poltrack_test_example poltrack_test_other_version poltrack_test_clash
+add_dependencies(poltrack_tests poltrack_test_example poltrack_test_other_version poltrack_test_clash poltrack_test_throw_int
                  poltrack_test_not_a_plugin)
 # The MPI executor's tests, with a strategy that fails on one rank: a binary of their
 # own, so that ctest can keep them from running beside each other (RESOURCE_LOCK):
@@ -128,6 +129,7 @@ target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_TEST_PLUGIN_EXAMPLE="$<TARGET_FILE:poltrack_test_example>"
   POLTRACK_TEST_PLUGIN_OTHER_VERSION="$<TARGET_FILE:poltrack_test_other_version>"
   POLTRACK_TEST_PLUGIN_CLASH="$<TARGET_FILE:poltrack_test_clash>"
+  POLTRACK_TEST_PLUGIN_THROW_INT="$<TARGET_FILE:poltrack_test_throw_int>"
   POLTRACK_TEST_PLUGIN_NOT_A_PLUGIN="$<TARGET_FILE:poltrack_test_not_a_plugin>")
 
 # What CI does with examples/plugin: install this build into a temporary prefix,

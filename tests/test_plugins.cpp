@@ -5,6 +5,7 @@
 // a plugin of another version, a name that is already registered — each one line,
 // exit status 2, and no output folder.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -234,3 +235,23 @@ TEST(Plugins, PluginsKeyIsValidated) {
 }
 
 }  // namespace
+
+// A FIFO, an empty path, and a registration that throws what is not a std::exception:
+// each one message naming the plugin, exit status 2, nothing written — never a hang
+// (dlopen waits on a FIFO) or an abort.
+TEST(Plugins, AFifoAnEmptyPathAndAForeignExceptionAreRefused) {
+  TempDir dir;
+  ASSERT_EQ(::mkfifo((dir / "p.so").c_str(), 0644), 0);
+  write_text(dir / "x.yaml", plugin_config(""));
+  expect_refused(run_poltrack("run x.yaml --plugin p.so --out out --quiet", dir.path(), 30), dir / "out",
+                 {"poltrack: command line: --plugin: plugin 'p.so'", "is not a regular file"});
+  write_text(dir / "y.yaml", plugin_config("plugins: [p.so]\n"));
+  expect_refused(run_poltrack("run y.yaml --out out --quiet", dir.path(), 30), dir / "out",
+                 {"y.yaml:", "plugins[0]: plugin 'p.so'", "is not a regular file"});
+  expect_refused(run_poltrack("run x.yaml --plugin '' --out out --quiet", dir.path(), 30), dir / "out",
+                 {"poltrack: command line: --plugin: an empty path: give a plugin library file"});
+  expect_refused(
+      run_poltrack(std::string("run x.yaml --plugin '") + POLTRACK_TEST_PLUGIN_THROW_INT + "' --out out --quiet",
+                   dir.path(), 30),
+      dir / "out", {"failed to register its plugins: it threw something that is not a std::exception"});
+}
