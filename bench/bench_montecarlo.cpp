@@ -40,9 +40,16 @@ void allocation_counters(benchmark::State& state, long long allocs, std::int64_t
       static_cast<double>(allocs) / (p / static_cast<double>(reference().points[0].clock.periods));
 }
 
+// Every trial of point 0.
+std::vector<TrialKey> point_keys(const ExperimentConfig& cfg) {
+  std::vector<TrialKey> keys;
+  for_each_trial(cfg, 0, 0, cfg.trials, Shard{}, [&](const TrialKey& k) { keys.push_back(k); });
+  return keys;
+}
+
 void BM_MonteCarloThroughput(benchmark::State& state) {
   const ExperimentConfig& cfg = reference();
-  const std::vector<TrialKey> keys = trials_of(cfg, 0, 0, cfg.trials);
+  const std::vector<TrialKey> keys = point_keys(cfg);
   const int threads = static_cast<int>(state.range(0));
   run_trials(
       cfg, std::vector<TrialKey>(keys.begin(), keys.begin() + 4), threads, [](const TrialKey&) { return false; },
@@ -123,7 +130,7 @@ void BM_RankZeroIntake(benchmark::State& state) {
   const ExperimentConfig& cfg = reference();
   std::vector<TrialResult> results;
   run_trials(
-      cfg, trials_of(cfg, 0, 0, cfg.trials), 2, [](const TrialKey&) { return false; },
+      cfg, point_keys(cfg), 2, [](const TrialKey&) { return false; },
       [&](TrialResult&& r) { results.push_back(std::move(r)); });
   std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
   std::vector<std::string> messages;

@@ -204,6 +204,28 @@ TEST(HostileSize, ABillionTracedTrialsAreRefusedByTheMemoryEstimate) {
   expect_refused(r, "c.yaml", dir / "out", "memory");
 }
 
+// A job array's shard of a billion trials holds a thousand: its keys, its store's index
+// and its exports cost that thousand, as the estimate says (every key of the point was
+// built before the shard filter: std::bad_alloc, or 16.8 GB of the science suite).
+TEST(HostileSize, AShardOfABillionTrialsCostsOnlyItsShare) {
+  if (kSanitized) GTEST_SKIP() << "a sanitizer's shadow memory cannot run under an address-space cap";
+  TempDir dir;
+  write_text(dir / "c.yaml", kConfig);
+  for (const auto& [shard, last] : {std::pair{"1/1000000", "999000000"}, std::pair{"1000000/1000000", "999999999"}}) {
+    const std::string out = std::string("out") + (shard[0] == '1' && shard[1] == '/' ? "1" : "N");
+    for (int pass = 0; pass < 2; ++pass) {  // the second resumes: every trial found in the store
+      const poltrack::test::Run r =
+          run_poltrack_capped("run c.yaml --trials 1000000000 --quiet --shard " + std::string(shard) + " --out " + out,
+                              dir.path(), 512, 120);
+      ASSERT_EQ(r.status, 0) << shard << ": " << r.err;
+      EXPECT_EQ(stored_trials(dir / out / "results.sqlite"), 2000) << shard;
+    }
+    const std::vector<std::string> trials = csv_column(dir / out / "trials.csv", "trial");
+    ASSERT_EQ(trials.size(), 2000u);
+    EXPECT_EQ(trials.back(), last) << shard;
+  }
+}
+
 TEST(HostileSize, AHundredMillionPeriodTraceIsRefusedByTheEstimate) {
   TempDir dir;
   write_text(dir / "c.yaml", edit(kConfig, "periods: 60", "periods: 100000000"));

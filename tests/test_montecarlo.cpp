@@ -94,7 +94,7 @@ TEST(MonteCarlo, PerTrialResultsAreBitwiseIndependentOfThreadsAndOrder) {
   const ExperimentConfig cfg = parse_experiment(kSweepConfig, "mc.yaml", registry());
   std::vector<TrialKey> keys;
   for (std::int32_t p = 0; p < 2; ++p)
-    for (const TrialKey& k : trials_of(cfg, p, 0, cfg.trials)) keys.push_back(k);
+    for_each_trial(cfg, p, 0, cfg.trials, Shard{}, [&](const TrialKey& k) { keys.push_back(k); });
   const Collected one = run_all(cfg, keys, 1);
   ASSERT_EQ(one.by_key.size(), keys.size());
   std::vector<TrialKey> shuffled = keys;

@@ -25,6 +25,7 @@
 extern char** environ;
 
 namespace fs = std::filesystem;
+using poltrack::test::kSanitized;
 using poltrack::test::read_text;
 using poltrack::test::run_poltrack;
 using poltrack::test::small_config;
@@ -33,18 +34,6 @@ using poltrack::test::TempDir;
 using poltrack::test::write_text;
 
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
 
 using poltrack::layout::kExports;
 

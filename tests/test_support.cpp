@@ -46,6 +46,13 @@ Run run_poltrack(const std::string& args, const fs::path& cwd, int timeout_s) {
   return run_command("'" POLTRACK_BINARY "' " + args, cwd, timeout_s);
 }
 
+Run run_poltrack_capped(const std::string& args, const fs::path& cwd, int mib, int timeout_s) {
+  // prlimit (util-linux, essential on Debian): `timeout` runs a program, not a shell's ulimit.
+  return run_command(
+      "prlimit --as=" + std::to_string(static_cast<long long>(mib) << 20) + " -- '" POLTRACK_BINARY "' " + args, cwd,
+      timeout_s);
+}
+
 Run run_command(const std::string& command, const fs::path& cwd, int timeout_s) {
   TempDir capture;
   const fs::path out = capture / "stdout", err = capture / "stderr";

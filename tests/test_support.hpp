@@ -8,6 +8,20 @@
 
 namespace poltrack::test {
 
+// A sanitizer build: slower, and its shadow memory takes terabytes of address space
+// (no address-space cap applies).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // A fresh empty folder, removed when the object goes away.
 class TempDir {
  public:
@@ -34,6 +48,9 @@ struct Run {
 // Runs the poltrack binary with `args` (a shell-quoted argument string) in `cwd`,
 // killed after `timeout_s` seconds (status 124) so that a hang fails the test.
 Run run_poltrack(const std::string& args, const std::filesystem::path& cwd, int timeout_s = 240);
+// The same with the process's address space capped at `mib` MiB (ulimit -v): a run
+// that would take more dies of it, so a test bounds memory whatever the machine.
+Run run_poltrack_capped(const std::string& args, const std::filesystem::path& cwd, int mib, int timeout_s = 240);
 // Any shell command, the same way (mpirun for the MPI tests).
 Run run_command(const std::string& command, const std::filesystem::path& cwd, int timeout_s = 240);
 

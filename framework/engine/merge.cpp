@@ -66,12 +66,11 @@ void check_complete(const ExperimentConfig& cfg, const ShardStore& s, const Resu
   const Shard& shard = s.header.shard;
   std::int64_t want = 0, have = 0, traces_missing = 0;
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
-    for (const TrialKey& k : trials_of(cfg, p, 0, cfg.trials)) {
-      if (!shard.holds(k)) continue;
+    for_each_trial(cfg, p, 0, cfg.trials, shard, [&](const TrialKey& k) {
       ++want;
       if (store.has(k)) ++have;
       if (traced(cfg, k) && !fs::exists(s.dir / trace_path(cfg, k))) ++traces_missing;
-    }
+    });
   if (have < want || traces_missing > 0)
     throw refused(
         fmt::format("{} holds an unfinished {}: {} of its {} trials{}; finish it with `poltrack run {} "
@@ -89,15 +88,14 @@ void copy_traces(const ExperimentConfig& cfg, const ShardStore& s, const fs::pat
   for (const std::int64_t t : cfg.traces) {
     if (t >= cfg.trials) continue;
     for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
-      for (const TrialKey& k : trials_of(cfg, p, t, t + 1)) {
-        if (!s.header.shard.holds(k)) continue;
+      for_each_trial(cfg, p, t, t + 1, s.header.shard, [&](const TrialKey& k) {
         std::ifstream in(s.dir / trace_path(cfg, k), std::ios::binary);
         AtomicFile file(out / trace_path(cfg, k));
         file.out() << in.rdbuf();
         if (!in) throw StoreError(fmt::format("{}: cannot be read", (s.dir / trace_path(cfg, k)).string()));
         file.commit();
         written.push_back(out / trace_path(cfg, k));
-      }
+      });
   }
 }
 

@@ -128,15 +128,14 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     std::int64_t reused = 0;
     for (std::int32_t p = 0; p < npoints; ++p) {
       if (settled[static_cast<std::size_t>(p)]) continue;
-      for (const TrialKey& k :
-           trials_of(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)])) {
-        if (!opt.shard.holds(k)) continue;
-        ++planned;
-        if (!store.has(k) || trace_missing(k))
-          keys.push_back(k);
-        else
-          ++reused;
-      }
+      for_each_trial(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)], opt.shard,
+                     [&](const TrialKey& k) {
+                       ++planned;
+                       if (!store.has(k) || trace_missing(k))
+                         keys.push_back(k);
+                       else
+                         ++reused;
+                     });
       have[static_cast<std::size_t>(p)] = want[static_cast<std::size_t>(p)];
     }
     report.reused += reused;

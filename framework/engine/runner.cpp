@@ -9,15 +9,6 @@
 
 namespace poltrack {
 
-std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first,
-                                std::int64_t last) {
-  std::vector<TrialKey> keys;
-  const std::size_t n = cfg.points[static_cast<std::size_t>(point)].strategies.size();
-  for (std::int64_t t = first; t < last; ++t)
-    for (std::size_t s = 0; s < n; ++s) keys.push_back({point, static_cast<std::int32_t>(s), t});
-  return keys;
-}
-
 Shard parse_shard(const std::string& text) {
   auto number = [&](std::string_view part, std::int64_t& out) {
     const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), out);

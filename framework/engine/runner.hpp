@@ -33,21 +33,35 @@ struct TrialResult {
   double seconds = 0.0;  // wall time of the closed loop
 };
 
-// Trials [first, last) of every strategy at point p, in a fixed order.
-std::vector<TrialKey> trials_of(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first, std::int64_t last);
-
 // A job-array shard (`poltrack run --shard I/N`): shard I of N (1-based) runs the
 // trials whose index is I - 1 modulo N, at every point and for every strategy, so the
 // N shards partition the work list and a strategy's trials stay paired within one.
 struct Shard {
   std::int64_t index = 1, count = 1;
   bool whole() const { return count <= 1; }
+  // The distance between the shard's trial indices (1 for the whole work list).
+  std::int64_t stride() const { return whole() ? 1 : count; }
   bool holds(const TrialKey& k) const { return whole() || k.trial % count == index - 1; }
+  // The first trial index at or after t that this shard holds (t >= 0).
+  std::int64_t first_from(std::int64_t t) const {
+    return whole() ? t : t + ((index - 1 - t % count) % count + count) % count;
+  }
   bool operator==(const Shard&) const = default;
 };
 inline constexpr std::int64_t kMaxShards = 1000000;
 // "I/N", 1 <= I <= N <= kMaxShards; anything else is bad input that names the text.
 Shard parse_shard(const std::string& text);
+
+// Calls f(key) for the trials [first, last) of every strategy at `point` that `shard`
+// holds, trial by trial, strategies in order. Only the shard's keys are ever made, so
+// a shard of a billion-trial run costs its own share (run_cost.hpp counts no more).
+template <class F>
+void for_each_trial(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first, std::int64_t last,
+                    const Shard& shard, F&& f) {
+  const auto n = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(point)].strategies.size());
+  for (std::int64_t t = shard.first_from(first); t < last; t += shard.stride())
+    for (std::int32_t s = 0; s < n; ++s) f(TrialKey{point, s, t});
+}
 
 // `trace` asks for the per-period trace (otherwise none is kept).
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);

@@ -64,11 +64,10 @@ void remove_store_files(const fs::path& file) {
 void ResultStore::remove_files(const fs::path& dir) { remove_store_files(file_in(dir)); }
 
 bool TrialKeySet::insert(const TrialKey& k) {
-  std::vector<bool>& b = bits_[{k.point, k.strategy}];
-  const auto i = static_cast<std::size_t>(k.trial);
-  if (i >= b.size()) b.resize(std::max(i + 1, 2 * b.size()), false);
-  if (b[i]) return false;
-  b[i] = true;
+  std::bitset<kPageBits>& page = pages_[page_of(k)];
+  const std::size_t b = bit_of(k);
+  if (page[b]) return false;
+  page[b] = true;
   ++size_;
   return true;
 }
@@ -158,7 +157,8 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       metrics_(cfg.recovery),
       recover_kind_{
           "recover_" + threshold_tag(cfg.recovery.chord[0]), "recover_" + threshold_tag(cfg.recovery.chord[1]),
-          "transient_" + threshold_tag(cfg.recovery.chord[0]), "transient_" + threshold_tag(cfg.recovery.chord[1])} {
+          "transient_" + threshold_tag(cfg.recovery.chord[0]), "transient_" + threshold_tag(cfg.recovery.chord[1])},
+      finished_(shard) {
   if (replace) remove_store_files(file_);
   fs::create_directories(dir);
   if (sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
@@ -228,8 +228,9 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       while (q.step()) {
         const TrialKey k{static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)),
                          q.integer(2)};
-        if (k.trial < 0 || k.trial >= kMaxTrialIndex)
-          throw StoreError(fmt::format("{}: the store is corrupt (trial index {})", file_.string(), k.trial));
+        if (k.trial < 0 || k.trial >= kMaxTrialIndex || !shard_.holds(k))
+          throw StoreError(fmt::format("{}: the store is corrupt (trial index {}{})", file_.string(), k.trial,
+                                       shard_.holds(k) ? "" : fmt::format(", not of {}", shard_text(shard_))));
         finished_.insert(k);
       }
     }

@@ -17,6 +17,8 @@
 // another is refused unless replace is asked for. Not thread-safe: one owner.
 #pragma once
 
+#include <bitset>
+#include <compare>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -80,22 +82,36 @@ StoreHeader read_store_header(const std::filesystem::path& dir);
 // Page damage cannot be repaired: a failed_precondition error says to use --force.
 RepairReport repair_results(const std::filesystem::path& dir);
 
-// The trial keys a store holds: one bit per trial index of each (point, strategy) —
-// trials are numbered from 0 without gaps, so this is 1/8 byte a trial where a
-// std::set<TrialKey> took about 64.
+// The trial keys a store holds, one bit each in pages of consecutive trial indices of
+// one (point, strategy): a shard's trial t is its slot t / N, so a shard's bits are as
+// dense as a whole run's (1/8 byte a trial where a std::set<TrialKey> took about 64),
+// and a sparse set costs at most a page a key, never the span of its indices.
 class TrialKeySet {
  public:
+  explicit TrialKeySet(const Shard& shard = {}) : shard_(shard) {}
   bool contains(const TrialKey& k) const {
-    const auto it = bits_.find({k.point, k.strategy});
-    return k.trial >= 0 && it != bits_.end() && static_cast<std::size_t>(k.trial) < it->second.size() &&
-           it->second[static_cast<std::size_t>(k.trial)];
+    if (k.trial < 0 || !shard_.holds(k)) return false;
+    const auto it = pages_.find(page_of(k));
+    return it != pages_.end() && it->second[bit_of(k)];
   }
-  // False if the key is already held; a trial index outside [0, 2^40) is the caller's to refuse.
+  // False if the key is already held. A key of another shard, or a negative index, is
+  // the caller's to refuse.
   bool insert(const TrialKey& k);
   std::size_t size() const { return size_; }
 
  private:
-  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<bool>> bits_;
+  static constexpr std::int64_t kPageBits = 4096;
+  struct PageKey {
+    std::int32_t point, strategy;
+    std::int64_t page;
+    auto operator<=>(const PageKey&) const = default;
+  };
+  std::int64_t slot(const TrialKey& k) const { return k.trial / shard_.stride(); }
+  PageKey page_of(const TrialKey& k) const { return {k.point, k.strategy, slot(k) / kPageBits}; }
+  std::size_t bit_of(const TrialKey& k) const { return static_cast<std::size_t>(slot(k) % kPageBits); }
+
+  Shard shard_;
+  std::map<PageKey, std::bitset<kPageBits>> pages_;
   std::size_t size_ = 0;
 };
 

@@ -440,10 +440,14 @@ class CsvRows {
 // The traces the run asked for that exist in the folder.
 void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunReport& report,
                  std::vector<std::string>& files) {
+  std::vector<std::int64_t> traced_trials = cfg.traces;
+  std::sort(traced_trials.begin(), traced_trials.end());
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
     const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)];
-    for (const TrialKey& k : trials_of(cfg, p, 0, n))
-      if (traced(cfg, k) && fs::exists(dir / trace_path(cfg, k))) files.push_back(trace_path(cfg, k));
+    const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+    for (const std::int64_t t : traced_trials)  // never a key per trial
+      for (std::int32_t s = 0; s < strategies && t < n; ++s)
+        if (const TrialKey k{p, s, t}; fs::exists(dir / trace_path(cfg, k))) files.push_back(trace_path(cfg, k));
   }
 }
 
