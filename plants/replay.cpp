@@ -1,12 +1,17 @@
 // `replay`: measured SOPs from a file (plants/sop_series.hpp: a plain t,s1,s2,s3 CSV
 // or a Thorlabs PAX1000 long-term export) played back at the control instants
 // (plants/sop_playback.hpp), as the drift's input SOP or as the target schedule
-// (docs/design.md §9). The file is read once, when the configuration is loaded, and
-// its path is resolved from the configuration file's folder; its content's hash joins
-// the plugin's normalized parameters, so a changed file is a new configuration and
-// never reuses stored trials of the old one.
+// (docs/design.md §9). The file is read once, when the configuration is loaded, for
+// all its sweep points and trials; its path is resolved from the configuration file's
+// folder; its content's hash joins the plugin's normalized parameters, so a changed
+// file is a new configuration and never reuses stored trials of the old one.
 #include <fmt/format.h>
+#include <sys/stat.h>
+
+#include <compare>
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "framework/config/registry.hpp"
 #include "framework/core/fnv1a.hpp"
@@ -54,6 +59,46 @@ std::uint64_t series_hash(const SopSeries& s) {
   return h;
 }
 
+// A file's series as read once, with its content hash.
+struct LoadedSeries {
+  std::shared_ptr<const SopTrack> track;
+  std::string hash;  // hex
+};
+
+// The file as it is on disk now: a changed file (other size, time or inode) is read again.
+struct FileStamp {
+  std::string path;
+  dev_t dev = 0;
+  ino_t ino = 0;
+  off_t size = 0;
+  std::int64_t mtime_ns = 0;
+  auto operator<=>(const FileStamp&) const = default;
+};
+
+// Every sweep point (and every trial) that replays one file shares one reading of it
+// while any configuration holds it: a file read per point took 1.2 GB for 250 points.
+std::shared_ptr<const LoadedSeries> load_shared(const std::filesystem::path& file) {
+  auto load = [&] {
+    SopSeries series = read_sop_series(file);
+    auto out = std::make_shared<LoadedSeries>();
+    out->hash = fmt::format("{:016x}", series_hash(series));
+    out->track = std::make_shared<const SopTrack>(std::move(series));
+    return std::shared_ptr<const LoadedSeries>(std::move(out));
+  };
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) return load();  // its reader names what is wrong
+  const FileStamp stamp{file.string(), st.st_dev, st.st_ino, st.st_size,
+                        std::int64_t{st.st_mtim.tv_sec} * 1'000'000'000 + st.st_mtim.tv_nsec};
+  static std::mutex mutex;
+  static std::map<FileStamp, std::weak_ptr<const LoadedSeries>> cache;
+  const std::lock_guard lock(mutex);
+  std::erase_if(cache, [](const auto& e) { return e.second.expired(); });
+  if (auto held = cache[stamp].lock()) return held;
+  auto loaded = load();
+  cache[stamp] = loaded;
+  return loaded;
+}
+
 // Builds a replay plugin of either role: `make(track, options, context)` makes the product.
 template <class Product, class Maker>
 Plugin<Product> replay_plugin(std::string doc, Maker make) {
@@ -65,17 +110,20 @@ Plugin<Product> replay_plugin(std::string doc, Maker make) {
   p.build = [schema, make](const Entries& e, const Where& w, const Mark& at) {
     ReplayOptions opt{};
     schema.apply(e, w, at, opt, "'replay'");
-    std::shared_ptr<const SopTrack> track;
+    std::shared_ptr<const LoadedSeries> loaded;
     try {
-      track = std::make_shared<const SopTrack>(read_sop_series(resolve(opt.file, w)));
+      loaded = load_shared(resolve(opt.file, w));
     } catch (const Error& err) {  // unreadable or malformed: bad input, located in the config too
       if (err.category() != ErrorCategory::bad_input) throw;
       w.child("file").fail(at, err.what());
     }
     Built<Product> b;
     b.params = schema.to_tree(opt);
-    b.params.add("content_hash", Tree::text(fmt::format("{:016x}", series_hash(track->series()))));
-    b.make = [opt, track, make](const TrialContext& ctx) -> std::unique_ptr<Product> { return make(track, opt, ctx); };
+    b.params.add("content_hash", Tree::text(loaded->hash));
+    // The reading itself is held (not only its track), so the next point finds it.
+    b.make = [opt, loaded, make](const TrialContext& ctx) -> std::unique_ptr<Product> {
+      return make(loaded->track, opt, ctx);
+    };
     return b;
   };
   return p;

@@ -7,9 +7,11 @@
 //    row per measurement, of which we keep the elapsed time and the three normalized
 //    Stokes components (the other columns are derived from them or unrelated).
 //
-// The text is walked as string_views: no line is copied and no list of a line's
-// fields is built, so a line of a million separators costs time, not memory. The
-// only allocations are the samples themselves, at most kMaxSamples of them.
+// The file is read a line at a time (at most kMaxLineBytes each), so a broken file is
+// refused at its first bad line without the rest being read, and a file of NUL bytes
+// at its first megabyte. Each line is walked as string_views: no list of its fields is
+// built. The only allocations are the line buffer and the samples, at most
+// kMaxSamples of them.
 #include "plants/sop_series.hpp"
 
 #include <fmt/format.h>
@@ -19,9 +21,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <istream>
 #include <optional>
+#include <streambuf>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "framework/config/input_error.hpp"
 #include "framework/core/input_file.hpp"
@@ -32,6 +37,8 @@ namespace {
 
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{512} << 20;
 constexpr std::size_t kMaxSamples = 50'000'000;
+// A PAX1000 row is about 200 bytes.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
 // A shorter vector names no direction: the polarimeter saw no light.
 constexpr double kMinNorm = 1e-6;
 constexpr std::size_t kQuoteChars = 40;
@@ -85,31 +92,6 @@ class Splitter {
   bool done_ = false;
 };
 
-// The lines of the text without the '\r' of a Windows line end, numbered from 1. A
-// final '\n' ends the last line rather than starting an empty one, so no message
-// points past the end of the file.
-class Lines {
- public:
-  explicit Lines(std::string_view text) : pieces_(text, '\n') {}
-
-  bool next(std::string_view& line) {
-    if (!pieces_.next(line) || (line.empty() && pieces_.done())) return false;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    ++number_;
-    return true;
-  }
-  bool next_nonblank(std::string_view& line) {
-    while (next(line))
-      if (!is_blank(line)) return true;
-    return false;
-  }
-  std::size_t number() const { return number_; }
-
- private:
-  Splitter pieces_;
-  std::size_t number_ = 0;
-};
-
 // The file as messages name it.
 struct Source {
   std::string file;
@@ -118,6 +100,58 @@ struct Source {
     throw InputError(fmt::format("{}:{}: {}", file, line, what));
   }
   [[noreturn]] void fail(std::string_view what) const { throw InputError(fmt::format("{}: {}", file, what)); }
+};
+
+// The lines of a stream without the '\r' of a Windows line end (nor a leading UTF-8
+// byte-order mark, as Windows tools write), numbered from 1. A final '\n' ends the
+// last line rather than starting an empty one, so no message points past the end.
+// A line stays valid until the next is read; unread() hands the last one out again.
+class Lines {
+ public:
+  Lines(std::istream& in, const Source& src) : in_(in), src_(src), buffer_(kMaxLineBytes + 1) {}
+
+  bool next(std::string_view& line) {
+    if (std::exchange(again_, false)) {
+      line = last_;
+      return true;
+    }
+    in_.getline(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    const auto n = static_cast<std::size_t>(in_.gcount());
+    if (in_.bad()) src_.fail(number_ + 1, "a read error");
+    if (in_.fail() && !in_.eof())
+      src_.fail(number_ + 1, fmt::format("a line longer than {} bytes: not a text file of samples", kMaxLineBytes));
+    if (n == 0 && in_.eof()) return false;
+    line = std::string_view(buffer_.data(), in_.eof() ? n : n - 1);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (++number_ == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
+    if (line.find('\0') != npos) src_.fail(number_, "a NUL byte: not a text file");
+    last_ = line;
+    return true;
+  }
+  void unread() { again_ = true; }
+  bool next_nonblank(std::string_view& line) {
+    while (next(line))
+      if (!is_blank(line)) return true;
+    return false;
+  }
+  std::size_t number() const { return number_; }
+
+ private:
+  std::istream& in_;
+  const Source& src_;
+  std::vector<char> buffer_;
+  std::string_view last_;
+  bool again_ = false;
+  std::size_t number_ = 0;
+};
+
+// A stream on text already in memory, without copying it.
+class ViewBuffer : public std::streambuf {
+ public:
+  explicit ViewBuffer(std::string_view text) {
+    char* p = const_cast<char*>(text.data());  // only read: the get area
+    setg(p, p, p + text.size());
+  }
 };
 
 // The four values of a sample: the time, then s1, s2, s3.
@@ -219,9 +253,8 @@ bool starts_like_number(std::string_view field) {
   return !field.empty() && std::from_chars(field.data(), field.data() + field.size(), x).ptr != field.data();
 }
 
-SopSeries parse_csv(std::string_view text, const Source& src) {
+SopSeries parse_csv(Lines& lines, const Source& src) {
   Collector out(src, "csv");
-  Lines lines(text);
   std::string_view line;
   bool first = true;
   while (lines.next(line)) {
@@ -259,16 +292,17 @@ constexpr std::array<PaxColumn, 4> kPaxColumns = {{{"elapsedtime", "Elapsed Time
 bool is_key_value(std::string_view line) { return line.find(" : ;") != npos; }
 bool names_elapsed_time(std::string_view line) { return line.find("Elapsed Time") != npos; }
 
-// Whether the text is a PAX1000 export: it opens with the device's settings
-// ("Device : ;PAX1000IR2") or has the elapsed-time column. A CSV comment that
-// mentions the column does not count.
-bool is_pax1000(std::string_view text) {
-  Lines lines(text);
+// Whether the file is a PAX1000 export, from its first line that is neither blank nor
+// a '#' comment (left for the parser): an export opens with the device's settings
+// ("Device : ;PAX1000IR2") or with its column header.
+bool is_pax1000(Lines& lines) {
   std::string_view line;
-  if (lines.next_nonblank(line) && is_key_value(line)) return true;
-  Lines all(text);
-  while (all.next(line))
-    if (names_elapsed_time(line) && !trim(line).starts_with('#')) return true;
+  while (lines.next(line)) {
+    const std::string_view body = trim(line);
+    if (body.empty() || body.front() == '#') continue;
+    lines.unread();
+    return is_key_value(body) || names_elapsed_time(body);
+  }
   return false;
 }
 
@@ -350,9 +384,8 @@ std::optional<double> elapsed_seconds(std::string_view s) {
   return static_cast<double>(total_ms) / 1000.0;
 }
 
-SopSeries parse_pax1000(std::string_view text, const Source& src) {
+SopSeries parse_pax1000(Lines& lines, const Source& src) {
   Collector out(src, "pax1000");
-  Lines lines(text);
   // Two statements: the header row must be found before its line number is taken.
   const std::string_view header = pax_header_row(lines, src);
   const Columns cols = pax_columns(header, lines.number(), src);
@@ -378,15 +411,20 @@ SopSeries parse_pax1000(std::string_view text, const Source& src) {
 }  // namespace
 
 SopSeries read_sop_series(const std::filesystem::path& file) {
-  const std::string text = read_input_file(file, "SOP series file", kMaxFileBytes);
-  return parse_sop_series(text, file.string());
+  std::ifstream in = open_input_file(file, "SOP series file", kMaxFileBytes);
+  return parse_sop_series(in, file.string());
+}
+
+SopSeries parse_sop_series(std::istream& in, const std::string& file) {
+  const Source src{printable_utf8(file)};
+  Lines lines(in, src);
+  return is_pax1000(lines) ? parse_pax1000(lines, src) : parse_csv(lines, src);
 }
 
 SopSeries parse_sop_series(std::string_view text, const std::string& file) {
-  const Source src{printable_utf8(file)};
-  // A byte-order mark, as Windows tools write, would make the first field unreadable.
-  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
-  return is_pax1000(text) ? parse_pax1000(text, src) : parse_csv(text, src);
+  ViewBuffer buffer(text);
+  std::istream in(&buffer);
+  return parse_sop_series(in, file);
 }
 
 }  // namespace poltrack

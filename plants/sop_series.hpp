@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,11 @@ struct SopSeries {
 };
 
 // Reads a plain CSV or a Thorlabs PAX1000 long-term export; the format is detected from the content.
+// The file is refused by its size before it is read, and by its first bad line without the rest.
 SopSeries read_sop_series(const std::filesystem::path& file);
+
+// The same from a stream; `file` is used only for messages.
+SopSeries parse_sop_series(std::istream& in, const std::string& file);
 
 // The same from text already in memory; `file` is used only for messages.
 SopSeries parse_sop_series(std::string_view text, const std::string& file);

@@ -226,6 +226,68 @@ TEST(HostileSize, AShardOfABillionTrialsCostsOnlyItsShare) {
   }
 }
 
+// A thousand sweep points replaying one recording share one reading of it: the run's
+// peak memory is that of the same sweep with a synthetic drift, plus about one copy of
+// the file (each point read and kept its own: 500 MB here, 4.3 GB for 20 000 points).
+// The margin is the results a run holds until it commits them (up to a batch of 256,
+// 7 MB), which depends on timing; measured: +3 MB.
+TEST(HostileSize, AThousandReplayPointsShareOneReadingOfTheFile) {
+  if (kSanitized) GTEST_SKIP() << "peak memory is measured on the plain build";
+  TempDir dir;
+  fs::copy_file(POLTRACK_SOURCE_DIR "/experiments/data/fiber_drift.csv", dir / "drift.csv");
+  auto config = [](const std::string& name, const std::string& drift) {
+    return "experiment: " + name +
+           "\nperiods: 50\n"
+           "scenario:\n"
+           "  drift: " +
+           drift +
+           "\n"
+           "  targets: {plant: switching}\n"
+           "  polarimeter: {noise: {from: 0.001, to: 0.1, steps: 1000}}\n"
+           "strategies:\n"
+           "  - {strategy: hybrid}\n";
+  };
+  write_text(dir / "replay.yaml",
+             config("replay", "{plant: replay, file: drift.csv, time_scale: 1.0e4, start: random}"));
+  write_text(dir / "synthetic.yaml", config("synthetic", "{plant: paper_arcs}"));
+  std::map<std::string, long> peak;
+  for (const std::string name : {"synthetic", "replay"}) {
+    const Measured m = run_measured(
+        {"run", (dir / (name + ".yaml")).string(), "--trials", "1", "--quiet", "--out", (dir / name).string()},
+        dir / (name + ".log"));
+    ASSERT_EQ(m.status, 0) << read_text(dir / (name + ".log"));
+    EXPECT_EQ(csv_column(dir / name / "summary.csv", "point").size(), 1000u);
+    peak[name] = m.peak_kib;
+  }
+  EXPECT_LT(peak["replay"], peak["synthetic"] + 32 * 1024)
+      << "KiB: replay " << peak["replay"] << ", synthetic " << peak["synthetic"];
+}
+
+// A recording is read a line at a time: a file of 500 MiB of NUL bytes, or one broken
+// on its second line, is refused at that line with its number, within a few MB (it
+// was read whole first: 521 MB).
+TEST(HostileSize, AHugeBrokenRecordingIsRefusedAtItsFirstBadLineWithoutReadingTheRest) {
+  TempDir dir;
+  write_text(dir / "nul.csv", "");
+  write_text(dir / "broken.csv", "0,1,0,0\nnot a sample\n");
+  for (const std::string name : {"nul.csv", "broken.csv"})
+    fs::resize_file(dir / name, std::uintmax_t{500} << 20);  // sparse: the rest NUL bytes
+  for (const auto& [name, why] : {std::pair{"nul.csv", "nul.csv:1: a line longer than"},
+                                  std::pair{"broken.csv", "broken.csv:2: 1 column, expected 4"}}) {
+    write_text(dir / "c.yaml", edit(kConfig, "drift: {plant: paper_arcs, speed: 6283.185307179586, every: 5}",
+                                    std::string("drift: {plant: replay, file: ") + name + "}"));
+    const Measured m = run_measured({"run", (dir / "c.yaml").string(), "--out", (dir / "out").string()}, dir / "log");
+    const std::string err = read_text(dir / "log");
+    EXPECT_EQ(m.status, 2) << err;
+    EXPECT_TRUE(contains(err, why)) << err;
+    EXPECT_EQ(lines(err), 1u) << err;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    if (!kSanitized) {
+      EXPECT_LT(m.peak_kib, 64 * 1024) << name;
+    }
+  }
+}
+
 TEST(HostileSize, AHundredMillionPeriodTraceIsRefusedByTheEstimate) {
   TempDir dir;
   write_text(dir / "c.yaml", edit(kConfig, "periods: 60", "periods: 100000000"));

@@ -209,6 +209,18 @@ TEST(SopSeries, GarbageHeader) {
   EXPECT_TRUE(fails_with("0,1,0,0\nt,s1,s2,s3\n1,0,1,0\n", "data.csv:2: t is not a number: 't'"));
 }
 
+TEST(SopSeries, ALineTooLongOrANulByteIsRefusedAtItsLine) {
+  EXPECT_TRUE(
+      fails_with("0,1,0,0\n" + std::string((1 << 20) + 1, '1') + "\n", "data.csv:2: a line longer than 1048576"));
+  EXPECT_TRUE(fails_with(std::string("0,1,0,0\n1,0,1\0,0\n", 14) + std::string(3, '\0'), "data.csv:2: a NUL byte"));
+  // A line of exactly the limit is a line.
+  EXPECT_TRUE(fails_with("0,1,0,0\n" + std::string(1 << 20, '1') + "\n", "data.csv:2: 1 column, expected 4"));
+  // The byte-order mark and comments before a PAX1000 export's settings.
+  const SopSeries r = parse_sop_series("\xEF\xBB\xBF# exported\n" + kPaxHead + kPaxColumns + kPaxRows, "pax.csv");
+  EXPECT_EQ(r.format, "pax1000");
+  EXPECT_EQ(r.t.size(), 2u);
+}
+
 TEST(SopSeries, QuotedContentIsShortAndPrintable) {
   const std::string field = "\x01\xC3\xA9" + std::string(100, 'y');
   const std::string message = error_of("0,1,0,0\n1,0," + field + ",0\n", "d\xFF.csv");

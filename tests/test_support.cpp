@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -144,6 +145,18 @@ int spawn_poltrack(const std::vector<std::string>& args, const fs::path& log) {
   if (posix_spawn(&pid, POLTRACK_BINARY, &fa, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
+}
+
+Measured run_measured(const std::vector<std::string>& args, const fs::path& log) {
+  Measured m;
+  const int pid = spawn_poltrack(args, log);
+  if (pid < 0) return m;
+  int status = 0;
+  struct rusage ru {};
+  if (::wait4(pid, &status, 0, &ru) != pid) return m;
+  m.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  m.peak_kib = ru.ru_maxrss;
+  return m;
 }
 
 }  // namespace poltrack::test

@@ -69,4 +69,12 @@ long long stored_trials(const std::filesystem::path& store);
 // stderr into `log`; returns its pid (waitpid it).
 int spawn_poltrack(const std::vector<std::string>& args, const std::filesystem::path& log);
 
+// Runs the binary so, waits for it, and returns its exit status (-1: killed) and the
+// peak resident memory of that process alone (wait4's rusage), in KiB.
+struct Measured {
+  int status = -1;
+  long peak_kib = 0;
+};
+Measured run_measured(const std::vector<std::string>& args, const std::filesystem::path& log);
+
 }  // namespace poltrack::test
