@@ -288,6 +288,19 @@ TEST(HostileSize, AHugeBrokenRecordingIsRefusedAtItsFirstBadLineWithoutReadingTh
   }
 }
 
+// A value the models cannot take is refused by its range, before any trial (1e308 V
+// passed, overflowed the estimates to inf, and the export failed after the run with a
+// raw JSON library message; the store kept the bad trials).
+TEST(HostileSize, AnOverflowingCalibrationErrorIsRefusedByItsRange) {
+  TempDir dir;
+  for (const auto& [from, to] : {std::pair{"calibration: {error_mean: -0.05, error_sd: 0.1}",
+                                           "calibration: {error_mean: -0.05, error_sd: 1e308}"},
+                                 std::pair{"v_pi: -10.5", "v_pi: -1e300"}}) {
+    write_text(dir / "c.yaml", edit(kConfig, from, to));
+    expect_refused(run_poltrack("run c.yaml --out out", dir.path(), 30), "c.yaml:", dir / "out", "<= 10000");
+  }
+}
+
 TEST(HostileSize, AHundredMillionPeriodTraceIsRefusedByTheEstimate) {
   TempDir dir;
   write_text(dir / "c.yaml", edit(kConfig, "periods: 60", "periods: 100000000"));

@@ -868,17 +868,17 @@ TEST(NumericProperties, HybridActionsAreFiniteOnDegenerateReadings) {
                       {"hybrid", "{eps: 2}"},
                       {"hybrid", "{eps: 0.5, m: 3}"},
                       {"hybrid", "{differences: forward}"},
-                      {"hybrid", "{step: constant, rate: 1e300}"},
+                      {"hybrid", "{step: constant, rate: 1e12}"},
                       {"hybrid", "{momentum: 0.999}"},
                       {"hybrid", "{gradient: oracle}"},
-                      {"hybrid", "{gain: 1e300, offset: 1e300}"},
-                      {"hybrid", "{gain: -1e300, offset: 0}"},
+                      {"hybrid", "{gain: 1e12, offset: 1e12}"},
+                      {"hybrid", "{gain: -1e12, offset: 0}"},
                       {"hybrid", "{dd: 1e-300}"},
                       {"hybrid", "{dd: 5e-324}"},
-                      {"hybrid", "{dd: 1e300}"},
+                      {"hybrid", "{dd: 1e12}"},
                       {"hybrid", "{stabilizer: spsa}"},
                       {"hybrid", "{stabilizer: spsa, spsa_gains: decaying, spsa_A: 0, spsa_gamma: 2}"},
-                      {"hybrid", "{stabilizer: spsa, spsa_gains: constant, spsa_a: 1e300, spsa_c: 5e-324}"},
+                      {"hybrid", "{stabilizer: spsa, spsa_gains: constant, spsa_a: 1e12, spsa_c: 5e-324}"},
                       {"hybrid", "{stabilizer: none}"}},
                      kCases, 1);
 }
@@ -886,19 +886,19 @@ TEST(NumericProperties, HybridActionsAreFiniteOnDegenerateReadings) {
 TEST(NumericProperties, SgdActionsAreFiniteOnDegenerateReadings) {
   run_strategy_cases({{"sgd", "{}"},
                       {"sgd", "{start: random}"},
-                      {"sgd", "{start: random, start_range: 1e300}"},
+                      {"sgd", "{start: random, start_range: 1e12}"},
                       {"sgd", "{differences: forward, m: 4}"},
-                      {"sgd", "{momentum: 0.999, step: constant, rate: 1e300}"},
+                      {"sgd", "{momentum: 0.999, step: constant, rate: 1e12}"},
                       {"sgd", "{gradient: oracle}"},
-                      {"sgd", "{gain: 1e308, offset: 1e308}"},
+                      {"sgd", "{gain: 1e12, offset: 1e12}"},
                       {"sgd", "{dd: 1e-300}"},
-                      {"sgd", "{dd: 1e300}"},
+                      {"sgd", "{dd: 1e12}"},
                       {"spsa", "{}"},
                       {"spsa", "{start: random}"},
                       {"spsa", "{gains: decaying, A: 0, alpha: 2, gamma: 2}"},
-                      {"spsa", "{gains: constant, a: 1e300, c: 5e-324}"},
-                      {"spsa", "{gains: constant, a: 5e-324, c: 1e300}"},
-                      {"spsa", "{gain: 1e308, offset: -1e308}"}},
+                      {"spsa", "{gains: constant, a: 1e12, c: 5e-324}"},
+                      {"spsa", "{gains: constant, a: 5e-324, c: 1e12}"},
+                      {"spsa", "{gain: 1e12, offset: -1e12}"}},
                      kCases, 2);
 }
 
@@ -910,10 +910,10 @@ TEST(NumericProperties, PredictiveActionsAreFiniteOnDegenerateReadings) {
                       {"predictive", "{latency: 3}"},
                       {"predictive", "{tau: 1e-6}"},
                       {"predictive", "{gate: 1e-300}"},
-                      {"predictive", "{gate: 1e300, reacquire: 1}"},
-                      {"predictive", "{rate_prior: 1e300, rate_noise: 1e300}"},
-                      {"predictive", "{noise_deg: 1e-300, sop_noise: 1e300}"},
-                      {"predictive", "{noise_deg: 1e300, rate_noise: 0}"}},
+                      {"predictive", "{gate: 1e12, reacquire: 1}"},
+                      {"predictive", "{rate_prior: 1e12, rate_noise: 1e12}"},
+                      {"predictive", "{noise_deg: 1e-300, sop_noise: 1e12}"},
+                      {"predictive", "{noise_deg: 1e12, rate_noise: 0}"}},
                      kCases, 5);
 }
 
@@ -935,7 +935,7 @@ TEST(NumericProperties, NloptActionsAreFiniteAndWithinBoundsOnDegenerateReadings
                       {"nlopt", "{algorithm: GN_DIRECT_L_RAND, restart_every: 3}"},
                       {"nlopt", "{algorithm: GN_CRS2_LM, box: principal}"},
                       {"nlopt", "{algorithm: GN_ISRES}"},
-                      {"nlopt", "{algorithm: GN_ESCH, xtol: 1e300}"},
+                      {"nlopt", "{algorithm: GN_ESCH, xtol: 1e12}"},
                       {"nlopt", "{xtol: 5e-324, step: 5e-324}"}},
                      500000, 4);
 }

@@ -115,10 +115,12 @@ const Schema<RunLimits>& limits_schema() {
 const Schema<StageParams>& stage_schema() {
   static const Schema<StageParams> s = [] {
     Schema<StageParams> s;
-    s.number("v_pi", &StageParams::v_pi, "V", "voltage for a 180 degree TE/TM phase shift (non-zero)")
-        .number("v0", &StageParams::v0, "V", "voltage converting all power TE -> TM (non-zero)")
-        .number("va_bias", &StageParams::va_bias, "V", "bias of electrode A")
-        .number("vc_bias", &StageParams::vc_bias, "V", "bias of electrode C");
+    // Within the drivers' range (v_limit <= 10 kV): no device needs more.
+    const Range volts = between(-kMaxVolts, kMaxVolts);
+    s.number("v_pi", &StageParams::v_pi, "V", "voltage for a 180 degree TE/TM phase shift (non-zero)", volts)
+        .number("v0", &StageParams::v0, "V", "voltage converting all power TE -> TM (non-zero)", volts)
+        .number("va_bias", &StageParams::va_bias, "V", "bias of electrode A", volts)
+        .number("vc_bias", &StageParams::vc_bias, "V", "bias of electrode C", volts);
     return s;
   }();
   return s;
@@ -159,8 +161,10 @@ const Schema<PolarimeterOptions>& polarimeter_schema() {
 const Schema<CalibrationOptions>& calibration_schema() {
   static const Schema<CalibrationOptions> s = [] {
     Schema<CalibrationOptions> s;
-    s.number("error_mean", &CalibrationOptions::error_mean, "V", "mean error of each estimated device parameter")
-        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error", at_least(0))
+    s.number("error_mean", &CalibrationOptions::error_mean, "V", "mean error of each estimated device parameter",
+             between(-kMaxVolts, kMaxVolts))
+        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error",
+                between(0, kMaxVolts))
         .plausible("error_sd", 0, 5, "mV");
     return s;
   }();
@@ -229,7 +233,7 @@ const Schema<DeviceOptions>& device_schema() {
   static const Schema<DeviceOptions> s = [] {
     Schema<DeviceOptions> s;
     s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
-             Range{0.0, 1e4, true, false})
+             Range{0.0, kMaxVolts, true, false})
         .plausible("v_limit", 1, 200);
     return s;
   }();
@@ -240,10 +244,10 @@ const Schema<StageSpread>& spread_schema() {
   static const Schema<StageSpread> s = [] {
     Schema<StageSpread> s;
     const char* doc = "half-width of the per-trial uniform draw about the nominal value";
-    s.number("v_pi", &StageSpread::v_pi, "V", doc, between(0, 1e4))
-        .number("v0", &StageSpread::v0, "V", doc, between(0, 1e4))
-        .number("va_bias", &StageSpread::va_bias, "V", doc, between(0, 1e4))
-        .number("vc_bias", &StageSpread::vc_bias, "V", doc, between(0, 1e4));
+    s.number("v_pi", &StageSpread::v_pi, "V", doc, between(0, kMaxVolts))
+        .number("v0", &StageSpread::v0, "V", doc, between(0, kMaxVolts))
+        .number("va_bias", &StageSpread::va_bias, "V", doc, between(0, kMaxVolts))
+        .number("vc_bias", &StageSpread::vc_bias, "V", doc, between(0, kMaxVolts));
     return s;
   }();
   return s;

@@ -66,21 +66,28 @@ inline const Tree* find_entry(const Entries& e, std::string_view key) {
   return nullptr;
 }
 
+// The largest magnitude any number option takes (in its own unit) unless its range says
+// less: a value that passes the schema must not overflow in the models (1e308 V of
+// calibration error made the estimates inf after the trials had run).
+inline constexpr double kMaxMagnitude = 1e12;
+
 struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
+  double lo = -kMaxMagnitude;
+  double hi = kMaxMagnitude;
   bool lo_open = false, hi_open = false;
   bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   std::string describe() const {
+    // Exactly (3.141592653589793), but 1e+12 rather than 1000000000000.
+    auto text = [](double x) { return std::abs(x) >= 1e6 ? fmt::format("{:g}", x) : fmt::format("{}", x); };
     std::string s;
-    if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", lo);
-    if (std::isfinite(hi)) s += fmt::format("{}{} {}", s.empty() ? "" : " and ", hi_open ? "<" : "<=", hi);
+    if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", text(lo));
+    if (std::isfinite(hi)) s += fmt::format("{}{} {}", s.empty() ? "" : " and ", hi_open ? "<" : "<=", text(hi));
     return s.empty() ? "finite" : s;
   }
 };
 inline Range any_finite() { return {}; }
-inline Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-inline Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
+inline Range positive() { return {0.0, kMaxMagnitude, true, false}; }
+inline Range at_least(double lo) { return {lo, kMaxMagnitude, false, false}; }
 inline Range between(double lo, double hi) { return {lo, hi, false, false}; }
 
 // [s1, s2, s3] as a sequence of numbers.

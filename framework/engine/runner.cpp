@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "framework/loop/environment.hpp"
@@ -68,7 +69,39 @@ void report_drawn(const DeviceModel& d, TrialProperties& out) {
   }
 }
 
+std::string trial_name(const ExperimentConfig& cfg, const TrialKey& key) {
+  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  return fmt::format("point {} ({}), strategy '{}', trial {}", key.point, point.variant,
+                     point.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
+}
+
 }  // namespace
+
+void check_estimates(const ExperimentConfig& cfg, const TrialKey& key, const std::vector<StageParams>& estimated) {
+  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
+  const CalibrationOptions& c = point.scenario.calibration;
+  for (std::size_t k = 0; k < estimated.size(); ++k) {
+    const StageParams& p = estimated[k];
+    for (const auto& [name, v] : {std::pair{"v_pi", p.v_pi}, std::pair{"v0", p.v0}, std::pair{"va_bias", p.va_bias},
+                                  std::pair{"vc_bias", p.vc_bias}})
+      if (!std::isfinite(v))
+        throw Error(ErrorCategory::bad_input,
+                    fmt::format("{}: {}: the calibration '{}' estimated {} of stage {} as {} V, which no model can "
+                                "take; check scenario.calibration (error_mean {} V, error_sd {} V), the device's "
+                                "stages and the calibration's options",
+                                cfg.file, trial_name(cfg, key), spec.calibration_name, name, k + 1, v, c.error_mean,
+                                c.error_sd));
+  }
+}
+
+void check_metrics(const ExperimentConfig& cfg, const TrialKey& key, const TrialMetrics& metrics) {
+  for (std::size_t m = 0; m < kMetricCount; ++m)
+    if (std::isinf(metrics.values[m]))  // NaN is a metric the trial leaves undefined
+      throw Error(ErrorCategory::internal,
+                  fmt::format("{}: {}: the metric {} is {}, which no metric may be; the trial is not stored", cfg.file,
+                              trial_name(cfg, key), cfg.metrics[static_cast<Metric>(m)].name, metrics.values[m]));
+}
 
 std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
   const SweepPoint& p = cfg.points[static_cast<std::size_t>(point)];
@@ -102,6 +135,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   TrialResult result;
   result.key = key;
   PreparedTrial trial = make_trial(cfg, key, TrialOptions{trace, std::nullopt});
+  check_estimates(cfg, key, trial.estimated);  // before a strategy is handed them
   result.estimated = std::move(trial.estimated);
   SimEnvironment& env = *trial.environment;
   Strategy& strategy = *trial.strategy;
@@ -127,6 +161,8 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   result.estimated.clear();  // the calibration's last estimate (refits may have moved it)
   for (int k = 0; k < env.calibrated_device().stages(); ++k)
     result.estimated.push_back(env.calibrated_device().stage(k));
+  check_estimates(cfg, key, result.estimated);
+  check_metrics(cfg, key, result.metrics);
   result.oracle_used = env.oracle_used();
   result.chord_hist = env.recorder().chord_histogram();
   result.track_hist = env.recorder().track_histogram();

@@ -63,6 +63,13 @@ void for_each_trial(const ExperimentConfig& cfg, std::int32_t point, std::int64_
     for (std::int32_t s = 0; s < n; ++s) f(TrialKey{point, s, t});
 }
 
+// A trial's numbers must be finite to be stored (JSON and the exports have no inf):
+// a non-finite estimated stage parameter is bad input naming the trial, the calibration
+// and its options; an infinite metric (NaN is "undefined") an internal error. run_trial
+// checks both, so such a trial ends the run with that message and is never stored.
+void check_estimates(const ExperimentConfig& cfg, const TrialKey& key, const std::vector<StageParams>& estimated);
+void check_metrics(const ExperimentConfig& cfg, const TrialKey& key, const TrialMetrics& metrics);
+
 // `trace` asks for the per-period trace (otherwise none is kept).
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace = false);
 
