@@ -125,7 +125,7 @@ void add_fit_fields(Schema<Opt>& s) {
       .choice("design", &FitOptions::design, {"grid", "random"},
               "grid: every electrode on m levels over +-range, Gray order; random: uniform in +-range")
       .number("range", &FitOptions::range, "V", "probe voltages within +-range on every electrode (at most v_limit)",
-              Range{0.0, kMaxVolts, true, false})
+              positive_volts())
       .integer("starts", &FitOptions::starts, "count", "fits from different starting input SOPs; the best is kept",
                between(1, 100));
 }

@@ -373,11 +373,11 @@ void register_nlopt(Registry& r) {
               "initial step of the local algorithms for the first run and after a target change; other "
               "restarts use 2 chord / L (L the calibrated device's rad/V), clamped to [step/100, step]; "
               "never more than half the search box",
-              Range{0.0, kMaxVolts, true, false})
+              positive_volts())
       .number("xtol", &NloptOptions::xtol, "V",
               "absolute tolerance on every voltage that ends a run (> 0; without one, trust-region "
               "algorithms may shrink their radius into subnormal numbers before they stop)",
-              positive())
+              positive_volts())
       .choice("box", &NloptOptions::box, {"limits", "principal"},
               "search box: limits = every voltage in +-v_limit; principal = per stage the bounding box of "
               "|Gamma| <= pi (every rotation a stage can make) widened by 10%, within +-v_limit")

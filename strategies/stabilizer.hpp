@@ -79,7 +79,7 @@ void add_reset_field(Schema<Opt>& s) {
 template <class Opt>
 void add_sgd_fields(Schema<Opt>& s) {
   s.number("dd", static_cast<double Opt::*>(&SgdOptions::dd), "V", "finite-difference perturbation of each voltage",
-           positive())
+           positive_volts())
       .integer("m", static_cast<std::int64_t Opt::*>(&SgdOptions::m), "count",
                "evaluations averaged per finite difference", between(1, 1000))
       .choice("differences", static_cast<std::string Opt::*>(&SgdOptions::differences), {"central", "forward"},
@@ -105,7 +105,7 @@ void add_spsa_fields(Schema<Opt>& s, const std::string& prefix) {
            "c/(k+1)^gamma")
       .number(prefix + "a", static_cast<double Opt::*>(&SpsaOptions::a), "V^2",
               "step gain a (constant and decaying gains)", positive())
-      .number(prefix + "c", static_cast<double Opt::*>(&SpsaOptions::c), "V", "perturbation size c", positive())
+      .number(prefix + "c", static_cast<double Opt::*>(&SpsaOptions::c), "V", "perturbation size c", positive_volts())
       .number(prefix + "A", static_cast<double Opt::*>(&SpsaOptions::A), "iterations",
               "stability constant A of the decaying gains", at_least(0))
       .number(prefix + "alpha", static_cast<double Opt::*>(&SpsaOptions::alpha), "1", "decay exponent of a_k",

@@ -29,7 +29,7 @@ void add_start_fields(Schema<Opt>& s) {
   s.choice("start", static_cast<std::string Opt::*>(&StartOptions::start), {"initial", "random"},
            "initial: the scenario's initial voltages; random: uniform in +-start_range on every electrode")
       .number("start_range", static_cast<double Opt::*>(&StartOptions::start_range), "V",
-              "half-width of the random start", positive());
+              "half-width of the random start", positive_volts());
 }
 
 }  // namespace poltrack

@@ -233,7 +233,7 @@ const Schema<DeviceOptions>& device_schema() {
   static const Schema<DeviceOptions> s = [] {
     Schema<DeviceOptions> s;
     s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
-             Range{0.0, kMaxVolts, true, false})
+             positive_volts())
         .plausible("v_limit", 1, 200);
     return s;
   }();

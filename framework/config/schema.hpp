@@ -88,6 +88,11 @@ struct Range {
 inline Range any_finite() { return {}; }
 inline Range positive() { return {0.0, kMaxMagnitude, true, false}; }
 inline Range at_least(double lo) { return {lo, kMaxMagnitude, false, false}; }
+// The largest voltage, V, any option may name (a driver's range, a stage's parameters,
+// their spread and calibration error, probe ranges, perturbations and steps): beyond
+// any bench's, and far from overflow in the models.
+inline constexpr double kMaxVolts = 1e4;
+inline Range positive_volts() { return {0.0, kMaxVolts, true, false}; }
 inline Range between(double lo, double hi) { return {lo, hi, false, false}; }
 
 // [s1, s2, s3] as a sequence of numbers.

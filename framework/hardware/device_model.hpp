@@ -34,11 +34,6 @@ struct StageSpread {
   bool any() const { return v_pi != 0.0 || v0 != 0.0 || va_bias != 0.0 || vc_bias != 0.0; }
 };
 
-// The largest voltage, V, any option may name (a driver's range, a stage's parameters,
-// their spread and calibration error, probe ranges and steps): beyond any bench's, and
-// far from overflow in the models.
-inline constexpr double kMaxVolts = 1e4;
-
 // What every device model shares: the module's data sheet and its population.
 struct DeviceOptions {
   std::vector<StageParams> stages{StageParams{}};  // nominal parameters of each stage, in order
