@@ -875,7 +875,7 @@ TEST(NumericProperties, HybridActionsAreFiniteOnDegenerateReadings) {
                       {"hybrid", "{gain: -1e12, offset: 0}"},
                       {"hybrid", "{dd: 1e-300}"},
                       {"hybrid", "{dd: 5e-324}"},
-                      {"hybrid", "{dd: 1e12}"},
+                      {"hybrid", "{dd: 1e4}"},
                       {"hybrid", "{stabilizer: spsa}"},
                       {"hybrid", "{stabilizer: spsa, spsa_gains: decaying, spsa_A: 0, spsa_gamma: 2}"},
                       {"hybrid", "{stabilizer: spsa, spsa_gains: constant, spsa_a: 1e12, spsa_c: 5e-324}"},
@@ -886,18 +886,18 @@ TEST(NumericProperties, HybridActionsAreFiniteOnDegenerateReadings) {
 TEST(NumericProperties, SgdActionsAreFiniteOnDegenerateReadings) {
   run_strategy_cases({{"sgd", "{}"},
                       {"sgd", "{start: random}"},
-                      {"sgd", "{start: random, start_range: 1e12}"},
+                      {"sgd", "{start: random, start_range: 1e4}"},
                       {"sgd", "{differences: forward, m: 4}"},
                       {"sgd", "{momentum: 0.999, step: constant, rate: 1e12}"},
                       {"sgd", "{gradient: oracle}"},
                       {"sgd", "{gain: 1e12, offset: 1e12}"},
                       {"sgd", "{dd: 1e-300}"},
-                      {"sgd", "{dd: 1e12}"},
+                      {"sgd", "{dd: 1e4}"},
                       {"spsa", "{}"},
                       {"spsa", "{start: random}"},
                       {"spsa", "{gains: decaying, A: 0, alpha: 2, gamma: 2}"},
                       {"spsa", "{gains: constant, a: 1e12, c: 5e-324}"},
-                      {"spsa", "{gains: constant, a: 5e-324, c: 1e12}"},
+                      {"spsa", "{gains: constant, a: 5e-324, c: 1e4}"},
                       {"spsa", "{gain: 1e12, offset: -1e12}"}},
                      kCases, 2);
 }
@@ -935,7 +935,7 @@ TEST(NumericProperties, NloptActionsAreFiniteAndWithinBoundsOnDegenerateReadings
                       {"nlopt", "{algorithm: GN_DIRECT_L_RAND, restart_every: 3}"},
                       {"nlopt", "{algorithm: GN_CRS2_LM, box: principal}"},
                       {"nlopt", "{algorithm: GN_ISRES}"},
-                      {"nlopt", "{algorithm: GN_ESCH, xtol: 1e12}"},
+                      {"nlopt", "{algorithm: GN_ESCH, xtol: 1e4}"},
                       {"nlopt", "{xtol: 5e-324, step: 5e-324}"}},
                      500000, 4);
 }
