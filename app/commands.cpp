@@ -261,7 +261,10 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
 int repair_command(const std::string& dir, std::ostream& out, std::ostream& err) {
   try {
     if (!std::filesystem::is_directory(dir))
-      throw Error(ErrorCategory::bad_input, fmt::format("{}: no such results folder", dir));
+      throw Error(
+          ErrorCategory::bad_input,
+          fmt::format("{}: {}", dir,
+                      std::filesystem::exists(dir) ? "not a folder, so no results folder" : "no such results folder"));
     const ResultsFolder folder(dir);  // no run may write while the store is repaired
     const RepairReport r = repair_results(dir);
     if (r.found.ok()) {

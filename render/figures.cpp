@@ -20,7 +20,8 @@ namespace {
 
 nlohmann::json read_manifest(const fs::path& dir) {
   if (!fs::is_directory(dir))
-    throw ResultsError(fmt::format("{}: not a results folder (no such folder)", dir.string()));
+    throw ResultsError(fmt::format("{}: not a results folder ({})", dir.string(),
+                                   fs::exists(dir) ? "not a folder" : "no such folder"));
   const fs::path file = dir / layout::kManifest;
   if (!fs::exists(file))
     throw ResultsError(fmt::format("{}: not a results folder (no {})", dir.string(), layout::kManifest));

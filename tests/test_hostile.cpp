@@ -359,6 +359,24 @@ TEST(HostileFolder, ForceRemovesOnlyPoltracksOwnFiles) {
   EXPECT_EQ(csv_column(dir / "out" / "trials.csv", "seed").front(), "8");
 }
 
+// Every refusal names what it is about: the folder a disk limit is measured on, and a
+// file given where a results folder is meant.
+TEST(HostileFolder, EveryRefusalNamesTheFolder) {
+  TempDir dir;
+  write_text(dir / "c.yaml", kConfig);
+  const poltrack::test::Run r = run_poltrack("run c.yaml --out /proc/poltrack_x", dir.path(), 30);
+  EXPECT_EQ(r.status, 2) << r.err;
+  for (const char* part : {"c.yaml:", "into /proc/poltrack_x", "the file system of /proc)"})
+    EXPECT_TRUE(contains(r.err, part)) << r.err;
+  write_text(dir / "a_file", "mine");
+  for (const char* command : {"render a_file", "repair a_file"}) {
+    const poltrack::test::Run f = run_poltrack(command, dir.path(), 30);
+    EXPECT_EQ(f.status, 2) << command;
+    EXPECT_TRUE(contains(f.err, "a_file: not a")) << f.err;
+    EXPECT_EQ(read_text(dir / "a_file"), "mine");
+  }
+}
+
 TEST(HostileFolder, AnotherSqliteDatabaseIsNotTakenForAStore) {
   TempDir dir;
   write_text(dir / "c.yaml", kConfig);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "framework/core/utf8.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/loop/recorder.hpp"
@@ -33,10 +34,15 @@ double physical_memory() {
   return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 8.0 * 1024 * kMiB;
 }
 
-double free_space(const fs::path& dir) {
+// The folder itself, or its nearest existing parent: where it is or would be created.
+fs::path existing_folder(const fs::path& dir) {
   std::error_code ec;
   fs::path p = fs::absolute(dir, ec);
   while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  return p;
+}
+
+double free_space(const fs::path& p) {
   struct statvfs st {};
   if (::statvfs(p.c_str(), &st) != 0) return 1e300;  // unknown: no limit from it
   return static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
@@ -82,7 +88,9 @@ ByteLimits byte_limits(const RunLimits& limits, const fs::path& dir) {
   b.memory_default = limits.memory <= 0;
   b.disk_default = limits.disk <= 0;
   b.memory = b.memory_default ? 0.5 * physical_memory() : limits.memory * kMiB;
-  const double free = free_space(dir);
+  b.dir = dir;
+  b.volume = existing_folder(dir);
+  const double free = free_space(b.volume);
   b.disk = b.disk_default ? free : std::min(limits.disk * kMiB, free);
   b.disk_default = b.disk_default || b.disk == free;
   return b;
@@ -98,11 +106,14 @@ void check_cost(const ExperimentConfig& cfg, const RunCost& cost, const ByteLimi
                             cfg.file, size_text(cost.memory), what, size_text(limits.memory),
                             limits.memory_default ? " (half the machine's memory)" : ""));
   if (cost.disk > limits.disk)
-    throw Error(ErrorCategory::failed_precondition,
-                fmt::format("{}: the run would write about {} (store and traces; {}), over the limit of {}{}; run "
-                            "fewer trials or traces, or raise limits.disk (MiB)",
-                            cfg.file, size_text(cost.disk), what, size_text(limits.disk),
-                            limits.disk_default ? " (the free space of the results folder's file system)" : ""));
+    throw Error(
+        ErrorCategory::failed_precondition,
+        fmt::format("{}: the run would write about {} into {} (store and traces; {}), over the limit of "
+                    "{}{}; run fewer trials or traces, or raise limits.disk (MiB)",
+                    cfg.file, size_text(cost.disk), printable_utf8(limits.dir.string()), what, size_text(limits.disk),
+                    limits.disk_default ? fmt::format(" (the free space of the file system of {})",
+                                                      printable_utf8(limits.volume.string()))
+                                        : ""));
 }
 
 }  // namespace poltrack

@@ -32,6 +32,8 @@ RunCost estimate_cost(const ExperimentConfig& cfg, int threads, const Shard& sha
 struct ByteLimits {
   double memory = 0, disk = 0;
   bool memory_default = true, disk_default = true;
+  std::filesystem::path dir;     // the results folder
+  std::filesystem::path volume;  // the folder (it or its nearest existing parent) whose free space was read
 };
 ByteLimits byte_limits(const RunLimits& limits, const std::filesystem::path& dir);
 
