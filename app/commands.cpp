@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "framework/config/config.hpp"
+#include "framework/core/stop_signal.hpp"
 #include "framework/core/version.hpp"
 #include "framework/engine/merge.hpp"
 #include "framework/engine/montecarlo.hpp"
@@ -198,27 +199,27 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
                               dir.string()));
     std::optional<ResultStore> store;
     RunReport report;
-    std::vector<fs::path> traces;
     try {
       store.emplace(dir, cfg, false);
+      std::vector<fs::path> traces;  // clear_results below finds them
       report.reused = merge_shards(cfg, shards, *store, dir, traces);
+      report.trials.assign(cfg.points.size(), cfg.trials);
+      info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      info.end_utc = utc_now();
+      report.seconds = info.wall_seconds;
+      const std::string done = fmt::format("wrote {}: {} trials merged from {} shards ({:.2f} s)\n", dir.string(),
+                                           report.reused, shards.size(), info.wall_seconds);
+      return publish(dir, cfg, *store, info, report, done, out, err);
     } catch (...) {
-      // No half-merged store or traces stay behind; the error reported is the merge's.
+      // No half-merged store, traces or exports stay behind (a signal included); the
+      // error reported is the merge's.
       store.reset();
       try {
-        ResultStore::remove_files(dir);
-        for (const fs::path& t : traces) fs::remove(t);
+        folder.clear_results();
       } catch (const std::exception&) {
       }
       throw;
     }
-    report.trials.assign(cfg.points.size(), cfg.trials);
-    info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    info.end_utc = utc_now();
-    report.seconds = info.wall_seconds;
-    const std::string done = fmt::format("wrote {}: {} trials merged from {} shards ({:.2f} s)\n", dir.string(),
-                                         report.reused, shards.size(), info.wall_seconds);
-    return publish(dir, cfg, *store, info, report, done, out, err);
   } catch (const std::exception& e) {
     return report_error(e, dir.string(), err);
   }
@@ -266,6 +267,7 @@ int repair_command(const std::string& dir, std::ostream& out, std::ostream& err)
           fmt::format("{}: {}", dir,
                       std::filesystem::exists(dir) ? "not a folder, so no results folder" : "no such results folder"));
     const ResultsFolder folder(dir);  // no run may write while the store is repaired
+    throw_if_stopped(fmt::format("{}: nothing was repaired", dir));
     const RepairReport r = repair_results(dir);
     if (r.found.ok()) {
       out << fmt::format("{}: the store passes its checks; nothing to repair\n", dir);

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "framework/config/config.hpp"
+#include "framework/core/stop_signal.hpp"
 #include "plugins.hpp"
 #include "registrations.hpp"
 #if POLTRACK_HAVE_MPI
@@ -198,6 +199,8 @@ int main(int argc, char** argv) {
     return status == 0 ? 1 : status;
   };
   try {
+    // SIGINT, SIGTERM and SIGHUP end a command with its message (core/stop_signal.hpp).
+    const poltrack::StopSignals stop_signals;
     if (*repair_cmd) return finish(poltrack::repair_command(repair_dir, std::cout, std::cerr));
     poltrack::Registry registry = poltrack::make_registry();
     poltrack::PluginLoader plugins(registry);
@@ -228,9 +231,11 @@ int main(int argc, char** argv) {
     const auto prepare_run = [&] {
       for (const auto& [name, value] : run_given) {
         const poltrack::Where cli{"command line", "--" + name};
-        if (name == "trials") run.trials = poltrack::parse_integer(value, cli, poltrack::any_finite());
-        if (name == "seed")
-          run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, poltrack::any_finite()));
+        poltrack::Range range;  // the option's own, as the configuration file has it
+        for (const poltrack::ParamInfo& p : poltrack::override_params())
+          if (p.name == name) range = p.range;
+        if (name == "trials") run.trials = poltrack::parse_integer(value, cli, range);
+        if (name == "seed") run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, range));
       }
       if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
       for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p));
@@ -240,13 +245,16 @@ int main(int argc, char** argv) {
     // Under mpirun or srun: rank 0 runs the command, every other rank works for it.
     std::optional<poltrack::MpiSession> mpi;
     if (poltrack::mpi_launched()) mpi.emplace(argc, argv);
-    if (mpi && mpi->rank() != 0)
+    // A worker keeps the handlers too: one that died of mpirun's SIGTERM at once would
+    // make mpirun kill rank 0 before it could commit, report and unlock.
+    if (mpi && mpi->rank() != 0) {
       return mpi->work(
           [&] {
             prepare_run();
             return poltrack::load_run(run, registry);
           },
           run.threads);
+    }
     if (mpi)
       run.executor = [&](const poltrack::ExperimentConfig& cfg) {
         return std::make_unique<poltrack::MpiExecutor>(*mpi, cfg, run.threads);

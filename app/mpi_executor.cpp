@@ -17,6 +17,7 @@
 #include <set>
 #include <thread>
 
+#include "framework/core/stop_signal.hpp"
 #include "framework/engine/montecarlo.hpp"
 #include "framework/engine/revision.hpp"
 #include "trial_archive.hpp"
@@ -27,11 +28,6 @@ namespace {
 using namespace std::chrono_literals;
 
 enum Tag : int { kHello = 1, kWork, kResults, kFailed, kStop, kBye };
-
-// Lock-free, so the handler may store to it and every thread read it.
-std::atomic<int> g_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free);
-extern "C" void on_signal(int s) { g_signal.store(s); }
 
 std::string host_name() {
   char host[256] = {};
@@ -184,28 +180,6 @@ class Dispenser {
   bool closed_ = false;
 };
 
-// SIGTERM and SIGINT set g_signal while rank 0 runs trials, and are restored after.
-class SignalWatch {
- public:
-  SignalWatch() {
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGTERM, &sa, &term_);
-    sigaction(SIGINT, &sa, &int_);
-  }
-  ~SignalWatch() {
-    sigaction(SIGTERM, &term_, nullptr);
-    sigaction(SIGINT, &int_, nullptr);
-  }
-  SignalWatch(const SignalWatch&) = delete;
-  SignalWatch& operator=(const SignalWatch&) = delete;
-
- private:
-  struct sigaction term_ {
-  }, int_{};
-};
-
 }  // namespace
 
 bool mpi_launched() {
@@ -230,7 +204,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 }
 
 MpiSession::~MpiSession() {
-  if (g_signal.load()) return;  // mpirun is ending the job: no handshake, no finalize to wait in
+  if (stop_signal()) return;  // mpirun is ending the job: no handshake, no finalize to wait in
   if (rank_ == 0) {
     try {
       stop_workers();
@@ -241,7 +215,7 @@ MpiSession::~MpiSession() {
   MPI_Finalize();
 }
 
-bool MpiSession::stopped_by_signal() const { return g_signal.load() != 0; }
+bool MpiSession::stopped_by_signal() const { return stop_signal() != 0; }
 
 void MpiSession::greet(const ExperimentConfig& cfg) {
   if (greeted_) return;
@@ -459,7 +433,6 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
                       const std::function<bool(const TrialKey&)>& trace,
                       const std::function<void(TrialResult&&)>& sink) {
   if (keys.empty()) return;
-  const SignalWatch signals;
   Dispenser work(keys.size(), session_.ranks());
   // Two threads hand results to the sink, one at a time: this rank's own pipeline (its
   // serial stage, as without MPI) and the thread that talks to the workers, which
@@ -511,7 +484,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         for (int round = 0; round < 2; ++round)
           for (int w = 1; w < session_.ranks(); ++w) send_chunk(w);
         deal_done();
-        while (!stop.load() && !g_signal.load() && !all_delivered()) {
+        while (!stop.load() && !stop_signal() && !all_delivered()) {
           sends.progress();
           Message msg;
           if (!try_receive(MPI_ANY_SOURCE, msg)) {
@@ -540,7 +513,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
       }
       // The workers' couriers take every message — unless the job is being stopped, when
       // they may be gone (the destructor keeps the buffers).
-      if (!g_signal.load()) sends.wait_all();
+      if (!stop_signal()) sends.wait_all();
     });
   const auto finish = [&] {
     work.close();
@@ -553,7 +526,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         cfg,
         [&](TrialKey& k, const std::atomic<bool>&) {
           dealt.wait(false);
-          if (stop.load() || g_signal.load()) return false;
+          if (stop.load() || stop_signal()) return false;
           if (at == end) std::tie(at, end) = work.take(threads_);
           if (at == end) return false;
           k = keys[at++];
@@ -561,7 +534,7 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
         },
         threads_, trace, deliver);
     // The workers' last chunks.
-    for (auto pause = std::chrono::microseconds(50); !stop.load() && !g_signal.load() && !all_delivered();
+    for (auto pause = std::chrono::microseconds(50); !stop.load() && !stop_signal() && !all_delivered();
          pause = std::min<std::chrono::microseconds>(2 * pause, 2ms))
       std::this_thread::sleep_for(pause);
   } catch (...) {
@@ -570,12 +543,9 @@ void MpiExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey>& 
   }
   finish();
   if (talk_error) std::rethrow_exception(talk_error);
-  if (const int signal = g_signal.load())
-    throw Error(ErrorCategory::failed_precondition,
-                fmt::format("rank 0 stopped by signal {} (as mpirun or Slurm stop a job that is cancelled or whose "
-                            "rank failed); the trials committed so far stay in the store, and running the command "
-                            "again resumes",
-                            signal));
+  throw_if_stopped(
+      "rank 0 stopped the run (as mpirun or Slurm stop a job that is cancelled or whose rank failed); the "
+      "trials committed so far stay in the store, and running the command again resumes");
 }
 
 }  // namespace poltrack

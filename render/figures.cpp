@@ -3,6 +3,7 @@
 #include "framework/core/file_names.hpp"
 #include "framework/core/input_file.hpp"
 #include "framework/core/results_layout.hpp"
+#include "framework/core/stop_signal.hpp"
 #include "framework/core/temp_file.hpp"
 
 #include <fmt/format.h>
@@ -239,9 +240,15 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
   const fs::path stage = temp_path_for(out / "render");
   fs::create_directories(stage);
   try {
+    const std::string stopped = fmt::format("no figure of {} was changed", dir.string());
     if (per_trace)
-      for (const auto& [rel, name] : traces) draw_trace(load_trace(dir / rel), name, manifest, opt, stage, report);
+      for (const auto& [rel, name] : traces) {
+        throw_if_stopped(stopped);
+        draw_trace(load_trace(dir / rel), name, manifest, opt, stage, report);
+      }
+    throw_if_stopped(stopped);
     draw_exports(dir, manifest, traces, opt, stage, report);
+    throw_if_stopped(stopped);
     if (report.files.empty() && opt.nothing_is_error) {
       if (per_trace && traces.empty()) throw ResultsError(no_traces);
       throw ResultsError(

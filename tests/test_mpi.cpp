@@ -126,7 +126,7 @@ TEST(Mpi, AShardUnderMpirunMergesWithAPlainShard) {
 // least `at_least` trials, sends `signal` to rank 0 (whose pid the results folder's lock
 // file holds) and returns mpirun's wait status and stderr.
 std::pair<int, std::string> stop_rank_zero(const fs::path& dir, const std::string& out, std::int64_t at_least,
-                                           int signal) {
+                                           int signal, bool to_mpirun = false) {
   const std::string err = (dir / "stderr").string(), config = (dir / "config.yaml").string(),
                     folder = (dir / out).string();
   std::vector<std::string> args{POLTRACK_MPIEXEC};
@@ -156,7 +156,7 @@ std::pair<int, std::string> stop_rank_zero(const fs::path& dir, const std::strin
   std::string lock;
   try {
     lock = read_text(dir / out / ".poltrack.lock");
-    ::kill(static_cast<pid_t>(std::stol(lock)), signal);
+    ::kill(to_mpirun ? pid : static_cast<pid_t>(std::stol(lock)), signal);
   } catch (const std::exception& e) {
     ADD_FAILURE() << "no rank 0 to stop (lock file '" << lock << "'): " << e.what();
     ::kill(pid, SIGKILL);
@@ -176,7 +176,8 @@ TEST(Mpi, AKilledRunResumes) {
   ASSERT_EQ(run_poltrack("run config.yaml --quiet --out whole", dir.path()).status, 0);
   const auto [term, said] = stop_rank_zero(dir.path(), "mpi", 100, SIGTERM);
   EXPECT_FALSE(WIFEXITED(term) && WEXITSTATUS(term) == 0) << "the run was to be stopped before its end";
-  EXPECT_NE(said.find("poltrack: rank 0 stopped by signal 15"), std::string::npos) << said;
+  EXPECT_NE(said.find("poltrack: interrupted by SIGTERM: "), std::string::npos) << said;
+  EXPECT_NE(said.find("mpi/results.sqlite holds "), std::string::npos) << said;
   const std::int64_t first = stored_trials(dir / "mpi" / "results.sqlite");
   EXPECT_GE(first, 100);
   EXPECT_LT(first, 2 * kTrials);
@@ -190,6 +191,20 @@ TEST(Mpi, AKilledRunResumes) {
   EXPECT_NE(again.out.find(fmt::format("{} trials run, {} reused", 2 * kTrials - second, second)), std::string::npos)
       << again.out;
   expect_same_outputs(dir / "whole", dir / "mpi");
+}
+
+// The job stopped as a user stops it: SIGTERM to mpirun, which passes it on to every
+// rank. Rank 0 says so, commits what finished and leaves no lock (a worker that died of
+// it at once made mpirun kill rank 0 before it could: silent, its lock left behind).
+TEST(Mpi, SigtermToMpirunEndsTheRunWithRankZerosMessageAndNoLock) {
+  TempDir dir;
+  write_text(dir / "config.yaml", small_config(kSanitized ? 300 : 2000, 3000));
+  const auto [status, said] = stop_rank_zero(dir.path(), "mpi", 100, SIGTERM, true);
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_NE(said.find("poltrack: interrupted by SIGTERM: "), std::string::npos) << said;
+  EXPECT_FALSE(fs::exists(dir / "mpi" / ".poltrack.lock"));
+  EXPECT_GE(stored_trials(dir / "mpi" / "results.sqlite"), 100);
+  expect_consistent_and_resumable(dir, "mpi");
 }
 
 // A trial that throws on rank 1: the run stops, rank 0 names the rank, host, trial and

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -77,8 +78,11 @@ struct Range {
   bool lo_open = false, hi_open = false;
   bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   std::string describe() const {
-    // Exactly (3.141592653589793), but 1e+12 rather than 1000000000000.
-    auto text = [](double x) { return std::abs(x) >= 1e6 ? fmt::format("{:g}", x) : fmt::format("{}", x); };
+    // Exactly (3.141592653589793, 9007199254740991), but 1e+12 rather than 1000000000000.
+    auto text = [](double x) {
+      const std::string g = fmt::format("{:g}", x);
+      return std::strtod(g.c_str(), nullptr) == x ? g : fmt::format("{}", x);
+    };
     std::string s;
     if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", text(lo));
     if (std::isfinite(hi)) s += fmt::format("{}{} {}", s.empty() ? "" : " and ", hi_open ? "<" : "<=", text(hi));

@@ -35,9 +35,15 @@ class Error : public std::runtime_error {
 // 2 for bad input and failed preconditions, 1 for internal errors.
 constexpr int exit_status(ErrorCategory c) { return c == ErrorCategory::internal ? 1 : 2; }
 
+// A command a signal ended (core/stop_signal.hpp) exits with 128 + the signal, as a
+// shell reports a process that signal killed.
+class Interrupted;
+int interrupted_exit_status(const std::exception& e);
+
 // The exit status of any exception: an Error's category; anything else (bad_alloc,
 // a library's own exception) is internal.
 inline int exit_status(const std::exception& e) {
+  if (const int s = interrupted_exit_status(e)) return s;
   const auto* err = dynamic_cast<const Error*>(&e);
   return exit_status(err ? err->category() : ErrorCategory::internal);
 }

@@ -1,5 +1,7 @@
 #include "framework/engine/merge.hpp"
 
+#include "framework/core/stop_signal.hpp"
+
 #include <fmt/format.h>
 
 #include <fstream>
@@ -141,6 +143,7 @@ std::int64_t merge_shards(const ExperimentConfig& cfg, const std::vector<ShardSt
                           const fs::path& out, std::vector<fs::path>& written) {
   std::int64_t trials = 0;
   for (const ShardStore& s : shards) {
+    throw_if_stopped(fmt::format("{}: the merge is undone, nothing of it is kept", out.string()));
     const ResultsFolder folder(s.dir);
     const ResultStore store(s.dir, cfg, false, s.header.shard);
     check_complete(cfg, s, store);  // again: it was unlocked since check_shards

@@ -11,6 +11,7 @@
 #include <limits>
 #include <optional>
 
+#include "framework/core/stop_signal.hpp"
 #include "framework/engine/atomic_file.hpp"
 #include "framework/engine/progress.hpp"
 #include "framework/engine/traces.hpp"
@@ -42,33 +43,37 @@ void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
   // Written once, by the thread that set `failing` (a trial's or the sink's failure).
   std::exception_ptr first_error;
   arena.execute([&] {
-    tbb::parallel_pipeline(tokens, tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
-                                                                    [&](tbb::flow_control& fc) -> TrialKey {
-                                                                      TrialKey k;
-                                                                      if (failing.load() || !next(k, failing))
-                                                                        fc.stop();
-                                                                      return k;
-                                                                    }) &
-                                       tbb::make_filter<TrialKey, std::optional<TrialResult>>(
-                                           tbb::filter_mode::parallel,
-                                           [&](const TrialKey& k) -> std::optional<TrialResult> {
-                                             if (failing.load()) return std::nullopt;
-                                             try {
-                                               return run_trial(cfg, k, trace(k));
-                                             } catch (...) {
-                                               if (!failing.exchange(true)) first_error = std::current_exception();
-                                               return std::nullopt;
-                                             }
-                                           }) &
-                                       tbb::make_filter<std::optional<TrialResult>, void>(
-                                           tbb::filter_mode::serial_out_of_order, [&](std::optional<TrialResult> r) {
-                                             if (!r || failing.load()) return;
-                                             try {
-                                               sink(std::move(*r));
-                                             } catch (...) {
-                                               if (!failing.exchange(true)) first_error = std::current_exception();
-                                             }
-                                           }));
+    tbb::parallel_pipeline(
+        tokens, tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
+                                                 [&](tbb::flow_control& fc) -> TrialKey {
+                                                   TrialKey k;
+                                                   if (failing.load() || stop_signal() != 0 || !next(k, failing))
+                                                     fc.stop();
+                                                   return k;
+                                                 }) &
+                    tbb::make_filter<TrialKey, std::optional<TrialResult>>(
+                        tbb::filter_mode::parallel,
+                        [&](const TrialKey& k) -> std::optional<TrialResult> {
+                          if (failing.load()) return std::nullopt;
+                          try {
+                            return run_trial(cfg, k, trace(k));
+                          } catch (const Interrupted&) {
+                            return std::nullopt;  // the run ends after those in flight
+                          } catch (...) {
+                            if (!failing.exchange(true)) first_error = std::current_exception();
+                            return std::nullopt;
+                          }
+                        }) &
+                    tbb::make_filter<std::optional<TrialResult>, void>(tbb::filter_mode::serial_out_of_order,
+                                                                       [&](std::optional<TrialResult> r) {
+                                                                         if (!r || failing.load()) return;
+                                                                         try {
+                                                                           sink(std::move(*r));
+                                                                         } catch (...) {
+                                                                           if (!failing.exchange(true))
+                                                                             first_error = std::current_exception();
+                                                                         }
+                                                                       }));
   });
   if (first_error) std::rethrow_exception(first_error);
 }
@@ -145,28 +150,34 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     std::vector<TrialResult> pending;
     pending.reserve(opt.commit_batch);
     auto last_commit = std::chrono::steady_clock::now();
-    executor.run(cfg, keys, trace_missing, [&](TrialResult&& r) {
-      if (!r.trace.empty()) {
-        const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
-        const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
-        AtomicFile file(dir / trace_path(cfg, r.key));
-        write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);
-        file.commit();
-        r.trace.clear();
-        r.trace.shrink_to_fit();
-      }
-      if (!store.has(r.key)) pending.push_back(std::move(r));
-      ++report.computed;
-      bar.add(1);
-      const auto now = std::chrono::steady_clock::now();
-      if (pending.size() >= opt.commit_batch ||
-          std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
-        store.commit(pending);
-        pending.clear();
-        last_commit = now;
-      }
-    });
+    try {
+      executor.run(cfg, keys, trace_missing, [&](TrialResult&& r) {
+        if (!r.trace.empty()) {
+          const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
+          const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
+          AtomicFile file(dir / trace_path(cfg, r.key));
+          write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);
+          file.commit();
+          r.trace.clear();
+          r.trace.shrink_to_fit();
+        }
+        if (!store.has(r.key)) pending.push_back(std::move(r));
+        ++report.computed;
+        bar.add(1);
+        const auto now = std::chrono::steady_clock::now();
+        if (pending.size() >= opt.commit_batch ||
+            std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
+          store.commit(pending);
+          pending.clear();
+          last_commit = now;
+        }
+      });
+    } catch (const Interrupted&) {  // an executor that says so itself (MPI): the message is below
+    }
     store.commit(pending);
+    // After the trials in flight: what finished is in the store, and a rerun resumes.
+    throw_if_stopped(fmt::format("{} holds {} finished trials; the same command resumes the run",
+                                 ResultStore::file_in(dir).string(), store.size()));
 
     bool more = false;
     for (std::int32_t p = 0; p < npoints; ++p) {

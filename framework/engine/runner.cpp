@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "framework/core/stop_signal.hpp"
 #include "framework/loop/environment.hpp"
 
 namespace poltrack {
@@ -151,6 +152,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
                                     key.trial, e.what()));
   }
   const auto t1 = std::chrono::steady_clock::now();
+  if (env.interrupted()) throw_if_stopped(fmt::format("{} was cut short and is not kept", trial_name(cfg, key)));
   if (!env.done())
     throw StrategyError(
         fmt::format("point {} ({}), strategy '{}', trial {}: the strategy returned "

@@ -1,5 +1,7 @@
 #include "framework/engine/store_integrity.hpp"
 
+#include "framework/core/stop_signal.hpp"
+
 #include <fmt/format.h>
 #include <sqlite3.h>
 
@@ -112,7 +114,9 @@ std::map<TrialCell, std::uint64_t> check_rows(sqlite3* db, IntegrityReport& r) {
   }
   if (c_sum < 0 || c_hist < 0) throw StoreError("results store: the trials table has no checksum columns");
   static const std::vector<std::pair<std::string, RowValue>> none;
-  while (q.step()) {
+  for (std::int64_t n = 1; q.step(); ++n) {
+    // A large store takes a while: a signal stops the check (it changes nothing).
+    if (n % 4096 == 0) throw_if_stopped("the results store's check stopped before its end; nothing was changed");
     std::vector<RowValue> row;
     for (int c = 1; c < q.columns(); ++c)
       if (c != c_sum && c != c_hist) row.push_back(value_of(q, c));

@@ -1,5 +1,7 @@
 #include "framework/loop/environment.hpp"
 
+#include "framework/core/stop_signal.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -64,6 +66,8 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   const bool jumped = device.device().equivalent_jump(reading_.applied, applied);
   reading_.applied = applied;
   const std::int64_t k = ++period_;
+  // Every 256 periods, about a quarter of a millisecond of the reference loop.
+  if ((k & 255) == 0 && stop_signal() != 0) interrupted_ = true;
   const Stokes t = s_.targets->advance(k);
   const bool moved = !has_target_ || t != target_;
   target_ = t;

@@ -55,7 +55,11 @@ class SimEnvironment final : public Port {
   explicit SimEnvironment(EnvironmentSetup setup);
 
   const Reading& measure(const Voltages& v, Phase phase) override;
-  bool done() const override { return period_ >= s_.clock.periods; }
+  // A stop asked for by a signal (core/stop_signal.hpp) ends the trial early, as if
+  // its periods were over, so every strategy returns as it does at a trial's end; the
+  // caller sees interrupted() and keeps nothing of it.
+  bool done() const override { return period_ >= s_.clock.periods || interrupted_; }
+  bool interrupted() const { return interrupted_; }
   const Voltages& initial_voltages() const override { return s_.initial_voltages; }
   int driven_stages() const override { return std::min(s_.driven_stages, s_.initial_voltages.stages()); }
   const Device& calibrated_device() const override { return s_.calibrated_device; }
@@ -92,6 +96,7 @@ class SimEnvironment final : public Port {
   // `v` with the stages beyond the strategy's at their initial voltages.
   Voltages held_undriven(const Voltages& v) const;
   std::int64_t period_ = 0;
+  bool interrupted_ = false;
 };
 
 }  // namespace poltrack

@@ -1,6 +1,7 @@
 #include "framework/report/output.hpp"
 
 #include "framework/core/results_layout.hpp"
+#include "framework/core/stop_signal.hpp"
 #include "framework/engine/revision.hpp"
 #include "framework/stats/ert.hpp"
 
@@ -502,6 +503,9 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   std::vector<std::unique_ptr<ErtRows>> ert_rows(cfg.points.size());
   std::vector<std::vector<ExpectedRunningTime>> erts(cfg.points.size());
   tbb::task_group bootstraps;
+  const std::string stopped =
+      fmt::format("{}: no export was written (the store is consistent; the same command writes them)", dir.string());
+  throw_if_stopped(stopped);  // not in the loop: its bootstraps run until they are waited for
   for (std::int32_t p = 0; p < points; ++p) {
     const auto i = static_cast<std::size_t>(p);
     ert_rows[i] = std::make_unique<ErtRows>(store, p, cfg.points[i].strategies.size());
@@ -520,6 +524,7 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   for (std::int32_t p = 0; p < points; ++p) write_ert(ert.out(), cfg, p, erts[static_cast<std::size_t>(p)], ex.points);
   write_recovery(recovery.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::target_change);
   write_recovery(transients.out(), cfg, store, rows.keys(), ex.points, RecoveryEvent::transient);
+  throw_if_stopped(stopped);
   summary.commit();
   comparison.commit();
   trials.commit();
