@@ -394,6 +394,8 @@ int MpiSession::work(const std::function<ExperimentConfig()>& load, int threads)
   };
   try {
     run_trials(cfg, next, h.threads, trace, sink);
+    // A signal to this rank alone would leave rank 0 waiting for the chunks it dropped.
+    throw_if_stopped("this rank's trials in flight were dropped");
   } catch (...) {
     Failure f{"an unknown failure", static_cast<int>(ErrorCategory::internal)};
     try {
