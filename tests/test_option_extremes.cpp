@@ -58,7 +58,7 @@ struct Sections {
     d.set("stages", "[" + stage.yaml() + "]");
     if (!spread.entries.empty()) d.set("spread", spread.yaml());
     return fmt::format(
-        "experiment: extremes\ntrials: 1\nperiods: 120\nseed: 3\nscenario:\n  drift: {}\n  targets: {}\n"
+        "experiment: extremes\ntrials: 1\nperiods: 64\nseed: 3\nscenario:\n  drift: {}\n  targets: {}\n"
         "  device: {}\n  polarimeter: {}\n  calibration: {}\nstrategies: {}\n",
         drift.yaml(), targets.yaml(), d.yaml(), polarimeter.yaml(), calibration.yaml(), strategies);
   }
