@@ -83,6 +83,12 @@ struct TrialId {
 };
 using Properties = std::map<TrialId, std::vector<std::pair<std::string, RowValue>>>;
 
+// The store's file, as messages name it.
+std::string store_file(sqlite3* db) {
+  const char* f = sqlite3_db_filename(db, "main");
+  return f && *f ? std::string(f) : std::string("the results store");
+}
+
 Properties read_properties(sqlite3* db) {
   Properties out;
   Statement q(db,
@@ -112,11 +118,13 @@ std::map<TrialCell, std::uint64_t> check_rows(sqlite3* db, IntegrityReport& r) {
     if (q.name(c) == "checksum") c_sum = c;
     if (q.name(c) == "hist_check") c_hist = c;
   }
-  if (c_sum < 0 || c_hist < 0) throw StoreError("results store: the trials table has no checksum columns");
+  if (c_sum < 0 || c_hist < 0)
+    throw StoreError(fmt::format("{}: the trials table has no checksum columns", store_file(db)));
   static const std::vector<std::pair<std::string, RowValue>> none;
   for (std::int64_t n = 1; q.step(); ++n) {
     // A large store takes a while: a signal stops the check (it changes nothing).
-    if (n % 4096 == 0) throw_if_stopped("the results store's check stopped before its end; nothing was changed");
+    if (n % 4096 == 0)
+      throw_if_stopped(fmt::format("{}: its check stopped before its end; nothing was changed", store_file(db)));
     std::vector<RowValue> row;
     for (int c = 1; c < q.columns(); ++c)
       if (c != c_sum && c != c_hist) row.push_back(value_of(q, c));
