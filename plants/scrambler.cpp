@@ -36,14 +36,14 @@ class QuadraticPhase {
  public:
   QuadraticPhase(double a, double b, double c) : a_(a), b_(b), c_(c) { sync(0); }
   const std::complex<double>& value() const { return z_; }
-  void next(std::int64_t k) {  // to k, from k - 1
+  double at(double k) const { return a_ + k * (b_ + k * c_); }  // the phase at any (fractional) period
+  void next(std::int64_t k) {                                   // to k, from k - 1
     if (k % 4096 == 0) return sync(k);
     z_ *= step_;
     step_ *= growth_;
   }
 
  private:
-  double at(double k) const { return a_ + k * (b_ + k * c_); }
   void sync(std::int64_t k) {
     const auto x = static_cast<double>(k);
     z_ = std::polar(1.0, at(x));
@@ -83,6 +83,15 @@ class Scrambler final : public Drift {
     return s_;
   }
 
+  // The closed form: the phases are quadratic in time, so the SOP at any instant of
+  // the interval is output() at a fractional period.
+  Stokes within(double f, const Stokes& from, const Stokes& to) const override {
+    if (f <= 0.0) return from;
+    if (f >= 1.0) return to;
+    const double x = static_cast<double>(last_ - 1) + f;
+    return output(std::polar(1.0, phi_.at(x)), std::polar(1.0, tilt_.at(x)), std::polar(1.0, turn_.at(x)));
+  }
+
   void observe(std::int64_t period, double chord) override { detector_.observe(period, chord); }
 
   void report(TrialProperties& out) const override {
@@ -104,10 +113,8 @@ class Scrambler final : public Drift {
     return QuadraticPhase(0.0, scale * r0_ * period_s_,
                           scale * 0.5 * (r1_ - r0_) * period_s_ * period_s_ / duration_s_);
   }
-  Stokes output() const {
-    const std::complex<double>& p = phi_.value();
-    const std::complex<double>& t = tilt_.value();
-    const std::complex<double>& u = turn_.value();
+  Stokes output() const { return output(phi_.value(), tilt_.value(), turn_.value()); }
+  Stokes output(const std::complex<double>& p, const std::complex<double>& t, const std::complex<double>& u) const {
     const Stokes tilted(p.real(), t.real() * p.imag(), t.imag() * p.imag());  // Rx(tilt) (cos phi, sin phi, 0)
     const Stokes turned(u.real() * tilted.x() - u.imag() * tilted.y(), u.imag() * tilted.x() + u.real() * tilted.y(),
                         tilted.z());

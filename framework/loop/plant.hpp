@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "framework/core/error.hpp"
+#include "framework/core/geodesic.hpp"
 #include "framework/core/stokes.hpp"
 #include "framework/loop/properties.hpp"
 #include "framework/loop/trial_context.hpp"
@@ -26,6 +27,12 @@ class Drift {
   // Moves to the next control instant (period k = 1, 2, ...) and returns s_in there.
   // A plant may integrate in long stretches and sample here (dense output).
   virtual Stokes advance(std::int64_t period) = 0;
+  // Continuous time: after advance(k), the input SOP a fraction f in [0, 1] of the way
+  // through the interval from control instant k - 1 to k, where `from` and `to` are the
+  // SOPs at its two ends (within(1, ...) is advance(k)'s). A plant with a closed form in
+  // time overrides it; the default is the great circle between the two at constant
+  // speed (core/geodesic.hpp), exact for a plant that moves so between its samples.
+  virtual Stokes within(double f, const Stokes& from, const Stokes& to) const { return slerp_sop(from, to, f); }
   // After period k's reading: the true chord error |s_out - target| there, for plants
   // whose properties are the loop's response to their own motion (the speed at which
   // tracking breaks down under a ramp, the recovery from a transient).
