@@ -34,14 +34,6 @@ std::string edit(std::string text, const std::string& from, const std::string& t
 
 std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
-// Every file below `dir` with its content, to prove nothing changed.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out[e.path().lexically_relative(dir).string()] = e.is_regular_file() ? read_text(e.path()) : "<folder>";
-  return out;
-}
-
 // A refusal: exit 2, one line naming `file`, and no results folder `out` made.
 void expect_refused(const poltrack::test::Run& r, const std::string& file, const fs::path& out,
                     const std::string& why) {

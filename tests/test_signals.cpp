@@ -29,14 +29,6 @@ namespace {
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 long lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
 
-// Every file below `dir` with its content.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out[e.path().lexically_relative(dir).string()] = e.is_regular_file() ? read_text(e.path()) : "<folder>";
-  return out;
-}
-
 // The stop a signal would ask for, for one in-process command, and none after.
 struct AskedToStop {
   explicit AskedToStop(int signal) { poltrack::request_stop(signal); }

@@ -43,6 +43,13 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out[e.path().lexically_relative(dir).string()] = e.is_regular_file() ? read_text(e.path()) : "<folder>";
+  return out;
+}
+
 Run run_poltrack(const std::string& args, const fs::path& cwd, int timeout_s) {
   return run_command("'" POLTRACK_BINARY "' " + args, cwd, timeout_s);
 }

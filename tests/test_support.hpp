@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ class TempDir {
 };
 
 void write_text(const std::filesystem::path& p, const std::string& text);
+// Every file and folder below `dir` with its content ("<folder>" for a folder), to
+// prove nothing there changed.
+std::map<std::string, std::string> snapshot(const std::filesystem::path& dir);
 std::string read_text(const std::filesystem::path& p);
 
 struct Run {

@@ -145,19 +145,15 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   try {
     strategy.run(env);
   } catch (const PlantError& e) {
-    throw PlantError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant, spec.label,
-                                 key.trial, e.what()));
+    throw PlantError(fmt::format("{}: {}", trial_name(cfg, key), e.what()));
   } catch (const StrategyError& e) {
-    throw StrategyError(fmt::format("point {} ({}), strategy '{}', trial {}: {}", key.point, point.variant, spec.label,
-                                    key.trial, e.what()));
+    throw StrategyError(fmt::format("{}: {}", trial_name(cfg, key), e.what()));
   }
   const auto t1 = std::chrono::steady_clock::now();
   if (env.interrupted()) throw_if_stopped(fmt::format("{} was cut short and is not kept", trial_name(cfg, key)));
   if (!env.done())
-    throw StrategyError(
-        fmt::format("point {} ({}), strategy '{}', trial {}: the strategy returned "
-                    "after {} of {} periods",
-                    key.point, point.variant, spec.label, key.trial, env.period(), point.clock.periods));
+    throw StrategyError(fmt::format("{}: the strategy returned after {} of {} periods", trial_name(cfg, key),
+                                    env.period(), point.clock.periods));
   result.seconds = std::chrono::duration<double>(t1 - t0).count();
   result.metrics = env.recorder().finish();
   result.estimated.clear();  // the calibration's last estimate (refits may have moved it)
@@ -173,10 +169,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   result.trace = env.recorder().trace();
   // Named for a message only when one is needed (no string work per trial otherwise).
   auto who = [&](const char* role, const std::string& name) {
-    return [&, role] {
-      return fmt::format("point {} ({}), strategy '{}', trial {}: the {} '{}'", key.point, point.variant, spec.label,
-                         key.trial, role, name);
-    };
+    return [&, role] { return fmt::format("{}: the {} '{}'", trial_name(cfg, key), role, name); };
   };
   TrialProperties drift, targets, device, own, calibration;
   env.drift().report(drift);
