@@ -39,7 +39,7 @@ void serialize(Archive& ar, TraceRow& r) {
   vec(r.s_out);
   vec(r.meas);
   vec(r.target);
-  ar(r.applied, r.chord, r.phase);
+  ar(r.applied, r.chord, r.hold_chord, r.hold_chord_max, r.phase);
 }
 // A histogram's counts as its nonzero bins, (bin, count): a trial fills a few dozen of
 // the chord histogram's 1000-odd bins, so this ships about 1 kB a trial instead of 21.

@@ -7,6 +7,9 @@
 //       targets, one reference stage, 0.25 deg polarimeter noise, calibration error.
 //   BM_Reference/framework            the reference scenario (experiments/paper.yaml,
 //       reproduction: hybrid with oracle gradient, noise-free) in the framework.
+//   BM_Reference/framework_no_holds   the same without the continuous-time metrics.
+//   BM_ContinuousMetrics/...          a 100 krad/s scrambler tracked by `predictive`, with
+//       and without the continuous-time metrics (every hold integrated on its path).
 //   BM_Reference/fused                the fused loop with the Recorder's statistics;
 //   BM_Reference/fused_bare           the fused loop keeping only the chord sum.
 //   BM_ReferenceTrial/framework       whole trials through run_trial() (setup, 1000
@@ -119,6 +122,38 @@ void closed_loop(benchmark::State& state, const ExperimentConfig& cfg, std::int3
 }
 
 void BM_ReferenceFramework(benchmark::State& state) { closed_loop(state, reference(), 0); }
+
+// The same without the continuous-time metrics (hold_intervals: 0), and the pair on a
+// plant that moves within every period (a 100 krad/s scrambler, the predictive tracker),
+// where each hold is integrated on its path.
+ExperimentConfig without_holds(ExperimentConfig c) {
+  c.hold_intervals = 0;
+  return c;
+}
+void BM_ReferenceFrameworkNoHolds(benchmark::State& state) {
+  static const ExperimentConfig cfg = without_holds(reference());
+  closed_loop(state, cfg, 0);
+}
+const ExperimentConfig& moving() {
+  static const ExperimentConfig cfg = parse_experiment(R"(experiment: bench
+seed: 20160322
+trials: 1
+periods: 1000
+scenario:
+  drift: {plant: scrambler, rate: 1.0e5}
+  targets: {plant: fixed}
+  polarimeter: {noise_deg: 0.25}
+strategies:
+  - {strategy: predictive}
+)",
+                                                       "bench-moving.yaml", registry());
+  return cfg;
+}
+void BM_MovingHolds(benchmark::State& state) { closed_loop(state, moving(), 0); }
+void BM_MovingNoHolds(benchmark::State& state) {
+  static const ExperimentConfig cfg = without_holds(moving());
+  closed_loop(state, cfg, 0);
+}
 
 void fused_steady(benchmark::State& state, bool record) {
   const std::uint64_t seed = reference().seed;
@@ -244,6 +279,12 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kNanosecond);
   }
   benchmark::RegisterBenchmark("BM_Reference/framework", BM_ReferenceFramework)->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("BM_Reference/framework_no_holds", BM_ReferenceFrameworkNoHolds)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("BM_ContinuousMetrics/scrambler_predictive", BM_MovingHolds)
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("BM_ContinuousMetrics/scrambler_predictive_no_holds", BM_MovingNoHolds)
+      ->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("BM_Reference/fused", BM_ReferenceFused)->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("BM_Reference/fused_bare", BM_ReferenceFusedBare)->Unit(benchmark::kNanosecond);
   benchmark::RegisterBenchmark("BM_ReferenceTrial/framework", BM_ReferenceTrialFramework)->Unit(benchmark::kNanosecond);

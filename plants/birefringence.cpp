@@ -4,9 +4,12 @@
 // Ornstein-Uhlenbeck process of correlation time `tau` (plants/ou_spline.hpp). For
 // an isotropic Omega, E|Omega x s|^2 = 2 sigma^2, so sigma = rms_speed / sqrt(2)
 // gives the asked rms SOP speed. CVODE integrates the whole trial in its own steps
-// and the control instants are read from its dense output (plants/rotation_ode.hpp).
+// and the control instants, and the instants within each period the continuous-time
+// metrics ask for, are read from its dense output (plants/rotation_ode.hpp).
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "framework/config/registry.hpp"
 #include "plants/ou_spline.hpp"
@@ -41,13 +44,27 @@ class Birefringence final : public Drift {
         rate_(OuSpline(o.rms_speed / std::sqrt(2.0), o.tau, static_cast<int>(o.grid), ctx.rng)),
         ode_(rate_, ctx.start_sop, rate_.reach_back(), OdeTolerances{o.rtol, o.atol}),
         s_(ctx.start_sop),
-        speed_(ctx.clock.period_s) {}
+        speed_(ctx.clock.period_s),
+        inner_(static_cast<std::size_t>(std::max(ctx.hold_intervals - 1, 0))) {}
 
   Stokes advance(std::int64_t period) override {
+    // The instants within the period first, from the same dense output as the control
+    // instants (CVODE's steps do not depend on the instants asked).
+    const double n = static_cast<double>(inner_.size() + 1);
+    for (std::size_t i = 0; i < inner_.size(); ++i)
+      inner_[i] = ode_.at((static_cast<double>(period - 1) + static_cast<double>(i + 1) / n) * period_s_);
     const Stokes next = ode_.at(static_cast<double>(period) * period_s_);
     speed_.add(s_, next);
     s_ = next;
     return s_;
+  }
+
+  bool path(const Stokes& from, const Stokes& to, std::span<Stokes> nodes) override {
+    if (nodes.size() != inner_.size() + 2) return Drift::path(from, to, nodes);
+    nodes[0] = from;
+    std::copy(inner_.begin(), inner_.end(), nodes.begin() + 1);
+    nodes[nodes.size() - 1] = to;
+    return true;
   }
 
   void report(TrialProperties& out) const override {
@@ -66,6 +83,7 @@ class Birefringence final : public Drift {
   RotationOde ode_;
   Stokes s_;
   SopSpeed speed_;
+  std::vector<Stokes> inner_;  // the input SOP at the hold_intervals - 1 inner instants of the last period
 };
 
 }  // namespace

@@ -3,7 +3,8 @@
 // 2^dac_bits codes over +-v_limit, and a first-order electro-optic response of time
 // constant tau, updated exactly per period (the command is held for the period and
 // the response is linear, so the exact update stands for any number of sub-steps):
-//   e <- dac + (e - dac) exp(-T / tau).
+//   e <- dac + (e - dac) exp(-T / tau),
+// and a fraction f through the period e(f) = dac + (e - dac) exp(-f T / tau).
 // Its biases drift as a random walk, b <- b + bias_drift sqrt(T) N(0, 1) per period
 // (ziggurat normals from the device stream, Va then Vc, stage by stage): the DC drift
 // LiNbO3 electrodes are known for. With every option at 0 it is the pure function.
@@ -25,7 +26,10 @@ struct Linbo3Options {
 class Linbo3Device final : public DeviceModel {
  public:
   Linbo3Device(const Linbo3Options& o, const DeviceModelContext& ctx) : DeviceModel(ctx), rng_(ctx.rng) {
-    if (o.tau > 0.0) lag_ = std::exp(-ctx.period_s / o.tau);
+    if (o.tau > 0.0) {
+      lag_ = std::exp(-ctx.period_s / o.tau);
+      rate_ = -ctx.period_s / o.tau;
+    }
     if (o.dac_bits > 0) {
       step_ = 2.0 * ctx.v_limit / std::ldexp(1.0, static_cast<int>(o.dac_bits));
       code_max_ = std::ldexp(1.0, static_cast<int>(o.dac_bits) - 1) - 1.0;
@@ -44,10 +48,24 @@ class Linbo3Device final : public DeviceModel {
     return out;
   }
 
+  bool moves_within() const override { return lag_ > 0.0; }
+  // The same first-order response a fraction f through the period.
+  void electrodes_at(double f, Voltages& out) const override {
+    if (lag_ == 0.0) {
+      out = electrodes_;
+      return;
+    }
+    const double decay = f >= 1.0 ? lag_ : std::exp(rate_ * f);
+    out.count = dac_.count;
+    for (int i = 0; i < dac_.count; ++i) out[i] = dac_[i] + (start_[i] - dac_[i]) * decay;
+  }
+
   void advance(const Voltages& dac) override {
     if (lag_ == 0.0) {
       electrodes_ = dac;
     } else {
+      start_ = electrodes_;
+      dac_ = dac;
       for (int i = 0; i < dac.count; ++i) electrodes_[i] = dac[i] + (electrodes_[i] - dac[i]) * lag_;
     }
     if (drift_step_ == 0.0) return;
@@ -60,6 +78,8 @@ class Linbo3Device final : public DeviceModel {
 
  private:
   double lag_ = 0.0;         // exp(-T / tau); 0 = instant
+  double rate_ = 0.0;        // -T / tau
+  Voltages start_, dac_;     // with a lag: the electrodes as the period began, and the command it held
   double step_ = 0.0;        // V per DAC code; 0 = exact
   double code_max_ = 0.0;    // highest code, 2^(bits-1) - 1
   double drift_step_ = 0.0;  // V per period, bias_drift sqrt(T)

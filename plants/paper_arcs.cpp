@@ -5,7 +5,8 @@
 // point drawn uniformly on the sphere. The arc's axis and angle come from the
 // rotation step of §3 toward that point (generally not a great circle); it lasts
 // floor(angle / step) steps, then a new point is drawn (at once again if that
-// gives zero steps).
+// gives zero steps). In continuous time each step is taken right after the reading
+// that closes the period before it.
 #include <numbers>
 
 #include "framework/config/registry.hpp"
@@ -42,6 +43,11 @@ class PaperArcs final : public Drift {
     --left_;
     return s_;
   }
+  // Continuous time: the SOP steps right after a reading and holds until the next
+  // step, so a hold sees the SOP its closing reading sees (and the time-averaged error
+  // of a hold is its sampled one).
+  bool path(const Stokes&, const Stokes&, std::span<Stokes>) override { return false; }
+  Stokes within(double f, const Stokes& from, const Stokes& to) const override { return f <= 0.0 ? from : to; }
   void report(TrialProperties& out) const override { speed_.report(out); }
 
  private:

@@ -37,7 +37,20 @@ class QuadraticPhase {
   QuadraticPhase(double a, double b, double c) : a_(a), b_(b), c_(c) { sync(0); }
   const std::complex<double>& value() const { return z_; }
   double at(double k) const { return a_ + k * (b_ + k * c_); }  // the phase at any (fractional) period
-  void next(std::int64_t k) {                                   // to k, from k - 1
+  // cos + i sin of the phase at k - 1 + i / n, i = 1 .. n - 1, after next(k): into
+  // out[i - 1], by the same rotors on the finer step (two sincos in all).
+  void inner(std::int64_t k, int n, std::complex<double>* out) const {
+    const double h = 1.0 / n, x = static_cast<double>(k - 1);
+    std::complex<double> z = prev_, step = std::polar(1.0, at(x + h) - at(x));
+    const std::complex<double> growth = std::polar(1.0, 2.0 * c_ * h * h);
+    for (int i = 1; i < n; ++i) {
+      z *= step;
+      step *= growth;
+      out[i - 1] = z;
+    }
+  }
+  void next(std::int64_t k) {  // to k, from k - 1
+    prev_ = z_;
     if (k % 4096 == 0) return sync(k);
     z_ *= step_;
     step_ *= growth_;
@@ -51,7 +64,7 @@ class QuadraticPhase {
     growth_ = std::polar(1.0, 2.0 * c_);
   }
   double a_, b_, c_;
-  std::complex<double> z_, step_, growth_;
+  std::complex<double> z_, step_, growth_, prev_;
 };
 
 class Scrambler final : public Drift {
@@ -90,6 +103,19 @@ class Scrambler final : public Drift {
     if (f >= 1.0) return to;
     const double x = static_cast<double>(last_ - 1) + f;
     return output(std::polar(1.0, phi_.at(x)), std::polar(1.0, tilt_.at(x)), std::polar(1.0, turn_.at(x)));
+  }
+
+  // within() at every inner instant, its phases by the rotors (QuadraticPhase::inner).
+  bool path(const Stokes& from, const Stokes& to, std::span<Stokes> nodes) override {
+    const int n = static_cast<int>(nodes.size()) - 1;
+    nodes[0] = from;
+    nodes[static_cast<std::size_t>(n)] = to;
+    std::complex<double> p[64], t[64], u[64];
+    phi_.inner(last_, n, p);
+    tilt_.inner(last_, n, t);
+    turn_.inner(last_, n, u);
+    for (int i = 1; i < n; ++i) nodes[static_cast<std::size_t>(i)] = output(p[i - 1], t[i - 1], u[i - 1]);
+    return true;
   }
 
   void observe(std::int64_t period, double chord) override { detector_.observe(period, chord); }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "framework/core/geodesic.hpp"
 #include "plant_support.hpp"
@@ -95,6 +96,65 @@ TEST(DenseOutput, TheScramblersClosedFormIsItsOwnFinerClock) {
     EXPECT_LT(worst, 1e-9) << params;
     EXPECT_GT(chord_off, 1e-5) << params << ": the closed form is more than the great circle between samples";
   }
+}
+
+// The path at n + 1 instants (Drift::path, what the continuous-time metrics integrate)
+// is within() at those instants: the great circle's recurrence for the default, the
+// scrambler's rotors across their resynchronization every 4096 periods.
+TEST(DenseOutput, APathIsWithinAtItsInstants) {
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 2000; ++i) {
+    const Stokes a = random_sop(rng);
+    Stokes b = i % 3 == 0 ? (-a + 1e-7 * random_sop(rng)).normalized() : random_sop(rng);
+    if (i % 5 == 0) b = slerp_sop(a, b, 1e-8);
+    std::vector<Stokes> nodes(9);
+    geodesic_nodes(a, b, nodes);
+    for (int j = 0; j <= 8; ++j) EXPECT_LT((nodes[j] - slerp_sop(a, b, j / 8.0)).norm(), 1e-12) << i << " " << j;
+  }
+  const TrialContext ctx = test::drift_context(9, 2, 9000);
+  auto drift = test::make_drift("scrambler", "{rate: 1.0e4, ramp_to: 2.0e6, precession: 0.1}", ctx);
+  Stokes before = ctx.start_sop;
+  double worst = 0.0;
+  for (std::int64_t k = 1; k <= 9000; ++k) {
+    const Stokes now = drift->advance(k);
+    std::vector<Stokes> nodes(k % 2 == 0 ? 9 : 65);
+    ASSERT_TRUE(drift->path(before, now, nodes));
+    const double n = static_cast<double>(nodes.size() - 1);
+    for (std::size_t j = 0; j < nodes.size(); ++j)
+      worst = std::max(worst, (nodes[j] - drift->within(static_cast<double>(j) / n, before, now)).norm());
+    before = now;
+  }
+  // The rotors' own rounding between resynchronizations, as in the plant's samples.
+  EXPECT_LT(worst, 1e-9);
+}
+
+// The birefringence plant's inner instants come from CVODE's own dense output: the
+// same plant on a clock 8 times finer, whose control instants they are, within the
+// integrator's tolerance; and its control instants are those of the plant never asked
+// for a path.
+TEST(DenseOutput, BirefringenceInnerInstantsAreCvodesDenseOutput) {
+  constexpr int kN = 8;
+  constexpr std::int64_t kPeriods = 300;
+  const std::string params = "{rms_speed: 3.0e5, tau: 2.0e-5}";
+  TrialContext with_path = test::drift_context(3, 1, kPeriods, 1e-6);
+  with_path.hold_intervals = kN;
+  auto coarse = test::make_drift("birefringence", params, with_path);
+  auto plain = test::make_drift("birefringence", params, test::drift_context(3, 1, kPeriods, 1e-6));
+  Stokes before = with_path.start_sop;
+  std::vector<Stokes> nodes(kN + 1);
+  double worst_inner = 0.0, worst_chord = 0.0;
+  for (std::int64_t k = 1; k <= kPeriods; ++k) {
+    const Stokes now = coarse->advance(k);
+    EXPECT_EQ(now, plain->advance(k)) << "asking for the path moves no control instant";
+    ASSERT_TRUE(coarse->path(before, now, nodes));
+    for (int j = 1; j < kN; ++j) {
+      worst_chord = std::max(worst_chord, (nodes[j] - slerp_sop(before, now, j / 8.0)).norm());
+      worst_inner = std::max(worst_inner, std::abs(nodes[j].norm() - 1.0));
+    }
+    before = now;
+  }
+  EXPECT_LT(worst_inner, 1e-9) << "unit vectors";
+  EXPECT_GT(worst_chord, 1e-7) << "more than the great circle between samples";
 }
 
 }  // namespace

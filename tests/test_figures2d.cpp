@@ -144,7 +144,13 @@ TEST(ComparisonFigure, MissingOrBrokenSummaryNamesFileAndLine) {
   EXPECT_NE(what.find((copy / "summary.csv").string() + ":3: "), std::string::npos) << what;
 
   std::string bad = lines[2];
-  const std::size_t col = 8;  // chord_mean_mean
+  std::size_t col = 0;  // of chord_mean_mean
+  {
+    std::istringstream header(lines[0]);
+    std::string name;
+    while (std::getline(header, name, ',') && name != "chord_mean_mean") ++col;
+    ASSERT_EQ(name, "chord_mean_mean");
+  }
   std::size_t pos = 0;
   for (std::size_t i = 0; i < col; ++i) pos = bad.find(',', pos) + 1;
   bad.replace(pos, bad.find(',', pos) - pos, "0.1x");

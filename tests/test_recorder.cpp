@@ -22,8 +22,8 @@ TrialMetrics record(const std::vector<Period>& ps, Recorder& rec) {
     Voltages v = Voltages::zeros(1);
     v[0] = ps[i].va;
     v[1] = -ps[i].va / 2;
-    rec.record(static_cast<std::int64_t>(i + 1), PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, ps[i].phase, ps[i].moved,
-                                                              ps[i].transient, false, false, false});
+    rec.record(static_cast<std::int64_t>(i + 1), PeriodRecord{&s, &s, &s, &s, &v, ps[i].chord, nullptr, ps[i].phase,
+                                                              ps[i].moved, ps[i].transient, false, false, false});
   }
   return rec.finish();
 }

@@ -40,7 +40,9 @@ struct TopOptions {
   std::int64_t seed = 1;
   std::int64_t trials = 100;
   std::string baseline;
+  std::int64_t hold_intervals = 8;
   std::string validate() const {
+    if (hold_intervals % 2 != 0) return "hold_intervals must be even (0 = no continuous-time metrics)";
     if (experiment.empty()) return "experiment name must not be empty";
     if (experiment.size() > 100) return "experiment name is longer than 100 characters";
     if (experiment.find_first_not_of('.') == std::string::npos) return "experiment name must not be only dots";
@@ -61,6 +63,9 @@ const Schema<TopOptions>& top_schema() {
                  between(1, 1e9))
         .text("baseline", &TopOptions::baseline,
               "label of the strategy paired comparisons refer to (default: the first)")
+        .integer("hold_intervals", &TopOptions::hold_intervals, "count",
+                 "sub-intervals of each period the continuous-time (time_) metrics integrate over; even, 0 = none",
+                 between(0, 64))
         .require("experiment");
     return s;
   }();
@@ -721,6 +726,7 @@ void normalize(ExperimentConfig& cfg) {
   id["seed"] = cfg.seed;
   id["points"] = points;
   if (cfg.recovery != RecoveryThresholds{}) id["recovery"] = cfg.recovery.chord;
+  id["hold_intervals"] = cfg.hold_intervals;
   cfg.identity = fmt::format("{:016x}", fnv1a(id.dump()));
 
   nlohmann::json j;
@@ -730,6 +736,7 @@ void normalize(ExperimentConfig& cfg) {
   j["trials"] = cfg.trials;
   j["traces"] = cfg.traces;
   j["baseline"] = cfg.baseline;
+  j["hold_intervals"] = cfg.hold_intervals;
   j["axes"] = cfg.axis_names;
   if (cfg.stop.enabled) j["stop"] = to_json(stop_schema().to_tree(cfg.stop));
   if (cfg.render.enabled) j["render"] = to_json(figure_schema().to_tree(cfg.render));
@@ -785,6 +792,7 @@ class ExperimentReader {
     cfg_.seed = static_cast<std::uint64_t>(top.seed);
     cfg_.trials = top.trials;
     cfg_.baseline = top.baseline;
+    cfg_.hold_intervals = static_cast<int>(top.hold_intervals);
   }
 
   void read_traces() {

@@ -143,6 +143,7 @@ struct ExperimentConfig {
   StopRule stop;
   FigureOptions render;
   RecoveryThresholds recovery;       // the `recovery` key: chords recovery is timed to
+  int hold_intervals = 0;            // the `hold_intervals` key: the continuous-time metrics' quadrature
   RunLimits limits;                  // the `limits` key (not part of the identity)
   MetricTable metrics;               // metric names and definitions with those thresholds
   std::vector<std::string> plugins;  // plugin libraries as `plugins:` names them (relative to the file's folder)

@@ -3,6 +3,8 @@
 // Drift::within), and the interpolant of measured series.
 #pragma once
 
+#include <span>
+
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
@@ -13,5 +15,10 @@ namespace poltrack {
 // chord's point; antipodal ones turn through a fixed perpendicular of a (s1 x a, or
 // s2 x a when a is on the s1 axis), so the path is the same for any caller.
 Stokes slerp_sop(const Stokes& a, const Stokes& b, double f);
+
+// The same great circle at the n + 1 equally spaced fractions i / n, i = 0..n, of the
+// way, n = nodes.size() - 1 >= 1: nodes[0] = a, nodes[n] = b, and between them
+// slerp_sop(a, b, i / n) to within 1e-12 (one sincos for the whole path).
+void geodesic_nodes(const Stokes& a, const Stokes& b, std::span<Stokes> nodes);
 
 }  // namespace poltrack

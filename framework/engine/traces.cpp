@@ -13,7 +13,8 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, doub
   out << "period,t_s,s_in1,s_in2,s_in3";
   const int stages = trace.empty() ? 0 : trace.front().applied.stages();
   for (int k = 1; k <= stages; ++k) out << fmt::format(",va_{0},vc_{0}", k);
-  out << ",s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,phase,oracle\n";
+  out << ",s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,hold_chord,hold_chord_max,phase,"
+         "oracle\n";
   // Row by row into the stream: a long trace is never held twice (rows and text).
   fmt::memory_buffer row;
   for (const TraceRow& r : trace) {
@@ -23,7 +24,8 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, doub
                    r.s_in.z());
     for (int k = 0; k < stages; ++k) fmt::format_to(it, ",{},{}", r.applied.va(k), r.applied.vc(k));
     for (const Stokes* s : {&r.s_out, &r.meas, &r.target}) fmt::format_to(it, ",{},{},{}", s->x(), s->y(), s->z());
-    fmt::format_to(it, ",{},{},{},{}\n", r.chord, angle_from_chord(r.chord), phase_name(r.phase), oracle ? 1 : 0);
+    fmt::format_to(it, ",{},{},{},{},{},{}\n", r.chord, angle_from_chord(r.chord), r.hold_chord, r.hold_chord_max,
+                   phase_name(r.phase), oracle ? 1 : 0);
     out.write(row.data(), static_cast<std::streamsize>(row.size()));
   }
 }

@@ -32,6 +32,7 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   ctx.clock = point.clock;
   if (opt.periods) ctx.clock.periods = *opt.periods;
   ctx.start_sop = sc.start_sop;
+  ctx.hold_intervals = cfg.hold_intervals;
   auto with_stream = [&](Purpose p) {
     TrialContext c = ctx;
     c.rng = trial_stream(cfg, key, p);
@@ -67,6 +68,7 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   setup.polarimeter_rng = trial_stream(cfg, key, Purpose::polarimeter);
   setup.trace = opt.trace;
   setup.recovery = cfg.recovery;
+  setup.hold_intervals = cfg.hold_intervals;
   t.environment = std::make_unique<SimEnvironment>(std::move(setup));  // runs the calibration
   const Device& est = t.environment->calibrated_device();
   for (int k = 0; k < est.stages(); ++k) t.estimated.push_back(est.stage(k));

@@ -65,6 +65,13 @@ class DeviceModel {
   // One period with the driver's output `dac` held. Default: the electrodes take it.
   virtual void advance(const Voltages& dac) { electrodes_ = dac; }
 
+  // Continuous time: whether the electrodes move within a period (a response lag);
+  // then electrodes_at(f, out) gives them a fraction f in [0, 1] through the period just
+  // advanced, the command having reached the driver at its start (f = 1: electrodes()).
+  // Default: they take the command at once and hold it all period.
+  virtual bool moves_within() const { return false; }
+  virtual void electrodes_at(double /*f*/, Voltages& out) const { out = electrodes_; }
+
   // Whether this trial's command() and advance() are the defaults' (declare_pure):
   // then take_clamped() is the whole drive chain of a period.
   bool pure() const { return pure_; }

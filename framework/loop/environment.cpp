@@ -16,6 +16,10 @@ SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
   reading_.sop = s_out_;
   s_.polarimeter.start(s_out_);
   recorder_.start(s_.clock.periods, s_.trace, s_.recovery);
+  if (s_.hold_intervals > 0) {
+    nodes_.resize(static_cast<std::size_t>(s_.hold_intervals) + 1);
+    chord_sq_.resize(nodes_.size());
+  }
   if (s_.calibration) calibrate();
 }
 
@@ -78,6 +82,7 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   // Plants hold their states for many periods: a state equal to the one checked
   // the period before is not checked again (k == 1 checks both).
   const bool check = k == 1 || moved || s_in != s_in_;
+  const Stokes from = s_in_;
   s_in_ = s_in;
   auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
   if (check && (!unit(s_in_) || !unit(target_)))
@@ -89,8 +94,11 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   reading_.target = target_;
   reading_.period = k;
   const double chord = chord_error(s_out_, target_);
-  recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord, phase, moved,
-                                   transient, clipped, jumped, !reading_.valid});
+  HoldError hold;
+  if (s_.hold_intervals > 0) hold = hold_error(from, chord);
+  recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord,
+                                   s_.hold_intervals > 0 ? &hold : nullptr, phase, moved, transient, clipped, jumped,
+                                   !reading_.valid});
   s_.drift->observe(k, chord);
   if (!calibrating_ && s_.calibration && s_.calibration->due(reading_)) {
     calibrate();
@@ -99,6 +107,30 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
     calibrating_ = false;
   }
   return reading_;
+}
+
+HoldError SimEnvironment::hold_error(const Stokes& from, double chord) {
+  const std::array<double, 2>& thresholds = s_.recovery.chord;
+  const bool moving = s_.drift->path(from, s_in_, nodes_);
+  const DeviceModel& device = *s_.device;
+  const bool lag = device.moves_within();
+  if (!moving && !lag) return still_hold(chord, thresholds);
+  if (moving)
+    for (const Stokes& s : nodes_)
+      if (!(std::abs(s.squaredNorm() - 1.0) < 2e-9))
+        throw PlantError(fmt::format("the drift's path is not on the unit sphere within period {}", period_));
+  if (!lag) {
+    // One rotation for the period: |R s_in(t) - target| = |s_in(t) - R^T target|.
+    const Stokes u = device.device().invert(device.electrodes(), target_);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) chord_sq_[i] = (nodes_[i] - u).squaredNorm();
+  } else {
+    const double n = static_cast<double>(s_.hold_intervals);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      device.electrodes_at(static_cast<double>(i) / n, node_electrodes_);
+      chord_sq_[i] = (device.device().apply(node_electrodes_, moving ? nodes_[i] : s_in_) - target_).squaredNorm();
+    }
+  }
+  return integrate_hold(chord_sq_, thresholds);
 }
 
 Voltages SimEnvironment::held_undriven(const Voltages& v) const {

@@ -11,7 +11,8 @@
 //   device.advance(applied)               // electrodes through the lag, biases drift
 //   s_out = R(electrodes; true device) s_in
 //   reading = polarimeter.measure(k, s_out) // its flaws; noise, loss from its stream
-//   record chord |s_out - t| etc.         // the true error, before the strategy acts
+//   hold = the error through the period   // s_in(t) from the drift's path, electrodes(t)
+//   record chord |s_out - t|, hold etc.   // the true error, before the strategy acts
 //   drift.observe(k, chord)               // for plants that measure the loop's response
 //   return reading
 // A calibration (loop/calibration.hpp) runs in the constructor, before the strategy's
@@ -27,6 +28,7 @@
 #include "framework/hardware/device_model.hpp"
 #include "framework/hardware/polarimeter.hpp"
 #include "framework/loop/calibration.hpp"
+#include "framework/loop/hold_error.hpp"
 #include "framework/loop/plant.hpp"
 #include "framework/loop/port.hpp"
 #include "framework/loop/recorder.hpp"
@@ -48,6 +50,9 @@ struct EnvironmentSetup {
   RandomStream polarimeter_rng;
   bool trace = false;
   RecoveryThresholds recovery;  // the chords recovery after target changes is timed to
+  // Sub-intervals of each period the continuous-time metrics integrate over (even;
+  // 0 = none: those metrics are NaN). The drift is built with the same number.
+  int hold_intervals = 0;
 };
 
 class SimEnvironment final : public Port {
@@ -92,7 +97,14 @@ class SimEnvironment final : public Port {
   bool next_transient_ = false;            // a transient began at period period_ + 1
   std::vector<StageParams> truth_at_fit_;  // the true stages when the last calibration ended
 
+  std::vector<Stokes> nodes_;     // the input SOP through the period, hold_intervals + 1 instants
+  std::vector<double> chord_sq_;  // |s_out - target|^2 at those instants
+  Voltages node_electrodes_;
+
   void calibrate();
+  // The error through the period just advanced, whose input SOP began at `from` and
+  // whose sampled chord (at its end) is `chord`.
+  HoldError hold_error(const Stokes& from, double chord);
   // `v` with the stages beyond the strategy's at their initial voltages.
   Voltages held_undriven(const Voltages& v) const;
   std::int64_t period_ = 0;

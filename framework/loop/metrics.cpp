@@ -14,6 +14,24 @@ struct Pattern {
   int threshold = -1;
 };
 constexpr std::array<Pattern, kMetricCount> kInfo = {{
+    {"time_chord_mean", "1",
+     "chord error |s_out(t) - target| averaged over time: over every hold (the interval from one reading to the next, "
+     "through which a setting holds), by quadrature on the plant's path"},
+    {"time_chord_p50", "1", "median over holds of each hold's time-averaged chord error"},
+    {"time_chord_p90", "1", "90th percentile over holds of each hold's time-averaged chord error"},
+    {"time_chord_p99", "1", "99th percentile over holds of each hold's time-averaged chord error"},
+    {"time_chord_max", "1", "largest chord error at any instant of the quadrature over all holds"},
+    {"time_track_chord_mean", "1",
+     "chord error averaged over the time of tracking holds (all but each target change's own and the calibration's)"},
+    {"time_track_chord_p50", "1", "median over tracking holds of each hold's time-averaged chord error"},
+    {"time_track_chord_p90", "1", "90th percentile over tracking holds of each hold's time-averaged chord error"},
+    {"time_track_chord_p99", "1", "99th percentile over tracking holds of each hold's time-averaged chord error"},
+    {"time_track_chord_max", "1", "largest chord error at any instant of the quadrature over tracking holds"},
+    {"time_penalty_db_mean", "dB",
+     "mean over holds of -10 log10 of the power a polarizer aligned with the target passes, averaged over the hold "
+     "(as an integrating detector sees it; capped at 160 dB)"},
+    {"time_frac_chord_gt{}", "1", "fraction of time (over all holds) with chord error > {}", 0},
+    {"time_frac_chord_gt{}", "1", "fraction of time (over all holds) with chord error > {}", 1},
     {"chord_mean", "1", "mean chord error |s_out - t| over all periods"},
     {"chord_p50", "1", "median chord error over all periods"},
     {"chord_p90", "1", "90th percentile of chord error over all periods"},

@@ -1,8 +1,9 @@
 // Per-trial metrics: their names, units and definitions, in one table that the
 // CSV writers, the statistics and the documentation all read.
 //
-// Errors are those of the true output SOP against the target at each period,
-// before the strategy reacts (docs/design.md §4). Means and maxima are exact;
+// Errors are those of the true output SOP against the target: through each hold
+// (the time_ metrics) and at each reading instant, before the strategy reacts
+// (docs/design.md §4). Means and maxima are exact;
 // percentiles are read from the recorder's fine log histogram (64 bins per octave,
 // about 1.1% wide), interpolated geometrically within their bin and clamped to the
 // observed extremes. A metric with no data in a trial (e.g. no recovery happened) is NaN.
@@ -18,6 +19,21 @@
 namespace poltrack {
 
 enum class Metric : std::size_t {
+  // Continuous time: the error through each hold, the interval a setting holds
+  // (loop/hold_error.hpp); NaN when the experiment's hold_intervals is 0.
+  time_chord_mean,
+  time_chord_p50,
+  time_chord_p90,
+  time_chord_p99,
+  time_chord_max,
+  time_track_chord_mean,
+  time_track_chord_p50,
+  time_track_chord_p90,
+  time_track_chord_p99,
+  time_track_chord_max,
+  time_penalty_db_mean,
+  time_frac1,  // of time with chord above the first and second RecoveryThresholds
+  time_frac2,
   chord_mean,
   chord_p50,
   chord_p90,

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "framework/core/error.hpp"
 #include "framework/core/geodesic.hpp"
@@ -33,6 +34,16 @@ class Drift {
   // time overrides it; the default is the great circle between the two at constant
   // speed (core/geodesic.hpp), exact for a plant that moves so between its samples.
   virtual Stokes within(double f, const Stokes& from, const Stokes& to) const { return slerp_sop(from, to, f); }
+  // The same at the n + 1 instants f = i / n, i = 0..n (n = nodes.size() - 1, the
+  // context's hold_intervals), for the continuous-time metrics: nodes[0] = from and
+  // nodes[n] = to. Returns false, leaving `nodes` untouched, when the input SOP is `to`
+  // throughout the interval (a plant that is still, or steps right after a reading).
+  // Default: the great circle, as within() (false when from == to).
+  virtual bool path(const Stokes& from, const Stokes& to, std::span<Stokes> nodes) {
+    if (from == to) return false;
+    geodesic_nodes(from, to, nodes);
+    return true;
+  }
   // After period k's reading: the true chord error |s_out - target| there, for plants
   // whose properties are the loop's response to their own motion (the speed at which
   // tracking breaks down under a ramp, the recovery from a transient).

@@ -22,20 +22,27 @@ void Recorder::Errors::add(double c, int bin, double angle) {
   ++n;
 }
 
+void Recorder::Errors::chord_stats(double out[5]) const {
+  const double ps[] = {0.5, 0.9, 0.99};
+  double qs[3];
+  hist.quantiles(ps, 3, qs, first, last, n);
+  for (int i = 0; i < 5; ++i) {
+    out[i] = kNaN;
+    if (n > 0) out[i] = i == 0 ? sum / static_cast<double>(n) : i == 4 ? max : std::clamp(qs[i - 1], min, max);
+  }
+}
+
 // Mean, p50, p90, p99 and max of chord, and the same of angle; angle is a
 // monotone function of chord, so its percentiles are those of chord mapped.
 void Recorder::Errors::describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const {
   auto put = [&m](Metric first, int offset, double x) {
     m[static_cast<Metric>(static_cast<std::size_t>(first) + static_cast<std::size_t>(offset))] = x;
   };
-  const double ps[] = {0.5, 0.9, 0.99};
-  double qs[3];
-  hist.quantiles(ps, 3, qs, first, last, n);
+  double c[5];
+  chord_stats(c);
   for (int i = 0; i < 5; ++i) {
-    double c = kNaN;
-    if (n > 0) c = i == 0 ? sum / static_cast<double>(n) : i == 4 ? max : std::clamp(qs[i - 1], min, max);
-    put(chord_first, i, c);
-    put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c));
+    put(chord_first, i, c[i]);
+    put(angle_first, i, i == 0 ? (n > 0 ? angle_sum / static_cast<double>(n) : kNaN) : angle_from_chord(c[i]));
   }
 }
 
@@ -47,6 +54,23 @@ void Recorder::Errors::reset() {
   min = HUGE_VAL;
   max = -HUGE_VAL;
   n = 0;
+}
+
+void Recorder::HoldErrors::add(const HoldError& h, int bin) {
+  mean.add(h.mean_chord, bin, 0.0);
+  peak = std::max(peak, h.max_chord);
+}
+
+void Recorder::HoldErrors::reset() {
+  mean.reset();
+  peak = -HUGE_VAL;
+}
+
+void Recorder::HoldErrors::describe(TrialMetrics& m, Metric first) const {
+  double c[5];
+  mean.chord_stats(c);
+  c[4] = mean.n > 0 ? peak : kNaN;
+  for (std::size_t i = 0; i < 5; ++i) m[static_cast<Metric>(static_cast<std::size_t>(first) + i)] = c[i];
 }
 
 void Recorder::Recovery::reset() {
@@ -130,6 +154,8 @@ void Recorder::start(std::int64_t periods, bool trace, const RecoveryThresholds&
   if (used_) {  // a fresh recorder is already zero: 42 kB less to clear per trial
     all_.reset();
     track_.reset();
+    time_all_.reset();
+    time_track_.reset();
     for (auto& r : rec_) r.reset();
     for (auto& r : tr_) r.reset();
   }
@@ -138,7 +164,8 @@ void Recorder::start(std::int64_t periods, bool trace, const RecoveryThresholds&
   used_ = true;
   tracing_ = trace;
   trace_.clear();
-  penalty_sum_ = 0.0;
+  penalty_sum_ = time_penalty_sum_ = 0.0;
+  time_above_ = {};
   above_0p1_ = changes_ = clipped_ = jumps_ = lost_ = 0;
   for (auto& c : phase_count_) c = 0;
   v_min_ = HUGE_VAL;
@@ -151,6 +178,17 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   const int bin = FineHistogram::bin(c);
   const double angle = angle_from_chord(c);
   all_.add(c, bin, angle);
+  const double penalty = penalty_db_from_chord(c);
+  if (r.hold) {
+    // A still hold is its sample (hold_error.hpp): its bin and penalty are the sample's.
+    const HoldError& h = *r.hold;
+    const int hold_bin = h.still ? bin : FineHistogram::bin(h.mean_chord);
+    time_all_.add(h, hold_bin);
+    if (!r.target_moved && r.phase != Phase::calibration) time_track_.add(h, hold_bin);
+    time_penalty_sum_ += h.still ? penalty : h.mean_power > 1e-16 ? -10.0 * std::log10(h.mean_power) : kMaxPenaltyDb;
+    time_above_[0] += h.frac_above[0];
+    time_above_[1] += h.frac_above[1];
+  }
   if (r.target_moved) {
     ++changes_;
     rec_[0].change(period);
@@ -168,7 +206,7 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   tr_[0].observe(period, c);
   tr_[1].observe(period, c);
   last_period_ = period;
-  penalty_sum_ += penalty_db_from_chord(c);
+  penalty_sum_ += penalty;
   if (c > 0.1) ++above_0p1_;
   clipped_ += r.clipped;
   jumps_ += r.jumped;
@@ -178,7 +216,9 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
     v_min_ = std::min(v_min_, (*r.applied)[i]);
     v_max_ = std::max(v_max_, (*r.applied)[i]);
   }
-  if (tracing_) trace_.push_back({period, *r.s_in, *r.s_out, *r.meas, *r.target, *r.applied, c, r.phase});
+  if (tracing_)
+    trace_.push_back({period, *r.s_in, *r.s_out, *r.meas, *r.target, *r.applied, c, r.hold ? r.hold->mean_chord : kNaN,
+                      r.hold ? r.hold->max_chord : kNaN, r.phase});
 }
 
 TrialMetrics Recorder::finish() {
@@ -187,6 +227,12 @@ TrialMetrics Recorder::finish() {
   all_.describe(m, Metric::chord_mean, Metric::angle_mean);
   track_.describe(m, Metric::track_chord_mean, Metric::track_angle_mean);
   m[Metric::penalty_db_mean] = n > 0 ? penalty_sum_ / n : kNaN;
+  time_all_.describe(m, Metric::time_chord_mean);
+  time_track_.describe(m, Metric::time_track_chord_mean);
+  const double holds = static_cast<double>(time_all_.mean.n);
+  m[Metric::time_penalty_db_mean] = holds > 0 ? time_penalty_sum_ / holds : kNaN;
+  m[Metric::time_frac1] = holds > 0 ? time_above_[0] / holds : kNaN;
+  m[Metric::time_frac2] = holds > 0 ? time_above_[1] / holds : kNaN;
   m[Metric::frac_chord_gt_0p1] = n > 0 ? static_cast<double>(above_0p1_) / n : kNaN;
   m[Metric::target_changes] = static_cast<double>(changes_);
   for (auto& r : rec_) r.close(last_period_);

@@ -12,6 +12,7 @@
 
 #include "framework/core/stokes.hpp"
 #include "framework/hardware/device.hpp"
+#include "framework/loop/hold_error.hpp"
 #include "framework/loop/metrics.hpp"
 #include "framework/loop/port.hpp"
 #include "framework/stats/histogram.hpp"
@@ -24,6 +25,7 @@ struct TraceRow {
   Stokes s_in, s_out, meas, target;
   Voltages applied;
   double chord = 0.0;
+  double hold_chord = 0.0, hold_chord_max = 0.0;  // through the hold (NaN without the continuous metrics)
   Phase phase = Phase::hold;
 };
 
@@ -34,6 +36,7 @@ struct PeriodRecord {
   const Stokes* target;
   const Voltages* applied;
   double chord;
+  const HoldError* hold;  // the error through the hold; null without the continuous metrics
   Phase phase;
   bool target_moved;  // the target changed at this period
   bool transient;     // the drift reported a transient beginning at this period
@@ -72,6 +75,17 @@ class Recorder {
     void add(double chord, int bin, double angle);
     void reset();  // in place: no 16 kB temporaries per trial
     void describe(TrialMetrics& m, Metric chord_first, Metric angle_first) const;
+    void chord_stats(double out[5]) const;  // mean, p50, p90, p99, max; NaN when empty
+  };
+
+  // The continuous-time errors of one set of holds: each hold's time-averaged chord
+  // in `mean`, the largest instantaneous chord in `peak`.
+  struct HoldErrors {
+    Errors mean;
+    double peak = -HUGE_VAL;
+    void add(const HoldError& h, int bin);
+    void reset();
+    void describe(TrialMetrics& m, Metric first) const;  // mean, p50, p90, p99, max
   };
 
   struct Recovery {
@@ -107,6 +121,9 @@ class Recorder {
   };
 
   Errors all_, track_;
+  HoldErrors time_all_, time_track_;
+  double time_penalty_sum_ = 0.0;
+  std::array<double, 2> time_above_{};
   std::vector<TraceRow> trace_;
   bool tracing_ = false;
   double penalty_sum_ = 0.0;

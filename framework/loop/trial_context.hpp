@@ -23,6 +23,9 @@ struct TrialContext {
   TrialClock clock;                 // the loop period and the trial's length
   RandomStream rng;                 // this plugin's stream of the trial
   Stokes start_sop{0.0, 0.0, 1.0};  // the controller's input SOP before period 1
+  // Sub-intervals of each period the loop asks a drift's path over (Drift::path), for the
+  // continuous-time metrics; 0 = never asked.
+  int hold_intervals = 0;
 };
 
 }  // namespace poltrack
