@@ -22,6 +22,7 @@ void register_scrambler(Registry&);
 void register_static_drift(Registry&);
 void register_target_schedules(Registry&);
 void register_waveplates(Registry&);
+void register_zoh(Registry&);
 
 Registry make_registry() {
   Registry r;
@@ -43,6 +44,7 @@ Registry make_registry() {
   register_static_drift(r);
   register_target_schedules(r);
   register_waveplates(r);
+  register_zoh(r);
   return r;
 }
 

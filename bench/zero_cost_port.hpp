@@ -27,7 +27,8 @@ class ZeroCostPort final : public Port {
   bool done() const override { return k_ >= periods_; }
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
+  OracleView oracle() override { return {&s_in_, &dev_, &s_in_}; }
+  void oracle_hold_path(std::span<Stokes> nodes) override { std::fill(nodes.begin(), nodes.end(), s_in_); }
 
  private:
   std::int64_t periods_, k_ = 0;

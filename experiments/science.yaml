@@ -1,5 +1,5 @@
 # The tracking-science suite (docs/design.md §10, "The predictive tracker"): every kind
-# of strategy — both oracle bounds, the paper's hybrid with its measured gradient and
+# of strategy — the zero-order-hold bound, both oracles, the paper's hybrid with its measured gradient and
 # without its stabilizer, SGD, SPSA, COBYLA (the best NLopt tracker of experiments/
 # compare.yaml) and the predictive tracker — on every kind of drift, under the honest
 # contract: every probe is a period, 0.25 deg polarimeter noise, and the reference
@@ -9,7 +9,7 @@
 # error model by each strategy's own calibration fit. All strategies see
 # the same drift at a point (common random numbers); trial 0 is traced.
 experiment: science
-description: both oracles, hybrid, rotation-only, sgd, spsa, cobyla and predictive on every drift, fixed target
+description: the zoh bound, both oracles, hybrid, rotation-only, sgd, spsa, cobyla and predictive on every drift, fixed target
 seed: 20161218
 trials: 200
 periods: 4000          # 4 ms per trial
@@ -27,8 +27,9 @@ scenario:
   calibration: {error_mean: -0.05, error_sd: 0.1}
 
 strategies:
+  - {strategy: zoh}                                          # the bound: per hold the setting of least time-averaged chord
   - {strategy: oracle}                                       # latency-limited: acts on the last reading's truth
-  - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}  # the ceiling: the truth of the period it acts in
+  - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}  # the truth at the end of the hold it acts in
   - {strategy: hybrid}
   - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
   - {strategy: sgd}
@@ -62,6 +63,7 @@ variants:
     description: the scrambler at 6 and 100 krad/s, every strategy calibrated by its own fit (K = 8 probes while the input moves)
     scenario: {drift: {plant: scrambler, rate: [6000, 100000]}}
     strategies:
+      - {strategy: zoh}
       - {strategy: oracle}
       - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
       - {strategy: hybrid, calibration: {method: fit, probes: 8}}
@@ -75,6 +77,6 @@ render:
   sphere: false
   timeseries: false
   comparison: true
-  metrics: [chord_mean, frac_chord_gt_0p1]
+  metrics: [time_chord_mean, time_frac_chord_gt_0p1]
   ecdf: true
   speeds: true

@@ -3,8 +3,9 @@
 // through the later stages, which hold (rotation_step.hpp). Two bounds, both marked as
 // oracles in every output:
 //   lookahead: 0 (default) — the latency-limited oracle: the exact voltages for where
-//     the input was at the last reading, acting one period later. Any strategy that
-//     predicts the motion can beat it; it is not a lower bound.
+//     the input was at the instant the newest reading describes (L periods back with
+//     the polarimeter's latency L), acting one period later. Any strategy that predicts
+//     the motion can beat it; it is not a lower bound.
 //   lookahead: 1 — the clairvoyant oracle: the exact voltages for the input SOP of the
 //     period in which they act (Port::oracle_lookahead; a drift does not depend on the
 //     control). No strategy can do better on the input's motion; only a target change,
@@ -28,7 +29,7 @@ class OracleStrategy final : public Strategy {
     const OracleView truth = port.oracle();
     const Reading* r = &port.measure(port.initial_voltages(), Phase::hold);
     while (!port.done()) {
-      const Stokes now = lookahead_ ? port.oracle_lookahead() : *truth.s_in;
+      const Stokes now = lookahead_ ? port.oracle_lookahead() : *truth.s_in_read;
       Stokes s_in;
       if (!normalize_sop(now, r->target, s_in)) {  // no defined truth: hold
         r = &port.measure(r->applied, Phase::hold);

@@ -52,7 +52,8 @@ class BrokenPort final : public Port {
   bool done() const override { return measured >= periods_; }
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
+  OracleView oracle() override { return {&s_in_, &dev_, &s_in_}; }
+  void oracle_hold_path(std::span<Stokes> nodes) override { std::fill(nodes.begin(), nodes.end(), s_in_); }
 
   long measured = 0;
   long calls_after_done = 0;

@@ -195,3 +195,57 @@ TEST(HoldErrorInTrials, ALaggingDeviceMovesWithinThePeriod) {
   EXPECT_GT(std::abs(b.metrics[Metric::time_chord_mean] - b.metrics[Metric::chord_mean]),
             0.01 * b.metrics[Metric::chord_mean]);
 }
+
+// The zero-order-hold bound aims at the middle of each hold: on a great circle at
+// phi = rT per period its time-averaged chord is (8 / phi)(1 - cos(phi / 4)) = 0.024997
+// at 100 krad/s and 1 us, half the oracles'.
+TEST(ZohBound, AimsAtTheMiddleOfEachHold) {
+  const ExperimentConfig cfg = experiment("{plant: scrambler, rate: 1.0e5, precession: 0}", {"{strategy: zoh}"});
+  const double phi = 0.1, expected = 8.0 / phi * (1.0 - std::cos(phi / 4.0));
+  const TrialResult z = run_trial(cfg, TrialKey{0, 0, 0});
+  EXPECT_NEAR(z.metrics[Metric::time_track_chord_p50], expected, 2e-3 * expected);
+  EXPECT_NEAR(z.metrics[Metric::track_chord_p50], 2.0 * std::sin(phi / 4.0), 1e-3) << "half a period from its sample";
+  EXPECT_TRUE(z.oracle_used);
+}
+
+// On a device without lag no strategy has a lower time-averaged chord than `zoh` on the
+// same trials: every strategy the registry has (its defaults, and both oracles) on four
+// plants that move within the period (a scrambler at 1 rad a period among them), with noise
+// and with target changes, 3 trials each.
+TEST(ZohBound, NoStrategyBeatsItWithoutLag) {
+  std::vector<std::string> strategies{"{strategy: zoh}"};
+  for (const std::string& name : registry().strategies.names())
+    if (name != "zoh") strategies.push_back("{strategy: " + name + "}");
+  strategies.push_back("{strategy: oracle, lookahead: 1, label: clairvoyant}");
+  for (const char* drift : {"{plant: scrambler, rate: 1.0e5}", "{plant: scrambler, rate: 1.0e6, precession: 0.2}",
+                            "{plant: random_walk, linewidth: 1.0e4}",
+                            "{plant: birefringence, rms_speed: 1.0e5, tau: 1.0e-4}", "{plant: lightning}"}) {
+    std::string yaml = std::string("experiment: zoh\nseed: 8\ntrials: 3\nperiods: 300\nscenario:\n  drift: ") + drift +
+                       "\n  targets: {plant: switching, every: 50}\n  polarimeter: {noise_deg: 0.25}\nstrategies:\n";
+    for (const std::string& s : strategies) yaml += "  - " + s + "\n";
+    const ExperimentConfig cfg = parse_experiment(yaml, "zoh.yaml", registry());
+    for (std::int64_t trial = 0; trial < 3; ++trial) {
+      const double bound = run_trial(cfg, TrialKey{0, 0, trial}).metrics[Metric::time_chord_mean];
+      for (std::size_t k = 1; k < strategies.size(); ++k) {
+        const TrialResult r = run_trial(cfg, TrialKey{0, static_cast<std::int32_t>(k), trial});
+        EXPECT_GE(r.metrics[Metric::time_chord_mean], bound * (1.0 - 1e-3))
+            << drift << " " << cfg.points[0].strategies[k].label << " trial " << trial;
+      }
+    }
+  }
+}
+
+// The latency-limited oracle sees the truth only as of its newest reading: with a
+// polarimeter latency of 3 periods it aims where the input was 4 periods before the end
+// of the hold its voltages act in.
+TEST(ZohBound, TheLatencyLimitedOracleSeesThroughThePolarimetersLatency) {
+  const std::string yaml =
+      "experiment: lat\nseed: 4\ntrials: 1\nperiods: 400\nscenario:\n  drift: {plant: scrambler, rate: 1.0e5, "
+      "precession: 0}\n  targets: {plant: fixed}\n  polarimeter: {latency: 3}\nstrategies:\n  - {strategy: oracle}\n"
+      "  - {strategy: zoh}\n";
+  const ExperimentConfig cfg = parse_experiment(yaml, "lat.yaml", registry());
+  const TrialResult o = run_trial(cfg, TrialKey{0, 0, 0}), z = run_trial(cfg, TrialKey{0, 1, 0});
+  EXPECT_NEAR(o.metrics[Metric::track_chord_p50], 2.0 * std::sin(2.0 * 0.1), 0.012 * 0.4)
+      << "within the percentile bins";
+  EXPECT_LT(z.metrics[Metric::time_track_chord_p50], 0.026) << "the bound reads the truth directly";
+}

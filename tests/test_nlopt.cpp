@@ -181,7 +181,8 @@ class NloptBrokenPort final : public Port {
   bool done() const override { return periods >= 600; }
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
+  OracleView oracle() override { return {&s_in_, &dev_, &s_in_}; }
+  void oracle_hold_path(std::span<Stokes> nodes) override { std::fill(nodes.begin(), nodes.end(), s_in_); }
 
   long periods = 0;
   long calls_after_done = 0;
@@ -225,7 +226,8 @@ class SimPort final : public Port {
   bool done() const override { return measured >= periods_; }
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
+  OracleView oracle() override { return {&s_in_, &dev_, &s_in_}; }
+  void oracle_hold_path(std::span<Stokes> nodes) override { std::fill(nodes.begin(), nodes.end(), s_in_); }
 
   struct Row {
     Voltages v;

@@ -639,7 +639,8 @@ class ChaosPort final : public Port {
   bool done() const override { return measured >= periods_; }
   const Voltages& initial_voltages() const override { return v0_; }
   const Device& calibrated_device() const override { return dev_; }
-  OracleView oracle() override { return {&s_in_, &dev_}; }
+  OracleView oracle() override { return {&s_in_, &dev_, &s_in_}; }
+  void oracle_hold_path(std::span<Stokes> nodes) override { std::fill(nodes.begin(), nodes.end(), s_in_); }
 
   long measured = 0;
   long after_done = 0;
@@ -828,7 +829,7 @@ void run_strategy_cases(const std::vector<StrategyCase>& cases, long total_perio
     const std::string name = c.name;
     ChaosPort::Limits lim;
     lim.nlopt = name == "nlopt";
-    lim.oracle = name == "oracle";
+    lim.oracle = name == "oracle" || name == "zoh";
     lim.predicted = name == "predictive";
     const std::string params = c.params;
     const bool spsa = name == "spsa" || params.find("stabilizer: spsa") != std::string::npos;
@@ -858,7 +859,7 @@ void run_strategy_cases(const std::vector<StrategyCase>& cases, long total_perio
 TEST(NumericProperties, EveryRegisteredStrategyIsCovered) {
   for (const auto& [name, plugin] : registry().strategies.all())
     EXPECT_TRUE(name == "hybrid" || name == "sgd" || name == "spsa" || name == "nlopt" || name == "oracle" ||
-                name == "hold" || name == "predictive")
+                name == "hold" || name == "predictive" || name == "zoh")
         << "strategy '" << name << "' has no degenerate-reading property test";
 }
 
@@ -918,7 +919,7 @@ TEST(NumericProperties, PredictiveActionsAreFiniteOnDegenerateReadings) {
 }
 
 TEST(NumericProperties, OracleAndHoldActionsAreFiniteOnDegenerateStates) {
-  run_strategy_cases({{"oracle", "{}"}, {"hold", "{}"}}, kCases, 3);
+  run_strategy_cases({{"oracle", "{}"}, {"hold", "{}"}, {"zoh", "{}"}}, kCases, 3);
 }
 
 // NLopt evaluations cost about four hybrid periods (each run re-enters the C core): 10^6

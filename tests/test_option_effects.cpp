@@ -86,7 +86,11 @@ class ModelPort final : public Port {
   const Device& calibrated_device() const override { return dev_; }
   OracleView oracle() override {
     oracle_called = true;
-    return {&s_in_, &dev_};
+    return {&s_in_, &dev_, &s_in_};
+  }
+  void oracle_hold_path(std::span<Stokes> nodes) override {
+    oracle_called = true;
+    std::fill(nodes.begin(), nodes.end(), s_in_);
   }
 
   const Device& device() const { return dev_; }
@@ -279,6 +283,7 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
        {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau", "adapt",
         "memory"}},
       {"hold", {}},
+      {"zoh", {}},
       {"paper_arcs", {"speed", "every"}},
       {"random_walk", {"linewidth"}},                                   // test_drift_plants.cpp
       {"birefringence", {"rms_speed", "tau", "grid", "rtol", "atol"}},  // test_drift_plants.cpp

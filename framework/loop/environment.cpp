@@ -16,6 +16,9 @@ SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
   reading_.sop = s_out_;
   s_.polarimeter.start(s_out_);
   recorder_.start(s_.clock.periods, s_.trace, s_.recovery);
+  s_in_read_ = s_in_;
+  if (const std::int64_t latency = s_.polarimeter.options().latency; latency > 0)
+    s_in_history_.assign(static_cast<std::size_t>(latency) + 1, s_in_);
   if (s_.hold_intervals > 0) {
     nodes_.resize(static_cast<std::size_t>(s_.hold_intervals) + 1);
     chord_sq_.resize(nodes_.size());
@@ -84,6 +87,13 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   const bool check = k == 1 || moved || s_in != s_in_;
   const Stokes from = s_in_;
   s_in_ = s_in;
+  if (s_in_history_.empty()) {
+    s_in_read_ = s_in_;
+  } else {  // the reading of period k describes period k - L
+    const std::size_t n = s_in_history_.size();
+    s_in_history_[static_cast<std::size_t>(k) % n] = s_in_;
+    s_in_read_ = s_in_history_[static_cast<std::size_t>(k + 1) % n];
+  }
   auto unit = [](const Stokes& s) { return all_finite(s) && std::abs(s.norm() - 1.0) < 1e-9; };
   if (check && (!unit(s_in_) || !unit(target_)))
     throw PlantError(
@@ -153,7 +163,12 @@ Stokes SimEnvironment::oracle_lookahead() {
 
 OracleView SimEnvironment::oracle() {
   oracle_used_ = true;
-  return OracleView{&s_in_, &s_.device->device()};
+  return OracleView{&s_in_, &s_.device->device(), &s_in_read_};
+}
+
+void SimEnvironment::oracle_hold_path(std::span<Stokes> nodes) {
+  const Stokes next = oracle_lookahead();
+  if (done() || !s_.drift->path(s_in_, next, nodes)) std::fill(nodes.begin(), nodes.end(), next);
 }
 
 }  // namespace poltrack

@@ -72,6 +72,8 @@ class SimEnvironment final : public Port {
   // Advances the drift one period early (the same calls in the same order: the
   // next measure() uses what it returned).
   Stokes oracle_lookahead() override;
+  // The drift's path from this period's input SOP to the next one's (after the lookahead).
+  void oracle_hold_path(std::span<Stokes> nodes) override;
 
   bool oracle_used() const { return oracle_used_; }
   const Drift& drift() const { return *s_.drift; }
@@ -100,6 +102,10 @@ class SimEnvironment final : public Port {
   std::vector<Stokes> nodes_;     // the input SOP through the period, hold_intervals + 1 instants
   std::vector<double> chord_sq_;  // |s_out - target|^2 at those instants
   Voltages node_electrodes_;
+  // The input SOPs of the last L + 1 periods (L the polarimeter's latency), for the
+  // oracle's view of the truth as of the newest reading; empty without latency.
+  std::vector<Stokes> s_in_history_;
+  Stokes s_in_read_;
 
   void calibrate();
   // The error through the period just advanced, whose input SOP began at `from` and

@@ -63,6 +63,13 @@ double share_above(double q0, double q1, double q2, double t) {
 
 }  // namespace
 
+double hold_mean_chord(std::span<const double> q) {
+  const std::size_t n = q.size() - 1;
+  double chord = 0.0;
+  for (std::size_t i = 0; i + 2 <= n; i += 2) chord += panel_integral(q[i], q[i + 1], q[i + 2]);
+  return chord / static_cast<double>(n);
+}
+
 HoldError integrate_hold(std::span<const double> q, const std::array<double, 2>& thresholds) {
   const std::size_t n = q.size() - 1;
   const double h = 1.0 / static_cast<double>(n);

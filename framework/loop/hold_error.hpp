@@ -34,6 +34,9 @@ struct HoldError {
 // The shares above a threshold are those of each panel's parabola.
 HoldError integrate_hold(std::span<const double> q, const std::array<double, 2>& thresholds);
 
+// integrate_hold()'s mean_chord alone.
+double hold_mean_chord(std::span<const double> q);
+
 // A hold whose output is the same SOP throughout, at `chord` from the target.
 HoldError still_hold(double chord, const std::array<double, 2>& thresholds);
 

@@ -22,4 +22,8 @@ std::string_view phase_name(Phase p) {
 
 Stokes Port::oracle_lookahead() { throw StrategyError("this port cannot give the next period's input SOP"); }
 
+void Port::oracle_hold_path(std::span<Stokes>) {
+  throw StrategyError("this port cannot give the next period's input SOP");
+}
+
 }  // namespace poltrack

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 #include "framework/core/stokes.hpp"
@@ -37,6 +38,9 @@ struct Reading {
 struct OracleView {
   const Stokes* s_in = nullptr;    // the controller's true input SOP now
   const Device* device = nullptr;  // the true device
+  // The true input SOP at the instant the newest reading describes: s_in with no
+  // polarimeter latency, L periods before it with latency L.
+  const Stokes* s_in_read = nullptr;
 };
 
 class Port {
@@ -62,6 +66,11 @@ class Port {
   // does not depend on the control, so it is known ahead); marks the trial as
   // oracle-informed. A port that cannot look ahead throws StrategyError.
   virtual Stokes oracle_lookahead();
+  // The true input SOP through the next period's hold (docs/design.md §4), at the
+  // nodes.size() >= 2 equally spaced instants from its start to its end, the last being
+  // oracle_lookahead()'s; marks the trial as oracle-informed. A port that cannot look
+  // ahead throws StrategyError.
+  virtual void oracle_hold_path(std::span<Stokes> nodes);
 };
 
 }  // namespace poltrack
