@@ -8,14 +8,19 @@
 //   2. Filter (sop_tracker.hpp): predict one period, then update with z. A lost reading
 //      or an outlier (innovation beyond `gate`) is not used: the filter coasts on its
 //      prediction; `reacquire` net outliers (each used reading takes one back) start it over.
-//   3. Prediction for the instant the new voltages act: latency + 1 periods after the
-//      reading's.
+//   3. Prediction for the instant of the coming hold to aim at (docs/design.md §4): the
+//      hold runs from `latency` to latency + 1 periods after the reading's instant, and
+//      `aim` is the fraction of it — its middle (0.5) by default, which minimizes the
+//      time-averaged chord of a steady motion (where the zoh bound aims); 1 aims at the
+//      next reading's instant, what minimizes the sampled chord.
 //   4. The rotation step from that prediction to the target (through the held later
 //      stages), among its equivalent settings the one nearest the present electrodes
 //      (rotation_step.hpp), so a steadily moving SOP is followed without resets until a
 //      setting would leave the driver's range.
-//   5. With a lag, the command overdrives it so the electrodes reach the setting at
-//      the measurement instant: (v - lag e) / (1 - lag), lag = exp(-T / tau).
+//   5. With a lag, the command overdrives it so that the electrodes' mean over the
+//      hold is the setting: (v - m e) / (1 - m), m = (1 - lag) tau / T the mean of
+//      lag^f over the hold, lag = exp(-T / tau) (with aim 1: they reach the setting at
+//      the hold's end, (v - lag e) / (1 - lag)).
 // A target change is taken at once (the step aims at the reading's target). The
 // strategy never reads the true state. It reports the rms angle between its
 // prediction and the estimate from the reading it predicted (prediction_error_rms).
@@ -42,6 +47,7 @@ struct PredictiveOptions {
   double tau = 0.0;            // s: the device response time it compensates
   bool adapt = true;           // estimate sop_noise and rate_noise online (motion_noise.hpp)
   double memory = 4096;        // estimates: the online estimate's averaging length
+  double aim = 0.5;            // the fraction of the coming hold whose predicted SOP it aims at
 };
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -55,6 +61,9 @@ class PredictiveStrategy final : public Strategy {
         motion_(o.memory),
         period_s_(ctx.clock.period_s),
         lag_(o.tau > 0.0 ? std::exp(-ctx.clock.period_s / o.tau) : 0.0),
+        overdrive_(lag_ == 0.0    ? 0.0
+                   : o.aim >= 1.0 ? lag_
+                                  : (1.0 - lag_) * o.tau / ctx.clock.period_s),
         history_(static_cast<std::size_t>(o.latency + 1)) {}
 
   void run(Port& port) override {
@@ -79,10 +88,10 @@ class PredictiveStrategy final : public Strategy {
       if (!tracker_.acquired()) {
         r = &port.measure(r->applied, Phase::hold);
       } else {
-        const Stokes next = tracker_.ahead(static_cast<int>(opt_.latency) + 1);
+        const Stokes next = tracker_.ahead(static_cast<double>(opt_.latency) + opt_.aim);
         Voltages v = nearest_rotation_step(est, e, next, r->target);
         if (lag_ > 0.0)
-          for (int i = 0; i < 2; ++i) v[i] = (v[i] - lag_ * e[i]) / (1.0 - lag_);
+          for (int i = 0; i < 2; ++i) v[i] = (v[i] - overdrive_ * e[i]) / (1.0 - overdrive_);
         if (!v.finite()) v = r->applied;
         r = &port.measure(v, Phase::rotation);
       }
@@ -148,6 +157,7 @@ class PredictiveStrategy final : public Strategy {
   MotionNoise motion_;
   double period_s_;
   double lag_;
+  double overdrive_;               // the weight of the present electrodes in the command's overdrive
   std::vector<Voltages> history_;  // electrode models of the last latency + 1 periods
   std::int64_t updates_ = 0, outliers_ = 0, reacquisitions_ = 0;
   std::int64_t in_a_row_ = 0;  // refusals, less one for each used reading since
@@ -178,7 +188,11 @@ void register_predictive(Registry& r) {
             "estimate sop_noise and rate_noise online from the estimates' second differences (the configured "
             "values hold for the first 16)")
       .number("memory", &PredictiveOptions::memory, "readings", "averaging length of the online noise estimate",
-              between(16, 1e9));
+              between(16, 1e9))
+      .number("aim", &PredictiveOptions::aim, "1",
+              "the fraction of the coming hold whose predicted SOP the voltages are set for: 0.5 its middle (least "
+              "time-averaged chord), 1 the next reading's instant (least sampled chord)",
+              between(0, 1));
   Plugin<Strategy> p = make_plugin<Strategy>(
       "predictive", "Kalman filter of the input SOP on the sphere; voltages for where it will be when they act", s,
       [](const PredictiveOptions& o, const TrialContext& ctx) { return std::make_unique<PredictiveStrategy>(o, ctx); });

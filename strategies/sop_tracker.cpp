@@ -136,9 +136,9 @@ bool SopTracker::update(const Stokes& z) {
   return true;
 }
 
-Stokes SopTracker::ahead(int periods) const {
-  if (periods == 1) return step().q * s_;
-  return rotation_from_vector(w_ * (static_cast<double>(periods) * o_.period_s)) * s_;
+Stokes SopTracker::ahead(double periods) const {
+  if (periods == 1.0) return step().q * s_;
+  return rotation_from_vector(w_ * (periods * o_.period_s)) * s_;
 }
 
 }  // namespace poltrack

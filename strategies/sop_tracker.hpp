@@ -55,8 +55,8 @@ class SopTracker {
     o_.sop_noise = sop_noise;
     o_.rate_noise = rate_noise;
   }
-  // The SOP `periods` periods ahead under the current angular velocity.
-  Stokes ahead(int periods) const;
+  // The SOP `periods` (any fraction) periods ahead under the current angular velocity.
+  Stokes ahead(double periods) const;
 
   const Stokes& sop() const { return s_; }
   const Eigen::Vector3d& rate() const { return w_; }

@@ -280,8 +280,8 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
       {"oracle", {"lookahead"}},  // test_predictive.cpp (OracleBounds)
       // test_predictive.cpp (PredictiveOptions)
       {"predictive",
-       {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau", "adapt",
-        "memory"}},
+       {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau", "adapt", "memory",
+        "aim"}},
       {"hold", {}},
       {"zoh", {}},
       {"paper_arcs", {"speed", "every"}},

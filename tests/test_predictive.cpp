@@ -57,17 +57,34 @@ struct Spin {
 
 }  // namespace
 
-// A steady 100 krad/s scrambler read without noise: the prediction sets the voltages
-// where the SOP will be, and the error settles far below the latency-limited oracle's.
+// A steady 100 krad/s scrambler read without noise, aimed at the next reading's instant
+// (aim 1): the prediction sets the voltages where the SOP will be then, and the sampled
+// error settles far below the latency-limited oracle's.
 TEST(Predictive, SteadyScramblerIsTrackedBelow1e3) {
   const ExperimentConfig cfg = experiment("{plant: scrambler, rate: 1.0e5, precession: 0}", "{plant: fixed}",
-                                          "{noise_deg: 0}", {"{strategy: predictive}", "{strategy: oracle}"});
+                                          "{noise_deg: 0}", {"{strategy: predictive, aim: 1}", "{strategy: oracle}"});
   const TrialResult p = run_trial(cfg, TrialKey{0, 0, 0}, true), o = run_trial(cfg, TrialKey{0, 1, 0}, true);
   EXPECT_LT(max_chord_from(p, 200), 1e-3);
   EXPECT_GT(o.metrics[Metric::chord_p50], 0.05) << "the latency-limited oracle lags by 0.1 rad a period";
   EXPECT_EQ(p.metrics[Metric::jump_periods], 0.0) << "the nearest equivalent setting: no resets";
   EXPECT_EQ(p.metrics[Metric::clipped_periods], 0.0);
   EXPECT_LT(property(p, "prediction_error_rms"), 0.02);
+}
+
+// aim: by default the voltages are set for the SOP predicted at the middle of the coming
+// hold, where the zoh bound aims: on the same steady scrambler its time-averaged chord is
+// the bound's (rT/4), half the oracles' and its own with aim 1 (rT/2), and its sampled
+// chord is that of half a period of motion, 2 sin(rT/4).
+TEST(PredictiveOptions, AimAtTheMiddleOfTheHoldMeetsTheZohBound) {
+  const ExperimentConfig cfg =
+      experiment("{plant: scrambler, rate: 1.0e5, precession: 0}", "{plant: fixed}", "{noise_deg: 0}",
+                 {"{strategy: predictive}", "{strategy: predictive, aim: 1, label: at-reading}", "{strategy: zoh}"});
+  const TrialResult middle = run_trial(cfg, TrialKey{0, 0, 0}), end = run_trial(cfg, TrialKey{0, 1, 0}),
+                    zoh = run_trial(cfg, TrialKey{0, 2, 0});
+  const double bound = zoh.metrics[Metric::time_track_chord_p50];
+  EXPECT_NEAR(middle.metrics[Metric::time_track_chord_p50], bound, 0.02 * bound);
+  EXPECT_NEAR(end.metrics[Metric::time_track_chord_p50], 2.0 * bound, 0.04 * bound);
+  EXPECT_NEAR(middle.metrics[Metric::track_chord_p50], 2.0 * std::sin(0.1 / 4.0), 0.02 * 0.05);
 }
 
 // The filter alone, 10^6 periods of a rotation whose axis and rate wander (a random
@@ -129,7 +146,7 @@ TEST(SopTrackerFilter, LearnsASteadyRotationAndPredictsAhead) {
 TEST(Predictive, CoastsThroughLostLight) {
   const ExperimentConfig cfg =
       experiment("{plant: scrambler, rate: 3.0e4, precession: 0}", "{plant: fixed}",
-                 "{noise_deg: 0, loss_start: 1000, loss_periods: 50}", {"{strategy: predictive}"});
+                 "{noise_deg: 0, loss_start: 1000, loss_periods: 50}", {"{strategy: predictive, aim: 1}"});
   const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
   EXPECT_EQ(r.metrics[Metric::lost_readings], 50.0);
   for (const TraceRow& row : r.trace) ASSERT_TRUE(row.applied.finite()) << "period " << row.period;
@@ -198,11 +215,12 @@ double chord_mean(const ExperimentConfig& cfg, int strategy) {
 }
 }  // namespace
 
-// latency: a polarimeter 3 periods late; compensated, the prediction spans 4 periods.
+// latency: a polarimeter 3 periods late; compensated, the prediction spans 4 periods (to
+// the next reading's instant, aim 1).
 TEST(PredictiveOptions, LatencyCompensatesThePolarimetersDelay) {
-  const ExperimentConfig cfg =
-      experiment("{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0, latency: 3}",
-                 {"{strategy: predictive, latency: 3}", "{strategy: predictive, label: uncompensated}"}, 1000);
+  const ExperimentConfig cfg = experiment(
+      "{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0, latency: 3}",
+      {"{strategy: predictive, latency: 3, aim: 1}", "{strategy: predictive, aim: 1, label: uncompensated}"}, 1000);
   const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}, true);
   EXPECT_LT(max_chord_from(with, 300), 1e-3);
   EXPECT_GT(chord_mean(cfg, 1), 20.0 * chord_mean(cfg, 0));
@@ -217,7 +235,8 @@ TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
       "experiment: pred\nseed: 9\ntrials: 1\nperiods: 2000\nscenario:\n"
       "  drift: {plant: scrambler, rate: 5.0e4, precession: 0}\n  targets: {plant: switching, every: 100}\n"
       "  polarimeter: {noise_deg: 0}\n  device: {tau: 0.5e-6}\n  calibration: {error_mean: 0, error_sd: 0}\n"
-      "strategies:\n  - {strategy: predictive, tau: 0.5e-6}\n  - {strategy: predictive, label: uncompensated}\n",
+      "strategies:\n  - {strategy: predictive, tau: 0.5e-6, aim: 1}\n  - {strategy: predictive, aim: 1, label: "
+      "uncompensated}\n",
       "pred.yaml", registry());
   const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}), without = run_trial(cfg, TrialKey{0, 1, 0});
   ASSERT_GT(with.metrics[Metric::target_changes], 10.0);
@@ -242,8 +261,8 @@ TEST(PredictiveOptions, FilterModelOptionsChangeWhatItDoes) {
   EXPECT_LT(diffusing, trusting);
   const ExperimentConfig spin =
       experiment("{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0}",
-                 {"{strategy: predictive}",
-                  "{strategy: predictive, adapt: false, rate_noise: 0, rate_prior: 1.0e-3, label: rateless}"},
+                 {"{strategy: predictive, aim: 1}",
+                  "{strategy: predictive, aim: 1, adapt: false, rate_noise: 0, rate_prior: 1.0e-3, label: rateless}"},
                  1000);
   EXPECT_GT(chord_mean(spin, 1), 20.0 * chord_mean(spin, 0)) << "without a rate it is the latency-limited step";
 }

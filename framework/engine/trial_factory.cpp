@@ -72,7 +72,10 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   t.environment = std::make_unique<SimEnvironment>(std::move(setup));  // runs the calibration
   const Device& est = t.environment->calibrated_device();
   for (int k = 0; k < est.stages(); ++k) t.estimated.push_back(est.stage(k));
-  t.strategy = spec.built.make(with_stream(Purpose::strategy));
+  // A strategy knows its readings, not the truth: only an oracle is told the start SOP.
+  TrialContext strategy_ctx = with_stream(Purpose::strategy);
+  if (!spec.built.oracle) strategy_ctx.start_sop = unknown_sop();
+  t.strategy = spec.built.make(strategy_ctx);
   return t;
 }
 
