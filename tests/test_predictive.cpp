@@ -228,8 +228,8 @@ TEST(PredictiveOptions, LatencyCompensatesThePolarimetersDelay) {
 
 // tau: a device response of 0.5 us. In steady motion the filter's feedback absorbs the
 // lag either way; a target change is where it shows: compensated, the command
-// overdrives the lag and the new target is reached in the period after the change;
-// uncompensated the electrodes get only 1 - exp(-2) of the way.
+// overdrives the lag and the new target is reached by the end of the period after the
+// change; uncompensated the electrodes get only 1 - exp(-2) of the way.
 TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
   const ExperimentConfig cfg = parse_experiment(
       "experiment: pred\nseed: 9\ntrials: 1\nperiods: 2000\nscenario:\n"
@@ -240,8 +240,10 @@ TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
       "pred.yaml", registry());
   const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}), without = run_trial(cfg, TrialKey{0, 1, 0});
   ASSERT_GT(with.metrics[Metric::target_changes], 10.0);
-  EXPECT_EQ(with.metrics[Metric::recover1_max], 1.0);
-  EXPECT_GT(without.metrics[Metric::recover1_mean], 1.5);
+  // The change's first hold still sees the electrodes move (its time-averaged chord is
+  // above 0.1 though its end is on target), so recovery, timed on the hold, takes 2.
+  EXPECT_EQ(with.metrics[Metric::recover1_max], 2.0);
+  EXPECT_GT(without.metrics[Metric::recover1_mean], with.metrics[Metric::recover1_mean]);
   EXPECT_LT(with.metrics[Metric::chord_mean], without.metrics[Metric::chord_mean]);
 }
 

@@ -152,7 +152,9 @@ TEST(Recorder, TransientsAreTimedFromTheFirstDisturbedPeriodToTheReturnAfterTheP
   EXPECT_EQ(rec.transient_recovery(1).counts()[4], 1);
 }
 
-TEST(Recorder, AnUndisturbedTransientRecoversInZeroPeriods) {
+// ... and costs one period in the expected running time (its `spent`), as COCO charges
+// at least one evaluation.
+TEST(Recorder, AnUndisturbedTransientRecoversInZeroPeriodsAndIsChargedOne) {
   Recorder rec;
   const auto p = [](double chord, bool transient = false) { return Period{chord, false, Phase::sgd, 0, transient}; };
   // The second transient's new peak (0.3 at 5) after a return at 4 restarts the wait for the return.
@@ -160,10 +162,10 @@ TEST(Recorder, AnUndisturbedTransientRecoversInZeroPeriods) {
   EXPECT_EQ(m[Metric::transients], 2);
   EXPECT_EQ(m[Metric::transient1_mean], 1.5);  // 0 and 6 - 3
   EXPECT_EQ(m[Metric::transient1_never], 0);
-  EXPECT_EQ(m[Metric::transient1_spent], 3);
-  EXPECT_EQ(m[Metric::transient2_mean], 0);  // the first; the second never got below 0.01
+  EXPECT_EQ(m[Metric::transient1_spent], 4);  // 1 + 3
+  EXPECT_EQ(m[Metric::transient2_mean], 0);   // the first; the second never got below 0.01
   EXPECT_EQ(m[Metric::transient2_never], 1);
-  EXPECT_EQ(m[Metric::transient2_spent], 4);  // periods 3..6
+  EXPECT_EQ(m[Metric::transient2_spent], 5);  // 1, and periods 3..6
 }
 
 TEST(Recorder, RestartsCleanly) {

@@ -177,9 +177,9 @@ TEST(Units, ImplausibleValuesAreWarnedOfWithTheLikelyMistake) {
       {"v_limit: 70", "v_limit: 500", "scenario.device.v_limit: 500 V is outside the plausible range 1 to 200 V"},
       {"error_sd: 0.1}", "error_sd: 100}",
        "scenario.calibration.error_sd: 100 V is outside the plausible range <= 5 V; did you mean 100 mV?"},
-      {"speed: 6283.185307179586", "speed: 4 Mrad/s",
-       "scenario.drift.speed: 4e+06 rad/s turns the SOP by 4 rad in a loop period of 1e-06 s: above pi per period its "
-       "readings alias"}};
+      {"speed: 6283.185307179586", "speed: 2 Mrad/s",
+       "scenario.drift.speed: 2e+06 rad/s turns the SOP by 2 rad in a loop period of 1e-06 s: above pi/2 per period "
+       "its sampled metrics alias"}};
   for (const Case& c : cases) {
     TempDir dir;
     write_text(dir / "x.yaml", with(c.from, c.to));

@@ -145,9 +145,11 @@ double parse_quantity(const Tree& node, const Where& w, const Range& r, std::str
                        : fmt::format("must be {}, got {}", r.describe(), n.text()));
   if (written && w.sweep) w.sweep->note_value(w.path, fmt::format("{}", x));
   if (plausible) warn_if_implausible(x, n, at, w, unit, *plausible);
-  if (const double T = ConfigWarnings::period(); unit == "rad/s" && T > 0.0 && std::abs(x) * T > std::numbers::pi)
+  // Beyond pi/2 rad a period the samples no longer show the motion (it aliases above pi)
+  // and a held setting is a quarter turn off by the hold's end.
+  if (const double T = ConfigWarnings::period(); unit == "rad/s" && T > 0.0 && std::abs(x) * T > std::numbers::pi / 2.0)
     ConfigWarnings::add(w.located(at, fmt::format("{:g} rad/s turns the SOP by {:.3g} rad in a loop period of {:g} s: "
-                                                  "above pi per period its readings alias",
+                                                  "above pi/2 per period its sampled metrics alias",
                                                   x, std::abs(x) * T, T)));
   return x;
 }

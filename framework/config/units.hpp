@@ -58,7 +58,7 @@ class ConfigWarnings {
   static void add(std::string warning);
 
   // The loop period of the scenario being read (0 = none), for the rule that a rate
-  // above pi per period aliases in the readings: set for the scope of one scenario.
+  // above pi/2 per period aliases in the sampled metrics: set for the scope of one scenario.
   class PeriodScope {
    public:
     explicit PeriodScope(double period_s);

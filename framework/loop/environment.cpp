@@ -109,7 +109,7 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord,
                                    s_.hold_intervals > 0 ? &hold : nullptr, phase, moved, transient, clipped, jumped,
                                    !reading_.valid});
-  s_.drift->observe(k, chord);
+  s_.drift->observe(k, s_.hold_intervals > 0 ? hold.mean_chord : chord);
   if (!calibrating_ && s_.calibration && s_.calibration->due(reading_)) {
     calibrate();
     calibrating_ = true;  // the period back to the strategy's voltages is not the strategy's own

@@ -73,12 +73,12 @@ constexpr std::array<Pattern, kMetricCount> kInfo = {{
     {"recover{}_never", "count",
      "target changes with no period of chord < {} before the next change or the trial's end", 1},
     {"recover{}_spent", "periods",
-     "periods spent on target changes until chord < {}: the recovery time of those that recovered, the periods to the "
-     "next change or past the trial's end of those that did not",
+     "periods spent on target changes until chord < {}: the recovery time of those that recovered (at least 1), the "
+     "periods to the next change or past the trial's end of those that did not",
      0},
     {"recover{}_spent", "periods",
-     "periods spent on target changes until chord < {}: the recovery time of those that recovered, the periods to the "
-     "next change or past the trial's end of those that did not",
+     "periods spent on target changes until chord < {}: the recovery time of those that recovered (at least 1), the "
+     "periods to the next change or past the trial's end of those that did not",
      1},
     {"transients", "count", "transients the drift reported (a lightning strike's arrival)"},
     {"transient{}_mean", "periods",
@@ -88,8 +88,8 @@ constexpr std::array<Pattern, kMetricCount> kInfo = {{
      0},
     {"transient{}_never", "count", "transients whose window ended with no chord < {} after its peak", 0},
     {"transient{}_spent", "periods",
-     "periods spent on transients until chord < {}: the recovery time of those that recovered, the periods from the "
-     "first disturbed one past the window's end of those that did not",
+     "periods spent on transients until chord < {}: the recovery time of those that recovered (at least 1), the "
+     "periods from the first disturbed one past the window's end of those that did not",
      0},
     {"transient{}_mean", "periods",
      "mean over transients of the periods from the first chord >= {0} in the transient's window (its arrival to the "
@@ -98,8 +98,8 @@ constexpr std::array<Pattern, kMetricCount> kInfo = {{
      1},
     {"transient{}_never", "count", "transients whose window ended with no chord < {} after its peak", 1},
     {"transient{}_spent", "periods",
-     "periods spent on transients until chord < {}: the recovery time of those that recovered, the periods from the "
-     "first disturbed one past the window's end of those that did not",
+     "periods spent on transients until chord < {}: the recovery time of those that recovered (at least 1), the "
+     "periods from the first disturbed one past the window's end of those that did not",
      1},
     {"rotation_periods", "periods", "periods whose voltages were set by a rotation step"},
     {"sgd_periods", "periods", "periods whose voltages were set by a gradient (or optimizer) update"},

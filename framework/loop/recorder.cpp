@@ -93,7 +93,8 @@ void Recorder::Recovery::observe(std::int64_t period, double chord) {
   sum += periods;
   max = std::max(max, periods);
   ++count;
-  spent += period - since;
+  spent +=
+      std::max<std::int64_t>(period - since, 1);  // an event costs at least a period, as COCO charges one evaluation
   hist.add(period - since);
   done = true;
 }
@@ -144,7 +145,7 @@ void Recorder::Transient::close(std::int64_t last) {
   }
   const std::int64_t periods = first_above < 0 ? 0 : returned - first_above;
   sum += static_cast<double>(periods);
-  spent += periods;
+  spent += std::max<std::int64_t>(periods, 1);
   ++count;
   hist.add(periods);
 }
@@ -196,15 +197,17 @@ void Recorder::record(std::int64_t period, const PeriodRecord& r) {
   } else if (r.phase != Phase::calibration) {
     track_.add(c, bin, angle);
   }
-  rec_[0].observe(period, c);
-  rec_[1].observe(period, c);
+  // Recovery and transients are timed on what a receiver sees: the hold's average.
+  const double seen = r.hold ? r.hold->mean_chord : c;
+  rec_[0].observe(period, seen);
+  rec_[1].observe(period, seen);
   if (r.transient) {
     ++transients_;
     tr_[0].begin(period);
     tr_[1].begin(period);
   }
-  tr_[0].observe(period, c);
-  tr_[1].observe(period, c);
+  tr_[0].observe(period, seen);
+  tr_[1].observe(period, seen);
   last_period_ = period;
   penalty_sum_ += penalty;
   if (c > 0.1) ++above_0p1_;
