@@ -6,10 +6,11 @@
 //     the input was at the instant the newest reading describes (L periods back with
 //     the polarimeter's latency L), acting one period later. Any strategy that predicts
 //     the motion can beat it; it is not a lower bound.
-//   lookahead: 1 — the clairvoyant oracle: the exact voltages for the input SOP of the
-//     period in which they act (Port::oracle_lookahead; a drift does not depend on the
-//     control). No strategy can do better on the input's motion; only a target change,
-//     which no strategy knows before its reading, still costs it a period.
+//   lookahead: 1 — the clairvoyant oracle: the exact voltages for the input SOP at the
+//     end of the hold in which they act (Port::oracle_lookahead; a drift does not depend
+//     on the control). No strategy has a lower *sampled* error on the input's motion;
+//     through the hold it is no better than the latency-limited one (both at rT/2 on a
+//     steady rotation), and `zoh` is the bound there (docs/design.md §4).
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
 #include "rotation_step.hpp"
