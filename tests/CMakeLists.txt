@@ -55,6 +55,7 @@ set(POLTRACK_TEST_SOURCES
   test_signals.cpp
   test_dense_output.cpp
   test_hold_error.cpp
+  test_window_mean.cpp
   test_honesty.cpp
   test_file_names.cpp)
 

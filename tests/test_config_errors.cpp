@@ -418,11 +418,23 @@ INSTANTIATE_TEST_SUITE_P(
                   "scenario.calibration.error_sd", ">= 0"},
         RangeCase{"noise_beyond_pi", "noise: 0}", "noise: 3.2}", "noise: 3.2", "scenario.polarimeter.noise",
                   "<= 3.14159"},
+        RangeCase{"window_beyond_the_period", "noise: 0}", "window: 1.5}", "window: 1.5", "scenario.polarimeter.window",
+                  "<= 1"},
         RangeCase{"noise_deg_beyond_180", "noise: 0}", "noise_deg: 181}", "noise_deg: 181",
                   "scenario.polarimeter.noise_deg", "<= 180"},
         RangeCase{"calibration_zeroes_v_pi", "error_mean: -0.05, error_sd: 0.1", "error_mean: 10.5, error_sd: 0",
                   "error_mean: 10.5", "scenario.calibration.error_mean", "estimated v_pi"}),
     [](const ::testing::TestParamInfo<RangeCase>& i) { return std::string(i.param.name); });
+
+// An integrating polarimeter reads the output's path through the period, which only
+// the continuous-time metrics' sub-intervals give.
+TEST(ConfigErrorsRangeRelation, AWindowNeedsHoldIntervals) {
+  const std::string cfg =
+      edit(edit(kBase, "noise: 0}", "window: 0.5}"), "periods: 50", "periods: 50\nhold_intervals: 0");
+  const Rejection r = reject(cfg);
+  expect_located(r, line_of(cfg, "window: 0.5"), "scenario.polarimeter.window");
+  expect_says(r, {"hold_intervals > 0"});
+}
 
 TEST(ConfigErrorsRangeRelation, ZeroVPiIsRejected) {
   const std::string cfg = edit(kBase, "v_pi: -10.5", "v_pi: 0");

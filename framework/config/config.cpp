@@ -157,7 +157,11 @@ const Schema<PolarimeterOptions>& polarimeter_schema() {
         .integer("loss_start", &PolarimeterOptions::loss_start, "period",
                  "first period of a window of lost readings (0 = no window)", between(0, 1e12))
         .integer("loss_periods", &PolarimeterOptions::loss_periods, "periods", "length of that window",
-                 between(0, 1e12));
+                 between(0, 1e12))
+        .number("window", &PolarimeterOptions::window, "periods",
+                "integration time: the reading is the mean Stokes vector over the period's last `window` (0 = "
+                "an instantaneous sample; needs hold_intervals > 0)",
+                between(0, 1));
     return s;
   }();
   return s;
@@ -571,6 +575,13 @@ void build_points(const std::string& variant, const std::string& description, co
     p.clock.period_s = clock.period;
     const ConfigWarnings::PeriodScope period(clock.period);
     p.scenario = build_scenario(raw, scen_mark, ws, reg);
+    if (p.scenario.polarimeter.window > 0.0 && cfg.hold_intervals == 0) {
+      const Tree* given = raw.polarimeter.present ? find_entry(raw.polarimeter.entries, "window") : nullptr;
+      ws.child("polarimeter")
+          .child("window")
+          .fail(given ? given->mark() : scen_mark,
+                "an integrating polarimeter reads the output's path through the period: it needs hold_intervals > 0");
+    }
   };
   SweepPoint first;
   build(first);

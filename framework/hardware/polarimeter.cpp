@@ -10,6 +10,7 @@ std::string PolarimeterOptions::validate() const {
   // Beyond pi rad per axis a reading says nothing about the state (and noise * N(0,1)
   // could overflow).
   if (!(noise >= 0.0 && noise <= std::numbers::pi)) return "noise must be an angle in [0, pi] rad";
+  if (!(window >= 0.0 && window <= 1.0)) return "window must be a share of the period in [0, 1]";
   if (loss_periods > 0 && loss_start < 1) return "a window of lost readings (loss_periods > 0) needs loss_start >= 1";
   return {};
 }
@@ -45,7 +46,14 @@ bool Polarimeter::measure_flawed(std::int64_t k, const Stokes& s_out, RandomStre
 
 Stokes Polarimeter::read(const Stokes& s_true, RandomStream& rng) const {
   Stokes s = opt_.misalignment != 0.0 ? Stokes(frame_ * s_true) : s_true;
-  if (opt_.noise != 0.0) {
+  // The mean over a window is shorter than a unit vector: its length is kept and its
+  // direction moved (a zero mean has none to move).
+  double length = 1.0;
+  if (opt_.window > 0.0) {
+    length = s.norm();
+    if (length > 0.0) s /= length;
+  }
+  if (opt_.noise != 0.0 && length > 0.0) {
     // An orthonormal tangent basis (u, w) at s, built from the axis least aligned with s.
     const Eigen::Vector3d a = std::abs(s.x()) < 0.6   ? Eigen::Vector3d::UnitX()
                               : std::abs(s.y()) < 0.6 ? Eigen::Vector3d::UnitY()
@@ -59,6 +67,7 @@ Stokes Polarimeter::read(const Stokes& s_true, RandomStream& rng) const {
     // Exponential map: move |n| rad along the great circle toward n.
     if (len != 0.0) s = std::cos(len) * s + (std::sin(len) / len) * n;
   }
+  if (length != 1.0) s *= length;
   if (opt_.dop != 1.0) s *= opt_.dop;
   if (adc_step_ > 0.0)
     for (int i = 0; i < 3; ++i)

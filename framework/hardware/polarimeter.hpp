@@ -1,5 +1,11 @@
 // The polarimeter: reads the controller's output SOP, with the flaws a real one has
 // (docs/design.md §2). Applied in this order to the output it describes:
+//   window        an integrating polarimeter reads the mean Stokes vector of the output
+//                 over the last `window` of the period (its integration time, in
+//                 periods; 0 = an instantaneous sample at the period's end). The
+//                 environment forms that mean from the output's path through the period
+//                 (loop/window_mean.hpp) and passes it as the output; a moving SOP so
+//                 reads with |s| < 1, and the noise below moves its direction only
 //   latency       the reading of period k describes the output of period k - L (the
 //                 output before period 1 for k <= L)
 //   misalignment  a fixed rotation by `misalignment` rad about `misalignment_axis`
@@ -37,6 +43,7 @@ struct PolarimeterOptions {
   double loss = 0.0;                        // probability that a reading is lost
   std::int64_t loss_start = 0;              // first period of a window of lost readings; 0 = none
   std::int64_t loss_periods = 0;            // its length, periods
+  double window = 0.0;                      // integration time, periods, [0, 1]; 0 = a sample
   std::string validate() const;
 };
 

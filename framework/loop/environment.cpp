@@ -21,6 +21,7 @@ SimEnvironment::SimEnvironment(EnvironmentSetup setup) : s_(std::move(setup)) {
     s_in_history_.assign(static_cast<std::size_t>(latency) + 1, s_in_);
   if (s_.hold_intervals > 0) {
     nodes_.resize(static_cast<std::size_t>(s_.hold_intervals) + 1);
+    outputs_.resize(nodes_.size());
     chord_sq_.resize(nodes_.size());
   }
   if (s_.calibration) calibrate();
@@ -100,12 +101,14 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
         fmt::format("the {} is not a unit Stokes vector at period {}", unit(s_in_) ? "target" : "input SOP", k));
   if (!device.pure()) device.advance(reading_.applied);  // a pure model's electrodes already hold it
   s_out_ = device.output(s_in_);
-  reading_.valid = s_.polarimeter.measure(k, s_out_, s_.polarimeter_rng, reading_.sop);
+  const Hold path = s_.hold_intervals > 0 ? hold_path(from) : Hold{};
+  const Stokes read = path.moving || path.lag ? window_output(path) : s_out_;
+  reading_.valid = s_.polarimeter.measure(k, read, s_.polarimeter_rng, reading_.sop);
   reading_.target = target_;
   reading_.period = k;
   const double chord = chord_error(s_out_, target_);
   HoldError hold;
-  if (s_.hold_intervals > 0) hold = hold_error(from, chord);
+  if (s_.hold_intervals > 0) hold = hold_error(path, chord);
   recorder_.record(k, PeriodRecord{&s_in_, &s_out_, &reading_.sop, &target_, &reading_.applied, chord,
                                    s_.hold_intervals > 0 ? &hold : nullptr, phase, moved, transient, clipped, jumped,
                                    !reading_.valid});
@@ -119,26 +122,40 @@ const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {
   return reading_;
 }
 
-HoldError SimEnvironment::hold_error(const Stokes& from, double chord) {
-  const std::array<double, 2>& thresholds = s_.recovery.chord;
-  const bool moving = s_.drift->path(from, s_in_, nodes_);
+SimEnvironment::Hold SimEnvironment::hold_path(const Stokes& from) {
   const DeviceModel& device = *s_.device;
-  const bool lag = device.moves_within();
-  if (!moving && !lag) return still_hold(chord, thresholds);
-  if (moving)
+  const Hold h{s_.drift->path(from, s_in_, nodes_), device.moves_within()};
+  if (h.moving)
     for (const Stokes& s : nodes_)
       if (!(std::abs(s.squaredNorm() - 1.0) < 2e-9))
         throw PlantError(fmt::format("the drift's path is not on the unit sphere within period {}", period_));
-  if (!lag) {
-    // One rotation for the period: |R s_in(t) - target| = |s_in(t) - R^T target|.
-    const Stokes u = device.device().invert(device.electrodes(), target_);
-    for (std::size_t i = 0; i < nodes_.size(); ++i) chord_sq_[i] = (nodes_[i] - u).squaredNorm();
-  } else {
+  if (h.lag) {
     const double n = static_cast<double>(s_.hold_intervals);
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       device.electrodes_at(static_cast<double>(i) / n, node_electrodes_);
-      chord_sq_[i] = (device.device().apply(node_electrodes_, moving ? nodes_[i] : s_in_) - target_).squaredNorm();
+      outputs_[i] = device.device().apply(node_electrodes_, h.moving ? nodes_[i] : s_in_);
     }
+  }
+  return h;
+}
+
+Stokes SimEnvironment::window_output(const Hold& h) const {
+  const double window = s_.polarimeter.options().window;
+  if (!(window > 0.0)) return s_out_;
+  // Without a lag one rotation holds the period: the mean of R s_in(t) is R of the mean.
+  return h.lag ? window_mean(outputs_, window) : s_.device->output(window_mean(nodes_, window));
+}
+
+HoldError SimEnvironment::hold_error(const Hold& h, double chord) {
+  const std::array<double, 2>& thresholds = s_.recovery.chord;
+  if (!h.moving && !h.lag) return still_hold(chord, thresholds);
+  if (!h.lag) {
+    // One rotation for the period: |R s_in(t) - target| = |s_in(t) - R^T target|.
+    const DeviceModel& device = *s_.device;
+    const Stokes u = device.device().invert(device.electrodes(), target_);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) chord_sq_[i] = (nodes_[i] - u).squaredNorm();
+  } else {
+    for (std::size_t i = 0; i < outputs_.size(); ++i) chord_sq_[i] = (outputs_[i] - target_).squaredNorm();
   }
   return integrate_hold(chord_sq_, thresholds);
 }

@@ -10,8 +10,10 @@
 //   s_in = drift.advance(k)               // may drift the input SOP
 //   device.advance(applied)               // electrodes through the lag, biases drift
 //   s_out = R(electrodes; true device) s_in
-//   reading = polarimeter.measure(k, s_out) // its flaws; noise, loss from its stream
-//   hold = the error through the period   // s_in(t) from the drift's path, electrodes(t)
+//   path = s_in(t), electrodes(t)          // the drift's path and the lag through the period
+//   reading = polarimeter.measure(k, s_out) // s_out: its mean over the window, if it integrates;
+//                                           // then its flaws; noise, loss from its stream
+//   hold = the error through the period   // on that path
 //   record chord |s_out - t|, hold etc.   // the true error, before the strategy acts
 //   drift.observe(k, chord)               // for plants that measure the loop's response
 //   return reading
@@ -33,6 +35,7 @@
 #include "framework/loop/port.hpp"
 #include "framework/loop/recorder.hpp"
 #include "framework/loop/strategy.hpp"
+#include "framework/loop/window_mean.hpp"
 
 namespace poltrack {
 
@@ -100,6 +103,7 @@ class SimEnvironment final : public Port {
   std::vector<StageParams> truth_at_fit_;  // the true stages when the last calibration ended
 
   std::vector<Stokes> nodes_;     // the input SOP through the period, hold_intervals + 1 instants
+  std::vector<Stokes> outputs_;   // the output SOP at those instants, with a lag
   std::vector<double> chord_sq_;  // |s_out - target|^2 at those instants
   Voltages node_electrodes_;
   // The input SOPs of the last L + 1 periods (L the polarimeter's latency), for the
@@ -108,9 +112,18 @@ class SimEnvironment final : public Port {
   Stokes s_in_read_;
 
   void calibrate();
-  // The error through the period just advanced, whose input SOP began at `from` and
-  // whose sampled chord (at its end) is `chord`.
-  HoldError hold_error(const Stokes& from, double chord);
+  // What moves within the period just advanced, whose input SOP began at `from`: the
+  // drift (nodes_ holds its path) and the electrodes (outputs_ the output SOP then).
+  struct Hold {
+    bool moving = false;
+    bool lag = false;
+  };
+  Hold hold_path(const Stokes& from);
+  // What an integrating polarimeter reads of that period (the output at its end
+  // without a window).
+  Stokes window_output(const Hold& h) const;
+  // The error through the period; `chord` is the sampled one (at its end).
+  HoldError hold_error(const Hold& h, double chord);
   // `v` with the stages beyond the strategy's at their initial voltages.
   Voltages held_undriven(const Voltages& v) const;
   std::int64_t period_ = 0;
