@@ -4,10 +4,11 @@
 # compare.yaml) and the predictive tracker — on every kind of drift, under the honest
 # contract: every probe is a period, 0.25 deg polarimeter noise, and the reference
 # code's calibration error (each parameter off by N(-0.05, 0.1) V per trial). The
-# target is fixed ([1, 0, 0]) for (a)-(d) and the ramp, so every error is the drift's
+# target is fixed ([1, 0, 0]) for (a)-(d), so every error is the drift's
 # doing; (e) is the reference scenario with its switching targets; `fit` replaces the
 # error model by each strategy's own calibration fit. All strategies see
-# the same drift at a point (common random numbers); trial 0 is traced.
+# the same drift at a point (common random numbers); trial 0 is traced. Breakdown
+# speeds need longer, slower ramps: experiments/breakdown.yaml.
 experiment: science
 description: the zoh bound, both oracles, hybrid, rotation-only, sgd, spsa, cobyla and predictive on every drift, fixed target
 seed: 20161218
@@ -55,10 +56,6 @@ variants:
     scenario:
       drift: {plant: paper_arcs}
       targets: {plant: switching, every: 20, order: random}
-  - name: ramp
-    description: a scrambler ramped from 1 krad/s to 20 Mrad/s over the trial (every strategy's breakdown speed)
-    scenario: {drift: {plant: scrambler, rate: 1000, ramp_to: 2.0e7}}
-
   - name: fit
     description: the scrambler at 6 and 100 krad/s, every strategy calibrated by its own fit (K = 8 probes while the input moves)
     scenario: {drift: {plant: scrambler, rate: [6000, 100000]}}

@@ -90,7 +90,7 @@ class Scrambler final : public Drift {
     tilt_.next(period);
     turn_.next(period);
     const Stokes next = output();
-    speed_.add(s_, next);
+    angle_ = speed_.add(s_, next);
     s_ = next;
     last_ = period;
     return s_;
@@ -118,13 +118,15 @@ class Scrambler final : public Drift {
     return true;
   }
 
-  void observe(std::int64_t period, double chord) override { detector_.observe(period, chord); }
+  void observe(std::int64_t period, double chord) override { detector_.observe(period, chord, angle_); }
 
   void report(TrialProperties& out) const override {
     speed_.report(out);
-    // Never locked: it failed at the first period's rate.
-    const std::int64_t at = detector_.broke() ? detector_.broke_at() : detector_.locked() ? last_ : 1;
-    out.set("breakdown_speed", rate(at));
+    // Never locked: it failed at the first window's speed.
+    const double angle = detector_.angle_per_period();
+    out.set("breakdown_speed", angle >= 0.0 ? angle / period_s_ : std::numeric_limits<double>::quiet_NaN());
+    out.set("breakdown_rate",
+            detector_.broke() ? rate(detector_.broke_at()) : std::numeric_limits<double>::quiet_NaN());
     out.set("breakdown_censored", detector_.broke() || !detector_.locked() ? 0.0 : 1.0);
     out.set("lock_period",
             detector_.locked() ? static_cast<double>(detector_.locked_at()) : std::numeric_limits<double>::quiet_NaN());
@@ -154,6 +156,7 @@ class Scrambler final : public Drift {
   BreakdownDetector detector_;
   SopSpeed speed_;
   std::int64_t last_ = 0;
+  double angle_ = 0.0;  // the SOP's move in the last period, rad
 };
 
 }  // namespace
@@ -166,20 +169,24 @@ void register_scrambler(Registry& r) {
       .number("precession", &ScramblerOptions::precession, "rad/rad",
               "turn of the great circle's frame per radian of the SOP's angle (eps)", between(0, 0.2))
       .number("breakdown_chord", &ScramblerOptions::breakdown_chord, "chord",
-              "chord error above which a period counts as lost", between(1e-6, 2))
-      .integer("breakdown_periods", &ScramblerOptions::breakdown_periods, "periods",
-               "consecutive lost periods (after the first lock) that make a breakdown", between(1, 1e9));
+              "time-averaged chord whose moving mean at or above it is lost", between(1e-6, 2))
+      .integer("breakdown_periods", &ScramblerOptions::breakdown_periods, "periods", "window of that moving mean",
+               between(1, kMaxBreakdownWindow));
   Plugin<Drift> p = make_plugin<Drift>(
       "scrambler", "a scrambler's great circles round the whole sphere at rate r, optionally ramped", s,
       [](const ScramblerOptions& o, const TrialContext& ctx) { return std::make_unique<Scrambler>(o, ctx); });
   p.properties = SopSpeed::properties();
   p.properties.push_back({"breakdown_speed", "rad/s",
-                          "scrambler rate r at the first period of the first run of `breakdown_periods` lost periods "
-                          "after the first lock; the rate at the trial's end if none (censored)",
+                          "the SOP's mean speed on the sphere over the first window of `breakdown_periods` whose mean "
+                          "time-averaged chord is >= `breakdown_chord`, after the first below it; over the trial's "
+                          "last window if none (censored), its first if it never locked",
                           "breakdown_censored"});
+  p.properties.push_back({"breakdown_rate", "rad/s",
+                          "the scrambling rate r at that window's middle (NaN: no breakdown); the speed is r times "
+                          "a factor within 1 +- (1 + sqrt(2)) precession"});
   p.properties.push_back({"breakdown_censored", "1", "1 if tracking never broke down (breakdown_speed a lower bound)"});
-  p.properties.push_back(
-      {"lock_period", "periods", "first period with a chord error below `breakdown_chord` (NaN: never)"});
+  p.properties.push_back({"lock_period", "periods",
+                          "last period of the first window whose mean chord is below `breakdown_chord` (NaN: never)"});
   r.drifts.add(std::move(p));
 }
 

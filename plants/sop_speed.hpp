@@ -20,13 +20,14 @@ class SopSpeed {
  public:
   explicit SopSpeed(double period_s) : per_second_(1.0 / period_s) {}
 
-  // Counts the move from `from` to `to` (unit SOPs) as one period's.
-  void add(const Stokes& from, const Stokes& to) {
+  // Counts the move from `from` to `to` (unit SOPs) as one period's; returns its angle.
+  double add(const Stokes& from, const Stokes& to) {
     const double angle = angle_between(from, to);
     sum_ += angle;
     sum_squares_ += angle * angle;
     max_ = std::max(max_, angle);
     ++periods_;
+    return angle;
   }
   // A period without a move: what add(s, s) counts (its angle is exactly 0).
   void add_still() { ++periods_; }

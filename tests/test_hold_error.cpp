@@ -249,3 +249,37 @@ TEST(ZohBound, TheLatencyLimitedOracleSeesThroughThePolarimetersLatency) {
       << "within the percentile bins";
   EXPECT_LT(z.metrics[Metric::time_track_chord_p50], 0.026) << "the bound reads the truth directly";
 }
+
+namespace {
+
+double breakdown_speed(const TrialResult& r) {
+  for (const auto& [name, value] : r.properties)
+    if (name == "drift_breakdown_speed") return value;
+  return std::nan("");
+}
+
+}  // namespace
+
+// The breakdown speed judges the time-averaged chord's moving mean over 100 periods:
+// for the zoh bound, whose chord on a great circle is (8 / phi)(1 - cos(phi / 4)), it
+// is where that reaches 0.1, phi = 0.4003 rad a period: 400.3 krad/s at 1 us. Two ramps
+// (20 krad/s to 1 and to 2 Mrad/s over 20000 periods) and three precessions agree on it
+// within 2%; so they do for `predictive`, 0.25 deg noise and all (within 5%).
+TEST(BreakdownSpeed, IndependentOfTheRampsSlopeAndTheScramblersPrecession) {
+  std::vector<double> zoh, predictive;
+  for (const char* ramp : {"1.0e6", "2.0e6"})
+    for (const char* precession : {"0", "0.01", "0.03"}) {
+      const std::string yaml = std::string("experiment: bd\nseed: 5\ntrials: 1\nperiods: 20000\nscenario:\n  drift: ") +
+                               "{plant: scrambler, rate: 20000, ramp_to: " + ramp + ", precession: " + precession +
+                               "}\n  targets: {plant: fixed, state: [1, 0, 0]}\n  polarimeter: {noise_deg: 0.25}\n"
+                               "strategies:\n  - {strategy: zoh}\n  - {strategy: predictive}\n";
+      const ExperimentConfig cfg = parse_experiment(yaml, "bd.yaml", registry());
+      zoh.push_back(breakdown_speed(run_trial(cfg, TrialKey{0, 0, 0})));
+      predictive.push_back(breakdown_speed(run_trial(cfg, TrialKey{0, 1, 0})));
+    }
+  for (std::size_t k = 0; k < zoh.size(); ++k) {
+    EXPECT_NEAR(zoh[k], 4.003e5, 0.02 * 4.003e5) << k;
+    EXPECT_NEAR(predictive[k], 4.003e5, 0.05 * 4.003e5) << k;
+    EXPECT_LT(predictive[k], zoh[k] * 1.01) << k;
+  }
+}

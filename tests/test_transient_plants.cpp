@@ -39,17 +39,33 @@ std::vector<Stokes> path(Drift& d, std::int64_t periods, const Stokes& start) {
 
 }  // namespace
 
-TEST(Breakdown, CountsOnlyAfterTheFirstLockAndNeedsKPeriodsInARow) {
+// Windows of 3: means 0.317 (3), 0.217 (4), 0.083 (5: the lock), 0.15 (6: the break,
+// placed at the window's middle, period 5).
+TEST(Breakdown, LocksAndBreaksOnTheMovingMean) {
   BreakdownDetector d(0.1, 3);
-  const std::vector<double> chords = {0.5, 0.4, 0.05, 0.2, 0.2, 0.05, 0.3, std::nan(""), 0.3, 0.01};
-  for (std::size_t k = 0; k < chords.size(); ++k) d.observe(static_cast<std::int64_t>(k + 1), chords[k]);
-  EXPECT_EQ(d.locked_at(), 3);  // the acquisition above 0.1 is not a breakdown
+  const std::vector<double> chords = {0.5, 0.4, 0.05, 0.2, 0.0, 0.25, 0.01, 0.01, 0.01};
+  for (std::size_t k = 0; k < chords.size(); ++k) d.observe(static_cast<std::int64_t>(k + 1), chords[k], 0.0);
+  EXPECT_EQ(d.locked_at(), 5);
   ASSERT_TRUE(d.broke());
-  EXPECT_EQ(d.broke_at(), 7);  // the run 4-5 was too short; 7, 8 (NaN counts lost), 9
+  EXPECT_EQ(d.broke_at(), 5);
+  // A lost reading's NaN is the worst chord, 2: it alone breaks a window of 20 at 0.
+  BreakdownDetector lost(0.1, 20);
+  for (std::int64_t k = 1; k <= 40; ++k) lost.observe(k, k == 30 ? std::nan("") : 0.0, 0.0);
+  EXPECT_EQ(lost.locked_at(), 20);
+  EXPECT_EQ(lost.broke_at(), 30 - 19 / 2);
   BreakdownDetector never(0.1, 2);
-  for (std::int64_t k = 1; k <= 10; ++k) never.observe(k, 0.5);
+  for (std::int64_t k = 1; k <= 10; ++k) never.observe(k, 0.5, 0.0);
   EXPECT_FALSE(never.locked());
   EXPECT_FALSE(never.broke());
+}
+
+// The running sum is recomputed every window: a million periods of a chord just below
+// the threshold never creep above it.
+TEST(Breakdown, NoRoundingDriftOverLongTrials) {
+  BreakdownDetector d(0.1, 7);
+  for (std::int64_t k = 1; k <= 1'000'000; ++k) d.observe(k, k % 2 ? 0.1 * (1 - 1e-12) : 0.1 * (1 - 3e-12), 1.0);
+  EXPECT_TRUE(d.locked());
+  EXPECT_FALSE(d.broke());
 }
 
 // Without precession the SOP runs on one great circle, so its path length is the
@@ -90,43 +106,48 @@ TEST(Scrambler, PrecessionBoundsTheSpeedAndCoversTheSphere) {
   for (int o = 0; o < 8; ++o) EXPECT_GT(octants[o], static_cast<int>(periods) / 16) << "octant " << o;
 }
 
-// A loop whose chord error is 0.1 r / r* (a latency-limited tracker at T = 1 us has
-// chord ~ r T) breaks down at r*, exactly at the period the rate passes r*; one that
-// keeps up to the ramp's end reports the end rate, censored.
-TEST(Scrambler, BreakdownSpeedIsTheRateWhereTheErrorStaysAboveTheThreshold) {
+// A loop whose chord error is 0.1 r / r* (the zoh bound at T = 1 us has a time-averaged
+// chord ~ r T / 4) breaks down at r*: the moving mean over a steady ramp is the error at
+// its window's middle, and the breakdown speed the SOP's mean speed over that window,
+// r there on one great circle (no precession). One that keeps up to the ramp's end
+// reports its last window's speed, censored; one that never locks its first window's.
+// The lock is the first full window.
+TEST(Scrambler, BreakdownSpeedIsTheSpeedWhereTheErrorsMeanReachesTheThreshold) {
   const std::int64_t periods = 100'000;
-  auto ramp = [](std::int64_t k) { return 1e3 + (2e5 - 1e3) * static_cast<double>(k) / 1e5; };
+  const std::string ramped = "{rate: 1000, ramp_to: 200000, precession: 0}";
+  auto ramp = [](double k) { return 1e3 + (2e5 - 1e3) * k / 1e5; };
+  const double step = ramp(1) - ramp(0);
   for (const double r_star : {2e4, 1.2e5}) {
-    auto d = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, periods));
+    auto d = make_drift("scrambler", ramped, context(3, periods));
     for (std::int64_t k = 1; k <= periods; ++k) {
       d->advance(k);
-      d->observe(k, 0.1 * ramp(k) / r_star);
+      d->observe(k, 0.1 * ramp(static_cast<double>(k)) / r_star);
     }
-    EXPECT_NEAR(property(*d, "breakdown_speed"), r_star, ramp(1) - ramp(0) + 1e-6);
+    EXPECT_NEAR(property(*d, "breakdown_speed"), r_star, step);
+    EXPECT_NEAR(property(*d, "breakdown_rate"), r_star, 2 * step);  // its middle period rounds down
     EXPECT_EQ(property(*d, "breakdown_censored"), 0.0);
-    EXPECT_EQ(property(*d, "lock_period"), 1.0);
+    EXPECT_EQ(property(*d, "lock_period"), 100.0);
   }
-  auto kept = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, periods));
+  auto kept = make_drift("scrambler", ramped, context(3, periods));
   for (std::int64_t k = 1; k <= periods; ++k) {
     kept->advance(k);
     kept->observe(k, 0.01);
   }
-  EXPECT_DOUBLE_EQ(property(*kept, "breakdown_speed"), 2e5);
+  // The mean of r over the last window, periods 99901 .. 100000: r at 99950.
+  EXPECT_NEAR(property(*kept, "breakdown_speed"), ramp(99950), 1e-6 * 2e5);
+  EXPECT_TRUE(std::isnan(property(*kept, "breakdown_rate")));
   EXPECT_EQ(property(*kept, "breakdown_censored"), 1.0);
-  auto lost = make_drift("scrambler", "{rate: 1000, ramp_to: 200000}", context(3, 100));
+  auto lost = make_drift("scrambler", ramped, context(3, 100));
   for (std::int64_t k = 1; k <= 100; ++k) {
     lost->advance(k);
     lost->observe(k, 1.0);
   }
-  EXPECT_DOUBLE_EQ(property(*lost, "breakdown_speed"), ramp(1) / 1e3 * 1e3 + (2e5 - 1e3) * (1.0 / 100 - 1.0 / 1e5));
+  // A 100-period ramp's first (and only) window: r at its middle, 1000 + 199000 / 2.
+  EXPECT_NEAR(property(*lost, "breakdown_speed"), 100500.0, 1e-6 * 2e5);
   EXPECT_EQ(property(*lost, "breakdown_censored"), 0.0);
   EXPECT_TRUE(std::isnan(property(*lost, "lock_period")));
 }
 
-// A rotation about a fixed axis keeps the SOP on a circle: whatever the axis, the
-// chord between its start and end over its path length is 2 sin(theta/2) / theta.
-// One gaussian event (width d) turns by peak d sqrt(2 pi) erf(2 sqrt 2); one damped
-// event without oscillation by peak d (1 - e^-10).
 TEST(Lightning, AnEventTurnsByItsEnvelopesIntegral) {
   const double peak = 1e5, d = 2e-5, T = 1e-7;
   const double gaussian = peak * d * std::sqrt(2.0 * kPi) * std::erf(2.0 * std::numbers::sqrt2);
@@ -240,8 +261,9 @@ TEST(KaplanMeier, AllCensoredOrEmptyHasNoMedian) {
 }
 
 TEST(Scrambler, BreakdownChordAndPeriodsSetWhatCountsAsLost) {
-  // chord 0.15 for 50 periods from period 101, then 0.01: lost only if the threshold
-  // is below 0.15 and the run of 50 is long enough.
+  // chord 0.15 for 50 periods from period 101, then 0.01: the moving mean over W reaches
+  // 0.15 * 50 / W + 0.01 (W - 50) / W, at or above 0.1 for W <= 77; 0.15 is lost only
+  // for a threshold at or below it.
   auto run = [](const std::string& opts) {
     auto d = make_drift("scrambler", opts, context(6, 400));
     for (std::int64_t k = 1; k <= 400; ++k) {
@@ -251,9 +273,10 @@ TEST(Scrambler, BreakdownChordAndPeriodsSetWhatCountsAsLost) {
     return property(*d, "breakdown_censored") == 0.0;
   };
   EXPECT_TRUE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 50}"));
-  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 51}"));
-  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 50, breakdown_chord: 0.2}"));
-  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000}"));  // the default run is 100 periods
+  EXPECT_TRUE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 77}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 78}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000, breakdown_periods: 50, breakdown_chord: 0.16}"));
+  EXPECT_FALSE(run("{rate: 1000, ramp_to: 2000}"));  // the default window is 100 periods
 }
 
 // The damped envelope's rate peak exp(-u/d) cos(2 pi f u): the SOP's speed (|rate|
