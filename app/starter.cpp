@@ -54,8 +54,9 @@ std::string starter_experiment(const Registry& registry) {
   const std::vector<OptionSection> all = framework_sections();
   Writer w;
   w.line(fmt::format("# A starter experiment written by `poltrack init` (poltrack {}). It runs as it is,", kVersion));
-  w.line("# in seconds: `poltrack run FILE --out DIR`. The paper's hybrid strategy, the oracle (a lower");
-  w.line("# bound that reads the true state, named so in every output) and hold (no control) on the");
+  w.line("# in seconds: `poltrack run FILE --out DIR`. The paper's hybrid strategy, the oracle (a");
+  w.line("# reference that reads the true state as of its newest reading, named so in every output;");
+  w.line("# `zoh` is the bound for held settings) and hold (no control) on the");
   w.line("# paper's reference drift and targets. Every section shows its options at their defaults,");
   w.line("# each with its unit and meaning; `poltrack list` shows every strategy's and plant's own.");
   w.line("");

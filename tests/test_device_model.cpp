@@ -529,3 +529,33 @@ TEST(DeviceModelSeam, ModelNamesAndParametersAreChecked) {
   EXPECT_NE(foreign.find("scenario.device.tau"), std::string::npos) << "tau belongs to linbo3: " << foreign;
   EXPECT_EQ(error("{model: gain_driver, gain: 2, v_limit: 50}"), "accepted");
 }
+
+// The data sheet a strategy starts from is the configured device plus datasheet_sd
+// N(0, 1) per parameter: over many trials its error has that mean and spread, none is
+// the truth, and a wild spread never gives a zero or sign-flipped v_pi or v0.
+TEST(Datasheet, IsDrawnAwayFromTheTruth) {
+  DeviceOptions o;
+  o.stages = {StageParams{-10.5, 9.5, -0.5, 0.5}};
+  double sum = 0.0, squares = 0.0;
+  const int n = 4000;
+  for (int t = 0; t < n; ++t) {
+    RandomStream rng(StreamKey{3, 0, static_cast<std::uint32_t>(t), Purpose::datasheet});
+    const StageParams d = datasheet_stages(o, rng).front();
+    for (double e : {d.v_pi + 10.5, d.v0 - 9.5, d.va_bias + 0.5, d.vc_bias - 0.5}) {
+      EXPECT_NE(e, 0.0);
+      sum += e;
+      squares += e * e;
+    }
+  }
+  EXPECT_NEAR(sum / (4 * n), 0.0, 0.02);
+  EXPECT_NEAR(std::sqrt(squares / (4 * n)), 0.5, 0.02);
+  o.datasheet_sd = 0.0;
+  RandomStream rng(StreamKey{3, 0, 0, Purpose::datasheet});
+  EXPECT_EQ(datasheet_stages(o, rng).front().v_pi, -10.5) << "0 is the configured device";
+  o.datasheet_sd = 100.0;
+  for (int t = 0; t < 200; ++t) {
+    const StageParams d = datasheet_stages(o, rng).front();
+    EXPECT_LE(d.v_pi, -1.05);
+    EXPECT_GE(d.v0, 0.95);
+  }
+}

@@ -243,7 +243,11 @@ const Schema<DeviceOptions>& device_schema() {
     Schema<DeviceOptions> s;
     s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
              positive_volts())
-        .plausible("v_limit", 1, 200);
+        .plausible("v_limit", 1, 200)
+        .number("datasheet_sd", &DeviceOptions::datasheet_sd, "V",
+                "the data sheet's error: a strategy starts from every configured parameter + datasheet_sd N(0, 1) "
+                "per trial (what a fit starts from)",
+                between(0, kMaxVolts));
     return s;
   }();
   return s;
@@ -273,7 +277,7 @@ void check_spread(const DeviceOptions& d, const Where& w, const Mark& at) {
   }
 }
 
-// The device section: the module (stages, spread, v_limit, initial) and its model
+// The device section: the module (stages, spread, initial and device_schema's keys) and its model
 // (`model: NAME`, default linbo3, with the model's parameters beside them).
 DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg, ScenarioSpec& out) {
   DeviceOptions d;
@@ -283,11 +287,15 @@ DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg
   const Plugin<DeviceModel>& plugin =
       reg.devices.find(out.device_model_name, w.child("model"), model ? *model : Tree{});
   Entries scalars, params;
+  const std::vector<std::string> module = device_schema().names();
+  auto in = [](const std::vector<std::string>& names, const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
   for (const auto& e : s.entries) {
-    if (std::find(own.begin(), own.end(), e.first.text()) != own.end()) continue;
-    (e.first.text() == "v_limit" ? scalars : params).push_back(e);
+    if (in(own, e.first.text())) continue;
+    (in(module, e.first.text()) ? scalars : params).push_back(e);
   }
-  std::vector<std::string> known = device_schema().names();
+  std::vector<std::string> known = module;
   known.insert(known.end(), own.begin(), own.end());
   for (const ParamInfo& p : plugin.params) known.push_back(p.name);
   if (s.present) check_keys(s.entries, known, w, "device");
@@ -705,6 +713,7 @@ nlohmann::json point_json(const SweepPoint& p) {
   js["device"] = to_json(s.device_model.params);
   js["device"]["model"] = s.device_model_name;
   js["device"]["v_limit"] = s.device.v_limit;
+  js["device"]["datasheet_sd"] = s.device.datasheet_sd;
   js["device"]["initial"] = s.device.initial;
   for (const auto& st : s.device.stages) js["device"]["stages"].push_back(to_json(stage_schema().to_tree(st)));
   if (s.device.spread.any()) js["device"]["spread"] = to_json(spread_schema().to_tree(s.device.spread));

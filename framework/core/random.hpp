@@ -24,6 +24,7 @@ enum class Purpose : std::uint32_t {
   calibration = 6,
   probes = 7,     // a calibration's probe design (random voltages, restarts)
   bootstrap = 8,  // the resampled trials of an expected running time's interval (stats/ert.hpp)
+  datasheet = 9,  // the data sheet's error: the nominal parameters a strategy starts from
 };
 
 struct StreamKey {

@@ -42,11 +42,13 @@ PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const
   PreparedTrial t;
   EnvironmentSetup setup;
   setup.clock = ctx.clock;
-  // Before its calibration a strategy knows the data sheet: the nominal stages.
-  setup.calibrated_device = Device(sc.device.stages, sc.device.v_limit);
+  // Before its calibration a strategy knows the data sheet, drawn away from the truth.
+  RandomStream datasheet_rng = trial_stream(cfg, key, Purpose::datasheet);
+  const std::vector<StageParams> datasheet = datasheet_stages(sc.device, datasheet_rng);
+  setup.calibrated_device = Device(datasheet, sc.device.v_limit);
   CalibrationContext cal;
   cal.trial = with_stream(Purpose::probes);
-  cal.nominal = sc.device.stages;
+  cal.nominal = datasheet;
   cal.v_limit = sc.device.v_limit;
   cal.prior = calibrated_stages(cfg, key);
   setup.calibration = spec.calibration.make(cal);

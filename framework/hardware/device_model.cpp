@@ -18,6 +18,22 @@ std::vector<StageParams> draw_stages(const DeviceOptions& o, RandomStream& rng) 
   return out;
 }
 
+std::vector<StageParams> datasheet_stages(const DeviceOptions& o, RandomStream& rng) {
+  std::vector<StageParams> out = o.stages;
+  if (!(o.datasheet_sd > 0.0)) return out;
+  auto keep_sign = [](double drawn, double configured) {
+    const double floor = 0.1 * std::abs(configured);
+    return configured > 0.0 ? std::max(drawn, floor) : std::min(drawn, -floor);
+  };
+  for (StageParams& p : out) {
+    const StageParams c = p;
+    for (double* x : {&p.v_pi, &p.v0, &p.va_bias, &p.vc_bias}) *x += o.datasheet_sd * rng.normal();
+    p.v_pi = keep_sign(p.v_pi, c.v_pi);
+    p.v0 = keep_sign(p.v0, c.v0);
+  }
+  return out;
+}
+
 DeviceModel::DeviceModel(const DeviceModelContext& ctx) : device_(ctx.stages, ctx.v_limit), drawn_(ctx.stages) {
   bool clipped = false;
   electrodes_ = DeviceModel::command(ctx.initial, clipped);

@@ -40,11 +40,19 @@ struct DeviceOptions {
   StageSpread spread;                              // per-trial draw about the nominal values
   double v_limit = 70.0;                           // V, the driver's range +-v_limit
   std::vector<double> initial;                     // V, 2 per stage (Va, Vc); empty = all zero
+  // V: the data sheet a strategy knows before its calibration is every configured
+  // parameter plus datasheet_sd N(0, 1) per trial, so a fit never starts at the truth.
+  double datasheet_sd = 0.5;
 };
 
 // The true parameters of one trial's stages: nominal + spread * U(-1, 1), drawn
 // from `rng` in stage order (v_pi, v0, va_bias, vc_bias), nothing drawn without spread.
 std::vector<StageParams> draw_stages(const DeviceOptions& o, RandomStream& rng);
+
+// One trial's data sheet: the configured parameters + datasheet_sd N(0, 1), drawn from
+// `rng` in the same order. A drawn v_pi or v0 keeps its sign and at least a tenth of
+// its configured size (a data sheet never says 0 V).
+std::vector<StageParams> datasheet_stages(const DeviceOptions& o, RandomStream& rng);
 
 // What a device model is made from per trial.
 struct DeviceModelContext {

@@ -22,7 +22,7 @@ namespace poltrack {
 
 struct CalibrationContext {
   TrialContext trial;                // stages, clock, start SOP; rng: the trial's probe stream
-  std::vector<StageParams> nominal;  // the data sheet: the configured nominal stages
+  std::vector<StageParams> nominal;  // the data sheet: the configured stages + the data sheet's error
   double v_limit = 70.0;             // V, the driver's range
   // What an outside calibration of the scenario's stated error would give: the true
   // parameters plus error_mean + error_sd N(0, 1) (scenario.calibration). Only `none`,
