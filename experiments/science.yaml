@@ -6,7 +6,9 @@
 # code's calibration error (each parameter off by N(-0.05, 0.1) V per trial). The
 # target is fixed ([1, 0, 0]) for (a)-(d), so every error is the drift's
 # doing; (e) is the reference scenario with its switching targets; `fit` replaces the
-# error model by each strategy's own calibration fit. All strategies see
+# error model by each strategy's own calibration fit; (f)-(j) put the loop's flaws on the
+# scrambler at 100 krad/s: polarimeter latency, the device's lag, both, an integrating
+# polarimeter and 1 deg noise. All strategies see
 # the same drift at a point (common random numbers); trial 0 is traced. Breakdown
 # speeds need longer, slower ramps: experiments/breakdown.yaml.
 experiment: science
@@ -69,6 +71,83 @@ variants:
       - {strategy: spsa, calibration: {method: fit, probes: 8}}
       - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA, calibration: {method: fit, probes: 8}}
       - {strategy: predictive, calibration: {method: fit, probes: 8}}
+
+  - name: latency1
+    description: (f) the scrambler at 100 krad/s read 1 period late; predictive identifies the latency, predictive-told is told it
+    scenario: {drift: {plant: scrambler, rate: 100000}, polarimeter: {latency: 1}}
+    strategies:
+      - {strategy: zoh}
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+      - {strategy: sgd}
+      - {strategy: spsa}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+      - {strategy: predictive}
+      - {strategy: predictive, label: predictive-told, latency: 1, tau: 0}
+  - name: latency3
+    description: (f) the same read 3 periods late
+    scenario: {drift: {plant: scrambler, rate: 100000}, polarimeter: {latency: 3}}
+    strategies:
+      - {strategy: zoh}
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+      - {strategy: sgd}
+      - {strategy: spsa}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+      - {strategy: predictive}
+      - {strategy: predictive, label: predictive-told, latency: 3, tau: 0}
+  - name: tau0p3
+    description: (g) the scrambler at 100 krad/s with a device response of 0.3 us (linbo3 lag); predictive identifies it
+    scenario: {drift: {plant: scrambler, rate: 100000}, device: {tau: 0.3e-6}}
+    strategies:
+      - {strategy: zoh}
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+      - {strategy: sgd}
+      - {strategy: spsa}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+      - {strategy: predictive}
+      - {strategy: predictive, label: predictive-told, latency: 0, tau: 0.3e-6}
+  - name: tau1
+    description: (g) the same with a device response of 1 us
+    scenario: {drift: {plant: scrambler, rate: 100000}, device: {tau: 1.0e-6}}
+    strategies:
+      - {strategy: zoh}
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+      - {strategy: sgd}
+      - {strategy: spsa}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+      - {strategy: predictive}
+      - {strategy: predictive, label: predictive-told, latency: 0, tau: 1.0e-6}
+  - name: latency3_tau1
+    description: (h) latency 3 periods and a 1 us device response together
+    scenario: {drift: {plant: scrambler, rate: 100000}, polarimeter: {latency: 3}, device: {tau: 1.0e-6}}
+    strategies:
+      - {strategy: zoh}
+      - {strategy: oracle}
+      - {strategy: oracle, label: oracle-clairvoyant, lookahead: 1}
+      - {strategy: hybrid}
+      - {strategy: hybrid, label: hybrid-rotation-only, stabilizer: none}
+      - {strategy: sgd}
+      - {strategy: spsa}
+      - {strategy: nlopt, label: cobyla, algorithm: LN_COBYLA}
+      - {strategy: predictive}
+      - {strategy: predictive, label: predictive-told, latency: 3, tau: 1.0e-6}
+  - name: window
+    description: (i) the scrambler at 100 krad/s read by a polarimeter integrating over the whole period
+    scenario: {drift: {plant: scrambler, rate: 100000}, polarimeter: {window: 1}}
+  - name: noise1
+    description: (j) the scrambler at 100 krad/s with 1 deg polarimeter noise
+    scenario: {drift: {plant: scrambler, rate: 100000}, polarimeter: {noise_deg: 1}}
 
 render:
   sphere: false

@@ -26,9 +26,11 @@
 // prediction and the estimate from the reading it predicted (prediction_error_rms).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "framework/config/registry.hpp"
+#include "loop_model.hpp"
 #include "motion_noise.hpp"
 #include "rotation_step.hpp"
 #include "sop_tracker.hpp"
@@ -37,17 +39,23 @@ namespace poltrack {
 namespace {
 
 struct PredictiveOptions {
-  double noise_deg = 0.25;     // deg: angular noise of the estimated input SOP, per axis
-  double sop_noise = 0.0;      // rad/sqrt(s): diffusion of the SOP (unpredictable motion)
-  double rate_noise = 3e5;     // rad/s/sqrt(s): random walk of the angular velocity (with adapt, a floor)
-  double rate_prior = 1e6;     // rad/s: spread of the angular velocity at acquisition
-  double gate = 40.0;          // chi-square (2 dof) beyond which a reading is an outlier
-  std::int64_t reacquire = 3;  // net outliers (a used reading takes one back) that start it over
-  std::int64_t latency = 0;    // periods: the polarimeter latency it compensates
-  double tau = 0.0;            // s: the device response time it compensates
-  bool adapt = true;           // estimate sop_noise and rate_noise online (motion_noise.hpp)
-  double memory = 4096;        // estimates: the online estimate's averaging length
-  double aim = 0.5;            // the fraction of the coming hold whose predicted SOP it aims at
+  double noise_deg = 0.25;              // deg: angular noise of the estimated input SOP, per axis
+  double sop_noise = 0.0;               // rad/sqrt(s): diffusion of the SOP (unpredictable motion)
+  double rate_noise = 3e5;              // rad/s/sqrt(s): random walk of the angular velocity (with adapt, a floor)
+  double rate_prior = 1e6;              // rad/s: spread of the angular velocity at acquisition
+  double gate = 40.0;                   // chi-square (2 dof) beyond which a reading is an outlier
+  std::int64_t reacquire = 3;           // net outliers (a used reading takes one back) that start it over
+  std::int64_t latency = -1;            // periods: the polarimeter latency it compensates; -1 = identified
+  double tau = -1.0;                    // s: the device response time it compensates; -1 = identified
+  std::int64_t latency_max = 4;         // periods: the largest latency it identifies
+  std::int64_t identify_periods = 256;  // periods of identification from the first reading
+  bool adapt = true;                    // estimate sop_noise and rate_noise online (motion_noise.hpp)
+  double memory = 4096;                 // estimates: the online estimate's averaging length
+  double aim = 0.5;                     // the fraction of the coming hold whose predicted SOP it aims at
+  std::string validate() const {
+    if (tau < 0.0 && tau != -1.0) return "tau must be >= 0 s, or -1 (identified online)";
+    return {};
+  }
 };
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -56,48 +64,38 @@ class PredictiveStrategy final : public Strategy {
  public:
   PredictiveStrategy(const PredictiveOptions& o, const TrialContext& ctx)
       : opt_(o),
-        tracker_(
-            SopTrackerOptions{ctx.clock.period_s, o.noise_deg * kDeg, o.sop_noise, o.rate_noise, o.rate_prior, o.gate}),
+        tracker_options_{ctx.clock.period_s, o.noise_deg * kDeg, o.sop_noise, o.rate_noise, o.rate_prior, o.gate},
+        tracker_(tracker_options_),
         motion_(o.memory),
-        period_s_(ctx.clock.period_s),
-        lag_(o.tau > 0.0 ? std::exp(-ctx.clock.period_s / o.tau) : 0.0),
-        overdrive_(lag_ == 0.0    ? 0.0
-                   : o.aim >= 1.0 ? lag_
-                                  : (1.0 - lag_) * o.tau / ctx.clock.period_s),
-        history_(static_cast<std::size_t>(o.latency + 1)) {}
+        period_s_(ctx.clock.period_s) {}
 
   void run(Port& port) override {
     const Device& est = port.calibrated_device();
     const Reading* r = &port.measure(port.initial_voltages(), Phase::hold);
-    Voltages e = r->applied;  // the electrodes as this strategy models them, period by period
-    for (Voltages& h : history_) h = e;
-    // history_[newest] holds the electrodes of the reading's period, the slot after it
-    // those of `latency` periods before (a ring of latency + 1).
-    std::size_t newest = 0;
-    while (!port.done()) {
-      const std::size_t oldest = newest + 1 == history_.size() ? 0 : newest + 1;
-      const Voltages& seen = history_[oldest];  // the electrodes of the reading (newest when latency is 0)
+    start_models(r->applied);
+    for (std::int64_t k = 0; !port.done(); ++k) {
       Stokes meas;
       const bool valid = r->valid && normalize_sop(r->sop, r->target, meas);
-      if (valid) {
-        observe(est.invert(seen, meas).normalized());
-      } else {
-        motion_.gap();
-        if (tracker_.acquired()) tracker_.predict();
+      const bool replayed = identifier_ && identify(est, valid ? &meas : nullptr, k);
+      if (!replayed) {
+        if (valid)
+          observe(est.invert(model_->seen(), meas).normalized());
+        else
+          gap();
       }
-      if (!tracker_.acquired()) {
+      if (!tracker_.acquired() || (k > 0 && k < probe_end_)) {
         r = &port.measure(r->applied, Phase::hold);
       } else {
-        const Stokes next = tracker_.ahead(static_cast<double>(opt_.latency) + opt_.aim);
+        const Stokes next = tracker_.ahead(static_cast<double>(model_->latency()) + opt_.aim);
+        const Voltages& e = model_->electrodes();
         Voltages v = nearest_rotation_step(est, e, next, r->target);
-        if (lag_ > 0.0)
+        if (overdrive_ > 0.0)
           for (int i = 0; i < 2; ++i) v[i] = (v[i] - overdrive_ * e[i]) / (1.0 - overdrive_);
         if (!v.finite()) v = r->applied;
         r = &port.measure(v, Phase::rotation);
       }
-      for (int i = 0; i < e.count; ++i) e[i] = r->applied[i] + (e[i] - r->applied[i]) * lag_;
-      newest = oldest;
-      history_[newest] = e;
+      model_->applied(r->applied);
+      if (identifier_) identifier_->applied(r->applied);
     }
   }
 
@@ -108,14 +106,86 @@ class PredictiveStrategy final : public Strategy {
     const bool adapted = opt_.adapt && motion_.samples() >= kMinSamples;
     out.set("sop_noise_estimate", adapted ? motion_.sop_noise(period_s_) : NAN);
     out.set("rate_noise_estimate", adapted ? motion_.rate_noise(period_s_) : NAN);
+    out.set("latency_estimate", model_ ? static_cast<double>(model_->latency()) : NAN);
+    out.set("tau_estimate", model_ ? model_->tau() : NAN);
+    out.set("loop_model_changes", static_cast<double>(switches_));
   }
 
  private:
+  // The loop model it controls with: the one told, or the first of the identifier's
+  // bank (latency 0, no lag) until the bank has a better one.
+  void start_models(const Voltages& e0) {
+    std::vector<std::int64_t> latencies;
+    for (std::int64_t l = 0; l <= opt_.latency_max; ++l) latencies.push_back(l);
+    std::vector<double> taus;
+    for (const double f : kTausInPeriods) taus.push_back(f * period_s_);
+    if (opt_.latency >= 0) latencies = {opt_.latency};
+    if (opt_.tau >= 0.0) taus = {opt_.tau};
+    if (latencies.size() * taus.size() > 1 && opt_.identify_periods > 0) {
+      probe_end_ = std::min(latencies.back() + 4, opt_.identify_periods);
+      identifier_.emplace(latencies, taus, period_s_, e0, static_cast<std::size_t>(probe_end_ + 1));
+    }
+    use(LoopModel(latencies.front(), taus.front(), period_s_, e0));
+  }
+  void use(const LoopModel& m) {
+    model_ = m;
+    const double lag = m.lag();
+    overdrive_ = lag == 0.0 ? 0.0 : opt_.aim >= 1.0 ? lag : (1.0 - lag) * m.tau() / period_s_;
+  }
+  // Identification. After its first command the strategy holds its voltages until
+  // reading probe_end_ (latency_max + 4), so every model of the bank sees that step's
+  // response; there it takes the best model and replays the filter over the inputs that
+  // model infers from readings 0 .. probe_end_ (returns true: this reading is in). Then
+  // every 8th reading it takes the best model again — the filter and its noise estimate
+  // start over if it changed — and it stops after identify_periods.
+  bool identify(const Device& est, const Stokes* measured, std::int64_t k) {
+    identifier_->reading(est, measured);
+    if (k == probe_end_) {
+      const LoopModel& b = identifier_->best();
+      if (b.latency() != model_->latency() || b.tau() != model_->tau()) ++switches_;
+      use(b);
+      replay(identifier_->inputs_of_best());
+      return true;
+    }
+    if (k < probe_end_ || (k & 7) != 0) return false;
+    const LoopModel& b = identifier_->best();
+    if (b.latency() != model_->latency() || b.tau() != model_->tau()) {
+      use(b);
+      restart_ = true;
+      ++switches_;
+      // The estimates so far were through the wrong model: their motion is not the input's.
+      motion_ = MotionNoise(opt_.memory);
+      tracker_.set_motion_noise(opt_.sop_noise, opt_.rate_noise);
+    }
+    if (k >= opt_.identify_periods) identifier_.reset();
+    return false;
+  }
+  // A fresh filter and noise estimate over `inputs` (a zero one was lost).
+  void replay(const std::vector<Stokes>& inputs) {
+    tracker_ = SopTracker(tracker_options_);
+    motion_ = MotionNoise(opt_.memory);
+    updates_ = outliers_ = reacquisitions_ = in_a_row_ = 0;
+    sum_sq_ = 0.0;
+    restart_ = false;
+    for (const Stokes& z : inputs) {
+      if (z.squaredNorm() > 0.0)
+        observe(z.normalized());
+      else
+        gap();
+    }
+  }
+  void gap() {
+    motion_.gap();
+    if (tracker_.acquired()) tracker_.predict();
+  }
+  static constexpr double kTausInPeriods[] = {0.0, 0.25, 0.5, 1.0, 2.0, 4.0};
+
   // One valid estimate z: acquisition, or predict + update (outliers counted). A filter
   // whose state is no longer finite (extreme noise settings) starts over at z.
   void observe(const Stokes& z) {
     if (opt_.adapt) adapt(z);
-    if (!tracker_.acquired()) {
+    if (!tracker_.acquired() || restart_) {
+      restart_ = false;
       tracker_.acquire(z);
       return;
     }
@@ -153,12 +223,16 @@ class PredictiveStrategy final : public Strategy {
   static constexpr std::int64_t kMinSamples = 16;
 
   PredictiveOptions opt_;
+  SopTrackerOptions tracker_options_;
   SopTracker tracker_;
   MotionNoise motion_;
   double period_s_;
-  double lag_;
-  double overdrive_;               // the weight of the present electrodes in the command's overdrive
-  std::vector<Voltages> history_;  // electrode models of the last latency + 1 periods
+  std::optional<LoopModel> model_;            // the loop it controls with
+  std::optional<LoopIdentifier> identifier_;  // while it identifies the loop
+  bool restart_ = false;                      // the model changed: the filter starts over
+  std::int64_t switches_ = 0;                 // models taken from the identifier
+  std::int64_t probe_end_ = 0;                // the reading that ends the identifying hold
+  double overdrive_ = 0.0;                    // the weight of the present electrodes in the command's overdrive
   std::int64_t updates_ = 0, outliers_ = 0, reacquisitions_ = 0;
   std::int64_t in_a_row_ = 0;  // refusals, less one for each used reading since
   double sum_sq_ = 0.0;
@@ -180,10 +254,16 @@ void register_predictive(Registry& r) {
               "normalized innovation (chi-square, 2 dof) beyond which a reading is an outlier", positive())
       .integer("reacquire", &PredictiveOptions::reacquire, "readings",
                "net outliers (each used reading takes one back) that start the filter over", between(1, 1000000))
-      .integer("latency", &PredictiveOptions::latency, "periods", "the polarimeter latency it compensates",
-               between(0, 10000))
-      .number("tau", &PredictiveOptions::tau, "s", "the device response time it compensates (0 = instant)",
-              between(0, 1))
+      .integer("latency", &PredictiveOptions::latency, "periods",
+               "the polarimeter latency it compensates (-1 = identified online, 0 .. latency_max)", between(-1, 10000))
+      .number("tau", &PredictiveOptions::tau, "s",
+              "the device response time it compensates (0 = instant; -1 = identified online among 0, 0.25, 0.5, "
+              "1, 2 and 4 periods)",
+              between(-1, 1))
+      .integer("latency_max", &PredictiveOptions::latency_max, "periods", "the largest latency it identifies",
+               between(0, 64))
+      .integer("identify_periods", &PredictiveOptions::identify_periods, "periods",
+               "how long it identifies the latency and tau not told, from its first reading", between(0, 1e9))
       .flag("adapt", &PredictiveOptions::adapt,
             "estimate sop_noise and rate_noise online from the estimates' second differences (the configured "
             "values hold for the first 16)")
@@ -197,16 +277,20 @@ void register_predictive(Registry& r) {
       "predictive", "Kalman filter of the input SOP on the sphere; voltages for where it will be when they act", s,
       [](const PredictiveOptions& o, const TrialContext& ctx) { return std::make_unique<PredictiveStrategy>(o, ctx); });
   p.max_stages = 1;  // the rotation step sets one stage
-  p.properties = {{"prediction_error_rms", "rad",
-                   "rms angle between the filter's prediction of the input SOP and the estimate from the reading it "
-                   "predicted, over the readings it used"},
-                  {"outliers", "readings", "readings the filter refused as outliers"},
-                  {"reacquisitions", "count", "times the filter started over after `reacquire` net outliers"},
-                  {"sop_noise_estimate", "rad/sqrt(s)",
-                   "the online estimate of the SOP's diffusion at the trial's end (NaN: not adapting, or too few "
-                   "readings)"},
-                  {"rate_noise_estimate", "rad/s/sqrt(s)",
-                   "the online estimate of the angular velocity's random walk at the trial's end (NaN: as above)"}};
+  p.properties = {
+      {"prediction_error_rms", "rad",
+       "rms angle between the filter's prediction of the input SOP and the estimate from the reading it "
+       "predicted, over the readings it used"},
+      {"outliers", "readings", "readings the filter refused as outliers"},
+      {"reacquisitions", "count", "times the filter started over after `reacquire` net outliers"},
+      {"sop_noise_estimate", "rad/sqrt(s)",
+       "the online estimate of the SOP's diffusion at the trial's end (NaN: not adapting, or too few "
+       "readings)"},
+      {"rate_noise_estimate", "rad/s/sqrt(s)",
+       "the online estimate of the angular velocity's random walk at the trial's end (NaN: as above)"},
+      {"latency_estimate", "periods", "the polarimeter latency it compensated at the end (told or identified)"},
+      {"tau_estimate", "s", "the device response time it compensated at the end (told or identified)"},
+      {"loop_model_changes", "count", "times identification changed the loop model it controls with"}};
   r.strategies.add(std::move(p));
 }
 

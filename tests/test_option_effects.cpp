@@ -281,7 +281,7 @@ TEST(OptionEffects, EveryDocumentedOptionHasATest) {
       // test_predictive.cpp (PredictiveOptions)
       {"predictive",
        {"noise_deg", "sop_noise", "rate_noise", "rate_prior", "gate", "reacquire", "latency", "tau", "adapt", "memory",
-        "aim"}},
+        "aim", "latency_max", "identify_periods"}},
       {"hold", {}},
       {"zoh", {}},
       {"paper_arcs", {"speed", "every"}},

@@ -4,6 +4,8 @@
 // change, and the order of the bounds.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <random>
@@ -218,9 +220,11 @@ double chord_mean(const ExperimentConfig& cfg, int strategy) {
 // latency: a polarimeter 3 periods late; compensated, the prediction spans 4 periods (to
 // the next reading's instant, aim 1).
 TEST(PredictiveOptions, LatencyCompensatesThePolarimetersDelay) {
-  const ExperimentConfig cfg = experiment(
-      "{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0, latency: 3}",
-      {"{strategy: predictive, latency: 3, aim: 1}", "{strategy: predictive, aim: 1, label: uncompensated}"}, 1000);
+  const ExperimentConfig cfg =
+      experiment("{plant: scrambler, rate: 5.0e4, precession: 0}", "{plant: fixed}", "{noise_deg: 0, latency: 3}",
+                 {"{strategy: predictive, latency: 3, tau: 0, aim: 1}",
+                  "{strategy: predictive, latency: 0, tau: 0, aim: 1, label: uncompensated}"},
+                 1000);
   const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}, true);
   EXPECT_LT(max_chord_from(with, 300), 1e-3);
   EXPECT_GT(chord_mean(cfg, 1), 20.0 * chord_mean(cfg, 0));
@@ -235,8 +239,9 @@ TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
       "experiment: pred\nseed: 9\ntrials: 1\nperiods: 2000\nscenario:\n"
       "  drift: {plant: scrambler, rate: 5.0e4, precession: 0}\n  targets: {plant: switching, every: 100}\n"
       "  polarimeter: {noise_deg: 0}\n  device: {tau: 0.5e-6}\n  calibration: {error_mean: 0, error_sd: 0}\n"
-      "strategies:\n  - {strategy: predictive, tau: 0.5e-6, aim: 1}\n  - {strategy: predictive, aim: 1, label: "
-      "uncompensated}\n",
+      "strategies:\n  - {strategy: predictive, latency: 0, tau: 0.5e-6, aim: 1}\n  - {strategy: predictive, latency: "
+      "0, "
+      "tau: 0, aim: 1, label: uncompensated}\n",
       "pred.yaml", registry());
   const TrialResult with = run_trial(cfg, TrialKey{0, 0, 0}), without = run_trial(cfg, TrialKey{0, 1, 0});
   ASSERT_GT(with.metrics[Metric::target_changes], 10.0);
@@ -254,9 +259,10 @@ TEST(PredictiveOptions, TauCompensatesTheDeviceLag) {
 TEST(PredictiveOptions, FilterModelOptionsChangeWhatItDoes) {
   const ExperimentConfig walk =
       experiment("{plant: random_walk, linewidth: 2.0e3}", "{plant: fixed}", "{noise_deg: 0.25}",
-                 {"{strategy: predictive, adapt: false, sop_noise: 60}",
-                  "{strategy: predictive, adapt: false, sop_noise: 0, label: steady}",
-                  "{strategy: predictive, adapt: false, sop_noise: 60, noise_deg: 0.001, label: trusting}"},
+                 {"{strategy: predictive, latency: 0, tau: 0, adapt: false, sop_noise: 60}",
+                  "{strategy: predictive, latency: 0, tau: 0, adapt: false, sop_noise: 0, label: steady}",
+                  "{strategy: predictive, latency: 0, tau: 0, adapt: false, sop_noise: 60, noise_deg: 0.001, label: "
+                  "trusting}"},
                  1000, 3);
   const double diffusing = chord_mean(walk, 0), steady = chord_mean(walk, 1), trusting = chord_mean(walk, 2);
   EXPECT_LT(diffusing, steady);
@@ -306,4 +312,53 @@ TEST(PredictiveOptions, GateAndReacquireDecideWhatAJumpIs) {
   EXPECT_EQ(property(tight, "reacquisitions"), property(tight, "outliers"));
   EXPECT_LT(property(slow, "reacquisitions"), property(slow, "outliers") / 10.0);
   EXPECT_GT(slow.metrics[Metric::chord_mean], wide.metrics[Metric::chord_mean]);
+}
+
+// Not told, it identifies the polarimeter latency and the device's tau from its own
+// commands and readings (strategies/loop_model.hpp): on known values, with 0.25 deg
+// noise and the reference code's calibration error, every trial finds the latency, and
+// a tau of its grid whose lag per period exp(-T / tau) is within 0.02 of the truth's
+// (what a period's data can tell apart: 0 and 0.25 us differ by 0.018); it then tracks
+// within 1.2 x the same strategy told both, where that loop is stable (latency <= 2;
+// at latency 3 with tau = T, told or not, single trials range from 0.02 to 0.6).
+// Told, it identifies nothing and reports what it was told. latency_max bounds what it
+// can find; identify_periods 0 identifies nothing.
+TEST(PredictiveIdentification, FindsTheLatencyAndTauOfTheLoop) {
+  struct Case {
+    int latency;
+    double tau;
+  };
+  auto lag = [](double tau) { return tau > 0.0 ? std::exp(-1e-6 / tau) : 0.0; };
+  auto text = [](double x) {
+    std::ostringstream o;
+    o << x;
+    return o.str();
+  };
+  for (const Case c : {Case{0, 0.0}, Case{1, 0.3e-6}, Case{2, 0.5e-6}, Case{3, 1.0e-6}}) {
+    const std::string yaml =
+        "experiment: ident\nseed: 12\ntrials: 4\nperiods: 2000\nscenario:\n  drift: {plant: scrambler, rate: 1.0e5}\n"
+        "  targets: {plant: fixed, state: [1, 0, 0]}\n  polarimeter: {noise_deg: 0.25, latency: " +
+        std::to_string(c.latency) + "}\n  device: {tau: " + text(c.tau) +
+        "}\n  calibration: {error_mean: -0.05, error_sd: 0.1}\nstrategies:\n  - {strategy: predictive}\n"
+        "  - {strategy: predictive, latency: " +
+        std::to_string(c.latency) + ", tau: " + text(c.tau) +
+        ", label: told}\n  - {strategy: predictive, latency_max: 0, tau: 0, label: blind}\n"
+        "  - {strategy: predictive, identify_periods: 0, label: unidentified}\n";
+    const ExperimentConfig cfg = parse_experiment(yaml, "ident.yaml", registry());
+    double untold = 0.0, told = 0.0;
+    for (std::int64_t t = 0; t < cfg.trials; ++t) {
+      const TrialResult a = run_trial(cfg, TrialKey{0, 0, t}), b = run_trial(cfg, TrialKey{0, 1, t});
+      EXPECT_EQ(property(a, "latency_estimate"), c.latency) << c.latency << " trial " << t;
+      EXPECT_NEAR(lag(property(a, "tau_estimate")), lag(c.tau), 0.02) << c.latency << " trial " << t;
+      EXPECT_EQ(property(b, "latency_estimate"), c.latency);
+      EXPECT_DOUBLE_EQ(property(b, "tau_estimate"), c.tau);
+      EXPECT_EQ(property(run_trial(cfg, TrialKey{0, 2, t}), "latency_estimate"), 0.0) << "latency_max 0";
+      EXPECT_EQ(property(run_trial(cfg, TrialKey{0, 3, t}), "latency_estimate"), 0.0) << "identify_periods 0";
+      untold += a.metrics[Metric::time_chord_mean];
+      told += b.metrics[Metric::time_chord_mean];
+    }
+    if (c.latency <= 2) {
+      EXPECT_LT(untold, 1.2 * told) << "latency " << c.latency;
+    }
+  }
 }
