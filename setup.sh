@@ -62,6 +62,10 @@ sanitize_address() {
     export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1
     export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    # llvmpipe renders in the calling thread: its rasterizer threads, still exiting when
+    # a render test's process ends, crashed LeakSanitizer's tracer (signal 11 at exit,
+    # 3 render tests in one run of many). Rendering is the same, single-threaded.
+    export LP_NUM_THREADS=0
     # Left to the Release run: checks that do not depend on the build (layering, format,
     # the Python recomputation of the expected outputs) and the runs that repeat there
     # byte for byte what the paper experiment and the unit tests already put under the

@@ -55,7 +55,8 @@ STRATEGY_BENCH(NloptSbplx, "nlopt", "{algorithm: LN_SBPLX}", true);
 STRATEGY_BENCH(NloptPraxis, "nlopt", "{algorithm: LN_PRAXIS}", true);
 STRATEGY_BENCH(Oracle, "oracle", "{}", true);
 // state estimate + Kalman predict and update + prediction + nearest equivalent setting
-STRATEGY_BENCH(Predictive, "predictive", "{}", true);
+STRATEGY_BENCH(Predictive, "predictive", "{latency: 0, tau: 0}", true);  // told: the steady state
+STRATEGY_BENCH(PredictiveIdentifying, "predictive", "{}", true);         // identifying its loop first
 STRATEGY_BENCH(PredictiveLatencyLag, "predictive", "{latency: 3, tau: 0.3e-6}", true);
 STRATEGY_BENCH(Hold, "hold", "{}", true);
 

@@ -119,6 +119,25 @@ def ert():
     return "\n".join(out)
 
 
+def plants():
+    """Every plant: the time-averaged chord (rank at the plant) of each strategy."""
+    points, strategies = by_point("plants", lambda r: True)
+    out = ["| plant | drift rms / max speed (krad/s) | " + " | ".join(f"`{s}`" for s in strategies) + " |",
+           "|---" * (len(strategies) + 2) + "|"]
+    for cells in points:
+        ranked = sorted(cells, key=lambda c: float(c["time_chord_mean_mean"]))
+        by = {strategy_name(c): c for c in cells}
+        first = cells[0]
+        speeds = f"{float(first['drift_rms_speed_mean']) / 1e3:.3g} / {float(first['drift_max_speed_mean']) / 1e3:.3g}"
+        text = []
+        for s in strategies:
+            c = by[s]
+            half = (float(c["time_chord_mean_ci95_hi"]) - float(c["time_chord_mean_ci95_lo"])) / 2
+            text.append(f"{float(c['time_chord_mean_mean']):.4f} ± {half:.2g} ({ranked.index(c) + 1})")
+        out.append(f"| `{first['variant']}` | {speeds} | " + " | ".join(text) + " |")
+    return "\n".join(out)
+
+
 def breakdown():
     def speed(r):
         k = lambda key: f"{float(r['drift_breakdown_speed_km_' + key]) / 1e3:.1f}"
@@ -135,6 +154,7 @@ def breakdown():
 
 
 if __name__ == "__main__":
-    tables = {"science": science, "flaws": flaws, "ert": ert, "breakdown": breakdown, "loop_period": loop_period}
+    tables = {"science": science, "flaws": flaws, "ert": ert, "plants": plants, "breakdown": breakdown,
+              "loop_period": loop_period}
     for name in sys.argv[1:] or tables:
         print(tables[name]() + "\n")
