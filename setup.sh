@@ -59,13 +59,15 @@ sanitize_address() {
     -DPOLTRACK_WERROR="${POLTRACK_WERROR:-OFF}"
   cmake --build build-asan -j"$jobs"
   (
-    export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+    # intercept_tls_get_addr=0: clang 14's runtime, tracking the dynamic TLS of the
+    # libraries Mesa loads, kept a garbage block ("DTLS 7 at 0x1a97-0x1800002b99") and
+    # its leak check crashed at the exit of 3 render tests ("Tracer caught signal 11"),
+    # depending on the process's memory layout. Without it the leak check does not scan
+    # those libraries' dynamic TLS for pointers: a leak can only be reported more, never
+    # less, and poltrack's own code has no dynamic TLS.
+    export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1:intercept_tls_get_addr=0
     export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-    # llvmpipe renders in the calling thread: its rasterizer threads, still exiting when
-    # a render test's process ends, crashed LeakSanitizer's tracer (signal 11 at exit,
-    # 3 render tests in one run of many). Rendering is the same, single-threaded.
-    export LP_NUM_THREADS=0
     # Left to the Release run: checks that do not depend on the build (layering, format,
     # the Python recomputation of the expected outputs) and the runs that repeat there
     # byte for byte what the paper experiment and the unit tests already put under the
