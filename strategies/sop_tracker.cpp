@@ -50,11 +50,29 @@ const SopTracker::Step& SopTracker::step() const {
   return step_;
 }
 
+Eigen::Matrix<double, 2, 3> SopTracker::rate_block(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Step& st,
+                                                   double period_s) {
+  // Rows of B: x' J_l = x + a (x x phi) + b ((x x phi) x phi), for x = e2' and -e1'.
+  auto row = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d c = x.cross(st.phi);
+    return Eigen::RowVector3d((x + st.a * c + st.b * c.cross(st.phi)).transpose() * period_s);
+  };
+  Eigen::Matrix<double, 2, 3> bm;
+  bm.row(0) = row(e2);
+  bm.row(1) = row(-e1);
+  return bm;
+}
+
+SopTracker::Matrix5 SopTracker::transition() const {
+  const Step& st = step();
+  Matrix5 f = Matrix5::Identity();
+  f.topRightCorner<2, 3>() = rate_block(st.q * e1_, st.q * e2_, st, o_.period_s);
+  return f;
+}
+
 void SopTracker::predict() {
   const double t = o_.period_s;
   const Step& st = step();
-  const Eigen::Vector3d& phi = st.phi;
-  const double a = st.a, b = st.b;
   s_ = st.q * s_;
   e1_ = st.q * e1_;
   e2_ = st.q * e2_;
@@ -62,14 +80,7 @@ void SopTracker::predict() {
   // predictions (update() moves the frame with the SOP exactly).
   if ((++since_orthonormal_ & 63) == 0) reorthonormalize();
 
-  // Rows of B: x' J_l = x + a (x x phi) + b ((x x phi) x phi), for x = e2' and -e1'.
-  auto row = [&](const Eigen::Vector3d& x) {
-    const Eigen::Vector3d c = x.cross(phi);
-    return Eigen::RowVector3d((x + a * c + b * c.cross(phi)).transpose() * t);
-  };
-  Eigen::Matrix<double, 2, 3> bm;
-  bm.row(0) = row(e2_);
-  bm.row(1) = row(-e1_);
+  const Eigen::Matrix<double, 2, 3> bm = rate_block(e1_, e2_, st, t);
 
   const Eigen::Matrix<double, 2, 3> c = p_.topRightCorner<2, 3>();
   const Eigen::Matrix3d d = p_.bottomRightCorner<3, 3>();

@@ -60,6 +60,11 @@ class SopTracker {
 
   const Stokes& sop() const { return s_; }
   const Eigen::Vector3d& rate() const { return w_; }
+  // The tangent basis (e1, e2) of the error state's displacement at sop().
+  const Eigen::Vector3d& e1() const { return e1_; }
+  const Eigen::Vector3d& e2() const { return e2_; }
+  // The next predict()'s state transition F = [[I2, B], [0, I3]] of the error state.
+  Matrix5 transition() const;
   const Matrix5& covariance() const { return p_; }
   // The last update's normalized innovation squared r' S^-1 r (outliers included).
   double nis() const { return nis_; }
@@ -88,6 +93,9 @@ class SopTracker {
   const Step& step() const;
 
   void reorthonormalize();
+  // B of the transition for the rotated frame (e1, e2) and the step's rotation.
+  static Eigen::Matrix<double, 2, 3> rate_block(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Step& st,
+                                                double period_s);
 };
 
 }  // namespace poltrack

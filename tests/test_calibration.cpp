@@ -7,10 +7,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
+#include <set>
 
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/runner.hpp"
+#include "strategies/device_fit.hpp"
 #include "test_support.hpp"
 
 using namespace poltrack;
@@ -142,8 +145,8 @@ TEST(Calibration, RefitRunsOnItsScheduleAndOnAHighError) {
              "  - {strategy: hold, label: h, calibration: {method: refit, probes: 16, above: 0.05, after: 30}}\n",
              1000);
   const TrialResult every = run_trial(cfg, TrialKey{0, 0, 0}, false);
-  // 16 + 200 strategy periods + 16 probes + 1 back to its voltages + 200 + ...: 4 fits end
-  // by period 16 + 3 * 217 = 667; the fifth starts at 884 and ends at 899.
+  // 16 probes + 200 strategy periods, then 16 probes + 1 back to its voltages + 200 per
+  // refit: the fifth fit's probes are periods 868 to 883.
   EXPECT_EQ(property(every, "calibration_fits"), 5.0);
   EXPECT_EQ(every.metrics[Metric::calibration_periods], 80.0);
   const TrialResult high = run_trial(cfg, TrialKey{0, 1, 0}, false);
@@ -151,6 +154,152 @@ TEST(Calibration, RefitRunsOnItsScheduleAndOnAHighError) {
   EXPECT_GE(fits, 2.0);
   EXPECT_LE(high.metrics[Metric::calibration_periods], 16.0 * fits);
   EXPECT_GT(high.metrics[Metric::calibration_periods], 16.0 * (fits - 1)) << "the last one may be cut by the end";
+}
+
+namespace {
+
+// The calibration blocks of a trace: (first period, last period) of each run of
+// calibration-phase rows.
+std::vector<std::pair<std::int64_t, std::int64_t>> calibration_blocks(const TrialResult& r) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> blocks;
+  for (std::size_t i = 0; i < r.trace.size(); ++i) {
+    if (r.trace[i].phase != Phase::calibration) continue;
+    if (i == 0 || r.trace[i - 1].phase != Phase::calibration)
+      blocks.emplace_back(r.trace[i].period, r.trace[i].period);
+    else
+      blocks.back().second = r.trace[i].period;
+  }
+  return blocks;
+}
+
+}  // namespace
+
+// The fit's reported residual is sqrt(sum |reading - model|^2 / K) over its probes, as
+// computed here directly from the probes and the fitted stages and input SOP: noisy
+// readings of 1 and 2 stage modules, with random probes.
+TEST(Calibration, FitResidualIsTheRmsOverItsProbes) {
+  std::mt19937_64 gen(17);
+  std::normal_distribution<double> n01;
+  for (int stages = 1; stages <= 2; ++stages)
+    for (int rep = 0; rep < 4; ++rep) {
+      std::vector<StageParams> truth, nominal;
+      for (int k = 0; k < stages; ++k) {
+        truth.push_back({9.0 + n01(gen), 12.0 + n01(gen), 0.5 * n01(gen), 0.5 * n01(gen)});
+        nominal.push_back({9.0, 12.0, 0.0, 0.0});
+      }
+      const Device dev(truth, 70.0);
+      const Stokes s_in = Eigen::Vector3d(n01(gen), n01(gen), n01(gen)).normalized();
+      std::vector<Probe> probes;
+      for (int i = 0; i < 40; ++i) {
+        Voltages v = Voltages::zeros(stages);
+        for (int e = 0; e < v.count; ++e) v[e] = 10.0 * std::uniform_real_distribution<double>(-1, 1)(gen);
+        const Stokes m = dev.apply(v, s_in) + 0.01 * Eigen::Vector3d(n01(gen), n01(gen), n01(gen));
+        probes.push_back({v, m.normalized()});
+      }
+      const FitResult f = fit_device(probes, nominal, 70.0, 2);
+      ASSERT_TRUE(f.ok);
+      const Device fitted(f.stages, 70.0);
+      double sum = 0.0;
+      for (const Probe& p : probes) sum += (p.reading - fitted.apply(p.applied, f.s_in)).squaredNorm();
+      const double direct = std::sqrt(sum / static_cast<double>(probes.size()));
+      EXPECT_NEAR(f.rms, direct, 1e-12 * direct) << stages << " stages, case " << rep;
+      EXPECT_GT(direct, 0.003) << "the noise shows in the residual";
+    }
+}
+
+// The grid design's probes, from the trace: every electrode on the m levels
+// range (2 d / (m - 1) - 1), d = 0..m-1, m the smallest with m^(2N) >= K; no probe
+// repeated; successive probes one level apart on one electrode (Gray order).
+TEST(Calibration, GridProbesAreOnTheirLevelsInGrayOrder) {
+  struct Case {
+    int stages, probes, levels;
+    double range;
+  };
+  for (const Case c :
+       {Case{1, 64, 8, 10.0}, Case{1, 50, 8, 6.0}, Case{2, 64, 3, 10.0}, Case{2, 20, 3, 10.0}, Case{1, 1, 1, 10.0}}) {
+    const std::string device =
+        c.stages == 1 ? std::string(kDevice)
+                      : "  device: {stages: [{}, {v_pi: -8, v0: 11}], spread: {v_pi: 1, v0: 1, va_bias: 1, "
+                        "vc_bias: 1}}\n";
+    ExperimentConfig cfg = config(device,
+                                  fmt::format("  - {{strategy: hold, calibration: {{method: fit, probes: {}, "
+                                              "range: {}}}}}\n",
+                                              c.probes, c.range),
+                                  100);
+    cfg.traces = {0};
+    const TrialResult r = run_trial(cfg, TrialKey{0, 0, 0}, true);
+    std::vector<Voltages> probes;
+    for (const TraceRow& row : r.trace)
+      if (row.phase == Phase::calibration) probes.push_back(row.applied);
+    ASSERT_EQ(probes.size(), static_cast<std::size_t>(c.probes));
+    const double step = c.levels == 1 ? 0.0 : 2.0 * c.range / (c.levels - 1);
+    std::set<std::vector<int>> seen;
+    std::vector<int> before;
+    for (const Voltages& v : probes) {
+      ASSERT_EQ(v.count, 2 * c.stages);
+      std::vector<int> level(static_cast<std::size_t>(v.count));
+      for (int e = 0; e < v.count; ++e) {
+        const double d = c.levels == 1 ? 0.0 : (v[e] + c.range) / step;
+        level[static_cast<std::size_t>(e)] = static_cast<int>(std::lround(d));
+        EXPECT_NEAR(d, std::round(d), 1e-9) << "electrode " << e << " at " << v[e] << " V is off the grid";
+        EXPECT_GE(std::lround(d), 0);
+        EXPECT_LT(std::lround(d), c.levels);
+        if (c.levels == 1) EXPECT_EQ(v[e], 0.0);
+      }
+      EXPECT_TRUE(seen.insert(level).second) << "a probe repeated";
+      if (!before.empty()) {
+        int changed = 0, by = 0;
+        for (std::size_t e = 0; e < level.size(); ++e)
+          if (level[e] != before[e]) {
+            ++changed;
+            by = std::abs(level[e] - before[e]);
+          }
+        EXPECT_EQ(changed, 1);
+        EXPECT_EQ(by, 1);
+      }
+      before = level;
+    }
+    // m is the smallest that holds K: (m - 1)^(2N) < K, and every level is used once K fills the grid.
+    EXPECT_LT(std::pow(c.levels - 1, 2 * c.stages), c.probes);
+    if (std::pow(c.levels, 2 * c.stages) == c.probes)
+      for (int e = 0; e < 2 * c.stages; ++e) {
+        std::set<int> used;
+        for (const auto& l : seen) used.insert(l[static_cast<std::size_t>(e)]);
+        EXPECT_EQ(used.size(), static_cast<std::size_t>(c.levels)) << "electrode " << e;
+      }
+  }
+}
+
+// `refit` on its documented schedule, from the trace: every `every` periods of the
+// strategy's own (the period back to its voltages after a refit is not one of them),
+// and after `after` high readings in a row.
+TEST(Calibration, RefitScheduleIsItsDocumentedPeriod) {
+  ExperimentConfig cfg =
+      config("",
+             "  - {strategy: hybrid, calibration: {method: refit, probes: 16, every: 200}}\n"
+             "  - {strategy: hold, label: h, calibration: {method: refit, probes: 16, above: 0.05, after: 30}}\n",
+             1000);
+  cfg.traces = {0};
+  for (const auto& [strategy, spacing] : {std::pair{0, 200}, std::pair{1, 30}}) {
+    const TrialResult r = run_trial(cfg, TrialKey{0, strategy, 0}, true);
+    const auto blocks = calibration_blocks(r);
+    ASSERT_GE(blocks.size(), 3u) << "strategy " << strategy;
+    EXPECT_EQ(blocks[0].first, 1);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      if (b + 1 < blocks.size() || blocks[b].second < 1000)
+        EXPECT_EQ(blocks[b].second - blocks[b].first + 1, 16) << "block " << b << " of strategy " << strategy;
+      if (b == 0) continue;
+      // After the first fit the strategy's periods follow at once; after a refit, one hold period first.
+      const std::int64_t own = blocks[b].first - blocks[b - 1].second - 1 - (b > 1 ? 1 : 0);
+      EXPECT_EQ(own, spacing) << "strategy periods before block " << b << " of strategy " << strategy;
+      if (b > 1) {
+        const TraceRow& back = r.trace[static_cast<std::size_t>(blocks[b - 1].second)];  // periods count from 1
+        EXPECT_EQ(back.period, blocks[b - 1].second + 1);
+        EXPECT_EQ(back.phase, Phase::hold);
+      }
+    }
+    EXPECT_EQ(property(r, "calibration_fits"), static_cast<double>(blocks.size()));
+  }
 }
 
 TEST(Calibration, ProbeCountsCanBeSweptAndBadValuesAreNamed) {

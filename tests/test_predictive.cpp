@@ -143,6 +143,119 @@ TEST(SopTrackerFilter, LearnsASteadyRotationAndPredictsAhead) {
   EXPECT_LT((f.rate() - spin.axis * spin.rate).norm(), 1e-3 * spin.rate);
 }
 
+namespace {
+
+// The tangent displacement from s to z in the basis (e1, e2) at s: the sphere's log map.
+Eigen::Vector2d displacement(const Stokes& s, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Stokes& z) {
+  const Eigen::Vector3d across = z - z.dot(s) * s;
+  const double angle = std::atan2(across.norm(), z.dot(s));
+  const Eigen::Vector3d d =
+      across.norm() > 0.0 ? Eigen::Vector3d(across.normalized() * angle) : Eigen::Vector3d::Zero();
+  return {e1.dot(d), e2.dot(d)};
+}
+
+// The exact motion of the error state x = (u, dw) over one period: the true SOP
+// Exp(s x u) s turned by Exp((w + dw) T), as a displacement from the predicted SOP in
+// the predicted frame, and the rate's error (unchanged by the motion).
+Eigen::Matrix<double, 5, 1> moved_error(const SopTracker& f, const Eigen::Matrix<double, 5, 1>& x, double t) {
+  const Eigen::Vector3d u = x(0) * f.e1() + x(1) * f.e2();
+  const Stokes truth = rotation_from_vector(f.sop().cross(u)) * f.sop();
+  const Eigen::Quaterniond step = rotation_from_vector(f.rate() * t);
+  const Stokes moved = rotation_from_vector((f.rate() + x.tail<3>()) * t) * truth;
+  Eigen::Matrix<double, 5, 1> out;
+  out.head<2>() = displacement(step * f.sop(), step * f.e1(), step * f.e2(), moved);
+  out.tail<3>() = x.tail<3>();
+  return out;
+}
+
+}  // namespace
+
+// The filter's transition F = [[I2, B], [0, I3]] against central differences of the
+// exact motion on the sphere, for random states from slow to 2 rad a period, and its
+// covariance step against F P F' + Q: a sign or a term of the motion model wrong
+// shows here before it shows in any trial.
+TEST(SopTrackerFilter, TransitionIsTheDerivativeOfTheExactMotion) {
+  std::mt19937_64 gen(23);
+  std::normal_distribution<double> n01;
+  auto random_unit = [&] { return Eigen::Vector3d(n01(gen), n01(gen), n01(gen)).normalized(); };
+  for (int rep = 0; rep < 40; ++rep) {
+    SopTrackerOptions o;
+    o.sop_noise = 0.5;
+    o.rate_noise = 2e5;
+    SopTracker f(o);
+    const double rate = std::pow(10.0, 3.0 + 3.3 * std::uniform_real_distribution<double>(0, 1)(gen));  // rad/s
+    const Spin spin{random_unit(), rate};
+    Stokes s = random_unit();
+    f.acquire(s);
+    const int updates = 3 + rep % 20;
+    for (int k = 0; k < updates; ++k) {
+      s = spin.step() * s;
+      f.predict();
+      f.update((s + 1e-3 * random_unit()).normalized());
+    }
+    const double t = o.period_s;
+    const SopTracker::Matrix5 fm = f.transition();
+    SopTracker::Matrix5 fd;
+    for (int j = 0; j < 5; ++j) {
+      const double h = j < 2 ? 1e-6 : 1e-6 / t;  // 1 urad of the SOP, 1 urad a period of the rate
+      Eigen::Matrix<double, 5, 1> dx = Eigen::Matrix<double, 5, 1>::Zero();
+      dx(j) = h;
+      fd.col(j) = (moved_error(f, dx, t) - moved_error(f, -dx, t)) / (2.0 * h);
+    }
+    ASSERT_LT((fm.leftCols<2>() - fd.leftCols<2>()).cwiseAbs().maxCoeff(), 1e-7) << "rate " << rate;
+    ASSERT_LT((fm.rightCols<3>() - fd.rightCols<3>()).cwiseAbs().maxCoeff(), 1e-7 * t) << "rate " << rate << "\n"
+                                                                                       << fm << "\n"
+                                                                                       << fd;
+    SopTracker::Matrix5 q = SopTracker::Matrix5::Zero();
+    q.diagonal() << o.sop_noise * o.sop_noise * t, o.sop_noise * o.sop_noise * t, o.rate_noise * o.rate_noise * t,
+        o.rate_noise * o.rate_noise * t, o.rate_noise * o.rate_noise * t;
+    const SopTracker::Matrix5 expected = fm * f.covariance() * fm.transpose() + q;
+    f.predict();
+    const SopTracker::Matrix5 err = (f.covariance() - expected).cwiseAbs();
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        ASSERT_LE(err(i, j), 1e-9 * std::sqrt(std::abs(expected(i, i) * expected(j, j))))
+            << "P(" << i << ", " << j << ") at rate " << rate;
+  }
+}
+
+// A steady rotation, read exactly: once the filter has the rate, its one-period
+// prediction is the closed form Exp(w T) s, on a great circle from 1 krad/s to 2 Mrad/s
+// (2 rad a period; the rate's prior spread is the motion's scale, as a user sets it for
+// a fast scrambler) and on small circles to 0.5 rad a period. Beyond that a small
+// circle is not acquired from rest: the first reading fixes the rate across the SOP as
+// if on a great circle, and the second, 0.46 rad off at 1 rad a period on a circle
+// 0.7 rad from a great one, is gated.
+TEST(SopTrackerFilter, PredictsASteadyRotationAtEveryRate) {
+  const std::pair<double, double> cases[] = {// (rate, rad/s; the SOP's angle from the great circle's plane, rad)
+                                             {1e3, 0.0}, {1e4, 0.0}, {1e5, 0.0}, {1e6, 0.0}, {2e6, 0.0},
+                                             {1e3, 0.7}, {1e4, 0.7}, {1e5, 0.7}, {5e5, 0.7}, {5e5, 1.2}};
+  for (const auto& [rate, tilt] : cases) {
+    const Spin spin{Eigen::Vector3d(0.0, 0.0, 1.0), rate};
+    Stokes s(std::cos(tilt), 0.0, std::sin(tilt));
+    SopTrackerOptions o;
+    o.rate_prior = std::max(o.rate_prior, 3.0 * rate);
+    SopTracker f(o);
+    f.acquire(s);
+    double worst = 0.0;
+    int restarts = 0;
+    for (int k = 1; k <= 600; ++k) {
+      s = spin.step() * s;
+      f.predict();
+      if (!f.update(s)) {  // a gated reading while the rate is still unknown: start over there
+        ASSERT_LE(k, 300) << rate << " rad/s, tilt " << tilt << ": refused after the filter had the rate";
+        ++restarts;
+        f.acquire(s);
+      }
+      if (k > 300) worst = std::max(worst, (f.ahead(1) - spin.step() * s).norm());
+    }
+    EXPECT_LT(worst, 1e-6) << rate << " rad/s, tilt " << tilt;
+    EXPECT_LE(restarts, 5) << rate << " rad/s, tilt " << tilt;
+    // What moves the SOP is the rate across it.
+    EXPECT_LT((f.rate() - spin.axis * rate).cross(s).norm(), 1e-3 * rate) << rate << " rad/s, tilt " << tilt;
+  }
+}
+
 // Light lost for 50 periods mid-trial: the strategy coasts on its prediction (finite
 // voltages throughout) and is back below 1e-3 right after.
 TEST(Predictive, CoastsThroughLostLight) {

@@ -1,18 +1,16 @@
 // The plants whose properties are the loop's response to their motion — the
-// scrambler's breakdown speed, lightning's per-event recovery — and the
-// Kaplan-Meier summary of their censored values (docs/design.md §9, §11).
+// scrambler's breakdown speed, lightning's per-event recovery (docs/design.md §9).
+// The Kaplan-Meier summary of their censored values: test_kaplan_meier.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "app/registrations.hpp"
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
-#include "framework/stats/kaplan_meier.hpp"
 #include "plant_support.hpp"
 #include "plants/breakdown.hpp"
 #include "plants/sop_speed.hpp"
@@ -216,48 +214,6 @@ TEST(Lightning, PoissonArrivalsHaveTheAskedMeanRate) {
 
 TEST(Lightning, OverlappingWindowsAreBoundedAtConfiguration) {
   EXPECT_THROW(make_drift("lightning", "{duration: 1e-3, interval: 1e-6}", context(0, 10)), InputError);
-}
-
-// Freireich et al.'s 6-MP arm (weeks of remission, + censored), the textbook
-// Kaplan-Meier example: median 23 weeks.
-TEST(KaplanMeier, MedianOfTheTextbookExample) {
-  const std::vector<std::pair<double, bool>> six_mp = {
-      {6, false},  {6, false},  {6, false},  {6, true},   {7, false}, {9, true},  {10, false},
-      {10, true},  {11, true},  {13, false}, {16, false}, {17, true}, {19, true}, {20, true},
-      {22, false}, {23, false}, {25, true},  {32, true},  {32, true}, {34, true}, {35, true}};
-  const KaplanMeierMedian k = kaplan_meier_median(six_mp);
-  EXPECT_EQ(k.median, 23.0);
-  EXPECT_EQ(k.events, 9);
-  EXPECT_EQ(k.censored, 12);
-  EXPECT_LE(k.ci95_lo, k.median);
-  EXPECT_TRUE(std::isnan(k.ci95_hi));  // S + 1.96 se stays above 1/2 (12 of 21 censored)
-}
-
-TEST(KaplanMeier, WithoutCensoringItIsTheLowerSampleMedian) {
-  std::mt19937_64 g(7);
-  for (int rep = 0; rep < 50; ++rep) {
-    std::vector<std::pair<double, bool>> v;
-    std::vector<double> x;
-    const int n = 1 + static_cast<int>(g() % 40);
-    for (int i = 0; i < n; ++i) {
-      x.push_back(std::uniform_real_distribution<double>(0, 1)(g));
-      v.emplace_back(x.back(), false);
-    }
-    std::sort(x.begin(), x.end());
-    const KaplanMeierMedian k = kaplan_meier_median(v);
-    EXPECT_EQ(k.median, x[static_cast<std::size_t>((n + 1) / 2 - 1)]) << n;
-    EXPECT_LE(k.ci95_lo, k.median);
-    if (!std::isnan(k.ci95_hi)) {
-      EXPECT_GE(k.ci95_hi, k.median);
-    }
-  }
-}
-
-TEST(KaplanMeier, AllCensoredOrEmptyHasNoMedian) {
-  EXPECT_TRUE(std::isnan(kaplan_meier_median({{1.0, true}, {2.0, true}}).median));
-  const KaplanMeierMedian empty = kaplan_meier_median({{std::nan(""), false}});
-  EXPECT_TRUE(std::isnan(empty.median));
-  EXPECT_EQ(empty.events, 0);
 }
 
 TEST(Scrambler, BreakdownChordAndPeriodsSetWhatCountsAsLost) {

@@ -20,7 +20,18 @@ struct KaplanMeierMedian {
   std::int64_t events = 0, censored = 0;  // exact and censored values (non-finite ones left out)
 };
 
+// One step of the product-limit curve, at an exact value.
+struct KaplanMeierStep {
+  double x = 0.0;         // the value
+  double at_risk = 0.0;   // values >= x (censored ones at x included)
+  double deaths = 0.0;    // exact values equal to x
+  double survival = 1.0;  // S(x) = prod over steps <= x of (1 - deaths / at_risk)
+  double se = 0.0;        // Greenwood: S(x) sqrt(sum over steps <= x of deaths / (at_risk (at_risk - deaths)))
+};
+
 // `values`: (value, censored) pairs; censored means the true value exceeds it.
+// Non-finite values are left out.
+std::vector<KaplanMeierStep> kaplan_meier_curve(std::vector<std::pair<double, bool>> values);
 KaplanMeierMedian kaplan_meier_median(std::vector<std::pair<double, bool>> values);
 
 }  // namespace poltrack
