@@ -46,6 +46,7 @@ set(POLTRACK_TEST_SOURCES
   test_sop_series.cpp
   test_transient_plants.cpp
   test_kaplan_meier.cpp
+  test_store_integrity.cpp
   test_replay.cpp
   test_sop_speeds_figure.cpp
   test_predictive.cpp

@@ -485,6 +485,22 @@ TEST_F(HostileStore, OverwrittenPagesAreFoundAndOnlyForceHelps) {
   EXPECT_EQ(read_text(dir_ / "out" / "trials.csv"), good_);
 }
 
+// A changed description of what was run (a strategy's label here) cannot be put back
+// from the trials: refused, not repairable, and --force starts afresh.
+TEST_F(HostileStore, AChangedHeaderIsRefusedAndOnlyForceHelps) {
+  sql(db(), "UPDATE strategies SET label = label || 'x' WHERE strategy = 1");
+  const poltrack::test::Run r = run_poltrack("run c.yaml --out out", dir_.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "results.sqlite: the store is damaged: its header")) << r.err;
+  EXPECT_TRUE(contains(r.err, "start afresh with --force")) << r.err;
+  const poltrack::test::Run fix = run_poltrack("repair out", dir_.path());
+  EXPECT_EQ(fix.status, 2) << fix.err;
+  EXPECT_TRUE(contains(fix.err, "no repair can restore")) << fix.err;
+  ASSERT_EQ(run_poltrack("run c.yaml --out out --force", dir_.path()).status, 0);
+  EXPECT_EQ(read_text(dir_ / "out" / "trials.csv"), good_);
+}
+
 TEST_F(HostileStore, AnOverwrittenHeaderIsADamagedStore) {
   overwrite(db(), 0, 32, 'g');
   const poltrack::test::Run r = run_poltrack("run c.yaml --out out", dir_.path());

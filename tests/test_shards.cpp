@@ -176,7 +176,7 @@ TEST(CliShard, AStoreOfTheFormerSchemaIsRefusedAsSuch) {
   sqlite3_close(db);
   const test::Run again = run_poltrack("run config.yaml --quiet --out old", dir.path());
   EXPECT_EQ(again.status, 2) << again.err;
-  EXPECT_NE(again.err.find("store schema 5, this is 7"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("store schema 5, this is 8"), std::string::npos) << again.err;
   const test::Run empty = run_poltrack("run config.yaml --quiet --shard '' --out x", dir.path());
   EXPECT_EQ(empty.status, 2);
   EXPECT_NE(empty.err.find("--shard ''"), std::string::npos) << empty.err;

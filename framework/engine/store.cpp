@@ -22,9 +22,7 @@ namespace {
 // Beyond any trial index a configuration allows (trials and max_trials are at most 10^9).
 constexpr std::int64_t kMaxTrialIndex = 1000000000;
 
-constexpr int kSchemaVersion = 7;  // 2: recovery-time histograms; 3: trial properties; 4: checksums;
-                                   // 5: transient recovery and periods spent; 6: the shard;
-                                   // 7: the configuration's text and path
+constexpr int kSchemaVersion = 8;  // raised whenever a table changes: a store of another version is refused
 
 // The folder holds results of another configuration, build or schema.
 StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
@@ -100,6 +98,9 @@ RepairReport repair_results(const fs::path& dir) {
         fmt::format("{}: SQLite finds damaged pages ({}), which no repair can trust; start afresh with "
                     "--force",
                     file.string(), out.found.page_damage));
+  if (out.found.header_damage)
+    throw mismatch(fmt::format("{}: {}, which no repair can restore; start afresh with --force", file.string(),
+                               out.found.describe()));
   if (out.found.ok()) return out;
   out.dropped = repair_store(db, out.found);
   if (const IntegrityReport after = check_store(db); !after.ok())
@@ -210,7 +211,7 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       // Whatever a reused store holds must still be what was written.
       if (const IntegrityReport damage = check_store(db_); !damage.ok())
         throw mismatch(fmt::format("{}: the store is damaged: {}; {}", file_.string(), damage.describe(),
-                                   damage.page_damage.empty()
+                                   !damage.beyond_repair()
                                        ? fmt::format("`poltrack repair {}` drops the damaged trials (the next run "
                                                      "recomputes them), --force starts afresh",
                                                      dir.string())
@@ -220,6 +221,7 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
       Statement u(db_, "UPDATE experiment SET config_json = ?, config_text = ?, config_path = ?");
       u.bind(1, cfg.normalized.dump()).bind(2, cfg.source).bind(3, absolute_config_path(cfg));
       u.run();
+      seal_header();
     } else {
       create(cfg);
     }
@@ -299,6 +301,12 @@ void ResultStore::checkpoint(const std::filesystem::path& file) {
   sqlite3_close(db);
 }
 
+void ResultStore::seal_header() {
+  Statement u(db_, "UPDATE experiment SET checksum = ?");
+  u.bind(1, static_cast<std::int64_t>(header_checksum(db_)));
+  u.run();
+}
+
 void ResultStore::refuse_foreign_database() {
   Statement q(db_, "SELECT count(*) FROM sqlite_master");
   if (q.step() && q.integer(0) > 0)
@@ -315,7 +323,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
             schema_version INTEGER NOT NULL, created_utc TEXT NOT NULL, code_revision TEXT NOT NULL,
             histogram_min_log2 INTEGER NOT NULL, histogram_bins_per_octave INTEGER NOT NULL,
             histogram_bins INTEGER NOT NULL, shard_index INTEGER NOT NULL, shard_count INTEGER NOT NULL,
-            config_text TEXT NOT NULL, config_path TEXT NOT NULL);
+            config_text TEXT NOT NULL, config_path TEXT NOT NULL, checksum INTEGER NOT NULL);
           CREATE TABLE sweep_points(point INTEGER PRIMARY KEY, variant TEXT NOT NULL,
             axes_json TEXT NOT NULL, periods INTEGER NOT NULL, period_s REAL NOT NULL);
           CREATE TABLE strategies(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
@@ -335,7 +343,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
                    columns)
            .c_str());
   {
-    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?,?,?)");
+    Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?,?,?,0)");
     q.bind(1, cfg.experiment).bind(2, cfg.identity).bind(3, cfg.normalized.dump());
     q.bind(4, std::int64_t{kSchemaVersion}).bind(5, std::string(git_revision()));
     q.bind(6, std::int64_t{ErrorHistogram::kMinExp});
@@ -365,6 +373,7 @@ void ResultStore::create(const ExperimentConfig& cfg) {
       qs.run();
     }
   }
+  seal_header();
   exec("COMMIT");
 }
 

@@ -189,6 +189,8 @@ class ResultStore {
   void check_cell(const TrialKey& k) const;
   static void checkpoint(const std::filesystem::path& file);
   void create(const ExperimentConfig& cfg);
+  // Sets the header's checksum to what the header now holds.
+  void seal_header();
   void refuse_foreign_database();
   // The row's checksum and histogram check; `estimated` is the row's estimated_json.
   std::pair<std::uint64_t, std::uint64_t> checksums(const TrialResult& r, const std::string& estimated) const;

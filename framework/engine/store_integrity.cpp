@@ -144,7 +144,25 @@ std::map<TrialCell, std::uint64_t> check_rows(sqlite3* db, IntegrityReport& r) {
   return sums;
 }
 
+// Hashes every row of a query, but the column named `skip`.
+void hash_rows(sqlite3* db, const char* sql, std::string_view skip, Hasher& h) {
+  Statement q(db, sql);
+  while (q.step()) {
+    for (int c = 0; c < q.columns(); ++c)
+      if (q.name(c) != skip) h.value(value_of(q, c));
+    h.value(RowValue{RowValue::Type::text, 0, 0.0, "\n"});  // rows stay apart
+  }
+}
+
 }  // namespace
+
+std::uint64_t header_checksum(sqlite3* db) {
+  Hasher h;
+  hash_rows(db, "SELECT * FROM experiment", "checksum", h);
+  hash_rows(db, "SELECT * FROM sweep_points ORDER BY point", "", h);
+  hash_rows(db, "SELECT * FROM strategies ORDER BY point, strategy", "", h);
+  return h.h;
+}
 
 std::uint64_t trial_checksum(const std::vector<RowValue>& row,
                              const std::vector<std::pair<std::string, RowValue>>& properties) {
@@ -169,6 +187,8 @@ std::uint64_t histogram_check(const std::string& kind, const std::int64_t* count
 std::string IntegrityReport::describe() const {
   std::vector<std::string> parts;
   if (!page_damage.empty()) parts.push_back("SQLite finds damaged pages (" + page_damage + ")");
+  if (header_damage)
+    parts.push_back("its header (the experiment, sweep_points and strategies tables) no longer holds what was written");
   if (!bad_rows.empty())
     parts.push_back(fmt::format("{} trial row(s) no longer hold the values written ({}{})", bad_rows.size(),
                                 fmt::join(bad_row_names, "; "), bad_rows.size() > bad_row_names.size() ? "; ..." : ""));
@@ -187,6 +207,10 @@ IntegrityReport check_store(sqlite3* db) {
   IntegrityReport r;
   check_pages(db, r);
   if (!r.page_damage.empty()) return r;  // rows read from damaged pages prove nothing
+  {
+    Statement q(db, "SELECT checksum FROM experiment");
+    r.header_damage = !q.step() || static_cast<std::uint64_t>(q.integer(0)) != header_checksum(db);
+  }
   const std::map<TrialCell, std::uint64_t> rows = check_rows(db, r);
   std::map<TrialCell, std::uint64_t> merged;
   Statement q(db, "SELECT point, strategy, kind, counts FROM histograms");

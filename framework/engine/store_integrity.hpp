@@ -1,5 +1,9 @@
 // Integrity of a results store, checked whenever a store is reopened (resume,
-// export) and by `poltrack repair`. Two checksums are kept with every trial row:
+// export) and by `poltrack repair`. Every stored value is under a checksum:
+//   experiment.checksum  a 64-bit hash of the header: the experiment row's other
+//               values and every row of sweep_points and strategies, so a changed
+//               description of what was run is noticed (no repair can restore it).
+// Two checksums are kept with every trial row:
 //   checksum    a 64-bit hash of the row's values and its properties, so a stored
 //               value changed after the fact is noticed;
 //   hist_check  a linear checksum of the trial's own histogram counts: the sum over
@@ -32,6 +36,10 @@ struct RowValue {
 std::uint64_t trial_checksum(const std::vector<RowValue>& row,
                              const std::vector<std::pair<std::string, RowValue>>& properties);
 
+// The checksum of the header: the experiment row but its checksum, then sweep_points and
+// strategies in key order, each value tagged with its type.
+std::uint64_t header_checksum(sqlite3* db);
+
 // The linear checksum of one histogram's counts.
 std::uint64_t histogram_check(const std::string& kind, const std::int64_t* counts, std::size_t bins);
 
@@ -43,11 +51,16 @@ struct TrialCell {
 
 struct IntegrityReport {
   std::string page_damage;                 // quick_check's first complaint, "" if none
+  bool header_damage = false;              // the header no longer has its checksum
   std::vector<std::int64_t> bad_rows;      // rowids of trial rows whose checksum fails
   std::vector<std::string> bad_row_names;  // "point P, strategy S, trial K" of the first few
   std::vector<TrialCell> bad_cells;        // merged histograms that do not match their trials
   std::int64_t orphan_properties = 0;      // trials with properties but no row
-  bool ok() const { return page_damage.empty() && bad_rows.empty() && bad_cells.empty() && orphan_properties == 0; }
+  bool ok() const {
+    return page_damage.empty() && !header_damage && bad_rows.empty() && bad_cells.empty() && orphan_properties == 0;
+  }
+  // Damage a repair cannot mend: only starting afresh helps.
+  bool beyond_repair() const { return !page_damage.empty() || header_damage; }
   // "3 trial rows ... ; the merged histograms of ..." for a message.
   std::string describe() const;
 };
