@@ -1,16 +1,26 @@
 #!/usr/bin/env bash
 # The mutation check, run by hand: applies each deliberate bug of mutants.txt to a
 # scratch copy of the sources, one at a time, rebuilds and runs the test suite, and
-# shows that the suite fails for every one. Prints each mutant as KILLED (a test
-# failed, naming the first) or SURVIVED, then the score; exits 1 if any survived.
+# shows that the suite fails for every one. It gives two scores in one pass: the
+# suite without the byte-identity test runs first (a test there that fails names a
+# wrong number); a mutant it misses is run against the byte-identity test alone,
+# which can only say that a number changed. Prints each mutant as
+#   KILLED by TEST                       a test other than the byte-identity one failed
+#   KILLED only by the byte-identity test
+#   SURVIVED
+# then both scores; exits 1 if any survived the whole suite.
 #
-#   tests/mutation/run.sh [SCRATCH_DIR]      (default: a fresh folder under /tmp)
+#   tests/mutation/run.sh [SCRATCH_DIR] [FIRST [LAST]]   (default: a fresh folder
+#                                                        under /tmp; mutants FIRST..LAST)
 #
 # About a minute per mutant on 2 cores after the first build (a few minutes).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 scratch=${1:-$(mktemp -d "${TMPDIR:-/tmp}/poltrack-mutation.XXXXXX")}
+first=${2:-1}
+last=${3:-1000000}
+identity='ByteIdentity'  # the ctest name of the byte-identity test
 jobs=$(nproc 2>/dev/null || echo 2)
 
 echo "mutation: copying the sources to $scratch/src"
@@ -23,10 +33,12 @@ cmake --build "$scratch/build" -j"$jobs" >"$scratch/build.log"
 echo "mutation: the unmutated suite must pass first"
 (cd "$scratch/build" && ctest -j"$jobs" >"$scratch/baseline.log") || { echo "the unmutated suite fails: see $scratch/baseline.log"; exit 2; }
 
-killed=0 survived=0 n=0
+killed=0 identity_only=0 survived=0 n=0 tried=0
 while IFS=$'\t' read -r file text replacement; do
   case $file in '' | '#'*) continue ;; esac
   n=$((n + 1))
+  if [ "$n" -lt "$first" ] || [ "$n" -gt "$last" ]; then continue; fi
+  tried=$((tried + 1))
   target="$scratch/src/$file"
   count=$(grep -cF -- "$text" "$target" || true)
   if [ "$count" != 1 ]; then
@@ -44,18 +56,22 @@ PY
   if ! cmake --build "$scratch/build" -j"$jobs" >"$log" 2>&1; then
     result="KILLED (does not compile)"
     killed=$((killed + 1))
-  elif (cd "$scratch/build" && ctest -j"$jobs" --stop-on-failure -E '^Style\.' >>"$log" 2>&1); then
+  elif ! (cd "$scratch/build" && ctest -j"$jobs" --stop-on-failure -E "^Style\\.|$identity" >>"$log" 2>&1); then
+    first_failed=$(grep -m1 -E '^[[:space:]]+[0-9]+ - ' "$log" | sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(.*//' || true)
+    result="KILLED by ${first_failed:-a failing test}"
+    killed=$((killed + 1))
+  elif ! (cd "$scratch/build" && ctest -j"$jobs" -R "$identity" >>"$log" 2>&1); then
+    result="KILLED only by the byte-identity test"
+    identity_only=$((identity_only + 1))
+  else
     result="SURVIVED"
     survived=$((survived + 1))
-  else
-    first=$(grep -m1 -E '^[[:space:]]+[0-9]+ - ' "$log" | sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(.*//' || true)
-    result="KILLED by ${first:-a failing test}"
-    killed=$((killed + 1))
   fi
   mv "$target.orig" "$target"
   touch "$target"
   printf 'mutant %2d %-40s %s\n' "$n" "$file" "$result"
 done <"$here/mutants.txt"
 cmake --build "$scratch/build" -j"$jobs" >/dev/null
-echo "mutation score: $killed of $n killed, $survived survived"
+echo "mutation score, whole suite: $((killed + identity_only)) of $tried killed, $survived survived"
+echo "mutation score, without the byte-identity test: $killed of $tried killed"
 [ "$survived" -eq 0 ]
