@@ -244,7 +244,9 @@ TEST(Calibration, GridProbesAreOnTheirLevelsInGrayOrder) {
         EXPECT_NEAR(d, std::round(d), 1e-9) << "electrode " << e << " at " << v[e] << " V is off the grid";
         EXPECT_GE(std::lround(d), 0);
         EXPECT_LT(std::lround(d), c.levels);
-        if (c.levels == 1) EXPECT_EQ(v[e], 0.0);
+        if (c.levels == 1) {
+          EXPECT_EQ(v[e], 0.0);
+        }
       }
       EXPECT_TRUE(seen.insert(level).second) << "a probe repeated";
       if (!before.empty()) {
@@ -286,8 +288,9 @@ TEST(Calibration, RefitScheduleIsItsDocumentedPeriod) {
     ASSERT_GE(blocks.size(), 3u) << "strategy " << strategy;
     EXPECT_EQ(blocks[0].first, 1);
     for (std::size_t b = 0; b < blocks.size(); ++b) {
-      if (b + 1 < blocks.size() || blocks[b].second < 1000)
+      if (b + 1 < blocks.size() || blocks[b].second < 1000) {
         EXPECT_EQ(blocks[b].second - blocks[b].first + 1, 16) << "block " << b << " of strategy " << strategy;
+      }
       if (b == 0) continue;
       // After the first fit the strategy's periods follow at once; after a refit, one hold period first.
       const std::int64_t own = blocks[b].first - blocks[b - 1].second - 1 - (b > 1 ? 1 : 0);

@@ -28,6 +28,10 @@ mkdir -p "$scratch"
 rm -rf "$scratch/src" && mkdir -p "$scratch/src"
 (cd "$repo" && git ls-files -z --cached --others --exclude-standard | xargs -0 tar cf - --ignore-failed-read) |
   (cd "$scratch/src" && tar xf -)
+# A repository of its own, so the build names a revision as a clone's does.
+git -C "$scratch/src" init -q
+git -C "$scratch/src" add -A
+git -C "$scratch/src" -c user.name=mutation -c user.email=mutation@localhost commit -qm "the sources under test"
 cmake -S "$scratch/src" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DPOLTRACK_BENCH=OFF >"$scratch/configure.log"
 cmake --build "$scratch/build" -j"$jobs" >"$scratch/build.log"
 echo "mutation: the unmutated suite must pass first"
