@@ -38,7 +38,7 @@ echo "mutation: the unmutated suite must pass first"
 (cd "$scratch/build" && ctest -j"$jobs" >"$scratch/baseline.log") || { echo "the unmutated suite fails: see $scratch/baseline.log"; exit 2; }
 
 killed=0 identity_only=0 survived=0 n=0 tried=0
-while IFS=$'\t' read -r file text replacement; do
+while IFS=$'\t' read -r -u 3 file text replacement; do  # fd 3: a test may read stdin
   case $file in '' | '#'*) continue ;; esac
   n=$((n + 1))
   if [ "$n" -lt "$first" ] || [ "$n" -gt "$last" ]; then continue; fi
@@ -74,7 +74,7 @@ PY
   mv "$target.orig" "$target"
   touch "$target"
   printf 'mutant %2d %-40s %s\n' "$n" "$file" "$result"
-done <"$here/mutants.txt"
+done 3<"$here/mutants.txt"
 cmake --build "$scratch/build" -j"$jobs" >/dev/null
 echo "mutation score, whole suite: $((killed + identity_only)) of $tried killed, $survived survived"
 echo "mutation score, without the byte-identity test: $killed of $tried killed"
