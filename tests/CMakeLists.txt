@@ -165,6 +165,13 @@ find_program(POLTRACK_PYTHON3 python3 HINTS /usr/bin)
 add_test(NAME Outputs.IndependentCheck
          COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/expected/paper
                  ${CMAKE_SOURCE_DIR}/tests/expected/compare ${CMAKE_SOURCE_DIR}/tests/expected/drift_sweep)
+# The same check of a fresh run by the code as built, so a wrong number is named by
+# the check and not only by the byte-identity test (which says only that it moved).
+add_test(NAME Outputs.IndependentCheckOfAFreshRun
+         COMMAND ${CMAKE_COMMAND} -DPOLTRACK=$<TARGET_FILE:poltrack> -DPYTHON=${POLTRACK_PYTHON3}
+                 -DCHECK=${CMAKE_SOURCE_DIR}/tests/check_outputs.py
+                 -DCONFIG=${CMAKE_SOURCE_DIR}/tests/independent_check.yaml
+                 -DOUT=${CMAKE_BINARY_DIR}/independent_check -P ${CMAKE_SOURCE_DIR}/cmake/run_and_check_outputs.cmake)
 add_test(NAME Outputs.IndependentCheckRefusesAFolderMissingAFile
          COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(Outputs.IndependentCheckRefusesAFolderMissingAFile PROPERTIES WILL_FAIL TRUE)

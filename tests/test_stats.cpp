@@ -216,6 +216,31 @@ TEST(Wilcoxon, ExactCriticalValues) {
   EXPECT_EQ(wilcoxon_signed_rank({0.0, 0.3}).n, 1u);
 }
 
+// Beyond 50 differences, the normal approximation with its tie and continuity
+// corrections, against R's wilcox.test(d, exact = FALSE, correct = TRUE) (R 4.2) on
+// three samples with many ties and zeros: V and the p-value to 1e-12.
+TEST(Wilcoxon, NormalApproximationWithTiesMatchesR) {
+  struct Case {
+    std::size_t n;
+    double v, p;
+  };
+  const Case published[] = {
+      {73, 1860.0, 0.0049572740418920864}, {77, 1954.5, 0.021517425861727696}, {80, 1008.0, 0.0032448446237565618}};
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> d;
+    for (int i = 1; i <= 80; ++i) {
+      if (c == 0) d.push_back(static_cast<double>((i * 7) % 11 - 4));
+      if (c == 1) d.push_back(static_cast<double>((i * 13) % 29 - 12));
+      if (c == 2) d.push_back(-static_cast<double>((i * 5) % 9 - 3) + (i % 3 == 0 ? 0.5 : 0.0));
+    }
+    const SignedRankResult r = wilcoxon_signed_rank(d);
+    EXPECT_FALSE(r.exact);
+    EXPECT_EQ(r.n, published[c].n) << "sample " << c;
+    EXPECT_EQ(r.w_plus, published[c].v) << "sample " << c;
+    EXPECT_NEAR(r.p, published[c].p, 1e-12 * published[c].p + 1e-15) << "sample " << c;
+  }
+}
+
 TEST(Wilcoxon, NormalApproximationAgreesWithExactNearFifty) {
   std::mt19937_64 g(3);
   std::normal_distribution<double> n(0.3, 1.0);
