@@ -5,7 +5,9 @@
 # suite without the byte-identity test runs first (a test there that fails names a
 # wrong number); a mutant it misses is run against the byte-identity test alone,
 # which can only say that a number changed. Prints each mutant as
-#   KILLED by TEST                       a test other than the byte-identity one failed
+#   KILLED by TEST                       a test other than the byte-identity one failed,
+#                                        and failed again run alone (one that then
+#                                        passes failed by chance and is left out)
 #   KILLED only by the byte-identity test
 #   SURVIVED
 # then both scores; exits 1 if any survived the whole suite.
@@ -37,6 +39,27 @@ cmake --build "$scratch/build" -j"$jobs" >"$scratch/build.log"
 echo "mutation: the unmutated suite must pass first"
 (cd "$scratch/build" && ctest -j"$jobs" >"$scratch/baseline.log") || { echo "the unmutated suite fails: see $scratch/baseline.log"; exit 2; }
 
+# Runs the suite but the tests matching $1, stopping at the first failure, which is
+# then run again alone: a test that passes alone failed by chance (a timing test on a
+# loaded machine) and is left out for this mutant. Prints the first test that fails
+# twice and returns 1; returns 0 if none does.
+first_confirmed_failure() {
+  local exclude=$1 log=$2 name
+  for _ in 1 2 3 4; do
+    if (cd "$scratch/build" && ctest -j"$jobs" --stop-on-failure -E "$exclude" >>"$log" 2>&1 </dev/null); then
+      return 0
+    fi
+    name=$(tac "$log" | grep -m1 -E '^[[:space:]]+[0-9]+ - ' | sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(.*//' || true)
+    if [ -z "$name" ] || ! (cd "$scratch/build" && ctest --rerun-failed >>"$log" 2>&1 </dev/null); then
+      echo "${name:-a failing test}"
+      return 1
+    fi
+    echo "mutation: $name failed, then passed alone: left out for this mutant" >>"$log"
+    exclude="$exclude|^$(printf '%s' "$name" | sed 's/[][\\.*^$()+?{}|]/\\&/g')\$"
+  done
+  return 0
+}
+
 killed=0 identity_only=0 survived=0 n=0 tried=0
 while IFS=$'\t' read -r -u 3 file text replacement; do  # fd 3: a test may read stdin
   case $file in '' | '#'*) continue ;; esac
@@ -60,9 +83,8 @@ PY
   if ! cmake --build "$scratch/build" -j"$jobs" >"$log" 2>&1; then
     result="KILLED (does not compile)"
     killed=$((killed + 1))
-  elif ! (cd "$scratch/build" && ctest -j"$jobs" --stop-on-failure -E "^Style\\.|$identity" >>"$log" 2>&1); then
-    first_failed=$(grep -m1 -E '^[[:space:]]+[0-9]+ - ' "$log" | sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(.*//' || true)
-    result="KILLED by ${first_failed:-a failing test}"
+  elif ! killer=$(first_confirmed_failure "^Style\\.|$identity" "$log"); then
+    result="KILLED by $killer"
     killed=$((killed + 1))
   elif ! (cd "$scratch/build" && ctest -j"$jobs" -R "$identity" >>"$log" 2>&1); then
     result="KILLED only by the byte-identity test"
