@@ -55,6 +55,8 @@ class MotionNoise {
   void gap() { chain_ = 0; }
 
   std::int64_t samples() const { return samples_; }
+  // The running mean of g_k . g_(k-lag), lag 0, 1 or 2.
+  double autocovariance(int lag) const { return c_[lag]; }
   // Diffusion of the SOP, rad/sqrt(s), and random walk of its angular velocity, rad/s/sqrt(s).
   double sop_noise(double period_s) const { return std::sqrt(std::max(0.0, -c_[1] - 4.0 * c_[2]) * 0.5 / period_s); }
   double rate_noise(double period_s) const {

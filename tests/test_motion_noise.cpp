@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "framework/core/rotation.hpp"
 #include "strategies/motion_noise.hpp"
@@ -88,4 +89,38 @@ TEST(MotionNoise, GapsRestartTheDifferencesAndNoValueIsEverNegativeOrNaN) {
   EXPECT_TRUE(std::isfinite(m.rate_noise(kT)));
   m.add(Stokes(0.0, 0.0, -1.0));  // an antipodal jump: a zero cross product, still finite
   EXPECT_TRUE(std::isfinite(m.sop_noise(kT)) && std::isfinite(m.rate_noise(kT)));
+}
+
+// The running means are, over the first `memory` samples, the plain means of
+// g_k . g_(k-lag) recomputed here from their definition (g_k the second difference of
+// the estimates' increments d_k = z_(k-1) x z_k), and the noises their closed forms.
+TEST(MotionNoise, TheFirstMeansAreThePlainMeansOfTheDefinition) {
+  std::mt19937_64 gen(31);
+  std::normal_distribution<double> n01;
+  const int memory = 50;
+  MotionNoise m(memory);
+  std::vector<Stokes> z;
+  Stokes s(0.0, 0.0, 1.0);
+  for (int k = 0; k < memory + 3; ++k) {
+    s = (rotation_from_vector(Eigen::Vector3d(0.01 + 3e-3 * n01(gen), 3e-3 * n01(gen), 3e-3 * n01(gen))) * s)
+            .normalized();
+    z.push_back(s);
+    m.add(s);
+  }
+  std::vector<Stokes> g;
+  for (std::size_t k = 2; k < z.size(); ++k) g.push_back(z[k - 1].cross(z[k]) - z[k - 2].cross(z[k - 1]));
+  double sum[3] = {0.0, 0.0, 0.0};
+  int samples = 0;
+  for (std::size_t k = 2; k < g.size(); ++k, ++samples)
+    for (int lag = 0; lag < 3; ++lag) sum[lag] += g[k].dot(g[k - static_cast<std::size_t>(lag)]);
+  ASSERT_EQ(m.samples(), samples);
+  ASSERT_LT(samples, memory);  // every sample within the equal-weight start
+  double c[3];
+  for (int lag = 0; lag < 3; ++lag) {
+    c[lag] = sum[lag] / samples;
+    EXPECT_NEAR(m.autocovariance(lag), c[lag], 1e-12 * std::abs(sum[0] / samples)) << "lag " << lag;
+  }
+  EXPECT_NEAR(m.sop_noise(kT), std::sqrt(std::max(0.0, -c[1] - 4.0 * c[2]) * 0.5 / kT), 1e-6 * m.sop_noise(kT) + 1e-9);
+  EXPECT_NEAR(m.rate_noise(kT), std::sqrt(std::max(0.0, c[0] + 2.0 * c[1] + 2.0 * c[2]) * 0.5 / (kT * kT * kT)),
+              1e-6 * m.rate_noise(kT) + 1e-9);
 }
