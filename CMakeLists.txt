@@ -30,7 +30,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
 find_package(PNG REQUIRED)
 find_package(cereal REQUIRED CONFIG)
-# Optional: `poltrack run` across MPI ranks (app/mpi_executor.hpp) when MPI is there.
+# Optional: `poltrack run` across MPI ranks (framework/engine/mpi/) when MPI is there.
 option(POLTRACK_MPI "Build the MPI executor when CMake finds MPI" ON)
 if(POLTRACK_MPI)
   set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (the C++ bindings are deprecated)

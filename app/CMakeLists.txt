@@ -2,10 +2,10 @@ add_library(poltrack_app STATIC commands.cpp registrations.cpp plugins.cpp start
 target_link_libraries(poltrack_app PUBLIC poltrack::report poltrack::strategies poltrack::plants poltrack::render)
 target_link_libraries(poltrack_app PRIVATE TBB::tbb ${CMAKE_DL_LIBS})
 target_link_libraries(poltrack_app PUBLIC cereal::cereal)
-# The MPI executor, when MPI was found: main.cpp and the tests see POLTRACK_HAVE_MPI.
+# The MPI executor (framework/engine/mpi/), when MPI was found: main.cpp and the tests
+# see POLTRACK_HAVE_MPI.
 if(MPI_CXX_FOUND)
-  target_sources(poltrack_app PRIVATE mpi_executor.cpp)
-  target_link_libraries(poltrack_app PUBLIC MPI::MPI_CXX)
+  target_link_libraries(poltrack_app PUBLIC poltrack::engine_mpi)
   target_compile_definitions(poltrack_app PUBLIC POLTRACK_HAVE_MPI=1)
 else()
   target_compile_definitions(poltrack_app PUBLIC POLTRACK_HAVE_MPI=0)

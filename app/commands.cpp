@@ -1,4 +1,4 @@
-#include "commands.hpp"
+#include "app/commands.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,6 +6,7 @@
 #include <optional>
 #include <ostream>
 
+#include "app/starter.hpp"
 #include "framework/config/config.hpp"
 #include "framework/core/stop_signal.hpp"
 #include "framework/core/version.hpp"
@@ -21,7 +22,6 @@
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
 #include "render/osmesa_api.hpp"
-#include "starter.hpp"
 
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>

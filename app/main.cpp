@@ -8,13 +8,13 @@
 #include <map>
 #include <optional>
 
-#include "commands.hpp"
+#include "app/commands.hpp"
+#include "app/plugins.hpp"
+#include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/core/stop_signal.hpp"
-#include "plugins.hpp"
-#include "registrations.hpp"
 #if POLTRACK_HAVE_MPI
-#include "mpi_executor.hpp"
+#include "framework/engine/mpi/rank_zero.hpp"
 #endif
 
 namespace {

@@ -1,4 +1,4 @@
-#include "plugins.hpp"
+#include "app/plugins.hpp"
 
 #include "framework/core/input_file.hpp"
 

@@ -1,6 +1,6 @@
 // Every strategy and plant the application knows, by name. A new one is one
 // file in strategies/ or plants/ plus one line here.
-#include "registrations.hpp"
+#include "app/registrations.hpp"
 
 namespace poltrack {
 

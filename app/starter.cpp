@@ -1,4 +1,4 @@
-#include "starter.hpp"
+#include "app/starter.hpp"
 
 #include <fmt/format.h>
 

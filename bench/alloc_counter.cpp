@@ -1,6 +1,6 @@
 // The counting replacement of the global operator new for a bench binary (see
 // alloc_counter.hpp). malloc-backed new and free-backed delete: consistent.
-#include "alloc_counter.hpp"
+#include "bench/alloc_counter.hpp"
 
 #include <cstdlib>
 #include <new>

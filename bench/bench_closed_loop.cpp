@@ -29,13 +29,13 @@
 #include <fmt/format.h>
 #include <time.h>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "bench/alloc_counter.hpp"
+#include "bench/fused_reference_loop.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/trial_factory.hpp"
 #include "framework/loop/environment.hpp"
-#include "fused_reference_loop.hpp"
 
 using namespace poltrack;
 

@@ -32,8 +32,8 @@
 
 #include <random>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "bench/alloc_counter.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/core/rotation.hpp"
 #include "framework/hardware/device.hpp"

@@ -9,11 +9,11 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "app/trial_archive.hpp"
+#include "bench/alloc_counter.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/montecarlo.hpp"
+#include "framework/engine/mpi/protocol.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/report/output.hpp"
 
@@ -122,7 +122,7 @@ BENCHMARK_MAIN();
 
 namespace {
 
-// What rank 0 of an MPI run does with each trial a worker ships (app/mpi_executor.hpp):
+// What rank 0 of an MPI run does with each trial a worker ships (framework/engine/mpi/):
 // the message read back (cereal, 32 results a message, as workers send them) and the
 // trial committed to the store in batches of 256, as the engine's sink does. Its
 // trials/s is the rate beyond which rank 0, not the workers, limits a run.
@@ -136,10 +136,10 @@ void BM_RankZeroIntake(benchmark::State& state) {
   std::vector<std::string> messages;
   std::size_t bytes = 0;
   for (std::size_t i = 0; i < results.size(); i += 32) {
-    ResultBatch batch;
+    mpi::ResultBatch batch;
     batch.results.assign(results.begin() + static_cast<std::ptrdiff_t>(i),
                          results.begin() + static_cast<std::ptrdiff_t>(std::min(i + 32, results.size())));
-    messages.push_back(to_bytes(batch));
+    messages.push_back(mpi::to_bytes(batch));
     bytes += messages.back().size();
   }
   const auto dir = std::filesystem::temp_directory_path() / ("poltrack-bench-intake-" + std::to_string(::getpid()));
@@ -150,7 +150,7 @@ void BM_RankZeroIntake(benchmark::State& state) {
     std::vector<TrialResult> pending;
     state.ResumeTiming();
     for (const std::string& m : messages) {
-      ResultBatch batch = from_bytes<ResultBatch>(m);
+      mpi::ResultBatch batch = mpi::from_bytes<mpi::ResultBatch>(m);
       for (TrialResult& r : batch.results) {
         pending.push_back(std::move(r));
         if (pending.size() == 256) {

@@ -9,12 +9,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
+#include "bench/alloc_counter.hpp"
+#include "bench/zero_cost_port.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/core/fast_sincos.hpp"
 #include "framework/hardware/device.hpp"
-#include "zero_cost_port.hpp"
 
 using namespace poltrack;
 

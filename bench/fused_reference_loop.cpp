@@ -1,4 +1,4 @@
-#include "fused_reference_loop.hpp"
+#include "bench/fused_reference_loop.hpp"
 
 #include "framework/core/fast_sincos.hpp"
 #include "framework/stats/histogram.hpp"

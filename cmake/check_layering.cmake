@@ -1,11 +1,15 @@
 # The layering rule of framework/README.md, checked on every source file's
-# includes: a framework layer includes only itself and the layers before it;
-# strategies and plants only the plugin layers (core .. config); render only
-# core; nothing in framework includes a strategy, plant, render, app, bench or
-# test file. Run as a test: cmake -DSOURCE_DIR=... -P check_layering.cmake
+# includes: a framework layer (its folder and subfolders) includes only itself and
+# the layers before it; strategies and plants only the plugin layers (core ..
+# config); render only core; nothing in framework includes a strategy, plant,
+# render, app, bench or test file. And every quoted include, in every source
+# folder, is spelled from the repository root: a bare "name.hpp" would hide its
+# layer from this check. Run as a test: cmake -DSOURCE_DIR=... -P check_layering.cmake
 cmake_minimum_required(VERSION 3.25)
 set(layers core hardware stats loop config engine report)
 set(plugin_layers core hardware stats loop config)
+set(roots framework strategies plants render app bench tests examples)
+get_filename_component(SOURCE_DIR "${SOURCE_DIR}" ABSOLUTE)
 set(violations "")
 
 function(check_file file allowed_framework allowed_other)
@@ -27,11 +31,25 @@ function(check_file file allowed_framework allowed_other)
   set(violations "${violations}" PARENT_SCOPE)
 endfunction()
 
+# Every quoted include names a file from the repository root.
+function(check_spelling file)
+  file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\".*" "\\1" inc "${line}")
+    string(REGEX MATCH "^[a-z_]+/" top "${inc}")
+    string(REPLACE "/" "" top "${top}")
+    if(top STREQUAL "" OR NOT top IN_LIST roots)
+      list(APPEND violations "${file}: includes \"${inc}\", not spelled from the repository root")
+    endif()
+  endforeach()
+  set(violations "${violations}" PARENT_SCOPE)
+endfunction()
+
 set(index 0)
 foreach(layer IN LISTS layers)
   math(EXPR index "${index} + 1")
   list(SUBLIST layers 0 ${index} below)
-  file(GLOB files "${SOURCE_DIR}/framework/${layer}/*.hpp" "${SOURCE_DIR}/framework/${layer}/*.cpp")
+  file(GLOB_RECURSE files "${SOURCE_DIR}/framework/${layer}/*.hpp" "${SOURCE_DIR}/framework/${layer}/*.cpp")
   foreach(f IN LISTS files)
     check_file("${f}" "${below}" "")
   endforeach()
@@ -47,6 +65,16 @@ endforeach()
 file(GLOB files "${SOURCE_DIR}/render/*.hpp" "${SOURCE_DIR}/render/*.cpp")
 foreach(f IN LISTS files)
   check_file("${f}" "core" "render")
+endforeach()
+
+foreach(root IN LISTS roots)
+  file(GLOB_RECURSE files "${SOURCE_DIR}/${root}/*.hpp" "${SOURCE_DIR}/${root}/*.cpp" "${SOURCE_DIR}/${root}/*.in")
+  foreach(f IN LISTS files)
+    file(RELATIVE_PATH rel "${SOURCE_DIR}" "${f}")
+    if(NOT rel MATCHES "^tests/fixtures/")  # deliberate violations, checked on their own
+      check_spelling("${f}")
+    endif()
+  endforeach()
 endforeach()
 
 list(LENGTH violations n)

@@ -8,7 +8,7 @@
 // written from any TBB thread; SIGPIPE is blocked in that thread around each
 // frame's writes (and a pending one consumed), so an ffmpeg that dies early gives
 // EPIPE here and its own error in the message, never a killed process.
-#include "animation.hpp"
+#include "render/animation.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/temp_file.hpp"
 

@@ -14,9 +14,9 @@
 
 #include <filesystem>
 
-#include "image.hpp"
-#include "sphere.hpp"
-#include "trace_file.hpp"
+#include "render/image.hpp"
+#include "render/sphere.hpp"
+#include "render/trace_file.hpp"
 
 namespace poltrack::render {
 

@@ -1,4 +1,4 @@
-#include "comparison.hpp"
+#include "render/comparison.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/results_layout.hpp"
 
@@ -13,8 +13,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "csv_table.hpp"
-#include "plplot_png.hpp"
+#include "render/csv_table.hpp"
+#include "render/plplot_png.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "ecdf.hpp"
+#include "render/ecdf.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/file_names.hpp"
 #include "framework/core/results_layout.hpp"
@@ -13,9 +13,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "comparison.hpp"
-#include "csv_table.hpp"
-#include "plplot_png.hpp"
+#include "render/comparison.hpp"
+#include "render/csv_table.hpp"
+#include "render/plplot_png.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "figures.hpp"
+#include "render/figures.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/file_names.hpp"
 #include "framework/core/input_file.hpp"
@@ -11,8 +11,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "timeseries.hpp"
-#include "trace_file.hpp"
+#include "render/timeseries.hpp"
+#include "render/trace_file.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;

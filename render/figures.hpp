@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "animation.hpp"
-#include "comparison.hpp"
-#include "ecdf.hpp"
-#include "sop_speeds.hpp"
-#include "sphere.hpp"
+#include "render/animation.hpp"
+#include "render/comparison.hpp"
+#include "render/ecdf.hpp"
+#include "render/sop_speeds.hpp"
+#include "render/sphere.hpp"
 
 #include "framework/core/error.hpp"
 

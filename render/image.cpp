@@ -1,6 +1,6 @@
 // PNG input/output through libpng's simplified API (png_image_*), which reports
 // errors by return value instead of longjmp, so no C++ object crosses a setjmp.
-#include "image.hpp"
+#include "render/image.hpp"
 
 #include "framework/core/temp_file.hpp"
 

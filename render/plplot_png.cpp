@@ -1,4 +1,4 @@
-#include "plplot_png.hpp"
+#include "render/plplot_png.hpp"
 
 #include "framework/core/temp_file.hpp"
 

@@ -1,4 +1,4 @@
-#include "sop_speeds.hpp"
+#include "render/sop_speeds.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/results_layout.hpp"
 
@@ -13,9 +13,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "comparison.hpp"
-#include "plplot_png.hpp"
-#include "trace_file.hpp"
+#include "render/comparison.hpp"
+#include "render/plplot_png.hpp"
+#include "render/trace_file.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;

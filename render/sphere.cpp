@@ -13,10 +13,10 @@
 //      circles, the front parts of the set lines, then the front points — so a front
 //      point shows its exact color at its projected center pixel.
 // Labels are FreeType glyphs composited after the GL readback and downsampling.
-#include "sphere.hpp"
+#include "render/sphere.hpp"
 #include "framework/core/error.hpp"
 
-#include "osmesa_api.hpp"
+#include "render/osmesa_api.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +25,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "text.hpp"
+#include "render/text.hpp"
 
 namespace poltrack::render {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "framework/core/stokes.hpp"
-#include "image.hpp"
+#include "render/image.hpp"
 
 namespace poltrack::render {
 

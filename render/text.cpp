@@ -1,4 +1,4 @@
-#include "text.hpp"
+#include "render/text.hpp"
 
 #include <ft2build.h>
 #include FT_FREETYPE_H

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "image.hpp"
+#include "render/image.hpp"
 
 namespace poltrack::render {
 

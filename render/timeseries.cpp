@@ -1,4 +1,4 @@
-#include "timeseries.hpp"
+#include "render/timeseries.hpp"
 
 #include <plstream.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "plplot_png.hpp"
+#include "render/plplot_png.hpp"
 
 namespace poltrack::render {
 namespace {

@@ -13,7 +13,7 @@
 
 #include <filesystem>
 
-#include "trace_file.hpp"
+#include "render/trace_file.hpp"
 
 namespace poltrack::render {
 

@@ -1,4 +1,4 @@
-#include "trace_file.hpp"
+#include "render/trace_file.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "csv_table.hpp"
+#include "render/csv_table.hpp"
 
 namespace poltrack::render {
 

@@ -13,8 +13,8 @@
 #include <array>
 #include <cmath>
 
-#include "device_fit.hpp"
 #include "framework/config/registry.hpp"
+#include "strategies/device_fit.hpp"
 
 namespace poltrack {
 namespace {

@@ -1,4 +1,4 @@
-#include "device_fit.hpp"
+#include "strategies/device_fit.hpp"
 
 #include <nlopt.h>
 

@@ -15,8 +15,8 @@
 // probe whose reading shows a new target ends the stabilizer's update there.
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
-#include "rotation_step.hpp"
-#include "stabilizer.hpp"
+#include "strategies/rotation_step.hpp"
+#include "strategies/stabilizer.hpp"
 
 namespace poltrack {
 namespace {

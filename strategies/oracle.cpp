@@ -13,7 +13,7 @@
 //     steady rotation), and `zoh` is the bound there (docs/design.md §4).
 #include "framework/config/registry.hpp"
 #include "framework/core/rotation.hpp"
-#include "rotation_step.hpp"
+#include "strategies/rotation_step.hpp"
 
 namespace poltrack {
 namespace {

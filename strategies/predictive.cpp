@@ -30,10 +30,10 @@
 #include <vector>
 
 #include "framework/config/registry.hpp"
-#include "loop_model.hpp"
-#include "motion_noise.hpp"
-#include "rotation_step.hpp"
-#include "sop_tracker.hpp"
+#include "strategies/loop_model.hpp"
+#include "strategies/motion_noise.hpp"
+#include "strategies/rotation_step.hpp"
+#include "strategies/sop_tracker.hpp"
 
 namespace poltrack {
 namespace {

@@ -4,8 +4,8 @@
 // proportional or constant step, optional momentum, measured or oracle gradient,
 // and the reset to an equivalent setting near the driver's limits).
 #include "framework/config/registry.hpp"
-#include "stabilizer.hpp"
-#include "start.hpp"
+#include "strategies/stabilizer.hpp"
+#include "strategies/start.hpp"
 
 namespace poltrack {
 namespace {

@@ -1,4 +1,4 @@
-#include "sop_tracker.hpp"
+#include "strategies/sop_tracker.hpp"
 
 #include <cmath>
 

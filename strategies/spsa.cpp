@@ -5,8 +5,8 @@
 // acquisition, constant or error-proportional gains for tracking; the reset to an
 // equivalent setting near the driver's limits. No rotation step.
 #include "framework/config/registry.hpp"
-#include "stabilizer.hpp"
-#include "start.hpp"
+#include "strategies/stabilizer.hpp"
+#include "strategies/start.hpp"
 
 namespace poltrack {
 namespace {

@@ -1,4 +1,4 @@
-#include "stabilizer.hpp"
+#include "strategies/stabilizer.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -17,7 +17,7 @@
 
 #include "framework/config/registry.hpp"
 #include "framework/loop/hold_error.hpp"
-#include "rotation_step.hpp"
+#include "strategies/rotation_step.hpp"
 
 namespace poltrack {
 namespace {

@@ -93,7 +93,7 @@ add_test(NAME Layering.IncludesFollowTheRule
 add_test(NAME Layering.CheckerFindsAViolation
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/tests/fixtures/layering_violation
                  -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
-set_tests_properties(Layering.CheckerFindsAViolation PROPERTIES PASS_REGULAR_EXPRESSION "core/bad.hpp: includes framework/engine/store.hpp.*render/bad.hpp: includes framework/loop/port.hpp")
+set_tests_properties(Layering.CheckerFindsAViolation PROPERTIES PASS_REGULAR_EXPRESSION "core/bad.hpp: includes framework/engine/store.hpp.*engine/mpi/bad.hpp: includes framework/report/output.hpp.*render/bad.hpp: includes framework/loop/port.hpp.*render/bare.hpp: includes \"sphere.hpp\", not spelled from the repository root")
 
 # No plugin translation unit includes a YAML or JSON header (their compile
 # commands, from compile_commands.json, asked for their headers).

@@ -15,7 +15,7 @@
 
 #include "framework/core/error.hpp"
 #include "render/animation.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 using namespace poltrack::render;

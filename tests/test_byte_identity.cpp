@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::test::read_text;

@@ -14,7 +14,7 @@
 #include "framework/config/config.hpp"
 #include "framework/engine/runner.hpp"
 #include "strategies/device_fit.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 namespace test = poltrack::test;

@@ -18,7 +18,7 @@
 
 #include "framework/core/file_names.hpp"
 #include "framework/hardware/device.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::test::read_text;

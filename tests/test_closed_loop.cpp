@@ -5,13 +5,13 @@
 #include <new>
 #include <random>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "fake_ports.hpp"
 #include "framework/config/config.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
-#include "random_cases.hpp"
+#include "tests/alloc_counter.hpp"
+#include "tests/fake_ports.hpp"
+#include "tests/random_cases.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc-backed new, free-backed delete: consistent
 // Counts every heap allocation in this test binary, to prove the loop makes none per period.

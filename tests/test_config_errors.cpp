@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "app/registrations.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::test::Run;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "framework/core/geodesic.hpp"
-#include "plant_support.hpp"
+#include "tests/plant_support.hpp"
 
 namespace poltrack {
 namespace {

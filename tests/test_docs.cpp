@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "framework/loop/metrics.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 

@@ -15,11 +15,11 @@
 #include "framework/config/yaml_tree.hpp"
 #include "framework/core/random.hpp"
 #include "framework/core/rotation.hpp"
-#include "plant_support.hpp"
 #include "plants/czegledi_step.hpp"
 #include "plants/ou_spline.hpp"
 #include "plants/rotation_ode.hpp"
 #include "plants/sop_speed.hpp"
+#include "tests/plant_support.hpp"
 
 using namespace poltrack;
 

@@ -10,7 +10,7 @@
 
 #include "framework/core/fast_sincos.hpp"
 #include "framework/hardware/device.hpp"
-#include "random_cases.hpp"
+#include "tests/random_cases.hpp"
 
 using namespace poltrack;
 

@@ -14,12 +14,12 @@
 #include <sstream>
 
 #include "framework/core/error.hpp"
-#include "image_support.hpp"
 #include "render/comparison.hpp"
 #include "render/ecdf.hpp"
 #include "render/image.hpp"
 #include "render/plplot_png.hpp"
-#include "test_support.hpp"
+#include "tests/image_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack::render;
 using poltrack::test::count_color;

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "framework/core/file_names.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::file_safe;

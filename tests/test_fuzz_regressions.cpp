@@ -8,7 +8,7 @@
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "render/trace_file.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,7 +10,7 @@
 #include "framework/core/results_layout.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace poltrack;

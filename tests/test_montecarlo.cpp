@@ -12,7 +12,7 @@
 #include "framework/engine/store.hpp"
 #include "framework/report/summary.hpp"
 #include "framework/stats/stats.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 #include <sqlite3.h>
 

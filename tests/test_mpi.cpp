@@ -1,4 +1,4 @@
-// `poltrack run` under mpirun (app/mpi_executor.hpp): the outputs of 1, 2 and 3 ranks
+// `poltrack run` under mpirun (framework/engine/mpi/): the outputs of 1, 2 and 3 ranks
 // equal the single process's byte for byte, with and without a stopping rule and in a
 // shard; a killed run resumes; a rank whose trial fails, or that dies, stops the run
 // with a clear error and leaves a store that passes its checks and resumes. Built when
@@ -20,7 +20,7 @@
 
 #include "framework/core/file_names.hpp"
 #include "framework/core/results_layout.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 extern char** environ;
 
@@ -57,7 +57,7 @@ void expect_same_outputs(const fs::path& a, const fs::path& b) {
 }
 
 // small_config with a third strategy, which fails on rank 1 after its first `after` trials.
-// Rank 1's first two chunks are dealt before rank 0 takes any (app/mpi_executor.cpp):
+// Rank 1's first two chunks are dealt before rank 0 takes any (framework/engine/mpi/rank_zero.cpp):
 // of 12 trials x 3 strategies with 2 ranks of one thread, keys [0, 6) and [6, 11), which
 // hold the fail_on_rank trials 0, 1 and 2, so `after` up to 2 fails on rank 1 however
 // the machine schedules the ranks.

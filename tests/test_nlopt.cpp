@@ -12,14 +12,14 @@
 #include <thread>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/config/input_error.hpp"
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
-#include "random_cases.hpp"
+#include "tests/alloc_counter.hpp"
+#include "tests/random_cases.hpp"
 
 using namespace poltrack;
 using test::random_sop;

@@ -16,7 +16,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/runner.hpp"
-#include "plant_support.hpp"
+#include "tests/plant_support.hpp"
 
 namespace poltrack {
 namespace {

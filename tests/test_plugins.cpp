@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "framework/core/version.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::test::read_text;

@@ -11,7 +11,7 @@
 #include "app/commands.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/registry.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 namespace fs = std::filesystem;

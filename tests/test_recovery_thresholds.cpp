@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <sstream>
 
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack::test;
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 #include "framework/core/error.hpp"
 #include "render/image.hpp"
 #include "render/sphere.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 using namespace poltrack::render;

@@ -9,7 +9,7 @@
 
 #include "framework/config/config.hpp"
 #include "render/image.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack::test;
 namespace fs = std::filesystem;

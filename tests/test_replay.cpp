@@ -15,10 +15,10 @@
 #include "framework/config/config.hpp"
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
-#include "plant_support.hpp"
 #include "plants/sop_playback.hpp"
 #include "plants/sop_speed.hpp"
-#include "test_support.hpp"
+#include "tests/plant_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack;
 

@@ -16,7 +16,7 @@
 
 #include "framework/core/results_layout.hpp"
 #include "framework/engine/results_folder.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::test::read_text;

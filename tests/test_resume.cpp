@@ -10,7 +10,7 @@
 #include <chrono>
 #include <thread>
 
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack::test;
 namespace fs = std::filesystem;

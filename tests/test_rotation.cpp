@@ -5,7 +5,7 @@
 
 #include "framework/core/rotation.hpp"
 #include "framework/hardware/device.hpp"
-#include "random_cases.hpp"
+#include "tests/random_cases.hpp"
 
 using namespace poltrack;
 using test::random_sop;

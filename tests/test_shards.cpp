@@ -12,7 +12,7 @@
 #include "framework/core/error.hpp"
 #include "framework/engine/run_cost.hpp"
 #include "framework/engine/runner.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 #include <sqlite3.h>
 

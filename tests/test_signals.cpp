@@ -19,7 +19,7 @@
 #include "app/commands.hpp"
 #include "app/registrations.hpp"
 #include "framework/core/stop_signal.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace poltrack::test;

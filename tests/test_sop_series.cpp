@@ -11,7 +11,7 @@
 
 #include "framework/config/input_error.hpp"
 #include "plants/sop_series.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using poltrack::parse_sop_series;
 using poltrack::SopSeries;

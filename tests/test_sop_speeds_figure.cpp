@@ -14,12 +14,12 @@
 #include <numbers>
 #include <string>
 
-#include "image_support.hpp"
 #include "render/figures.hpp"
 #include "render/image.hpp"
 #include "render/plplot_png.hpp"
 #include "render/sop_speeds.hpp"
-#include "test_support.hpp"
+#include "tests/image_support.hpp"
+#include "tests/test_support.hpp"
 
 using namespace poltrack::render;
 using poltrack::Stokes;

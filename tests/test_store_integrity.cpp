@@ -12,7 +12,7 @@
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/store.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace poltrack;

@@ -4,13 +4,13 @@
 
 #include <random>
 
-#include "alloc_counter.hpp"
 #include "app/registrations.hpp"
-#include "fake_ports.hpp"
 #include "framework/config/config.hpp"
 #include "framework/config/yaml_tree.hpp"
 #include "framework/engine/runner.hpp"
-#include "random_cases.hpp"
+#include "tests/alloc_counter.hpp"
+#include "tests/fake_ports.hpp"
+#include "tests/random_cases.hpp"
 
 using namespace poltrack;
 using test::random_sop;

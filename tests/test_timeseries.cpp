@@ -13,7 +13,7 @@
 
 #include "render/image.hpp"
 #include "render/timeseries.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace {
 

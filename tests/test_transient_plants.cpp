@@ -11,9 +11,9 @@
 #include "app/registrations.hpp"
 #include "framework/config/registry.hpp"
 #include "framework/config/yaml_tree.hpp"
-#include "plant_support.hpp"
 #include "plants/breakdown.hpp"
 #include "plants/sop_speed.hpp"
+#include "tests/plant_support.hpp"
 
 using namespace poltrack;
 

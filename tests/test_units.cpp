@@ -12,7 +12,7 @@
 
 #include "framework/config/schema.hpp"
 #include "framework/config/units.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using poltrack::InputError;

@@ -13,10 +13,14 @@ void ThreadExecutor::run(const ExperimentConfig& cfg, const std::vector<TrialKey
   run_trials(cfg, keys, threads_, trace, sink);
 }
 
-ExecutorInfo ThreadExecutor::describe() const {
+std::string host_name() {
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
-  return {"threads", 1, {threads_ > 0 ? threads_ : tbb::info::default_concurrency()}, {host}};
+  return host;
 }
+
+int resolved_threads(int threads) { return threads > 0 ? threads : tbb::info::default_concurrency(); }
+
+ExecutorInfo ThreadExecutor::describe() const { return {"threads", 1, {resolved_threads(threads_)}, {host_name()}}; }
 
 }  // namespace poltrack

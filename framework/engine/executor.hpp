@@ -1,8 +1,8 @@
 // Where the trials of a work list run: the seam between the engine, which decides
 // what to run and stores what comes back (montecarlo.hpp), and what runs them.
 // ThreadExecutor runs them on this process's oneTBB threads; MpiExecutor
-// (app/mpi_executor.hpp) across MPI ranks ships each result back to rank 0, which
-// owns the store.
+// (mpi/rank_zero.hpp) across MPI ranks ships each result back to rank 0, which owns
+// the store.
 #pragma once
 
 #include <functional>
@@ -34,6 +34,10 @@ class Executor {
                    const std::function<void(TrialResult&&)>& sink) = 0;
   virtual ExecutorInfo describe() const = 0;
 };
+
+// This machine's host name, and the threads a count of `threads` means (0: every core).
+std::string host_name();
+int resolved_threads(int threads);
 
 // This process's oneTBB threads (0 = all cores): run_trials().
 class ThreadExecutor final : public Executor {

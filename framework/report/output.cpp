@@ -2,6 +2,7 @@
 
 #include "framework/core/results_layout.hpp"
 #include "framework/core/stop_signal.hpp"
+#include "framework/engine/executor.hpp"
 #include "framework/engine/revision.hpp"
 #include "framework/stats/ert.hpp"
 
@@ -11,7 +12,6 @@
 #include <oneapi/tbb/task_group.h>
 #include <oneapi/tbb/version.h>
 #include <sqlite3.h>
-#include <unistd.h>
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <boost/version.hpp>
@@ -218,9 +218,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   j["seed"] = cfg.seed;
   j["git_revision"] = git_revision();
   j["command_line"] = info.command_line;
-  char host[256] = {};
-  ::gethostname(host, sizeof host - 1);
-  j["host"] = host;
+  j["host"] = host_name();
   j["start_utc"] = info.start_utc;
   j["end_utc"] = info.end_utc;
   j["wall_seconds"] = info.wall_seconds;

@@ -11,7 +11,7 @@
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/core/error.hpp"
-#include "fuzz_support.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const poltrack::Registry registry = poltrack::make_registry();

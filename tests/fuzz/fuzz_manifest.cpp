@@ -11,8 +11,8 @@
 #include <cstdint>
 
 #include "framework/core/error.hpp"
-#include "fuzz_support.hpp"
 #include "render/figures.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace poltrack::render;

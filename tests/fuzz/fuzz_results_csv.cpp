@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "fuzz_support.hpp"
 #include "render/csv_table.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
 

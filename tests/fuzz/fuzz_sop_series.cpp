@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <stdexcept>
 
-#include "fuzz_support.hpp"
 #include "plants/sop_series.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::filesystem::path file = poltrack_fuzz::scratch_dir("sop_series") / "series.csv";

@@ -1,8 +1,9 @@
-// A finished trial's result as bytes, for shipping between MPI ranks: cereal's binary
-// archive over every field of TrialResult (metrics, properties, estimates,
+// The messages ranks exchange in an MPI run (session.hpp) and their bytes: cereal's
+// binary archive over every field of TrialResult (metrics, properties, estimates,
 // histograms, trace), exact to the bit — doubles are copied, not formatted — so rank 0
 // stores what the rank that ran the trial computed. Ranks are the same build on one
 // architecture (the manifest's revision, checked at start), so byte order is native.
+// Header-only and free of MPI: the benchmarks read messages without an MPI build.
 #pragma once
 
 #include <cereal/archives/binary.hpp>
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/core/error.hpp"
 #include "framework/engine/runner.hpp"
 
 namespace poltrack {
@@ -76,8 +78,47 @@ void serialize(Archive& ar, TrialResult& r) {
   ar(r.trace, r.properties, r.seconds);
 }
 
-// The MPI executor's messages (app/mpi_executor.hpp). Rank 0 to a worker: keys to
-// run, and whether to keep each one's trace.
+namespace mpi {
+
+// A message's kind, its MPI tag. Rank 0 hears kHello, kResults, kFailed, kBye; a worker
+// hears kWork and kStop.
+enum Tag : int { kHello = 1, kWork, kResults, kFailed, kStop, kBye };
+
+// What a worker says once it has read the configuration.
+struct Hello {
+  std::string error;  // why it cannot run ("" if it can)
+  int category = 0;   // the error's ErrorCategory
+  std::string identity, revision, host;
+  int threads = 1;
+  template <class A>
+  void serialize(A& ar) {
+    ar(revision, error, category, identity, host, threads);  // the revision first: any build reads it
+  }
+};
+
+// A failure on a worker (its trials, or its talk with rank 0): message and category.
+struct Failure {
+  std::string what;
+  int category = static_cast<int>(ErrorCategory::internal);
+  template <class A>
+  void serialize(A& ar) {
+    ar(what, category);
+  }
+  static Failure of(const std::exception& e) {
+    const auto* own = dynamic_cast<const Error*>(&e);
+    return {e.what(), static_cast<int>(own ? own->category() : ErrorCategory::internal)};
+  }
+  // The failure as rank 0 reports it, `where` (the rank and host) in front.
+  Error error(const std::string& where) const {
+    const ErrorCategory c = category == static_cast<int>(ErrorCategory::bad_input) ? ErrorCategory::bad_input
+                            : category == static_cast<int>(ErrorCategory::failed_precondition)
+                                ? ErrorCategory::failed_precondition
+                                : ErrorCategory::internal;
+    return Error(c, where + ": " + what);
+  }
+};
+
+// Rank 0 to a worker: keys to run, and whether to keep each one's trace.
 struct TrialChunk {
   std::vector<TrialKey> keys;
   std::vector<std::uint8_t> traced;
@@ -96,7 +137,7 @@ struct ResultBatch {
   }
 };
 
-// Trial keys and results as one message's bytes, and back.
+// A message's bytes, and back.
 template <class T>
 std::string to_bytes(const T& value) {
   std::ostringstream out(std::ios::binary);
@@ -115,4 +156,5 @@ T from_bytes(const std::string& bytes) {
   return value;
 }
 
+}  // namespace mpi
 }  // namespace poltrack
