@@ -22,7 +22,7 @@ packages=(
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libplplot-dev plplot-driver-cairo
   ffmpeg
-  clang-format
+  clang-format clang-tidy
   python3-numpy python3-scipy
 )
 

@@ -157,11 +157,32 @@ if(POLTRACK_CLANG_FORMAT)
                    -P ${CMAKE_SOURCE_DIR}/cmake/check_format.cmake)
 endif()
 
+# Every function of framework/, app/ and render/ within a cognitive complexity of 25
+# (clang-tidy), but those cmake/complexity_exceptions.txt names, which may only shrink;
+# and the check itself, on a fixture of tangled functions at a threshold of 5.
+find_program(POLTRACK_CLANG_TIDY NAMES clang-tidy-14 clang-tidy)
+find_program(POLTRACK_PYTHON3 python3 HINTS /usr/bin)
+if(POLTRACK_CLANG_TIDY)
+  add_test(NAME Style.FunctionsStayWithinTheirComplexity
+           COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/cmake/check_complexity.py --source-dir ${CMAKE_SOURCE_DIR}
+                   --exceptions ${CMAKE_SOURCE_DIR}/cmake/complexity_exceptions.txt
+                   --database ${CMAKE_BINARY_DIR}/compile_commands.json --clang-tidy ${POLTRACK_CLANG_TIDY} --jobs 2
+                   framework app render)
+  add_test(NAME Style.ComplexityCheckFindsATangledFunction
+           COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/cmake/check_complexity.py
+                   --source-dir ${CMAKE_SOURCE_DIR}/tests/fixtures/complexity
+                   --exceptions ${CMAKE_SOURCE_DIR}/tests/fixtures/complexity/exceptions.txt
+                   --clang-tidy ${POLTRACK_CLANG_TIDY} --threshold 5 framework)
+  set_tests_properties(Style.ComplexityCheckFindsATangledFunction PROPERTIES
+    PASS_REGULAR_EXPRESSION "gone no longer needs its exception.*grown has cognitive complexity 11, more than its exception's 8.*lowered is down to cognitive complexity 7: lower its exception from 20 to 7.*simplified no longer needs its exception.*tangled has cognitive complexity 25 \\(at most 5\\): split it")
+  # Two clang-tidy processes: it takes both cores for about a minute and a half.
+  set_tests_properties(Style.FunctionsStayWithinTheirComplexity PROPERTIES PROCESSORS 2 TIMEOUT 900)
+endif()
+
 # summary.csv, comparison.csv and recovery.csv recomputed from trials.csv by an
 # independent path (NumPy and SciPy, Debian's python3-numpy and python3-scipy),
 # on the byte-identity expected outputs — which the ByteIdentity test ties to a
 # fresh run of the committed experiments.
-find_program(POLTRACK_PYTHON3 python3 HINTS /usr/bin)
 add_test(NAME Outputs.IndependentCheck
          COMMAND ${POLTRACK_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/check_outputs.py ${CMAKE_SOURCE_DIR}/tests/expected/paper
                  ${CMAKE_SOURCE_DIR}/tests/expected/compare ${CMAKE_SOURCE_DIR}/tests/expected/drift_sweep)
