@@ -94,7 +94,7 @@ TEST(FusedBaseline, SameStatisticsAsTheFramework) {
     }
     if (std::abs(r.metrics[Metric::chord_mean] - s.chord_mean) < 1e-9 &&
         r.metrics[Metric::rotation_periods] == static_cast<double>(s.rotation_periods) &&
-        r.chord_hist.counts() == s.chord_hist && r.recover[0].counts() == s.recover_0p1_hist)
+        r.histograms.chord.counts() == s.chord_hist && r.histograms.after_change[0].counts() == s.recover_0p1_hist)
       ++same_trials;
   }
   for (const Compared& c : rows) {

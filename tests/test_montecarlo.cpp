@@ -109,8 +109,7 @@ TEST(MonteCarlo, PerTrialResultsAreBitwiseIndependentOfThreadsAndOrder) {
         ASSERT_TRUE(same_bits(r.metrics.values[m], o.metrics.values[m]))
             << "threads " << threads << " point " << k.point << " strategy " << k.strategy << " trial " << k.trial
             << " metric " << metric_info(static_cast<Metric>(m)).name;
-      EXPECT_EQ(r.chord_hist, o.chord_hist);
-      EXPECT_EQ(r.track_hist, o.track_hist);
+      EXPECT_EQ(r.histograms, o.histograms);
     }
   }
 }

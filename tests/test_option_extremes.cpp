@@ -109,8 +109,7 @@ std::string outcome(const std::string& yaml, Tally& tally) {
   }
   try {
     for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg->points.size()); ++p)
-      for (std::int32_t s = 0;
-           s < static_cast<std::int32_t>(cfg->points[static_cast<std::size_t>(p)].strategies.size()); ++s)
+      for (std::int32_t s = 0; s < cfg->strategy_count(p); ++s)
         for (const StageParams& e : run_trial(*cfg, TrialKey{p, s, 0}).estimated)  // finite, as it checks
           for (const double x : {e.v_pi, e.v0, e.va_bias, e.vc_bias})
             if (!(std::abs(x) <= kMaxMagnitude)) return fmt::format("an estimated stage parameter of {} V", x);

@@ -45,7 +45,7 @@ TEST(ReferenceIntervals, StatisticsStayInsideTheCommittedIntervals) {
   const ExperimentConfig cfg = load_experiment(POLTRACK_SOURCE_DIR "/experiments/paper.yaml", reg);
   ASSERT_EQ(cfg.points.size(), 2u);
   for (std::int32_t p = 0; p < 2; ++p) {
-    const std::string& variant = cfg.points[static_cast<std::size_t>(p)].variant;
+    const std::string& variant = cfg.point(p).variant;
     std::vector<TrialMetrics> trials;
     for (std::int64_t t = 0; t < cfg.trials; ++t) trials.push_back(run_trial(cfg, TrialKey{p, 0, t}).metrics);
     int checked = 0;

@@ -149,6 +149,14 @@ struct ExperimentConfig {
   std::vector<std::string> plugins;  // plugin libraries as `plugins:` names them (relative to the file's folder)
   std::vector<SweepPoint> points;
   std::vector<std::string> axis_names;  // every axis, in order of appearance
+
+  // The points and their strategies by the indices a TrialKey carries.
+  std::int32_t point_count() const { return static_cast<std::int32_t>(points.size()); }
+  const SweepPoint& point(std::int32_t p) const { return points.at(static_cast<std::size_t>(p)); }
+  std::int32_t strategy_count(std::int32_t p) const { return static_cast<std::int32_t>(point(p).strategies.size()); }
+  const StrategySpec& strategy(std::int32_t p, std::int32_t s) const {
+    return point(p).strategies.at(static_cast<std::size_t>(s));
+  }
   struct AxisInfo {
     std::string unit;   // of the swept parameter ("" if unitless)
     std::string scale;  // "list", "linear" or "log", as the config swept it

@@ -153,7 +153,7 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
     try {
       executor.run(cfg, keys, trace_missing, [&](TrialResult&& r) {
         if (!r.trace.empty()) {
-          const auto& pt = cfg.points[static_cast<std::size_t>(r.key.point)];
+          const auto& pt = cfg.point(r.key.point);
           const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
           AtomicFile file(dir / trace_path(cfg, r.key));
           write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);

@@ -71,7 +71,7 @@ void report_drawn(const DeviceModel& d, TrialProperties& out) {
 }
 
 std::string trial_name(const ExperimentConfig& cfg, const TrialKey& key) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const SweepPoint& point = cfg.point(key.point);
   return fmt::format("point {} ({}), strategy '{}', trial {}", key.point, point.variant,
                      point.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
 }
@@ -79,7 +79,7 @@ std::string trial_name(const ExperimentConfig& cfg, const TrialKey& key) {
 }  // namespace
 
 void check_estimates(const ExperimentConfig& cfg, const TrialKey& key, const std::vector<StageParams>& estimated) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const SweepPoint& point = cfg.point(key.point);
   const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
   const CalibrationOptions& c = point.scenario.calibration;
   for (std::size_t k = 0; k < estimated.size(); ++k) {
@@ -105,7 +105,7 @@ void check_metrics(const ExperimentConfig& cfg, const TrialKey& key, const Trial
 }
 
 std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
-  const SweepPoint& p = cfg.points[static_cast<std::size_t>(point)];
+  const SweepPoint& p = cfg.point(point);
   std::vector<PropertyColumn> out;
   add_columns(out, p.scenario.drift.properties, "drift");
   add_columns(out, p.scenario.targets.properties, "targets");
@@ -130,7 +130,7 @@ std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg) {
 }
 
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const SweepPoint& point = cfg.point(key.point);
   const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
 
   TrialResult result;
@@ -162,10 +162,11 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   check_estimates(cfg, key, result.estimated);
   check_metrics(cfg, key, result.metrics);
   result.oracle_used = env.oracle_used();
-  result.chord_hist = env.recorder().chord_histogram();
-  result.track_hist = env.recorder().track_histogram();
+  result.histograms.chord = env.recorder().chord_histogram();
+  result.histograms.track = env.recorder().track_histogram();
   const Recorder& rec = env.recorder();
-  result.recover = {rec.recovery(0), rec.recovery(1), rec.transient_recovery(0), rec.transient_recovery(1)};
+  result.histograms.after_change = {rec.recovery(0), rec.recovery(1)};
+  result.histograms.after_transient = {rec.transient_recovery(0), rec.transient_recovery(1)};
   result.trace = env.recorder().trace();
   // Named for a message only when one is needed (no string work per trial otherwise).
   auto who = [&](const char* role, const std::string& name) {

@@ -13,6 +13,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/trial_factory.hpp"
+#include "framework/engine/trial_histograms.hpp"
 #include "framework/loop/metrics.hpp"
 #include "framework/loop/recorder.hpp"
 
@@ -21,11 +22,9 @@ namespace poltrack {
 struct TrialResult {
   TrialKey key;
   TrialMetrics metrics;
-  bool oracle_used = false;               // the strategy read true state
-  std::vector<StageParams> estimated;     // the strategy's calibrated parameters
-  ErrorHistogram chord_hist, track_hist;  // chord over all / tracking periods
-  // Recovery times to the two thresholds after target changes, then after transients.
-  std::array<RecoveryHistogram, 4> recover;
+  bool oracle_used = false;            // the strategy read true state
+  std::vector<StageParams> estimated;  // the strategy's calibrated parameters
+  TrialHistograms histograms;
   std::vector<TraceRow> trace;  // when the trial is traced
   // The plugins' per-trial properties, by output column (`<role>_<name>`); declared
   // ones left unset are NaN.
@@ -58,7 +57,7 @@ Shard parse_shard(const std::string& text);
 template <class F>
 void for_each_trial(const ExperimentConfig& cfg, std::int32_t point, std::int64_t first, std::int64_t last,
                     const Shard& shard, F&& f) {
-  const auto n = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(point)].strategies.size());
+  const auto n = cfg.strategy_count(point);
   for (std::int64_t t = shard.first_from(first); t < last; t += shard.stride())
     for (std::int32_t s = 0; s < n; ++s) f(TrialKey{point, s, t});
 }

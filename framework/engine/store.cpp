@@ -24,8 +24,84 @@ constexpr std::int64_t kMaxTrialIndex = 1000000000;
 
 constexpr int kSchemaVersion = 8;  // raised whenever a table changes: a store of another version is refused
 
-// The folder holds results of another configuration, build or schema.
-StoreError mismatch(const std::string& what) { return StoreError(what, ErrorCategory::failed_precondition); }
+// Every refused opening says it one way: "<store>: <what is wrong>[; <what to do>]".
+StoreError refusal(const fs::path& file, const std::string& what, const std::string& advice,
+                   ErrorCategory category = ErrorCategory::failed_precondition) {
+  return StoreError(fmt::format("{}: {}{}{}", file.string(), what, advice.empty() ? "" : "; ", advice), category);
+}
+
+using Connection = std::unique_ptr<sqlite3, int (*)(sqlite3*)>;
+
+// An existing store, opened for reading (or writing) by a command that does not run
+// trials; `missing` says what is not there when it is not.
+Connection open_existing(const fs::path& file, int flags, const std::string& missing) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw StoreError(missing, ErrorCategory::bad_input);
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(file.c_str(), &db, flags, nullptr);
+  Connection hold(db, &sqlite3_close);
+  if (rc != SQLITE_OK) throw refusal(file, "cannot open the store", "");
+  sqlite3_busy_timeout(db, 5000);
+  return hold;
+}
+
+// What a run is told to do with a store it may not reuse.
+constexpr const char* kRunAdvice = "use --force to replace it or --out for another folder";
+constexpr const char* kRunAdviceForResults = "use --force to replace them or --out for another folder";
+
+// The store's schema is this build's; `advice` ends the message if not. A database
+// without the experiment row (or without its table) is not a store of this version.
+void check_schema(sqlite3* db, const fs::path& file, const std::string& advice) {
+  std::int64_t version = 0;
+  try {
+    Statement v(db, "SELECT schema_version FROM experiment");
+    if (!v.step()) throw refusal(file, "the store is corrupt (no experiment row)", advice, ErrorCategory::internal);
+    version = v.integer(0);
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw refusal(file, "not a results store of this poltrack version", advice);
+  }
+  if (version != kSchemaVersion)
+    throw refusal(
+        file,
+        fmt::format("written by another version of poltrack (store schema {}, this is {})", version, kSchemaVersion),
+        advice);
+}
+
+// What a reopened store says it holds.
+struct HeldRun {
+  std::string identity, name, revision;
+  Shard shard;
+};
+
+HeldRun read_held_run(sqlite3* db, const fs::path& file) {
+  Statement q(db, "SELECT identity, name, code_revision, shard_index, shard_count FROM experiment");
+  if (!q.step()) throw refusal(file, "the store is corrupt (no experiment row)", "", ErrorCategory::internal);
+  return {q.text(0), q.text(1), q.text(2), {q.integer(3), q.integer(4)}};
+}
+
+void check_build(const HeldRun& held, const fs::path& file) {
+  if (held.revision != git_revision())
+    throw refusal(file,
+                  fmt::format("holds results of another poltrack build (revision {}; this is {}), which are not "
+                              "mixed with this build's",
+                              held.revision, git_revision()),
+                  kRunAdviceForResults);
+}
+
+void check_configuration(const HeldRun& held, const fs::path& file, const ExperimentConfig& cfg, const Shard& shard) {
+  if (held.identity == cfg.identity && !(held.shard == shard))
+    throw refusal(file,
+                  fmt::format("holds the results of {} of this configuration; this run is {}", shard_text(held.shard),
+                              shard_text(shard)),
+                  kRunAdviceForResults);
+  if (held.identity != cfg.identity)
+    throw refusal(file,
+                  fmt::format("holds results of another configuration (experiment '{}', identity {}; this one is {})",
+                              held.name, held.identity, cfg.identity),
+                  kRunAdviceForResults);
+}
 
 std::string metric_columns(const MetricTable& metrics, const char* prefix) {
   std::string s;
@@ -77,67 +153,36 @@ void ResultStore::exec(const char* sql) {
 
 RepairReport repair_results(const fs::path& dir) {
   const fs::path file = ResultStore::file_in(dir);
-  if (!fs::is_regular_file(file))
-    throw StoreError(fmt::format("{}: no results store to repair", file.string()), ErrorCategory::bad_input);
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    throw StoreError(fmt::format("{}: cannot open the store", file.string()), ErrorCategory::failed_precondition);
-  }
-  std::unique_ptr<sqlite3, int (*)(sqlite3*)> hold(db, &sqlite3_close);
-  sqlite3_busy_timeout(db, 5000);
-  {
-    Statement q(db, "SELECT schema_version FROM experiment");
-    if (!q.step() || q.integer(0) != kSchemaVersion)
-      throw mismatch(fmt::format("{}: not a results store of this poltrack version; nothing repaired", file.string()));
-  }
+  const Connection hold =
+      open_existing(file, SQLITE_OPEN_READWRITE, fmt::format("{}: no results store to repair", file.string()));
+  sqlite3* db = hold.get();
+  check_schema(db, file, "nothing repaired");
   RepairReport out;
   out.found = check_store(db);
   if (!out.found.page_damage.empty())
-    throw mismatch(
-        fmt::format("{}: SQLite finds damaged pages ({}), which no repair can trust; start afresh with "
-                    "--force",
-                    file.string(), out.found.page_damage));
+    throw refusal(file,
+                  fmt::format("SQLite finds damaged pages ({}), which no repair can trust", out.found.page_damage),
+                  "start afresh with --force");
   if (out.found.header_damage)
-    throw mismatch(fmt::format("{}: {}, which no repair can restore; start afresh with --force", file.string(),
-                               out.found.describe()));
+    throw refusal(file, out.found.describe() + ", which no repair can restore", "start afresh with --force");
   if (out.found.ok()) return out;
   out.dropped = repair_store(db, out.found);
   if (const IntegrityReport after = check_store(db); !after.ok())
-    throw StoreError(fmt::format("{}: still damaged after the repair: {}", file.string(), after.describe()));
+    throw refusal(file, "still damaged after the repair: " + after.describe(), "", ErrorCategory::internal);
   return out;
 }
 
 StoreHeader read_store_header(const fs::path& dir) {
   StoreHeader h;
   h.file = ResultStore::file_in(dir);
-  std::error_code ec;
-  if (!fs::is_regular_file(h.file, ec))
-    throw StoreError(fmt::format("{}: no results store (results.sqlite) there", dir.string()),
-                     ErrorCategory::bad_input);
-  sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(h.file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
-  std::unique_ptr<sqlite3, int (*)(sqlite3*)> hold(db, &sqlite3_close);
-  if (rc != SQLITE_OK) throw mismatch(fmt::format("{}: cannot open the store", h.file.string()));
-  sqlite3_busy_timeout(db, 5000);
-  const auto foreign = [&] {
-    return mismatch(fmt::format("{}: not a results store of this poltrack version", h.file.string()));
-  };
-  try {
-    Statement v(db, "SELECT schema_version FROM experiment");
-    if (!v.step()) throw foreign();
-    if (v.integer(0) != kSchemaVersion)
-      throw mismatch(fmt::format("{}: written by another version of poltrack (store schema {}, this is {})",
-                                 h.file.string(), v.integer(0), kSchemaVersion));
-  } catch (const StoreError&) {
-    throw;
-  } catch (const std::exception&) {
-    throw foreign();
-  }
+  const Connection hold = open_existing(h.file, SQLITE_OPEN_READONLY,
+                                        fmt::format("{}: no results store (results.sqlite) there", dir.string()));
+  sqlite3* db = hold.get();
+  check_schema(db, h.file, "");
   Statement q(db,
               "SELECT name, identity, config_json, code_revision, config_text, config_path, shard_index, "
               "shard_count FROM experiment");
-  if (!q.step()) throw foreign();
+  if (!q.step()) throw refusal(h.file, "the store is corrupt (no experiment row)", "");
   h.experiment = q.text(0);
   h.identity = q.text(1);
   h.config_json = q.text(2);
@@ -156,12 +201,31 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
     : file_(file_in(dir)),
       shard_(shard),
       metrics_(cfg.recovery),
-      recover_kind_{
-          "recover_" + threshold_tag(cfg.recovery.chord[0]), "recover_" + threshold_tag(cfg.recovery.chord[1]),
-          "transient_" + threshold_tag(cfg.recovery.chord[0]), "transient_" + threshold_tag(cfg.recovery.chord[1])},
+      kinds_(histogram_kinds(cfg.recovery)),
       finished_(shard) {
   if (replace) remove_store_files(file_);
   fs::create_directories(dir);
+  open_connection();
+  try {
+    const bool exists = holds_experiment();
+    if (!exists) refuse_foreign_database();  // before anything is changed in it
+    // WAL with synchronous=NORMAL: a commit survives a killed process (not
+    // necessarily a power cut), at a fraction of the cost of a full sync.
+    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    if (exists)
+      reopen(dir, cfg);
+    else
+      create(cfg);
+    load_finished();
+    load_histograms(cfg);
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+void ResultStore::open_connection() {
   if (sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "cannot open";
     sqlite3_close(db_);
@@ -169,102 +233,75 @@ ResultStore::ResultStore(const fs::path& dir, const ExperimentConfig& cfg, bool 
     throw StoreError(fmt::format("{}: {}", file_.string(), msg));
   }
   sqlite3_busy_timeout(db_, 5000);
-  try {
-    // WAL with synchronous=NORMAL: a commit survives a killed process (not
-    // necessarily a power cut), at a fraction of the cost of a full sync.
-    bool exists = false;
-    {
-      Statement q(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='experiment'");
-      exists = q.step() && q.integer(0) > 0;
-    }
-    if (!exists) refuse_foreign_database();  // before anything is changed in it
-    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
-    if (exists) {
-      {  // alone first: the other columns are this schema's
-        Statement v(db_, "SELECT schema_version FROM experiment");
-        if (!v.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
-        if (v.integer(0) != kSchemaVersion)
-          throw mismatch(
-              fmt::format("{}: written by another version of poltrack (store schema {}, this is {}); "
-                          "use --force to replace it or --out for another folder",
-                          file_.string(), v.integer(0), kSchemaVersion));
-      }
-      Statement q(db_,
-                  "SELECT identity, name, schema_version, code_revision, shard_index, shard_count FROM experiment");
-      if (!q.step()) throw StoreError(fmt::format("{}: the store is corrupt (no experiment row)", file_.string()));
-      const std::string identity = q.text(0), name = q.text(1);
-      if (q.text(3) != git_revision())
-        throw mismatch(fmt::format(
-            "{}: holds results of another poltrack build (revision {}; this is {}), which are not mixed with "
-            "this build's; use --force to replace them or --out for another folder",
-            file_.string(), q.text(3), git_revision()));
-      if (const Shard held{q.integer(4), q.integer(5)}; identity == cfg.identity && !(held == shard_))
-        throw mismatch(
-            fmt::format("{}: holds the results of {} of this configuration; this run is {}; use --force "
-                        "to replace them or --out for another folder",
-                        file_.string(), shard_text(held), shard_text(shard_)));
-      if (identity != cfg.identity)
-        throw mismatch(
-            fmt::format("{}: holds results of another configuration (experiment '{}', identity {}; this one is {}); "
-                        "use --force to replace them or --out for another folder",
-                        file_.string(), name, identity, cfg.identity));
-      // Whatever a reused store holds must still be what was written.
-      if (const IntegrityReport damage = check_store(db_); !damage.ok())
-        throw mismatch(fmt::format("{}: the store is damaged: {}; {}", file_.string(), damage.describe(),
-                                   !damage.beyond_repair()
-                                       ? fmt::format("`poltrack repair {}` drops the damaged trials (the next run "
+}
+
+bool ResultStore::holds_experiment() const {
+  Statement q(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='experiment'");
+  return q.step() && q.integer(0) > 0;
+}
+
+// A store a run reuses: of this schema (alone first: the other columns are this
+// schema's), build, configuration and shard, and undamaged.
+void ResultStore::reopen(const fs::path& dir, const ExperimentConfig& cfg) {
+  check_schema(db_, file_, kRunAdvice);
+  const HeldRun held = read_held_run(db_, file_);
+  check_build(held, file_);
+  check_configuration(held, file_, cfg, shard_);
+  check_integrity(dir);
+  follow_latest_run(cfg);
+}
+
+// Whatever a reused store holds must still be what was written.
+void ResultStore::check_integrity(const fs::path& dir) const {
+  const IntegrityReport damage = check_store(db_);
+  if (damage.ok()) return;
+  throw refusal(file_, "the store is damaged: " + damage.describe(),
+                damage.beyond_repair() ? std::string("start afresh with --force")
+                                       : fmt::format("`poltrack repair {}` drops the damaged trials (the next run "
                                                      "recomputes them), --force starts afresh",
-                                                     dir.string())
-                                       : std::string("start afresh with --force")));
-      // A resume may change what the identity leaves out (trials, traces, the text that
-      // says so): the header follows the latest run, as poltrack merge reads it.
-      Statement u(db_, "UPDATE experiment SET config_json = ?, config_text = ?, config_path = ?");
-      u.bind(1, cfg.normalized.dump()).bind(2, cfg.source).bind(3, absolute_config_path(cfg));
-      u.run();
-      seal_header();
-    } else {
-      create(cfg);
-    }
-    {
-      Statement q(db_, "SELECT point, strategy, trial FROM trials");
-      while (q.step()) {
-        const TrialKey k{static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)),
-                         q.integer(2)};
-        if (k.trial < 0 || k.trial >= kMaxTrialIndex || !shard_.holds(k))
-          throw StoreError(fmt::format("{}: the store is corrupt (trial index {}{})", file_.string(), k.trial,
-                                       shard_.holds(k) ? "" : fmt::format(", not of {}", shard_text(shard_))));
-        finished_.insert(k);
-      }
-    }
-    for (std::size_t p = 0; p < cfg.points.size(); ++p)
-      for (std::size_t s = 0; s < cfg.points[p].strategies.size(); ++s)
-        hist_[{static_cast<std::int32_t>(p), static_cast<std::int32_t>(s)}];
-    Statement q(db_, "SELECT point, strategy, kind, counts FROM histograms");
-    while (q.step()) {
-      auto it = hist_.find({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1))});
-      std::size_t n = 0;
-      const void* b = q.blob(3, n);
-      if (it == hist_.end()) throw StoreError(fmt::format("{}: the store is corrupt (histogram)", file_.string()));
-      const std::string kind = q.text(2);
-      auto load = [&](auto& h) {
-        if (n != sizeof(std::int64_t) * h.counts().size())
-          throw StoreError(fmt::format("{}: the store is corrupt (histogram '{}')", file_.string(), kind));
-        std::memcpy(h.counts().data(), b, n);
-      };
-      Cell& c = it->second;
-      if (kind == "chord")
-        load(c.chord);
-      else if (kind == "track_chord")
-        load(c.track);
-      else if (const auto k = std::find(recover_kind_.begin(), recover_kind_.end(), kind); k != recover_kind_.end())
-        load(c.recover[static_cast<std::size_t>(k - recover_kind_.begin())]);
-      else
-        throw StoreError(fmt::format("{}: the store is corrupt (histogram kind '{}')", file_.string(), kind));
-    }
-  } catch (...) {
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw;
+                                                     dir.string()));
+}
+
+// A resume may change what the identity leaves out (trials, traces, the text that says
+// so): the header follows the latest run, as poltrack merge reads it.
+void ResultStore::follow_latest_run(const ExperimentConfig& cfg) {
+  Statement u(db_, "UPDATE experiment SET config_json = ?, config_text = ?, config_path = ?");
+  u.bind(1, cfg.normalized.dump()).bind(2, cfg.source).bind(3, absolute_config_path(cfg));
+  u.run();
+  seal_header();
+}
+
+void ResultStore::load_finished() {
+  Statement q(db_, "SELECT point, strategy, trial FROM trials");
+  while (q.step()) {
+    const TrialKey k{static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
+    if (k.trial < 0 || k.trial >= kMaxTrialIndex || !shard_.holds(k))
+      throw StoreError(fmt::format("{}: the store is corrupt (trial index {}{})", file_.string(), k.trial,
+                                   shard_.holds(k) ? "" : fmt::format(", not of {}", shard_text(shard_))));
+    finished_.insert(k);
+  }
+}
+
+void ResultStore::load_histograms(const ExperimentConfig& cfg) {
+  for (std::int32_t p = 0; p < cfg.point_count(); ++p)
+    for (std::int32_t s = 0; s < cfg.strategy_count(p); ++s) hist_[{p, s}];
+  const auto corrupt = [&](const std::string& what) {
+    return StoreError(fmt::format("{}: the store is corrupt ({})", file_.string(), what));
+  };
+  Statement q(db_, "SELECT point, strategy, kind, counts FROM histograms");
+  while (q.step()) {
+    const auto it = hist_.find({static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1))});
+    if (it == hist_.end()) throw corrupt("histogram");
+    const std::string kind = q.text(2);
+    const auto k = std::find(kinds_.begin(), kinds_.end(), kind);
+    if (k == kinds_.end()) throw corrupt(fmt::format("histogram kind '{}'", kind));
+    std::size_t n = 0;
+    const void* bytes = q.blob(3, n);
+    it->second.visit([&](std::size_t index, auto& h) {
+      if (index != static_cast<std::size_t>(k - kinds_.begin())) return;
+      if (n != sizeof(std::int64_t) * h.counts().size()) throw corrupt(fmt::format("histogram '{}'", kind));
+      std::memcpy(h.counts().data(), bytes, n);
+    });
   }
 }
 
@@ -310,10 +347,8 @@ void ResultStore::seal_header() {
 void ResultStore::refuse_foreign_database() {
   Statement q(db_, "SELECT count(*) FROM sqlite_master");
   if (q.step() && q.integer(0) > 0)
-    throw mismatch(
-        fmt::format("{}: is an SQLite database but not a poltrack results store; give another results "
-                    "folder with --out",
-                    file_.string()));
+    throw refusal(file_, "is an SQLite database but not a poltrack results store",
+                  "give another results folder with --out");
 }
 
 void ResultStore::create(const ExperimentConfig& cfg) {
@@ -389,23 +424,19 @@ std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult
   std::vector<std::pair<std::string, RowValue>> props;
   for (const auto& [name, value] : r.properties) props.emplace_back(name, real(value));
   std::sort(props.begin(), props.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::uint64_t hist = histogram_check("chord", r.chord_hist.counts().data(), r.chord_hist.counts().size()) +
-                       histogram_check("track_chord", r.track_hist.counts().data(), r.track_hist.counts().size());
-  for (std::size_t i = 0; i < r.recover.size(); ++i)
-    hist += histogram_check(recover_kind_[i], r.recover[i].counts().data(), r.recover[i].counts().size());
+  std::uint64_t hist = 0;
+  r.histograms.visit([&](std::size_t kind, const auto& h) {
+    hist += histogram_check(kinds_[kind], h.counts().data(), h.counts().size());
+  });
   return {trial_checksum(row, props), hist};
 }
 
-void ResultStore::write_cell(Statement& insert, const std::pair<std::int32_t, std::int32_t>& cell,
-                             const Cell& h) const {
-  auto put = [&](const std::string& kind, const auto& x) {
-    insert.bind(1, std::int64_t{cell.first}).bind(2, std::int64_t{cell.second}).bind(3, kind);
+void ResultStore::write_cell(Statement& insert, const Cell& cell, const TrialHistograms& h) const {
+  h.visit([&](std::size_t kind, const auto& x) {
+    insert.bind(1, std::int64_t{cell.first}).bind(2, std::int64_t{cell.second}).bind(3, kinds_[kind]);
     insert.bind_blob(4, x.counts().data(), sizeof(std::int64_t) * x.counts().size());
     insert.run();
-  };
-  put("chord", h.chord);
-  put("track_chord", h.track);
-  for (std::size_t i = 0; i < h.recover.size(); ++i) put(recover_kind_[i], h.recover[i]);
+  });
 }
 
 void ResultStore::commit(const std::vector<TrialResult>& batch) {
@@ -414,7 +445,7 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   for (std::size_t m = 0; m < kMetricCount + 2; ++m) sql += ",?";
   sql += ")";
   // Merged counts of the touched cells, applied to hist_ only if the transaction commits.
-  std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged;
+  std::map<Cell, TrialHistograms> merged;
   exec("BEGIN");
   try {
     Statement q(db_, sql);
@@ -435,12 +466,10 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       q.bind(7 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(checksum));
       q.bind(8 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(hist_check));
       q.run();
-      const std::pair<std::int32_t, std::int32_t> cell{r.key.point, r.key.strategy};
+      const Cell cell{r.key.point, r.key.strategy};
       auto it = merged.find(cell);
       if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
-      it->second.chord.merge(r.chord_hist);
-      it->second.track.merge(r.track_hist);
-      for (std::size_t i = 0; i < r.recover.size(); ++i) it->second.recover[i].merge(r.recover[i]);
+      it->second.merge(r.histograms);
     }
     Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
     for (const auto& [cell, h] : merged) write_cell(qh, cell, h);
@@ -459,7 +488,7 @@ void ResultStore::absorb(const ResultStore& shard) {
     a.bind(1, shard.file_.string());
     a.run();
   }
-  std::map<std::pair<std::int32_t, std::int32_t>, Cell> merged = hist_;
+  std::map<Cell, TrialHistograms> merged = hist_;
   try {
     exec("BEGIN");
     // In the shard's row order: a trial's properties are read back in it.
@@ -470,9 +499,7 @@ void ResultStore::absorb(const ResultStore& shard) {
     for (auto& [cell, h] : merged) {
       const auto it = shard.hist_.find(cell);
       if (it == shard.hist_.end()) continue;
-      h.chord.merge(it->second.chord);
-      h.track.merge(it->second.track);
-      for (std::size_t i = 0; i < h.recover.size(); ++i) h.recover[i].merge(it->second.recover[i]);
+      h.merge(it->second);
       write_cell(qh, cell, h);
     }
     exec("COMMIT");
@@ -571,14 +598,13 @@ std::vector<std::vector<double>> ResultStore::metric(std::int32_t point, Metric 
 }
 
 const ErrorHistogram& ResultStore::histogram(std::int32_t point, std::int32_t strategy, bool tracking) const {
-  const Cell& h = hist_.at({point, strategy});
+  const TrialHistograms& h = hist_.at({point, strategy});
   return tracking ? h.track : h.chord;
 }
 
 const RecoveryHistogram& ResultStore::recovery(std::int32_t point, std::int32_t strategy, int i,
                                                RecoveryEvent event) const {
-  const Cell& h = hist_.at({point, strategy});
-  return h.recover[static_cast<std::size_t>(i + (event == RecoveryEvent::transient ? 2 : 0))];
+  return hist_.at({point, strategy}).recovery(event, i);
 }
 
 }  // namespace poltrack

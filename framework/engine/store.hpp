@@ -185,6 +185,14 @@ class ResultStore {
 
  private:
   void exec(const char* sql);
+  // Opening, in named steps; each check throws StoreError with refusal()'s message.
+  void open_connection();
+  bool holds_experiment() const;
+  void reopen(const std::filesystem::path& dir, const ExperimentConfig& cfg);
+  void check_integrity(const std::filesystem::path& dir) const;
+  void follow_latest_run(const ExperimentConfig& cfg);
+  void load_finished();
+  void load_histograms(const ExperimentConfig& cfg);
   // A row of a (point, strategy) the configuration does not have is corrupt.
   void check_cell(const TrialKey& k) const;
   static void checkpoint(const std::filesystem::path& file);
@@ -199,18 +207,14 @@ class ResultStore {
   std::filesystem::path file_;
   Shard shard_;
   std::thread checkpoint_;
-  MetricTable metrics_;  // the experiment's metric names (its recovery thresholds)
-  // histogram kinds: recover_<threshold tag> (target changes), transient_<threshold tag>
-  std::array<std::string, 4> recover_kind_;
+  MetricTable metrics_;   // the experiment's metric names (its recovery thresholds)
+  HistogramKinds kinds_;  // the histograms' kinds, for the experiment's thresholds
   TrialKeySet finished_;
-  // Merged counts of one (point, strategy).
-  struct Cell {
-    ErrorHistogram chord, track;
-    std::array<RecoveryHistogram, 4> recover;  // TrialResult::recover's order
-  };
-  std::map<std::pair<std::int32_t, std::int32_t>, Cell> hist_;
+  // The merged histograms of each (point, strategy).
+  using Cell = std::pair<std::int32_t, std::int32_t>;
+  std::map<Cell, TrialHistograms> hist_;
   // Writes one cell's merged histograms, a row per kind, through `insert` (INSERT OR REPLACE).
-  void write_cell(Statement& insert, const std::pair<std::int32_t, std::int32_t>& cell, const Cell& h) const;
+  void write_cell(Statement& insert, const Cell& cell, const TrialHistograms& h) const;
 };
 
 }  // namespace poltrack

@@ -31,7 +31,7 @@ void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, doub
 }
 
 std::string point_folder(const ExperimentConfig& cfg, std::int32_t point) {
-  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const SweepPoint& pt = cfg.point(point);
   std::vector<AxisText> axes;
   for (const AxisValue& a : pt.axes) {
     const auto info = cfg.axis_info.find(a.axis);
@@ -41,7 +41,7 @@ std::string point_folder(const ExperimentConfig& cfg, std::int32_t point) {
 }
 
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
-  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(key.point)];
+  const SweepPoint& pt = cfg.point(key.point);
   return fmt::format("{}/{}/{}/trial_{}.csv", layout::kTraces, point_folder(cfg, key.point),
                      file_safe(pt.strategies[static_cast<std::size_t>(key.strategy)].label), key.trial);
 }

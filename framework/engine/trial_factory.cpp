@@ -9,11 +9,11 @@ RandomStream trial_stream(const ExperimentConfig& cfg, const TrialKey& key, Purp
 
 std::vector<StageParams> true_stages(const ExperimentConfig& cfg, const TrialKey& key) {
   RandomStream rng = trial_stream(cfg, key, Purpose::device);
-  return draw_stages(cfg.points[static_cast<std::size_t>(key.point)].scenario.device, rng);
+  return draw_stages(cfg.point(key.point).scenario.device, rng);
 }
 
 std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const TrialKey& key) {
-  const ScenarioSpec& sc = cfg.points[static_cast<std::size_t>(key.point)].scenario;
+  const ScenarioSpec& sc = cfg.point(key.point).scenario;
   RandomStream rng = trial_stream(cfg, key, Purpose::calibration);
   const double mean = sc.calibration.error_mean, sd = sc.calibration.error_sd;
   std::vector<StageParams> est = true_stages(cfg, key);
@@ -23,7 +23,7 @@ std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const Tr
 }
 
 PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const TrialOptions& opt) {
-  const SweepPoint& point = cfg.points[static_cast<std::size_t>(key.point)];
+  const SweepPoint& point = cfg.point(key.point);
   const ScenarioSpec& sc = point.scenario;
   const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
 

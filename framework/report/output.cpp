@@ -37,7 +37,7 @@ std::size_t max_stages(const ExperimentConfig& cfg) {
 
 // "variant,point,<axis...>" values for a strategy at a point.
 std::string key_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
-  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const SweepPoint& pt = cfg.point(point);
   const StrategySpec& st = pt.strategies[static_cast<std::size_t>(strategy)];
   std::string out = fmt::format("{},{}", pt.variant, point);
   for (const auto& name : cfg.axis_names) {
@@ -95,7 +95,7 @@ void write_ecdf(std::ostream& out, const std::string& head, const std::string& t
 // says so or any of its trials read the truth.
 std::string strategy_head(const ExperimentConfig& cfg, std::int32_t p, std::int32_t s,
                           const std::vector<PointSummary>& summaries) {
-  const StrategySpec& st = cfg.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(s)];
+  const StrategySpec& st = cfg.strategy(p, s);
   bool oracle = st.built.oracle;
   for (const SummaryRow& r : summaries[static_cast<std::size_t>(p)].rows)
     oracle = oracle || (r.strategy == s && r.oracle);
@@ -106,8 +106,7 @@ void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const Result
                     const std::vector<PointSummary>& summaries, RecoveryEvent event) {
   out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
-    for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
-         ++s) {
+    for (std::int32_t s = 0; s < cfg.strategy_count(p); ++s) {
       const std::string head = strategy_head(cfg, p, s, summaries);
       for (int i = 0; i < 2; ++i)
         write_ecdf(out, head, fmt::format("{}", cfg.recovery.chord[static_cast<std::size_t>(i)]),
@@ -181,7 +180,7 @@ std::vector<ExpectedRunningTime> point_erts(const ExperimentConfig& cfg, std::in
 // after target changes and after transients, with its bootstrap interval.
 void write_ert(std::ostream& out, const ExperimentConfig& cfg, std::int32_t p,
                const std::vector<ExpectedRunningTime>& erts, const std::vector<PointSummary>& summaries) {
-  const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+  const auto strategies = cfg.strategy_count(p);
   std::size_t row = 0;
   for (std::int32_t s = 0; s < strategies; ++s) {
     const std::string head = strategy_head(cfg, p, s, summaries);
@@ -253,7 +252,7 @@ void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunI
   nlohmann::json strategies = nlohmann::json::array();
   for (const PointSummary& ps : ex.points)
     for (const SummaryRow& r : ps.rows) {
-      const SweepPoint& pt = cfg.points[static_cast<std::size_t>(r.point)];
+      const SweepPoint& pt = cfg.point(r.point);
       const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
       strategies.push_back({{"point", r.point},
                             {"variant", pt.variant},
@@ -319,9 +318,7 @@ class CsvRows {
       : cfg_(cfg), stages_(max_stages(cfg)), keys_(key_header(cfg)), properties_(property_columns(cfg)) {
     for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
       auto& keys = key_columns_.emplace_back();
-      for (std::int32_t s = 0; s < static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
-           ++s)
-        keys.push_back(key_columns(cfg, p, s));
+      for (std::int32_t s = 0; s < cfg.strategy_count(p); ++s) keys.push_back(key_columns(cfg, p, s));
     }
   }
 
@@ -352,8 +349,7 @@ class CsvRows {
 
   // Appended to `row` without a string per field: trials.csv has a row per trial.
   void trial_row(std::int32_t p, const StoredTrial& t, fmt::memory_buffer& row) const {
-    const StrategySpec& s =
-        cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(t.key.strategy)];
+    const StrategySpec& s = cfg_.strategy(p, t.key.strategy);
     auto out = std::back_inserter(row);
     fmt::format_to(out, "{},{},{},{},{},{}",
                    key_columns_[static_cast<std::size_t>(p)][static_cast<std::size_t>(t.key.strategy)], s.label, s.name,
@@ -377,7 +373,7 @@ class CsvRows {
   }
 
   std::string summary_row(std::int32_t p, const SummaryRow& r) const {
-    const StrategySpec& s = cfg_.points[static_cast<std::size_t>(p)].strategies[static_cast<std::size_t>(r.strategy)];
+    const StrategySpec& s = cfg_.strategy(p, r.strategy);
     std::string row = key_columns(cfg_, p, r.strategy) +
                       fmt::format(",{},{},{},{},{}", s.label, s.name, r.oracle ? 1 : 0, r.trials, r.rank);
     for (const RunningMoments& m : r.metrics) row += moments(m);
@@ -401,7 +397,7 @@ class CsvRows {
   }
 
   std::string comparison_row(std::int32_t p, const ComparisonRow& c) const {
-    const SweepPoint& pt = cfg_.points[static_cast<std::size_t>(p)];
+    const SweepPoint& pt = cfg_.point(p);
     const MetricInfo& mi = cfg_.metrics[c.metric];
     const double h = c.diff.ci_half_width(0.95);
     return key_columns(cfg_, p, c.strategy) +
@@ -443,7 +439,7 @@ void list_traces(const fs::path& dir, const ExperimentConfig& cfg, const RunRepo
   std::sort(traced_trials.begin(), traced_trials.end());
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p) {
     const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[static_cast<std::size_t>(p)];
-    const auto strategies = static_cast<std::int32_t>(cfg.points[static_cast<std::size_t>(p)].strategies.size());
+    const auto strategies = cfg.strategy_count(p);
     for (const std::int64_t t : traced_trials)  // never a key per trial
       for (std::int32_t s = 0; s < strategies && t < n; ++s)
         if (const TrialKey k{p, s, t}; fs::exists(dir / trace_path(cfg, k))) files.push_back(trace_path(cfg, k));
@@ -570,7 +566,7 @@ std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {
 }
 
 std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, std::int32_t point) {
-  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const SweepPoint& pt = cfg.point(point);
   std::size_t width = 8;
   for (const auto& s : pt.strategies) width = std::max(width, s.label.size() + 8);
   std::string axes;

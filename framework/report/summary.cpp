@@ -9,12 +9,12 @@
 namespace poltrack {
 
 double SummaryRow::periods_per_s(const ExperimentConfig& cfg) const {
-  const auto& pt = cfg.points[static_cast<std::size_t>(point)];
+  const auto& pt = cfg.point(point);
   return seconds > 0 ? static_cast<double>(trials * pt.clock.periods) / seconds : 0.0;
 }
 
 std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point) {
-  const auto& st = cfg.points[static_cast<std::size_t>(point)].strategies;
+  const auto& st = cfg.point(point).strategies;
   for (std::size_t s = 0; s < st.size(); ++s)
     if (st[s].label == cfg.baseline) return static_cast<std::int32_t>(s);
   return 0;
@@ -23,7 +23,7 @@ std::int32_t baseline_of(const ExperimentConfig& cfg, std::int32_t point) {
 PointSummarizer::PointSummarizer(const ExperimentConfig& cfg, const ResultStore& store, std::int32_t point,
                                  std::size_t comparison_bytes)
     : cfg_(cfg), store_(store), point_(point), comparison_bytes_(comparison_bytes) {
-  const SweepPoint& pt = cfg.points[static_cast<std::size_t>(point)];
+  const SweepPoint& pt = cfg.point(point);
   for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
     SummaryRow r;
     r.point = point;

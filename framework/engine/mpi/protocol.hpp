@@ -73,8 +73,8 @@ SparseCounts<N> sparse(std::array<std::int64_t, N>& counts) {
 
 template <class Archive>
 void serialize(Archive& ar, TrialResult& r) {
-  ar(r.key, r.metrics.values, r.oracle_used, r.estimated, sparse(r.chord_hist.counts()), sparse(r.track_hist.counts()));
-  for (RecoveryHistogram& h : r.recover) ar(sparse(h.counts()));
+  ar(r.key, r.metrics.values, r.oracle_used, r.estimated);
+  r.histograms.visit([&](std::size_t, auto& h) { ar(sparse(h.counts())); });
   ar(r.trace, r.properties, r.seconds);
 }
 
