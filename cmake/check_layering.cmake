@@ -1,13 +1,13 @@
 # The layering rule of framework/README.md, checked on every source file's
 # includes: a framework layer (its folder and subfolders) includes only itself and
 # the layers before it; strategies and plants only the plugin layers (core ..
-# config); render only core; nothing in framework includes a strategy, plant,
+# config); render only core and format; nothing in framework includes a strategy, plant,
 # render, app, bench or test file. And every quoted include, in every source
 # folder, is spelled from the repository root: a bare "name.hpp" would hide its
 # layer from this check. Run as a test: cmake -DSOURCE_DIR=... -P check_layering.cmake
 cmake_minimum_required(VERSION 3.25)
-set(layers core hardware stats loop config engine report)
-set(plugin_layers core hardware stats loop config)
+set(layers core format hardware stats loop config engine report)
+set(plugin_layers core format hardware stats loop config)
 set(roots framework strategies plants render app bench tests examples)
 get_filename_component(SOURCE_DIR "${SOURCE_DIR}" ABSOLUTE)
 set(violations "")
@@ -64,7 +64,7 @@ endforeach()
 
 file(GLOB files "${SOURCE_DIR}/render/*.hpp" "${SOURCE_DIR}/render/*.cpp")
 foreach(f IN LISTS files)
-  check_file("${f}" "core" "render")
+  check_file("${f}" "core;format" "render")
 endforeach()
 
 foreach(root IN LISTS roots)

@@ -1,12 +1,12 @@
 # The framework in layers, one library each. A layer may use only the layers
 # before it in this list, and links only those (framework/README.md):
-#   core < hardware < stats < loop < config < engine < report
+#   core < format < hardware < stats < loop < config < engine < report
 # tests/check_layering.cmake checks the includes against the same order.
-set(POLTRACK_LAYERS core hardware stats loop config engine report)
+set(POLTRACK_LAYERS core format hardware stats loop config engine report)
 
 # The layers a plugin may use (framework/README.md): the poltrack program links them
 # whole (app/CMakeLists.txt) so that every symbol of theirs is there for a plugin.
-set(POLTRACK_PLUGIN_LAYERS core hardware stats loop config PARENT_SCOPE)
+set(POLTRACK_PLUGIN_LAYERS core format hardware stats loop config PARENT_SCOPE)
 
 # poltrack_layer(NAME SOURCES... [USES layers...]): the static library
 # poltrack_NAME with the alias poltrack::NAME. Installed: the library, exported as

@@ -11,9 +11,9 @@ add_library(poltrack::render ALIAS poltrack_render)
 # The 2D figures each keep their own cmap0 layout and helpers under the same names.
 set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # It reads only a results folder (manifest.json, CSV exports, traces): of the
-# framework it needs the SOP math alone.
+# framework it needs the SOP math and the names of what poltrack writes alone.
 target_link_libraries(poltrack_render
-  PUBLIC poltrack::core
+  PUBLIC poltrack::format
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb
   ${CMAKE_DL_LIBS})
 # OSMesa is loaded at the first sphere figure (osmesa_api.cpp), not linked: linked, it

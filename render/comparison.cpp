@@ -1,6 +1,6 @@
 #include "render/comparison.hpp"
 #include "framework/core/error.hpp"
-#include "framework/core/results_layout.hpp"
+#include "framework/format/results_layout.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>

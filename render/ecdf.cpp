@@ -1,7 +1,8 @@
 #include "render/ecdf.hpp"
 #include "framework/core/error.hpp"
-#include "framework/core/file_names.hpp"
-#include "framework/core/results_layout.hpp"
+#include "framework/format/file_names.hpp"
+#include "framework/format/names.hpp"
+#include "framework/format/results_layout.hpp"
 
 #include <fmt/format.h>
 #include <plstream.h>
@@ -41,16 +42,6 @@ struct Curve {
 };
 
 bool same_threshold(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
-
-std::string threshold_tag(double t) {
-  std::string s = fmt::format("{}", t);
-  for (char& c : s) {
-    if (c == '.') c = 'p';
-    if (c == '-') c = 'm';
-    if (c == '+') c = 'p';
-  }
-  return s;
-}
 
 // The columns of recovery.csv.
 struct Columns {
@@ -251,7 +242,7 @@ void draw_curves(plstream& pls, const std::vector<Style>& styles, double lx1, do
 }
 
 // The point's own axis values (a strategy's swept parameters are not the point's), as
-// its traces' folder names them (core/file_names.hpp).
+// its traces' folder names them (format/file_names.hpp).
 std::vector<AxisText> point_axes(const std::vector<const Curve*>& cs, const std::vector<std::string>& axes,
                                  const std::map<std::string, std::string>& axis_units) {
   std::vector<AxisText> out;

@@ -1,10 +1,11 @@
 #include "render/figures.hpp"
 #include "framework/core/error.hpp"
-#include "framework/core/file_names.hpp"
 #include "framework/core/input_file.hpp"
-#include "framework/core/results_layout.hpp"
 #include "framework/core/stop_signal.hpp"
 #include "framework/core/temp_file.hpp"
+#include "framework/format/file_names.hpp"
+#include "framework/format/results_layout.hpp"
+#include "framework/format/trace_path.hpp"
 
 #include <fmt/format.h>
 
@@ -37,35 +38,11 @@ nlohmann::json read_manifest(const fs::path& dir) {
   }
 }
 
-// "traces/<point>-<variant>/<label>/trial_<k>.csv" -> its parts.
-struct TraceName {
-  std::string point_variant, label;
-  std::int64_t trial = -1;
-};
-
-std::optional<TraceName> parse_trace_name(const std::string& rel) {
-  const fs::path p(rel);
-  auto it = p.begin();
-  if (it == p.end() || *it != layout::kTraces) return std::nullopt;
-  std::vector<std::string> parts;
-  for (++it; it != p.end(); ++it) parts.push_back(it->string());
-  if (parts.size() != 3) return std::nullopt;
-  const std::string& f = parts[2];
-  if (f.rfind("trial_", 0) != 0 || f.size() < 11 || f.substr(f.size() - 4) != ".csv") return std::nullopt;
-  TraceName n{parts[0], parts[1], -1};
-  try {
-    n.trial = std::stoll(f.substr(6, f.size() - 10));
-  } catch (...) {
-    return std::nullopt;
-  }
-  return n;
-}
-
 // The strategy's switching threshold from the manifest's configuration (0.1, the
 // paper's, when the strategy has none).
-double eps_of(const nlohmann::json& manifest, const TraceName& name) {
+double eps_of(const nlohmann::json& manifest, const TracePath& name) {
   try {
-    const std::int64_t point = std::stoll(name.point_variant.substr(0, name.point_variant.find('-')));
+    const std::int64_t point = name.point();
     for (const auto& s : manifest.at("config").at("points").at(static_cast<std::size_t>(point)).at("strategies"))
       if ((s.at("label") == name.label || file_safe(s.at("label").get<std::string>()) == name.label) &&
           s.contains("eps") && s["eps"].is_number() && s["eps"].get<double>() > 0)
@@ -85,7 +62,7 @@ bool lists(const nlohmann::json& manifest, std::string_view file) {
 
 namespace {
 
-using TraceList = std::vector<std::pair<std::string, TraceName>>;
+using TraceList = std::vector<std::pair<std::string, TracePath>>;
 
 // The traces the manifest lists (only trial K's with --trial K).
 TraceList listed_traces(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt) {
@@ -93,7 +70,7 @@ TraceList listed_traces(const fs::path& dir, const nlohmann::json& manifest, con
   std::vector<std::int64_t> traced;
   for (const auto& f : manifest["files"]) {
     if (!f.is_string()) continue;
-    const auto name = parse_trace_name(f.get<std::string>());
+    const auto name = parse_trace_path(f.get<std::string>());
     if (!name) continue;
     if (std::find(traced.begin(), traced.end(), name->trial) == traced.end()) traced.push_back(name->trial);
     if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f.get<std::string>(), *name);
@@ -117,11 +94,11 @@ TraceFile load_trace(const fs::path& file) {
   }
 }
 
-void draw_trace(const TraceFile& t, const TraceName& name, const nlohmann::json& manifest, const RenderOptions& opt,
+void draw_trace(const TraceFile& t, const TracePath& name, const nlohmann::json& manifest, const RenderOptions& opt,
                 const fs::path& out, RenderReport& report) {
   // Safe names whatever folder the trace is in (older folders kept the label as it is).
   const std::string stem =
-      fmt::format("{}-{}-trial{}", file_safe(name.point_variant), file_safe(name.label), name.trial);
+      fmt::format("{}-{}-trial{}", file_safe(name.point_folder), file_safe(name.label), name.trial);
   if (opt.sphere) {
     // Targets are few and the figure is about them: black rings around the outputs held there.
     PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
@@ -166,7 +143,7 @@ void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const Trac
     return;
   }
   std::vector<std::pair<std::string, std::string>> list;
-  for (const auto& [rel, name] : traces) list.emplace_back(rel, name.point_variant);
+  for (const auto& [rel, name] : traces) list.emplace_back(rel, name.point_folder);
   const auto files = from_exports([&] { return render_sop_speeds(dir, manifest, list, opt.speeds_options, out); });
   report.files.insert(report.files.end(), files.begin(), files.end());
 }

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/core/file_names.hpp"
+#include "framework/format/file_names.hpp"
 #include "framework/hardware/device.hpp"
 #include "tests/test_support.hpp"
 

@@ -1,4 +1,4 @@
-// File names without shell metacharacters (framework/core/file_names.hpp): every
+// File names without shell metacharacters (framework/format/file_names.hpp): every
 // character a label may hold, random labels, a sweep point's name, two labels of one
 // file name refused, a run's traces and figures under the safe names with the labels
 // kept inside the files, and a folder of the former names still rendered.
@@ -8,7 +8,9 @@
 #include <random>
 #include <string>
 
-#include "framework/core/file_names.hpp"
+#include "framework/format/file_names.hpp"
+#include "framework/format/names.hpp"
+#include "framework/format/trace_path.hpp"
 #include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -40,6 +42,9 @@ TEST(FileNames, EveryCharacterALabelMayHold) {
   EXPECT_EQ(file_safe("[x]"), "_x");
   EXPECT_EQ(file_safe("plain_name-1.5"), "plain_name-1.5");
   EXPECT_EQ(file_safe(""), "_");
+  EXPECT_EQ(file_safe("."), "_");
+  EXPECT_EQ(file_safe(".."), "_.");
+  EXPECT_EQ(file_safe(".hidden"), ".hidden");
   EXPECT_EQ(file_safe("a b*?/\\'\"$`;&|<>(){}!~#%^,:"), "a_b________________________");
 }
 
@@ -66,6 +71,42 @@ TEST(FileNames, APointsNameShowsItsSweptValues) {
   // Too long to fit: the index and the variant alone.
   const std::string long_value(90, '7');
   EXPECT_EQ(point_file_name(4, "v", {{"drift.speed", long_value, ""}}), "4-v");
+}
+
+// The engine writes a trace by trace_path() and render finds it by parse_trace_path():
+// random labels, points and trials go there and back.
+TEST(FileNames, ATracePathRoundTrips) {
+  std::mt19937_64 rng(31);
+  std::uniform_int_distribution<int> ch(32, 126), len(1, 24);
+  std::uniform_int_distribution<std::int64_t> trial(0, 1000000000), point(0, 99999);
+  for (int i = 0; i < 500; ++i) {
+    std::string label;
+    for (int n = len(rng); n > 0; --n) label += static_cast<char>(ch(rng));
+    const std::int64_t p = point(rng), k = trial(rng);
+    const std::string folder = point_file_name(p, "random_walk", {{"drift.linewidth", "100", "Hz"}});
+    const std::string path = poltrack::trace_path(folder, label, k);
+    const auto back = poltrack::parse_trace_path(path);
+    ASSERT_TRUE(back) << path;
+    EXPECT_EQ(back->point_folder, folder);
+    EXPECT_EQ(back->label, file_safe(label));
+    EXPECT_EQ(back->trial, k);
+    EXPECT_EQ(back->point(), p);
+  }
+}
+
+TEST(FileNames, WhatIsNotATracePathIsRefused) {
+  for (const char* path :
+       {"traces/0-x/hybrid/trial_.csv", "traces/0-x/hybrid/trial_3x.csv", "traces/0-x/hybrid/trial_-3.csv",
+        "traces/0-x/hybrid/trial_ 3.csv", "traces/0-x/hybrid/trial_3.txt", "traces/0-x/trial_3.csv",
+        "traces/0-x/a/b/trial_3.csv", "figures/0-x/hybrid/trial_3.csv", "traces/0-x/hybrid/run_3.csv", ""})
+    EXPECT_FALSE(poltrack::parse_trace_path(path)) << path;
+}
+
+TEST(FileNames, AThresholdTagHasNoDotOrSign) {
+  EXPECT_EQ(poltrack::threshold_tag(0.1), "0p1");
+  EXPECT_EQ(poltrack::threshold_tag(0.01), "0p01");
+  EXPECT_EQ(poltrack::threshold_tag(2), "2");
+  EXPECT_EQ(poltrack::threshold_tag(1e-5), "1em05");
 }
 
 TEST(FileNames, TwoLabelsOfOneFileNameAreRefused) {

@@ -7,9 +7,9 @@
 #include <filesystem>
 
 #include "app/registrations.hpp"
-#include "framework/core/results_layout.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/format/results_layout.hpp"
 #include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -18,8 +18,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "framework/core/file_names.hpp"
-#include "framework/core/results_layout.hpp"
+#include "framework/format/file_names.hpp"
+#include "framework/format/results_layout.hpp"
 #include "tests/test_support.hpp"
 
 extern char** environ;

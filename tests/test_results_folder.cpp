@@ -1,7 +1,7 @@
 // A results folder poltrack wrote is poltrack's: every committed experiment runs
 // again into a copy of its committed folder with --force, as `./setup.sh run` does
 // on a fresh clone, and once more without it (a resume), and every file such a run
-// leaves is one the folder's ownership check knows (core/results_layout.hpp), so an
+// leaves is one the folder's ownership check knows (format/results_layout.hpp), so an
 // export, trace or figure the exporter adds cannot break a rerun unnoticed.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -14,8 +14,8 @@
 #include <thread>
 #include <vector>
 
-#include "framework/core/results_layout.hpp"
 #include "framework/engine/results_folder.hpp"
+#include "framework/format/results_layout.hpp"
 #include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;

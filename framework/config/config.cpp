@@ -3,10 +3,10 @@
 #include "framework/config/tree_json.hpp"
 #include "framework/config/units.hpp"
 #include "framework/config/yaml_tree.hpp"
-#include "framework/core/file_names.hpp"
 #include "framework/core/fnv1a.hpp"
 #include "framework/core/input_file.hpp"
 #include "framework/core/utf8.hpp"
+#include "framework/format/file_names.hpp"
 #include "framework/loop/metrics.hpp"
 
 #include <filesystem>
@@ -552,7 +552,7 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
             fmt::format("label '{}' is used twice; give each strategy a distinct 'label'", spec.label));
       if (const auto [f, fresh] = file_names.emplace(file_safe(spec.label), spec.label); !fresh)
         wi.child("label").fail(label_node ? *label_node : item,
-                               fmt::format("labels '{}' and '{}' have the same file name '{}' (core/file_names.hpp); "
+                               fmt::format("labels '{}' and '{}' have the same file name '{}' (format/file_names.hpp); "
                                            "give one another 'label'",
                                            f->second, spec.label, f->first));
       out.push_back(std::move(spec));

@@ -13,9 +13,9 @@
 #include <cstring>
 #include <string_view>
 
-#include "framework/core/results_layout.hpp"
 #include "framework/core/temp_file.hpp"
 #include "framework/core/utf8.hpp"
+#include "framework/format/results_layout.hpp"
 
 namespace poltrack {
 namespace fs = std::filesystem;

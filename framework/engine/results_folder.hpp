@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "framework/core/error.hpp"
-#include "framework/core/results_layout.hpp"
+#include "framework/format/results_layout.hpp"
 
 namespace poltrack {
 

@@ -30,9 +30,9 @@
 
 #include "framework/config/config.hpp"
 #include "framework/core/error.hpp"
-#include "framework/core/results_layout.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store_integrity.hpp"
+#include "framework/format/results_layout.hpp"
 #include "framework/stats/histogram.hpp"
 #include "framework/stats/recovery_histogram.hpp"
 

@@ -1,7 +1,7 @@
 #include "framework/engine/traces.hpp"
 
-#include "framework/core/file_names.hpp"
-#include "framework/core/results_layout.hpp"
+#include "framework/format/file_names.hpp"
+#include "framework/format/trace_path.hpp"
 
 #include <fmt/format.h>
 
@@ -41,9 +41,7 @@ std::string point_folder(const ExperimentConfig& cfg, std::int32_t point) {
 }
 
 std::string trace_path(const ExperimentConfig& cfg, const TrialKey& key) {
-  const SweepPoint& pt = cfg.point(key.point);
-  return fmt::format("{}/{}/{}/trial_{}.csv", layout::kTraces, point_folder(cfg, key.point),
-                     file_safe(pt.strategies[static_cast<std::size_t>(key.strategy)].label), key.trial);
+  return trace_path(point_folder(cfg, key.point), cfg.strategy(key.point, key.strategy).label, key.trial);
 }
 
 }  // namespace poltrack

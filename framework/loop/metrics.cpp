@@ -117,16 +117,6 @@ constexpr std::array<Pattern, kMetricCount> kInfo = {{
 
 }  // namespace
 
-std::string threshold_tag(double t) {
-  std::string s = fmt::format("{}", t);
-  for (char& c : s) {
-    if (c == '.') c = 'p';
-    if (c == '-') c = 'm';
-    if (c == '+') c = 'p';
-  }
-  return s;
-}
-
 MetricTable::MetricTable(const RecoveryThresholds& t) : thresholds_(t) {
   for (std::size_t m = 0; m < kMetricCount; ++m) {
     const Pattern& p = kInfo[m];

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "framework/format/names.hpp"
+
 namespace poltrack {
 
 enum class Metric : std::size_t {
@@ -103,9 +105,6 @@ struct RecoveryThresholds {
   std::array<double, 2> chord{0.1, 0.01};
   bool operator==(const RecoveryThresholds&) const = default;
 };
-
-// A threshold as metric names and file names spell it: 0.1 -> "0p1".
-std::string threshold_tag(double t);
 
 // Names, units and definitions of every metric, for one pair of recovery thresholds.
 class MetricTable {

@@ -1,9 +1,9 @@
 #include "framework/report/output.hpp"
 
-#include "framework/core/results_layout.hpp"
 #include "framework/core/stop_signal.hpp"
 #include "framework/engine/executor.hpp"
 #include "framework/engine/revision.hpp"
+#include "framework/format/results_layout.hpp"
 #include "framework/stats/ert.hpp"
 
 #include <fmt/format.h>
@@ -131,8 +131,12 @@ constexpr ErtKind kErtKinds[] = {
      {Metric::transient1_spent, Metric::transient2_spent}},
 };
 
+// ert.csv's rows a strategy has: a kind and a threshold each.
+constexpr std::size_t kErtRowsPerStrategy = std::size(kErtKinds) * 2;
+
 // The metrics ert.csv reads, in the order ErtRows takes them: per kind, its events,
 // then per threshold the events never recovered and the periods spent.
+constexpr std::size_t kErtValuesPerKind = 1 + 2 * 2;
 std::vector<Metric> ert_metrics() {
   std::vector<Metric> out;
   for (const ErtKind& k : kErtKinds) {
@@ -145,11 +149,18 @@ std::vector<Metric> ert_metrics() {
   return out;
 }
 
+// One row's runs from its kind's values as ert_metrics() orders them.
+RecoveryRuns ert_runs(const double* kind, std::size_t threshold) {
+  const double events = kind[0], never = kind[1 + 2 * threshold], spent = kind[2 + 2 * threshold];
+  return {events, events - never, spent};
+}
+
 // A point's ERT samples in ert.csv's row order (strategy, event, threshold), read from
 // the store's columns of ert_metrics() trial by trial.
 class ErtRows {
  public:
-  ErtRows(const ResultStore& store, std::int32_t point, std::size_t strategies) : samples_(strategies * 4) {
+  ErtRows(const ResultStore& store, std::int32_t point, std::size_t strategies)
+      : samples_(strategies * kErtRowsPerStrategy) {
     read(store, point, &ErtSample::add);
     // Rows beyond the bootstrap's size take their delta interval from a second pass.
     if (std::any_of(samples_.begin(), samples_.end(), [](const ErtSample& e) { return e.needs_residuals(); }))
@@ -160,9 +171,9 @@ class ErtRows {
  private:
   void read(const ResultStore& store, std::int32_t point, void (ErtSample::*take)(const RecoveryRuns&)) {
     store.for_each_metrics(point, ert_metrics(), [&](const TrialKey& key, const double* v) {
-      ErtSample* row = &samples_[static_cast<std::size_t>(key.strategy) * 4];
-      for (std::size_t k = 0; k < std::size(kErtKinds); ++k, v += 5)
-        for (std::size_t i = 0; i < 2; ++i) ((row++)->*take)({v[0], v[0] - v[1 + 2 * i], v[2 + 2 * i]});
+      ErtSample* row = &samples_[static_cast<std::size_t>(key.strategy) * kErtRowsPerStrategy];
+      for (std::size_t k = 0; k < std::size(kErtKinds); ++k, v += kErtValuesPerKind)
+        for (std::size_t i = 0; i < 2; ++i) ((row++)->*take)(ert_runs(v, i));
     });
   }
 

@@ -1,4 +1,4 @@
-#include "framework/core/file_names.hpp"
+#include "framework/format/file_names.hpp"
 
 #include <fmt/format.h>
 
@@ -27,7 +27,8 @@ std::string file_safe(std::string_view text) {
     if (c == ']') continue;
     out += c == '[' ? '-' : kept(c) ? c : '_';
   }
-  if (!out.empty() && out.front() == '-') out.front() = '_';
+  // Never an option, and never "." or "..", which a path would read as a folder.
+  if (!out.empty() && (out.front() == '-' || out.find_first_not_of('.') == std::string::npos)) out.front() = '_';
   return out.empty() ? "_" : out;
 }
 

@@ -3,7 +3,8 @@
 // a shell needs no quotes and a glob matches them as written (`ls traces/*/hybrid-oracle`);
 // labels keep their own spelling inside files and tables. In a label '[' becomes '-' and
 // ']' goes ("hybrid[oracle]" -> "hybrid-oracle", "hybrid[eps=0.1]" -> "hybrid-eps=0.1");
-// any other character becomes '_', and a leading '-' too (a name is never an option).
+// any other character becomes '_', and a leading '-' too (a name is never an option), and
+// the first dot of a name of dots only (never "." or "..").
 // A sweep point's name is its index, its variant and, where they fit, its swept values
 // with their units ("2-random_walk-linewidth=100Hz").
 #pragma once
