@@ -335,11 +335,9 @@ std::vector<PropertyInfo> device_properties(const DeviceOptions& d) {
   std::vector<PropertyInfo> out;
   if (!d.spread.any()) return out;
   for (std::size_t k = 1; k <= d.stages.size(); ++k)
-    for (const auto& [name, what] :
-         {std::pair{"v_pi", "half-wave voltage"}, std::pair{"v0", "TE-TM voltage"},
-          std::pair{"va_bias", "bias of electrode A"}, std::pair{"vc_bias", "bias of electrode C"}})
-      out.push_back({fmt::format("{}_s{}", name, k), "V",
-                     fmt::format("true {} {} of stage {}, as drawn for the trial", what, name, k)});
+    for (const auto& f : StageParams::fields())
+      out.push_back({fmt::format("{}_s{}", f.name, k), std::string(f.unit),
+                     fmt::format("true {} {} of stage {}, as drawn for the trial", f.meaning, f.name, k)});
   return out;
 }
 
@@ -428,10 +426,10 @@ std::vector<PropertyInfo> calibration_error_properties(int stages) {
        "rms over every stage's four parameters of estimated minus true, the truth taken when the last "
        "fit ended"}};
   for (int k = 1; k <= stages; ++k)
-    for (const char* name : {"v_pi", "v0", "va_bias", "vc_bias"})
+    for (const auto& f : StageParams::fields())
       out.push_back(
-          {fmt::format("{}_err_s{}", name, k), "V",
-           fmt::format("estimated minus true {} of stage {}, the truth taken when the last fit ended", name, k)});
+          {fmt::format("{}_err_s{}", f.name, k), std::string(f.unit),
+           fmt::format("estimated minus true {} of stage {}, the truth taken when the last fit ended", f.name, k)});
   return out;
 }
 

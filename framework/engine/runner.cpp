@@ -63,10 +63,7 @@ void collect(const std::vector<PropertyInfo>& declared, const TrialProperties& r
 // The trial's true stage parameters, as config.cpp declares them (v_pi_s1, ...).
 void report_drawn(const DeviceModel& d, TrialProperties& out) {
   for (std::size_t k = 0; k < d.drawn().size(); ++k) {
-    const StageParams& p = d.drawn()[k];
-    for (const auto& [name, v] : {std::pair{"v_pi", p.v_pi}, std::pair{"v0", p.v0}, std::pair{"va_bias", p.va_bias},
-                                  std::pair{"vc_bias", p.vc_bias}})
-      out.set(fmt::format("{}_s{}", name, k + 1), v);
+    visit_fields(d.drawn()[k], [&](const auto& f, double v) { out.set(fmt::format("{}_s{}", f.name, k + 1), v); });
   }
 }
 
@@ -83,16 +80,15 @@ void check_estimates(const ExperimentConfig& cfg, const TrialKey& key, const std
   const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
   const CalibrationOptions& c = point.scenario.calibration;
   for (std::size_t k = 0; k < estimated.size(); ++k) {
-    const StageParams& p = estimated[k];
-    for (const auto& [name, v] : {std::pair{"v_pi", p.v_pi}, std::pair{"v0", p.v0}, std::pair{"va_bias", p.va_bias},
-                                  std::pair{"vc_bias", p.vc_bias}})
+    visit_fields(estimated[k], [&](const auto& f, double v) {
       if (!std::isfinite(v))
         throw Error(ErrorCategory::bad_input,
                     fmt::format("{}: {}: the calibration '{}' estimated {} of stage {} as {} V, which no model can "
                                 "take; check scenario.calibration (error_mean {} V, error_sd {} V), the device's "
                                 "stages and the calibration's options",
-                                cfg.file, trial_name(cfg, key), spec.calibration_name, name, k + 1, v, c.error_mean,
+                                cfg.file, trial_name(cfg, key), spec.calibration_name, f.name, k + 1, v, c.error_mean,
                                 c.error_sd));
+    });
   }
 }
 

@@ -111,13 +111,21 @@ std::string metric_columns(const MetricTable& metrics, const char* prefix) {
 
 std::string estimated_json(const std::vector<StageParams>& est) {
   nlohmann::json j = nlohmann::json::array();
-  for (const auto& p : est) j.push_back({p.v_pi, p.v0, p.va_bias, p.vc_bias});
+  for (const auto& p : est) {
+    nlohmann::json stage = nlohmann::json::array();
+    visit_fields(p, [&](const auto&, double v) { stage.push_back(v); });
+    j.push_back(std::move(stage));
+  }
   return j.dump();
 }
 
 std::vector<StageParams> estimated_from(const std::string& text) {
   std::vector<StageParams> out;
-  for (const auto& a : nlohmann::json::parse(text)) out.push_back({a[0], a[1], a[2], a[3]});
+  for (const auto& a : nlohmann::json::parse(text)) {
+    StageParams& p = out.emplace_back();
+    std::size_t i = 0;
+    visit_fields(p, [&](const auto&, double& v) { v = a.at(i++).get<double>(); });
+  }
   return out;
 }
 

@@ -17,8 +17,7 @@ std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const Tr
   RandomStream rng = trial_stream(cfg, key, Purpose::calibration);
   const double mean = sc.calibration.error_mean, sd = sc.calibration.error_sd;
   std::vector<StageParams> est = true_stages(cfg, key);
-  for (StageParams& p : est)
-    for (double* x : {&p.v_pi, &p.v0, &p.va_bias, &p.vc_bias}) *x += mean + sd * rng.normal();
+  for (StageParams& p : est) visit_fields(p, [&](const auto&, double& x) { x += mean + sd * rng.normal(); });
   return est;
 }
 

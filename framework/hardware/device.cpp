@@ -9,8 +9,9 @@
 namespace poltrack {
 
 std::string StageParams::validate() const {
-  for (double x : {v_pi, v0, va_bias, vc_bias})
-    if (!std::isfinite(x)) return "stage parameters must be finite";
+  bool finite = true;
+  visit_fields(*this, [&](const auto&, double x) { finite = finite && std::isfinite(x); });
+  if (!finite) return "stage parameters must be finite";
   if (!(std::abs(v_pi) >= 1e-3 && std::abs(v_pi) <= 1e4)) return "|v_pi| must be between 1e-3 and 1e4 V";
   if (!(std::abs(v0) >= 1e-3 && std::abs(v0) <= 1e4)) return "|v0| must be between 1e-3 and 1e4 V";
   if (!(std::abs(va_bias) <= 1e4 && std::abs(vc_bias) <= 1e4)) return "biases must be within +-1e4 V";

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/core/fields.hpp"
 #include "framework/core/rotation.hpp"
 #include "framework/core/stokes.hpp"
 
@@ -32,6 +33,12 @@ struct StageParams {
   double va_bias = -0.5;  // bias of electrode A
   double vc_bias = 0.5;   // bias of electrode C
 
+  static constexpr std::array<Field<StageParams, double>, 4> fields() {
+    return {{{"v_pi", "V", "half-wave voltage", &StageParams::v_pi},
+             {"v0", "V", "TE-TM voltage", &StageParams::v0},
+             {"va_bias", "V", "bias of electrode A", &StageParams::va_bias},
+             {"vc_bias", "V", "bias of electrode C", &StageParams::vc_bias}}};
+  }
   // Empty when usable; otherwise what is wrong.
   std::string validate() const;
 };

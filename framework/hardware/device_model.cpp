@@ -8,12 +8,10 @@ namespace poltrack {
 std::vector<StageParams> draw_stages(const DeviceOptions& o, RandomStream& rng) {
   std::vector<StageParams> out = o.stages;
   if (!o.spread.any()) return out;
-  const StageSpread& s = o.spread;
   for (StageParams& p : out)
-    for (auto [x, half] : {std::pair{&p.v_pi, s.v_pi}, std::pair{&p.v0, s.v0}, std::pair{&p.va_bias, s.va_bias},
-                           std::pair{&p.vc_bias, s.vc_bias}}) {
+    for (std::size_t i = 0; i < StageParams::fields().size(); ++i) {
       const double u = rng.uniform();  // drawn for every parameter: the order is fixed
-      *x += half * (2.0 * u - 1.0);
+      p.*StageParams::fields()[i].member += o.spread.*StageSpread::members()[i] * (2.0 * u - 1.0);
     }
   return out;
 }
@@ -27,7 +25,7 @@ std::vector<StageParams> datasheet_stages(const DeviceOptions& o, RandomStream& 
   };
   for (StageParams& p : out) {
     const StageParams c = p;
-    for (double* x : {&p.v_pi, &p.v0, &p.va_bias, &p.vc_bias}) *x += o.datasheet_sd * rng.normal();
+    visit_fields(p, [&](const auto&, double& x) { x += o.datasheet_sd * rng.normal(); });
     p.v_pi = keep_sign(p.v_pi, c.v_pi);
     p.v0 = keep_sign(p.v0, c.v0);
   }

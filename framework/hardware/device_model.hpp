@@ -31,6 +31,10 @@ struct StageSpread {
   double v0 = 0.0;
   double va_bias = 0.0;
   double vc_bias = 0.0;
+  // The half-width of each of StageParams::fields(), in its order.
+  static constexpr std::array<double StageSpread::*, 4> members() {
+    return {&StageSpread::v_pi, &StageSpread::v0, &StageSpread::va_bias, &StageSpread::vc_bias};
+  }
   bool any() const { return v_pi != 0.0 || v0 != 0.0 || va_bias != 0.0 || vc_bias != 0.0; }
 };
 

@@ -47,14 +47,14 @@ void SimEnvironment::report_calibration(TrialProperties& out, bool errors) const
   for (std::size_t k = 0; k < truth_at_fit_.size(); ++k) {
     const StageParams& t = truth_at_fit_[k];
     const StageParams& e = s_.calibrated_device.stage(static_cast<int>(k));
-    for (const auto& [name, d] :
-         {std::pair{"v_pi", e.v_pi - t.v_pi}, std::pair{"v0", e.v0 - t.v0}, std::pair{"va_bias", e.va_bias - t.va_bias},
-          std::pair{"vc_bias", e.vc_bias - t.vc_bias}}) {
-      out.set(fmt::format("{}_err_s{}", name, k + 1), d);
+    for (const auto& f : StageParams::fields()) {
+      const double d = e.*f.member - t.*f.member;
+      out.set(fmt::format("{}_err_s{}", f.name, k + 1), d);
       sum += d * d;
     }
   }
-  if (!truth_at_fit_.empty()) out.set("error_rms", std::sqrt(sum / (4.0 * static_cast<double>(truth_at_fit_.size()))));
+  const double n = static_cast<double>(StageParams::fields().size() * truth_at_fit_.size());
+  if (!truth_at_fit_.empty()) out.set("error_rms", std::sqrt(sum / n));
 }
 
 const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {

@@ -338,7 +338,7 @@ class CsvRows {
   std::string trials_header() const {
     std::string h = keys_ + ",strategy,strategy_name,oracle,trial,seed";
     for (std::size_t k = 1; k <= stages_; ++k)
-      h += fmt::format(",est_v_pi_s{0},est_v0_s{0},est_va_bias_s{0},est_vc_bias_s{0}", k);
+      for (const auto& f : StageParams::fields()) h += fmt::format(",est_{}_s{}", f.name, k);
     for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + cfg_.metrics[static_cast<Metric>(m)].name;
     for (const PropertyColumn& c : properties_) h += "," + c.column;
     return h + "\n";
@@ -367,11 +367,10 @@ class CsvRows {
                    (s.built.oracle || t.oracle_used) ? 1 : 0, t.key.trial, cfg_.seed);
     for (std::size_t k = 0; k < stages_; ++k) {
       if (k >= t.estimated.size()) {
-        fmt::format_to(out, ",,,,");
+        for (std::size_t i = 0; i < StageParams::fields().size(); ++i) fmt::format_to(out, ",");
         continue;
       }
-      const StageParams& e = t.estimated[k];
-      fmt::format_to(out, ",{},{},{},{}", e.v_pi, e.v0, e.va_bias, e.vc_bias);
+      visit_fields(t.estimated[k], [&](const auto&, double v) { fmt::format_to(out, ",{}", v); });
     }
     for (double x : t.metrics.values) fmt::format_to(out, ",{}", x);
     // Empty where the trial's plugins do not declare the property, nan where it is undefined.

@@ -27,7 +27,7 @@ void serialize(Archive& ar, TrialKey& k) {
 }
 template <class Archive>
 void serialize(Archive& ar, StageParams& p) {
-  ar(p.v_pi, p.v0, p.va_bias, p.vc_bias);
+  visit_fields(p, [&](const auto&, double& v) { ar(v); });
 }
 template <class Archive>
 void serialize(Archive& ar, Voltages& v) {

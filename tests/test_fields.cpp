@@ -1,0 +1,179 @@
+// The records whose fields are listed once (framework/core/fields.hpp, the trial's
+// histograms in engine/trial_histograms.hpp) go through every form poltrack keeps them
+// in and come back bit for bit: the results store, the MPI archive, trials.csv.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <set>
+#include <string>
+
+#include "app/registrations.hpp"
+#include "framework/config/config.hpp"
+#include "framework/engine/mpi/protocol.hpp"
+#include "framework/engine/store.hpp"
+#include "tests/test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace poltrack;
+using namespace poltrack::test;
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool same_stages(const std::vector<StageParams>& a, const std::vector<StageParams>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    for (const auto& f : StageParams::fields())
+      if (!same_bits(a[k].*f.member, b[k].*f.member)) return false;
+  return true;
+}
+
+// Values no formatting may round: random bits of every exponent, and the edge cases.
+std::vector<StageParams> random_stages(std::mt19937_64& rng, std::size_t n) {
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  std::vector<StageParams> out(n);
+  for (StageParams& p : out)
+    visit_fields(p, [&](const auto&, double& v) { v = std::ldexp(mantissa(rng), exponent(rng)); });
+  if (!out.empty()) {
+    out[0].v_pi = -0.0;
+    out[0].vc_bias = std::numeric_limits<double>::denorm_min();
+  }
+  return out;
+}
+
+// Trials of the small configuration, their estimates replaced by random ones and
+// their histograms given counts in every bin.
+std::vector<TrialResult> random_results(const ExperimentConfig& cfg, std::mt19937_64& rng) {
+  std::vector<TrialResult> out;
+  for (std::int32_t s = 0; s < cfg.strategy_count(0); ++s)
+    for (std::int64_t t = 0; t < 3; ++t) {
+      TrialResult r = run_trial(cfg, {0, s, t});
+      r.estimated = random_stages(rng, 1 + static_cast<std::size_t>(t));
+      r.histograms.visit([&](std::size_t kind, auto& h) {
+        for (auto& c : h.counts()) c = static_cast<std::int64_t>(rng() % 1000) + static_cast<std::int64_t>(kind);
+      });
+      out.push_back(std::move(r));
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST(Fields, StageParamsListsEachOfItsFieldsOnce) {
+  static_assert(sizeof(StageParams) == StageParams::fields().size() * sizeof(double));
+  std::set<std::string_view> names;
+  std::vector<double StageParams::*> members;
+  for (const auto& f : StageParams::fields()) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    EXPECT_EQ(std::count(members.begin(), members.end(), f.member), 0) << f.name;
+    members.push_back(f.member);
+    EXPECT_EQ(f.unit, "V");
+    EXPECT_FALSE(f.meaning.empty());
+  }
+  // The spread's half-widths pair with the fields one for one.
+  static_assert(StageSpread::members().size() == StageParams::fields().size());
+  StageSpread spread;
+  for (std::size_t i = 0; i < StageSpread::members().size(); ++i) spread.*StageSpread::members()[i] = 1.0 + i;
+  EXPECT_EQ(spread.v_pi, 1.0);
+  EXPECT_EQ(spread.vc_bias, 4.0);
+}
+
+TEST(Fields, TrialHistogramsVisitsEveryHistogramUnderItsKind) {
+  TrialHistograms h;
+  std::size_t visited = 0, bins = 0;
+  h.visit([&](std::size_t kind, auto& x) {
+    EXPECT_EQ(kind, visited++);
+    bins += x.counts().size();
+  });
+  EXPECT_EQ(visited, histogram_kinds({}).size());
+  EXPECT_EQ(bins, 2 * ErrorHistogram::kBins + 4 * RecoveryHistogram::kBins);
+  EXPECT_EQ(sizeof(TrialHistograms), bins * sizeof(std::int64_t));  // no histogram left out of the visit
+  const HistogramKinds kinds = histogram_kinds({{0.2, 0.05}});
+  EXPECT_EQ(std::set<std::string>(kinds.begin(), kinds.end()).size(), kinds.size());
+  EXPECT_EQ(kinds[2], "recover_0p2");
+  EXPECT_EQ(kinds[5], "transient_0p05");
+  h.recovery(RecoveryEvent::transient, 1).add(7);
+  EXPECT_EQ(h.after_transient[1].counts()[7], 1);
+}
+
+TEST(Fields, ATrialResultRoundTripsThroughTheArchive) {
+  const Registry reg = make_registry();
+  const ExperimentConfig cfg = parse_experiment(small_config(3, 60), "small.yaml", reg);
+  std::mt19937_64 rng(3101);
+  mpi::ResultBatch batch;
+  batch.last = true;
+  batch.results = random_results(cfg, rng);
+  const mpi::ResultBatch back = mpi::from_bytes<mpi::ResultBatch>(mpi::to_bytes(batch));
+  ASSERT_EQ(back.results.size(), batch.results.size());
+  EXPECT_TRUE(back.last);
+  for (std::size_t i = 0; i < batch.results.size(); ++i) {
+    const TrialResult &a = batch.results[i], &b = back.results[i];
+    EXPECT_EQ(a.key, b.key);
+    EXPECT_TRUE(same_stages(a.estimated, b.estimated)) << i;
+    EXPECT_EQ(a.histograms, b.histograms) << i;
+    EXPECT_EQ(a.properties.size(), b.properties.size());
+    for (std::size_t m = 0; m < kMetricCount; ++m) EXPECT_TRUE(same_bits(a.metrics.values[m], b.metrics.values[m]));
+  }
+}
+
+TEST(Fields, ATrialResultRoundTripsThroughTheStore) {
+  const Registry reg = make_registry();
+  const ExperimentConfig cfg = parse_experiment(small_config(3, 60), "small.yaml", reg);
+  std::mt19937_64 rng(3102);
+  const std::vector<TrialResult> results = random_results(cfg, rng);
+  TempDir dir;
+  {
+    ResultStore store(dir.path(), cfg, false);
+    store.commit(results);
+  }
+  const ResultStore store(dir.path(), cfg, false);  // reopened: every checksum holds
+  std::size_t i = 0;
+  store.for_each_trial(0, [&](const StoredTrial& t) {
+    ASSERT_LT(i, results.size());
+    const TrialResult& r = results[i++];
+    EXPECT_EQ(t.key, r.key);
+    EXPECT_TRUE(same_stages(t.estimated, r.estimated)) << i;
+    for (std::size_t m = 0; m < kMetricCount; ++m)
+      EXPECT_TRUE(same_bits(t.metrics.values[m], r.metrics.values[m]) ||
+                  (std::isnan(t.metrics.values[m]) && std::isnan(r.metrics.values[m])));
+  });
+  EXPECT_EQ(i, results.size());
+  for (std::int32_t s = 0; s < cfg.strategy_count(0); ++s) {
+    TrialHistograms merged;
+    for (const TrialResult& r : results)
+      if (r.key.strategy == s) merged.merge(r.histograms);
+    EXPECT_EQ(store.histogram(0, s, false), merged.chord);
+    EXPECT_EQ(store.histogram(0, s, true), merged.track);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(store.recovery(0, s, k, RecoveryEvent::target_change), merged.after_change[k]);
+      EXPECT_EQ(store.recovery(0, s, k, RecoveryEvent::transient), merged.after_transient[k]);
+    }
+  }
+}
+
+// trials.csv names a column for each field of each stage, from StageParams::fields(),
+// and its values read back as the strategy estimated them.
+TEST(Fields, TheEstimatesRoundTripThroughTrialsCsv) {
+  TempDir dir;
+  write_text(dir / "config.yaml", small_config(2, 60));
+  ASSERT_EQ(run_poltrack("run config.yaml --quiet --out out", dir.path()).status, 0);
+  const Registry reg = make_registry();
+  const ExperimentConfig cfg = load_experiment((dir / "config.yaml").string(), reg);
+  const ResultStore store(dir / "out", cfg, false);
+  std::vector<std::vector<StageParams>> stored;
+  store.for_each_trial(0, [&](const StoredTrial& t) { stored.push_back(t.estimated); });
+  for (const auto& f : StageParams::fields()) {
+    const std::vector<std::string> column =
+        csv_column(dir / "out" / "trials.csv", "est_" + std::string(f.name) + "_s1");
+    ASSERT_EQ(column.size(), stored.size()) << f.name;
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      ASSERT_FALSE(stored[i].empty());
+      EXPECT_TRUE(same_bits(std::stod(column[i]), stored[i][0].*f.member)) << f.name << " row " << i;
+    }
+  }
+}
