@@ -107,7 +107,7 @@ if(POLTRACK_BENCH)
   add_subdirectory(bench)
 endif()
 
-# The installed package: headers, the framework's libraries, the poltrack program and
+# The installed package: the plugin API's headers and libraries, the poltrack program and
 # poltrackConfig.cmake with the poltrack:: targets and poltrack_add_plugin().
 set(POLTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/poltrack)
 install(TARGETS random123 EXPORT poltrackTargets)

@@ -6,12 +6,14 @@ set(POLTRACK_LAYERS core format hardware stats loop config engine report)
 
 # The layers a plugin may use (framework/README.md): the poltrack program links them
 # whole (app/CMakeLists.txt) so that every symbol of theirs is there for a plugin.
-set(POLTRACK_PLUGIN_LAYERS core format hardware stats loop config PARENT_SCOPE)
+set(POLTRACK_PLUGIN_LAYERS core format hardware stats loop config)
+set(POLTRACK_PLUGIN_LAYERS ${POLTRACK_PLUGIN_LAYERS} PARENT_SCOPE)
 
 # poltrack_layer(NAME SOURCES... [USES layers...]): the static library
-# poltrack_NAME with the alias poltrack::NAME. Installed: the library, exported as
-# poltrack::NAME, and the layer's headers under include/poltrack/framework/NAME/,
-# so that includes are spelled from the repository root there too.
+# poltrack_NAME with the alias poltrack::NAME. A plugin layer is installed: the
+# library, exported as poltrack::NAME, and the layer's headers under
+# include/poltrack/framework/NAME/, so that includes are spelled from the repository
+# root there too. The engine and the report are the program's own: not installed.
 function(poltrack_layer name)
   cmake_parse_arguments(PARSE_ARGV 1 L "" "" "SOURCES;USES")
   add_library(poltrack_${name} STATIC ${L_SOURCES})
@@ -23,9 +25,11 @@ function(poltrack_layer name)
   foreach(dep IN LISTS L_USES)
     target_link_libraries(poltrack_${name} PUBLIC poltrack::${dep})
   endforeach()
-  install(TARGETS poltrack_${name} EXPORT poltrackTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poltrack/framework/${name})
+  if(name IN_LIST POLTRACK_PLUGIN_LAYERS)
+    install(TARGETS poltrack_${name} EXPORT poltrackTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+    install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poltrack/framework/${name})
+  endif()
 endfunction()
 
 foreach(layer IN LISTS POLTRACK_LAYERS)

@@ -1,6 +1,6 @@
 // OSMesa and the GL entry points the sphere figure calls, loaded with dlopen at the
 // first sphere (thread-safe, once). A run that draws no sphere never maps OSMesa and
-// the LLVM it pulls in: linked, they were 45 MB of every poltrack process's resident
+// the LLVM it pulls in: linked, they would be 45 MB of every poltrack process's resident
 // memory and their relocation a share of every start-up (bench/README.md).
 // The headers give the types; nothing here links against the library.
 #pragma once

@@ -26,7 +26,7 @@ struct EngineOptions {
   double commit_interval_s = 0.1;  // finished trials are committed at least this often
   // ... and in batches of at most this many: a finished trial holds about 28 kB of
   // histograms until it is committed, so the batch bounds the run's memory whatever
-  // the trials' speed (100 000 short trials peaked at 180 MB with the interval alone).
+  // the trials' speed (with the interval alone, 100 000 short trials hold 180 MB).
   std::size_t commit_batch = 256;
   Shard shard;  // only this shard's trials (a job array's task); the whole work list by default
 };
