@@ -14,6 +14,7 @@
 #include "framework/config/config.hpp"
 #include "framework/engine/mpi/protocol.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/loop/stage_properties.hpp"
 #include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -176,4 +177,38 @@ TEST(Fields, TheEstimatesRoundTripThroughTrialsCsv) {
       EXPECT_TRUE(same_bits(std::stod(column[i]), stored[i][0].*f.member)) << f.name << " row " << i;
     }
   }
+}
+
+// The stages' properties are declared and set from one file (loop/stage_properties):
+// what is set is what is declared, name for name, for 1 to 4 stages.
+TEST(Fields, StagePropertiesSetAreThoseDeclared) {
+  const auto names = [](const std::vector<PropertyInfo>& declared) {
+    std::vector<std::string> out;
+    for (const PropertyInfo& p : declared) out.push_back(p.name);
+    return out;
+  };
+  const auto set = [](const TrialProperties& props) {
+    std::vector<std::string> out;
+    for (const auto& [name, value] : props.values()) out.push_back(name);
+    return out;
+  };
+  for (std::size_t stages = 1; stages <= 4; ++stages) {
+    DeviceOptions d;
+    d.stages.assign(stages, StageParams{});
+    d.spread.v0 = 0.1;
+    TrialProperties drawn;
+    report_drawn_stages(d.stages, drawn);
+    EXPECT_EQ(set(drawn), names(drawn_stage_properties(d))) << stages;
+    EXPECT_EQ(set(drawn).front(), "v_pi_s1");
+    TrialProperties errors;
+    std::vector<StageParams> estimated = d.stages;
+    estimated.back().vc_bias += 3.0;
+    report_calibration_errors(estimated, d.stages, errors);
+    std::vector<std::string> declared = names(calibration_error_properties(stages)), got = set(errors);
+    std::sort(declared.begin(), declared.end());
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, declared) << stages;
+    EXPECT_DOUBLE_EQ(errors.values().back().second, std::sqrt(9.0 / (4.0 * static_cast<double>(stages))));
+  }
+  EXPECT_TRUE(drawn_stage_properties(DeviceOptions{}).empty());  // no spread: nothing drawn
 }

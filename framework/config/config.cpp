@@ -8,6 +8,7 @@
 #include "framework/core/utf8.hpp"
 #include "framework/format/file_names.hpp"
 #include "framework/loop/metrics.hpp"
+#include "framework/loop/stage_properties.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -330,17 +331,6 @@ DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg
   return d;
 }
 
-// The true parameters of each stage, when a trial draws its own.
-std::vector<PropertyInfo> device_properties(const DeviceOptions& d) {
-  std::vector<PropertyInfo> out;
-  if (!d.spread.any()) return out;
-  for (std::size_t k = 1; k <= d.stages.size(); ++k)
-    for (const auto& f : StageParams::fields())
-      out.push_back({fmt::format("{}_s{}", f.name, k), std::string(f.unit),
-                     fmt::format("true {} {} of stage {}, as drawn for the trial", f.meaning, f.name, k)});
-  return out;
-}
-
 struct RawScenario {
   std::optional<Tree> start_sop;
   Section drift, targets, device, polarimeter, calibration;
@@ -407,7 +397,7 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
   if (!partial || named(targets))
     s.targets = build_plugin(targets, "plant", reg.targets, w.child("targets"), s.targets_name);
   s.device = parse_device(r.device, w.child("device"), reg, s);
-  s.device_properties = device_properties(s.device);
+  s.device_properties = drawn_stage_properties(s.device);
   if (r.polarimeter.present)
     polarimeter_schema().apply(r.polarimeter.entries, w.child("polarimeter"), r.polarimeter.mark, s.polarimeter,
                                "polarimeter");
@@ -416,21 +406,6 @@ ScenarioSpec build_scenario(const RawScenario& r, const Mark& where_mark, const 
                                "calibration");
   check_calibration(s, r.calibration.present ? r.calibration.mark : where_mark, w.child("calibration"));
   return s;
-}
-
-// The errors of a measuring calibration's estimates, which the environment reports
-// against the true parameters at the end of the last fit.
-std::vector<PropertyInfo> calibration_error_properties(int stages) {
-  std::vector<PropertyInfo> out{
-      {"error_rms", "V",
-       "rms over every stage's four parameters of estimated minus true, the truth taken when the last "
-       "fit ended"}};
-  for (int k = 1; k <= stages; ++k)
-    for (const auto& f : StageParams::fields())
-      out.push_back(
-          {fmt::format("{}_err_s{}", f.name, k), std::string(f.unit),
-           fmt::format("estimated minus true {} of stage {}, the truth taken when the last fit ended", f.name, k)});
-  return out;
 }
 
 // How many stages a strategy drives on a device of `stages` stages.
@@ -624,7 +599,7 @@ void build_points(const std::string& variant, const std::string& description, co
     for (StrategySpec& st : p.strategies) resolve_driven_stages(st, static_cast<int>(p.scenario.device.stages.size()));
     for (StrategySpec& st : p.strategies)
       if (st.calibration_name != "none")
-        for (PropertyInfo& i : calibration_error_properties(static_cast<int>(p.scenario.device.stages.size())))
+        for (PropertyInfo& i : calibration_error_properties(p.scenario.device.stages.size()))
           st.calibration.properties.push_back(std::move(i));
     for (const auto& av : p.axes)
       if (std::find(cfg.axis_names.begin(), cfg.axis_names.end(), av.axis) == cfg.axis_names.end())

@@ -1,4 +1,5 @@
 #include "framework/engine/runner.hpp"
+#include "framework/loop/stage_properties.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -57,13 +58,6 @@ void collect(const std::vector<PropertyInfo>& declared, const TrialProperties& r
     for (const auto& [name, value] : reported.values())
       if (name == d.name) v = value;
     out.emplace_back(std::string(role) + "_" + d.name, v);
-  }
-}
-
-// The trial's true stage parameters, as config.cpp declares them (v_pi_s1, ...).
-void report_drawn(const DeviceModel& d, TrialProperties& out) {
-  for (std::size_t k = 0; k < d.drawn().size(); ++k) {
-    visit_fields(d.drawn()[k], [&](const auto& f, double v) { out.set(fmt::format("{}_s{}", f.name, k + 1), v); });
   }
 }
 
@@ -170,7 +164,7 @@ TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool tra
   };
   TrialProperties drift, targets, device, own, calibration;
   env.drift().report(drift);
-  if (!point.scenario.device_properties.empty()) report_drawn(env.device(), device);
+  if (!point.scenario.device_properties.empty()) report_drawn_stages(env.device().drawn(), device);
   env.targets().report(targets);
   strategy.report(own);
   collect(point.scenario.drift.properties, drift, "drift", who("drift plant", point.scenario.drift_name),

@@ -14,4 +14,6 @@ std::string threshold_tag(double t) {
   return s;
 }
 
+std::string stage_name(std::string_view name, std::size_t stage) { return fmt::format("{}_s{}", name, stage); }
+
 }  // namespace poltrack

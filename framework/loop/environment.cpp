@@ -1,4 +1,5 @@
 #include "framework/loop/environment.hpp"
+#include "framework/loop/stage_properties.hpp"
 
 #include "framework/core/stop_signal.hpp"
 
@@ -43,18 +44,10 @@ void SimEnvironment::calibrate() {
 void SimEnvironment::report_calibration(TrialProperties& out, bool errors) const {
   if (s_.calibration) s_.calibration->report(out);
   if (!errors) return;
-  double sum = 0.0;
-  for (std::size_t k = 0; k < truth_at_fit_.size(); ++k) {
-    const StageParams& t = truth_at_fit_[k];
-    const StageParams& e = s_.calibrated_device.stage(static_cast<int>(k));
-    for (const auto& f : StageParams::fields()) {
-      const double d = e.*f.member - t.*f.member;
-      out.set(fmt::format("{}_err_s{}", f.name, k + 1), d);
-      sum += d * d;
-    }
-  }
-  const double n = static_cast<double>(StageParams::fields().size() * truth_at_fit_.size());
-  if (!truth_at_fit_.empty()) out.set("error_rms", std::sqrt(sum / n));
+  std::vector<StageParams> estimated;
+  for (std::size_t k = 0; k < truth_at_fit_.size(); ++k)
+    estimated.push_back(s_.calibrated_device.stage(static_cast<int>(k)));
+  report_calibration_errors(estimated, truth_at_fit_, out);
 }
 
 const Reading& SimEnvironment::measure(const Voltages& v, Phase phase) {

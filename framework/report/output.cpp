@@ -338,7 +338,7 @@ class CsvRows {
   std::string trials_header() const {
     std::string h = keys_ + ",strategy,strategy_name,oracle,trial,seed";
     for (std::size_t k = 1; k <= stages_; ++k)
-      for (const auto& f : StageParams::fields()) h += fmt::format(",est_{}_s{}", f.name, k);
+      for (const auto& f : StageParams::fields()) h += ",est_" + stage_name(f.name, k);
     for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + cfg_.metrics[static_cast<Metric>(m)].name;
     for (const PropertyColumn& c : properties_) h += "," + c.column;
     return h + "\n";
