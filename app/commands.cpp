@@ -229,23 +229,8 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
   render::RenderOptions opt;
   opt.trial = cmd.trial;
   opt.out = cmd.out;
-  const FigureOptions& fig = cmd.figures;
-  opt.view.width = opt.view.height = static_cast<int>(fig.size);
-  opt.view.azimuth_deg = fig.azimuth;
-  opt.view.elevation_deg = fig.elevation;
-  opt.view.point_size = fig.point_size;
-  opt.view.samples = static_cast<int>(fig.samples);
-  opt.sphere = fig.sphere;
-  opt.timeseries = fig.timeseries;
-  opt.comparison = fig.comparison;
-  opt.comparison_options.metrics = fig.metrics;
-  opt.ecdf = fig.ecdf;
-  opt.speeds = fig.speeds;
+  opt.figures = cmd.figures;
   opt.nothing_is_error = cmd.nothing_is_error;
-  opt.animation = fig.animation;
-  opt.animation_options.frames = static_cast<int>(fig.frames);
-  opt.animation_options.fps = static_cast<int>(fig.fps);
-  opt.animation_options.trail = static_cast<int>(std::min<std::int64_t>(fig.trail, 1000000000));
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const render::RenderReport report = render::render_results(cmd.results, opt);

@@ -64,6 +64,29 @@ namespace {
 
 using TraceList = std::vector<std::pair<std::string, TracePath>>;
 
+// How each figure kind draws, from the figure options: the one place they become
+// render's own options.
+struct Drawing {
+  SphereView view;
+  int timeseries_width = 900, timeseries_height = 1100;  // pixels
+  ComparisonOptions comparison;
+  EcdfOptions ecdf;
+  SopSpeedOptions speeds;
+  AnimationOptions animation;
+  explicit Drawing(const FigureOptions& f) {
+    view.width = view.height = static_cast<int>(f.size);
+    view.azimuth_deg = f.azimuth;
+    view.elevation_deg = f.elevation;
+    view.point_size = f.point_size;
+    view.samples = static_cast<int>(f.samples);
+    comparison.metrics = f.metrics;
+    animation.view = view;
+    animation.frames = static_cast<int>(f.frames);
+    animation.fps = static_cast<int>(f.fps);
+    animation.trail = static_cast<int>(std::min<std::int64_t>(f.trail, 1000000000));
+  }
+};
+
 // The traces the manifest lists (only trial K's with --trial K).
 TraceList listed_traces(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt) {
   TraceList traces;
@@ -94,8 +117,8 @@ TraceFile load_trace(const fs::path& file) {
   }
 }
 
-void draw_trace(const TraceFile& t, const TracePath& name, const nlohmann::json& manifest, const RenderOptions& opt,
-                const fs::path& out, RenderReport& report) {
+void draw_trace(const TraceFile& t, const TracePath& name, const nlohmann::json& manifest, const FigureOptions& opt,
+                const Drawing& how, const fs::path& out, RenderReport& report) {
   // Safe names whatever folder the trace is in (older folders kept the label as it is).
   const std::string stem =
       fmt::format("{}-{}-trial{}", file_safe(name.point_folder), file_safe(name.label), name.trial);
@@ -104,21 +127,19 @@ void draw_trace(const TraceFile& t, const TracePath& name, const nlohmann::json&
     PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
     PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
     PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
-    const Image img = render_sphere(opt.view, {in, output, target});
+    const Image img = render_sphere(how.view, {in, output, target});
     const fs::path file = out / fmt::format("sphere-{}.png", stem);
     write_png(file, img);
     report.files.push_back(file);
   }
   if (opt.timeseries) {
     const fs::path file = out / fmt::format("timeseries-{}.png", stem);
-    render_timeseries(t, eps_of(manifest, name), file, opt.timeseries_width, opt.timeseries_height);
+    render_timeseries(t, eps_of(manifest, name), file, how.timeseries_width, how.timeseries_height);
     report.files.push_back(file);
   }
   if (opt.animation) {
-    AnimationOptions a = opt.animation_options;
-    a.view = opt.view;
     const fs::path file = out / fmt::format("animation-{}.mp4", stem);
-    render_animation(t, a, file);
+    render_animation(t, how.animation, file);
     report.files.push_back(file);
   }
 }
@@ -136,7 +157,7 @@ std::vector<fs::path> from_exports(Draw draw) {
 }
 
 // The SOP speeds over every traced trial: one figure for the folder, not one per trace.
-void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces, const RenderOptions& opt,
+void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces, const Drawing& how,
                  const fs::path& out, RenderReport& report) {
   if (traces.empty()) {
     report.notes.push_back("the run wrote no traces: no SOP-speed figure");
@@ -144,20 +165,19 @@ void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const Trac
   }
   std::vector<std::pair<std::string, std::string>> list;
   for (const auto& [rel, name] : traces) list.emplace_back(rel, name.point_folder);
-  const auto files = from_exports([&] { return render_sop_speeds(dir, manifest, list, opt.speeds_options, out); });
+  const auto files = from_exports([&] { return render_sop_speeds(dir, manifest, list, how.speeds, out); });
   report.files.insert(report.files.end(), files.begin(), files.end());
 }
 
 // The comparison, ECDF and SOP-speed figures (--trial K asks for that trial's figures only).
 void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces,
-                  const RenderOptions& opt, const fs::path& out, RenderReport& report) {
-  if (opt.trial) return;
+                  const FigureOptions& opt, const Drawing& how, const fs::path& out, RenderReport& report) {
   if (opt.comparison) {
     if (!lists(manifest, layout::file_of(layout::Export::summary))) {
       report.notes.push_back(
           fmt::format("the manifest lists no {}: no comparison figure", layout::file_of(layout::Export::summary)));
     } else {
-      const auto files = from_exports([&] { return render_comparisons(dir, manifest, opt.comparison_options, out); });
+      const auto files = from_exports([&] { return render_comparisons(dir, manifest, how.comparison, out); });
       if (files.empty()) report.notes.push_back("no sweep axis has two or more values: no comparison figure");
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
@@ -167,19 +187,19 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
       report.notes.push_back(fmt::format("the folder has no {} (written by an older poltrack): no recovery ECDF",
                                          layout::file_of(layout::Export::recovery)));
     } else {
-      const auto files = from_exports([&] { return render_ecdfs(dir, manifest, opt.ecdf_options, out); });
+      const auto files = from_exports([&] { return render_ecdfs(dir, manifest, how.ecdf, out); });
       if (files.empty()) report.notes.push_back("no target changes: no recovery ECDF");
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
     // Transients are a drift's own events: only runs that had some get their figures.
     if (lists(manifest, layout::file_of(layout::Export::transient_recovery))) {
-      EcdfOptions transient = opt.ecdf_options;
+      EcdfOptions transient = how.ecdf;
       transient.transients = true;
       const auto files = from_exports([&] { return render_ecdfs(dir, manifest, transient, out); });
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }
-  if (opt.speeds) draw_speeds(dir, manifest, traces, opt, out, report);
+  if (opt.speeds) draw_speeds(dir, manifest, traces, how, out, report);
 }
 
 // Moves the staged figures into `out`, each replacing its previous version at once.
@@ -201,7 +221,9 @@ void publish(const fs::path& stage, const fs::path& out, RenderReport& report) {
 RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
   const nlohmann::json manifest = read_manifest(dir);
   const TraceList traces = listed_traces(dir, manifest, opt);
-  const bool per_trace = opt.sphere || opt.timeseries || opt.animation;
+  const FigureOptions& fig = opt.figures;
+  const Drawing how(fig);
+  const bool per_trace = fig.sphere || fig.timeseries || fig.animation;
   const std::string no_traces =
       fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string());
   RenderReport report;
@@ -221,10 +243,10 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
     if (per_trace)
       for (const auto& [rel, name] : traces) {
         throw_if_stopped(stopped);
-        draw_trace(load_trace(dir / rel), name, manifest, opt, stage, report);
+        draw_trace(load_trace(dir / rel), name, manifest, fig, how, stage, report);
       }
     throw_if_stopped(stopped);
-    draw_exports(dir, manifest, traces, opt, stage, report);
+    if (!opt.trial) draw_exports(dir, manifest, traces, fig, how, stage, report);
     throw_if_stopped(stopped);
     if (report.files.empty() && opt.nothing_is_error) {
       if (per_trace && traces.empty()) throw ResultsError(no_traces);

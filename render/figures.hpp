@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/format/figure_options.hpp"
 #include "render/animation.hpp"
 #include "render/comparison.hpp"
 #include "render/ecdf.hpp"
@@ -32,19 +33,8 @@ struct ResultsError : Error {
 struct RenderOptions {
   std::optional<std::int64_t> trial;  // only this trial's figures (no comparison, ECDF or SOP speeds)
   std::filesystem::path out;          // default: RESULTS_DIR/figures
-  SphereView view;
-  bool sphere = true;                                    // one Poincaré sphere per traced trial
-  bool timeseries = true;                                // the paper's time-series figure per traced trial
-  int timeseries_width = 900, timeseries_height = 1100;  // pixels
-  bool comparison = true;                                // metrics against sweep axes (when an axis has >= 2 values)
-  ComparisonOptions comparison_options;
-  bool ecdf = true;  // periods-to-recover ECDF per sweep point (when targets change)
-  EcdfOptions ecdf_options;
-  bool speeds = true;  // the drift's per-period SOP speed over the traced trials, one curve per sweep point
-  SopSpeedOptions speeds_options;
-  bool animation = false;  // an MP4 per traced trial (ffmpeg); its view is `view`
-  AnimationOptions animation_options;
-  bool nothing_is_error = true;  // a folder with nothing to draw throws (the run's render: section only notes it)
+  FigureOptions figures;              // which figures, and their view, size and animation
+  bool nothing_is_error = true;       // a folder with nothing to draw throws (the run's render: section only notes it)
 };
 
 struct RenderReport {

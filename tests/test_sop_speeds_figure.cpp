@@ -276,7 +276,7 @@ TEST(SopSpeedsFigure, ABadTraceIsAResultsErrorAndNothingIsDrawn) {
     write_text(trace, text);
   }
   RenderOptions opt;
-  opt.sphere = opt.timeseries = opt.comparison = opt.ecdf = false;
+  opt.figures.sphere = opt.figures.timeseries = opt.figures.comparison = opt.figures.ecdf = false;
   opt.out = copy / "figs";
   try {
     render_results(copy / "out", opt);

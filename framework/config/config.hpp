@@ -19,6 +19,7 @@
 #include "framework/config/registry.hpp"
 #include "framework/config/sweep.hpp"
 #include "framework/config/tree_json.hpp"
+#include "framework/format/figure_options.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/device_model.hpp"
 #include "framework/hardware/polarimeter.hpp"
@@ -99,28 +100,6 @@ struct StopRule {
   double half_width = 0.0;
   std::int64_t batch = 50;
   std::int64_t max_trials = 10000;
-};
-
-// Figures `poltrack run` draws at the end from the results folder (render/),
-// as `poltrack render` would. Not part of the configuration's identity.
-struct FigureOptions {
-  bool enabled = false;      // a `render:` section is present
-  bool sphere = true;        // one Poincaré sphere per traced trial
-  bool timeseries = true;    // the paper's time-series figure per traced trial
-  std::int64_t size = 800;   // pixels
-  double azimuth = 35.0;     // deg
-  double elevation = 25.0;   // deg
-  double point_size = 4.0;   // pixels
-  std::int64_t samples = 4;  // supersampling per axis
-  bool comparison = true;    // a metric against each sweep axis, 95% CI bands, per strategy
-  std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
-  bool ecdf = true;           // ECDF of periods-to-recover after target changes, per point
-  bool speeds = true;         // distribution of the drift's per-period SOP speed, per point
-  bool animation = false;     // an MP4 of each traced trial on the sphere (needs ffmpeg)
-  std::int64_t frames = 300;  // of each animation
-  std::int64_t fps = 30;      // frames per second
-  std::int64_t trail = 0;     // periods of trajectory shown behind the current one; 0 = all
-  std::string validate() const;
 };
 
 // What one run may use, checked against an estimate of its cost before anything

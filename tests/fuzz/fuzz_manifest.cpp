@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const RenderOptions options = [] {
     RenderOptions o;
     o.out = dir / "figures";
-    o.sphere = o.timeseries = o.comparison = o.ecdf = o.animation = o.speeds = false;
+    o.figures.sphere = o.figures.timeseries = o.figures.comparison = o.figures.ecdf = o.figures.animation =
+        o.figures.speeds = false;
     o.nothing_is_error = false;
     return o;
   }();
