@@ -32,17 +32,20 @@ WARNING = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+):\d+: warning: (?:functio
 
 
 def expanded_database(path):
-    """The build's compile commands, a unity source's entry repeated for each file it includes."""
+    """The build's compile commands, a unity source's entry repeated for each file it
+    includes. Warnings are not this check's: -Werror goes (clang does not know every
+    g++ warning option, and an unknown one would then stop the parse)."""
     entries = []
     for e in json.load(open(path)):
+        command = re.sub(r" -Werror(?=\s|$)", "", e["command"])
         if "/Unity/unity_" not in e["file"]:
-            entries.append(e)
+            entries.append(dict(e, command=command))
             continue
         with open(e["file"]) as unity:
             sources = re.findall(r'#include "([^"]+)"', unity.read())
         for s in sources:
-            command = re.sub(r" -o \S+", "", e["command"].replace(e["file"], s))
-            entries.append({"directory": e["directory"], "command": command, "file": s})
+            entries.append({"directory": e["directory"], "command": re.sub(r" -o \S+", "", command.replace(e["file"], s)),
+                            "file": s})
     return entries
 
 
@@ -65,14 +68,14 @@ def run_tidy(args, database_dir, file):
                "--config={CheckOptions: [{key: readability-function-cognitive-complexity.Threshold, value: %d}, "
                "{key: readability-function-cognitive-complexity.DescribeBasicIncrements, value: false}]}"
                % args.threshold,
-               f"--header-filter=^{re.escape(args.source_dir)}/", file]
+               "--extra-arg=-Wno-unknown-warning-option", f"--header-filter=^{re.escape(args.source_dir)}/", file]
     if database_dir:
         command[1:1] = ["-p", database_dir]
     else:
         command += ["--", "-std=c++20", f"-I{args.source_dir}"]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
-        errors = [l for l in (done.stdout + done.stderr).splitlines() if ": error: " in l]
+        errors = [l for l in (done.stdout + done.stderr).splitlines() if "error:" in l]
         return file, None, errors or [f"clang-tidy exited with {done.returncode}"]
     return file, done.stdout, []
 
