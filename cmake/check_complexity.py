@@ -10,8 +10,8 @@ function through.
   check_complexity.py --source-dir DIR --exceptions FILE [--database compile_commands.json]
                       [--clang-tidy PROGRAM] [--threshold 25] [--jobs 2] FOLDER...
 
-With --database (a build's compile_commands.json, unity sources expanded into the
-files they hold), each .cpp of the folders is checked with its own compile command;
+With --database (a build's compile_commands.json), each .cpp of the folders is checked
+with its build's compile command, a unity source parsed once for the files it holds;
 one the build does not compile (the MPI executor in a build without MPI) is listed as
 not checked. Without it, each file is compiled as -std=c++20 -I DIR.
 
@@ -31,22 +31,30 @@ WARNING = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+):\d+: warning: (?:functio
                      r"has cognitive complexity of (?P<n>\d+) \(threshold \d+\)", re.M)
 
 
-def expanded_database(path):
-    """The build's compile commands, a unity source's entry repeated for each file it
-    includes. Warnings are not this check's: -Werror goes (clang does not know every
-    g++ warning option, and an unknown one would then stop the parse)."""
-    entries = []
+def read_database(path):
+    """The build's compile commands, and for each unity source the files it includes.
+    Warnings are not this check's: -Werror goes (clang does not know every g++ warning
+    option, and an unknown one would then stop the parse)."""
+    entries, unity = [], {}
     for e in json.load(open(path)):
-        command = re.sub(r" -Werror(?=\s|$)", "", e["command"])
-        if "/Unity/unity_" not in e["file"]:
-            entries.append(dict(e, command=command))
-            continue
-        with open(e["file"]) as unity:
-            sources = re.findall(r'#include "([^"]+)"', unity.read())
-        for s in sources:
-            entries.append({"directory": e["directory"], "command": re.sub(r" -o \S+", "", command.replace(e["file"], s)),
-                            "file": s})
-    return entries
+        entries.append(dict(e, command=re.sub(r" -Werror(?=\s|$)", "", e["command"])))
+        if "/Unity/unity_" in e["file"]:
+            with open(e["file"]) as source:
+                unity[e["file"]] = [os.path.realpath(f) for f in re.findall(r'#include "([^"]+)"', source.read())]
+    return entries, unity
+
+
+def translation_units(files, entries, unity):
+    """What clang-tidy parses to see every file: a unity source once for all the files it
+    holds (one parse of the shared headers, not one per file), a file the build compiles
+    alone as itself. The files no unit holds are returned apart."""
+    wanted, units, covered = set(files), [], set()
+    for e in entries:
+        held = set(unity.get(e["file"], [os.path.realpath(e["file"])])) & wanted
+        if held - covered:
+            units.append(e["file"])
+            covered |= held
+    return units, sorted(wanted - covered)
 
 
 def read_exceptions(path):
@@ -97,19 +105,20 @@ def main():
                    for f in names if f.endswith(".cpp"))
     with tempfile.TemporaryDirectory() as scratch:
         database_dir = None
+        units = files
         if args.database:
-            entries = expanded_database(args.database)
-            built = {os.path.realpath(e["file"]) for e in entries}
-            for f in (f for f in files if f not in built):
+            entries, unity = read_database(args.database)
+            units, unbuilt = translation_units(files, entries, unity)
+            for f in unbuilt:
                 print(f"not checked (this build does not compile it): {os.path.relpath(f, args.source_dir)}")
-            files = [f for f in files if f in built]
+            files = [f for f in files if f not in unbuilt]
             with open(os.path.join(scratch, "compile_commands.json"), "w") as out:
                 json.dump(entries, out)
             database_dir = scratch
         if not files:
             sys.exit("no file to check")
         with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-            results = list(pool.map(lambda f: run_tidy(args, database_dir, f), files))
+            results = list(pool.map(lambda f: run_tidy(args, database_dir, f), units))
 
     problems, found = [], {}
     for file, output, errors in results:

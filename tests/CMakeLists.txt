@@ -176,7 +176,7 @@ if(POLTRACK_CLANG_TIDY)
                    --clang-tidy ${POLTRACK_CLANG_TIDY} --threshold 5 framework)
   set_tests_properties(Style.ComplexityCheckFindsATangledFunction PROPERTIES
     PASS_REGULAR_EXPRESSION "gone no longer needs its exception.*grown has cognitive complexity 11, more than its exception's 8.*lowered is down to cognitive complexity 7: lower its exception from 20 to 7.*simplified no longer needs its exception.*tangled has cognitive complexity 25 \\(at most 5\\): split it")
-  # Two clang-tidy processes: it takes both cores for about a minute and a half.
+  # Two clang-tidy processes, one parse per unity source: both cores for about 40 s.
   set_tests_properties(Style.FunctionsStayWithinTheirComplexity PROPERTIES PROCESSORS 2 TIMEOUT 900)
 endif()
 
