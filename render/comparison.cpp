@@ -48,10 +48,14 @@ struct MetricColumns {
 struct Row {
   std::size_t index = 0;  // in the table
   std::string variant, label;
+  const ManifestStrategy* strategy = nullptr;  // the manifest's, when it has it
   bool oracle = false;
   std::int64_t trials = -1;
   std::vector<std::string> axes;
 };
+
+// Whether `axis` is one of the row's strategy's own parameters (not a scenario axis).
+bool own_axis(const Row& r, const std::string& axis) { return r.strategy && r.strategy->sweeps(axis); }
 
 struct Point {
   double x = 0, mean = kNaN, lo = kNaN, hi = kNaN;
@@ -90,22 +94,6 @@ struct Frame {
 
 }  // namespace
 
-// The "[param=value]" tag the strategy axis `axis` put into `label` (labels of a
-// strategy swept over its parameter `param` are "BASE[param=value]..." and the axis is
-// "BASE.param"), or nullopt when the axis is not one of this strategy's.
-std::optional<std::string> strategy_axis_tag(const std::string& label, const std::string& axis,
-                                             const std::string& value) {
-  if (value.empty()) return std::nullopt;
-  for (std::size_t dot = axis.find('.'); dot != std::string::npos; dot = axis.find('.', dot + 1)) {
-    const std::string base = axis.substr(0, dot);
-    const std::string tag = "[" + axis.substr(dot + 1) + "=" + value + "]";
-    if (label.size() > base.size() && label.compare(0, base.size(), base) == 0 && label[base.size()] == '[' &&
-        label.find(tag, base.size()) != std::string::npos)
-      return tag;
-  }
-  return std::nullopt;
-}
-
 namespace {
 
 void check_options(const ComparisonOptions& opt) {
@@ -121,28 +109,10 @@ void check_metrics(const ComparisonOptions& opt, const std::vector<std::string>&
       throw Error(ErrorCategory::bad_input, fmt::format("unknown metric '{}'; valid: {}", m, metric_list(valid)));
 }
 
-// The manifest's metric definitions, when it has them; with them, the uncensored
-// per-trial properties (which summary.csv gives with means and intervals too).
-const nlohmann::json* metric_defs(const nlohmann::json& manifest) {
-  if (manifest.is_object() && manifest.contains("metrics") && manifest["metrics"].is_object() &&
-      !manifest["metrics"].empty())
-    return &manifest["metrics"];
-  return nullptr;
-}
-const nlohmann::json* property_defs(const nlohmann::json& manifest) {
-  if (manifest.is_object() && manifest.contains("properties") && manifest["properties"].is_object())
-    return &manifest["properties"];
-  return nullptr;
-}
-
 // Axis columns: the manifest's config.axes, else those between "point" and "strategy".
-std::vector<std::string> axes_of(const nlohmann::json& manifest, const CsvTable& t, const ComparisonOptions& opt) {
-  std::vector<std::string> axes;
-  if (manifest.is_object() && manifest.contains("config") && manifest["config"].is_object() &&
-      manifest["config"].contains("axes") && manifest["config"]["axes"].is_array()) {
-    for (const auto& a : manifest["config"]["axes"])
-      if (a.is_string()) axes.push_back(a.get<std::string>());
-  } else {
+std::vector<std::string> axes_of(const Manifest& manifest, const CsvTable& t, const ComparisonOptions& opt) {
+  std::vector<std::string> axes = manifest.axes();
+  if (axes.empty()) {
     const std::size_t p = t.column("point"), s = t.column("strategy");
     for (std::size_t c = p + 1; c < s; ++c) axes.push_back(t.header()[c]);
   }
@@ -153,17 +123,23 @@ std::vector<std::string> axes_of(const nlohmann::json& manifest, const CsvTable&
   return axes;
 }
 
+// The metric's unit and definition: the manifest's metrics, then (a manifest with
+// metrics) its properties, whose uncensored ones have means and intervals too.
+const QuantityInfo* quantity(const Manifest& manifest, const std::string& name) {
+  if (manifest.metrics.empty()) return nullptr;
+  for (const auto* q : {&manifest.metrics, &manifest.properties})
+    if (const auto it = q->find(name); it != q->end()) return &it->second;
+  return nullptr;
+}
+
 std::vector<MetricColumns> metric_columns_of(const CsvTable& t, const ComparisonOptions& opt,
-                                             const nlohmann::json* metric_defs, const nlohmann::json* props) {
+                                             const Manifest& manifest) {
   std::vector<MetricColumns> metrics;
   for (const auto& m : opt.metrics) {
-    const nlohmann::json* defs = metric_defs;
     MetricColumns mc{m, "", "", t.column(m + "_mean"), t.column(m + "_ci95_lo"), t.column(m + "_ci95_hi")};
-    if (defs && !defs->contains(m)) defs = props;
-    if (defs && defs->contains(m) && (*defs)[m].is_object()) {
-      const auto& d = (*defs)[m];
-      if (d.contains("unit") && d["unit"].is_string()) mc.unit = d["unit"].get<std::string>();
-      if (d.contains("definition") && d["definition"].is_string()) mc.definition = d["definition"].get<std::string>();
+    if (const QuantityInfo* q = quantity(manifest, m)) {
+      mc.unit = q->unit;
+      mc.definition = q->definition;
     }
     metrics.push_back(mc);
   }
@@ -176,8 +152,8 @@ double value_or_nan(const CsvTable& t, std::size_t r, std::size_t c) {
 }
 
 // Rows, checked whole before anything is drawn, and the variants in order.
-void read_rows(const CsvTable& t, const std::vector<std::string>& axes, const std::vector<MetricColumns>& metrics,
-               std::vector<Row>& rows, std::vector<std::string>& variants) {
+void read_rows(const CsvTable& t, const Manifest& manifest, const std::vector<std::string>& axes,
+               const std::vector<MetricColumns>& metrics, std::vector<Row>& rows, std::vector<std::string>& variants) {
   std::vector<std::size_t> axis_col;
   for (const auto& a : axes) axis_col.push_back(t.column(a));
   const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
@@ -188,9 +164,10 @@ void read_rows(const CsvTable& t, const std::vector<std::string>& axes, const st
     row.index = r;
     row.variant = t.cell(r, c_variant);
     if (row.variant.empty()) t.fail(r, "empty variant");
-    t.integer(r, c_point);
+    const std::int64_t point = t.integer(r, c_point);
     row.label = t.cell(r, c_label);
     if (row.label.empty()) t.fail(r, "empty strategy label");
+    row.strategy = manifest.strategy(point, row.label);
     const std::string& o = t.cell(r, c_oracle);
     if (o != "0" && o != "1") t.fail(r, fmt::format("column 'oracle': '{}' is not 0 or 1", o));
     row.oracle = o == "1";
@@ -212,7 +189,7 @@ std::vector<bool> varying_axes(const std::vector<const Row*>& vrows, const std::
   for (std::size_t b = 0; b < axes.size(); ++b) {
     std::set<std::string> vals;
     for (const Row* r : vrows)
-      if (!r->axes[b].empty() && !strategy_axis_tag(r->label, axes[b], r->axes[b])) vals.insert(r->axes[b]);
+      if (!r->axes[b].empty() && !own_axis(*r, axes[b])) vals.insert(r->axes[b]);
     varies[b] = vals.size() >= 2;
   }
   return varies;
@@ -229,7 +206,7 @@ std::string line_key(const Row& r, const std::string& label, const std::vector<s
                      const std::vector<bool>& varies, std::vector<std::string>& others) {
   std::string key = label;
   for (std::size_t b = 0; b < axes.size(); ++b) {
-    if (b == a || r.axes[b].empty() || strategy_axis_tag(r.label, axes[b], r.axes[b])) continue;
+    if (b == a || r.axes[b].empty() || own_axis(r, axes[b])) continue;
     key += "\x1f" + axes[b] + "=" + r.axes[b];
     if (varies[b]) others.push_back(axes[b] + "=" + r.axes[b]);
   }
@@ -244,8 +221,7 @@ AxisLines lines_of(const CsvTable& t, const std::vector<Row>& rows, const std::v
     const std::string& v = r->axes[a];
     if (v.empty()) continue;
     if (std::find(out.xvals.begin(), out.xvals.end(), v) == out.xvals.end()) out.xvals.push_back(v);
-    std::string label = r->label;
-    if (const auto tag = strategy_axis_tag(label, axes[a], v)) label.erase(label.find(*tag), tag->size());
+    const std::string label = own_axis(*r, axes[a]) ? r->strategy->label_without(axes[a]) : r->label;
     std::vector<std::string> others;
     const std::string key = line_key(*r, label, axes, a, varies, others);
     auto it = std::find_if(out.lines.begin(), out.lines.end(), [&](const Line& l) { return l.key == key; });
@@ -605,35 +581,31 @@ std::pair<std::int64_t, std::int64_t> trials_range(const std::vector<Line>& line
 
 }  // namespace
 
-std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest) {
+std::map<std::string, std::string> axis_units_of(const Manifest& manifest) {
   std::map<std::string, std::string> units;
-  if (manifest.is_object() && manifest.contains("axis_units") && manifest["axis_units"].is_object())
-    for (const auto& [k, v] : manifest["axis_units"].items())
-      if (v.is_string() && !v.get<std::string>().empty()) units[k] = v.get<std::string>();
+  for (const auto& [axis, unit] : manifest.axis_units)
+    if (!unit.empty()) units[axis] = unit;
   return units;
 }
 
-std::vector<fs::path> render_comparisons(const fs::path& results_dir, const nlohmann::json& manifest,
+std::vector<fs::path> render_comparisons(const fs::path& results_dir, const Manifest& manifest,
                                          const ComparisonOptions& opt, const fs::path& out_dir) {
   check_options(opt);
   // Valid metrics: the manifest's definitions (else the summary's columns).
-  const nlohmann::json* defs = metric_defs(manifest);
-  const nlohmann::json* props = property_defs(manifest);
-  if (defs) {
+  if (!manifest.metrics.empty()) {
     std::vector<std::string> valid;
-    for (const auto& [k, v] : defs->items()) valid.push_back(k);
-    if (props)
-      for (const auto& [k, v] : props->items())
-        if (!v.is_object() || !v.contains("censored_by")) valid.push_back(k);
+    for (const auto& [name, info] : manifest.metrics) valid.push_back(name);
+    for (const auto& [name, info] : manifest.properties)
+      if (info.censored_by.empty()) valid.push_back(name);
     check_metrics(opt, valid);
   }
   const CsvTable t = CsvTable::read(results_dir / layout::file_of(layout::Export::summary), "summary");
-  if (!defs) check_metrics(opt, metrics_in_header(t));
+  if (manifest.metrics.empty()) check_metrics(opt, metrics_in_header(t));
   const std::vector<std::string> axes = axes_of(manifest, t, opt);
-  const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, defs, props);
+  const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, manifest);
   std::vector<Row> rows;
   std::vector<std::string> variants;
-  read_rows(t, axes, metrics, rows, variants);
+  read_rows(t, manifest, axes, metrics, rows, variants);
   const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
 
   std::vector<fs::path> written;

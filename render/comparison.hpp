@@ -17,10 +17,11 @@
 
 #include <filesystem>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "framework/format/manifest.hpp"
 
 namespace poltrack::render {
 
@@ -43,24 +44,19 @@ struct ComparisonOptions {
 };
 
 // Writes the figures into out_dir (created if needed) and returns their paths, empty when
-// no axis has two values. `manifest` is the folder's manifest.json: its "metrics" {name:
-// {unit, definition}} name the valid metrics and their units, "config.axes" the axis
-// columns and "axis_units" {axis: unit} (optional) the x labels' units.
+// no axis has two values. `manifest` is the folder's: its metrics (and uncensored
+// properties) are the valid metrics, with their units; its axes the axis columns; its
+// axis units the x labels' units; its strategies' own sweep values which axes are a
+// strategy's parameters (a manifest without them: none is).
 // Throws poltrack::Error (bad_input) for an unknown metric (listing the valid ones) or axis, a bad size
 // or a log scale forced on non-positive values; std::runtime_error "file:line: what" for
 // a missing or malformed summary.csv (a results-folder error), or "<png>: what" when a
 // figure cannot be written.
-// The "[param=value]" tag a strategy-parameter axis put into a label: labels of a
-// strategy swept over `param` read "BASE[param=value]..." and the axis is "BASE.param".
-// nullopt when `axis` is not one of this strategy's (e.g. a scenario axis) or value is "".
-std::optional<std::string> strategy_axis_tag(const std::string& label, const std::string& axis,
-                                             const std::string& value);
-
 // The manifest's units of the sweep axes (axis_units), by axis; empty ones left out.
-std::map<std::string, std::string> axis_units_of(const nlohmann::json& manifest);
+std::map<std::string, std::string> axis_units_of(const Manifest& manifest);
 
 std::vector<std::filesystem::path> render_comparisons(const std::filesystem::path& results_dir,
-                                                      const nlohmann::json& manifest, const ComparisonOptions& opt,
+                                                      const Manifest& manifest, const ComparisonOptions& opt,
                                                       const std::filesystem::path& out_dir);
 
 }  // namespace poltrack::render

@@ -244,11 +244,13 @@ void draw_curves(plstream& pls, const std::vector<Style>& styles, double lx1, do
 // The point's own axis values (a strategy's swept parameters are not the point's), as
 // its traces' folder names them (format/file_names.hpp).
 std::vector<AxisText> point_axes(const std::vector<const Curve*>& cs, const std::vector<std::string>& axes,
-                                 const std::map<std::string, std::string>& axis_units) {
+                                 const Manifest& manifest) {
+  const ManifestStrategy* front = manifest.strategy(cs.front()->point, cs.front()->label);
+  const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
   std::vector<AxisText> out;
   for (std::size_t a = 0; a < axes.size(); ++a) {
     const std::string& v = cs.front()->axes[a];
-    if (v.empty() || strategy_axis_tag(cs.front()->label, axes[a], v)) continue;
+    if (v.empty() || (front && front->sweeps(axes[a]))) continue;
     const auto u = axis_units.find(axes[a]);
     out.push_back({axes[a], v, u != axis_units.end() ? u->second : ""});
   }
@@ -258,20 +260,14 @@ std::vector<AxisText> point_axes(const std::vector<const Curve*>& cs, const std:
 // The subtitle lines: the point with its axis values, the number of target changes.
 std::vector<std::string> title_parts(std::int64_t point, const std::string& variant,
                                      const std::vector<const Curve*>& cs, const Curve* ref,
-                                     const std::vector<std::string>& axes,
-                                     const std::map<std::string, std::string>& axis_units, const char* plural) {
+                                     const std::vector<AxisText>& axes, const char* plural) {
   std::int64_t ev_min = -1, ev_max = -1;
   for (const Curve* c : cs) {
     ev_min = ev_min < 0 ? c->events : std::min(ev_min, c->events);
     ev_max = std::max(ev_max, c->events);
   }
   std::vector<std::string> where;
-  for (std::size_t a = 0; a < axes.size(); ++a) {
-    const std::string& v = cs.front()->axes[a];
-    if (v.empty() || strategy_axis_tag(cs.front()->label, axes[a], v)) continue;
-    const auto u = axis_units.find(axes[a]);
-    where.push_back(axes[a] + "=" + v + (u != axis_units.end() ? " " + u->second : ""));
-  }
+  for (const AxisText& a : axes) where.push_back(a.name + "=" + a.value + (a.unit.empty() ? "" : " " + a.unit));
   std::vector<std::string> parts{fmt::format("point {} ({})", point, variant)};
   for (std::size_t i = 0; i < where.size(); ++i) parts[0] += (i == 0 ? ": " : ", ") + where[i];
   parts.push_back(ev_min == ev_max ? fmt::format("{} {}", ev_min, plural)
@@ -297,8 +293,8 @@ const EventWords& words_of(const EcdfOptions& opt) {
 
 // One figure: the curves `cs` of a point and threshold.
 fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, const std::vector<const Curve*>& cs,
-                   const CurveSet& set, const std::map<std::string, std::string>& axis_units, const EcdfOptions& opt,
-                   const fs::path& out_dir) {
+                   const CurveSet& set, const Manifest& manifest, const EcdfOptions& opt, const fs::path& out_dir) {
+  const std::vector<AxisText> axes = point_axes(cs, set.axes, manifest);
   const Curve* ref = nullptr;
   for (const Curve* c : cs)
     if (c->name == "oracle") {
@@ -313,9 +309,7 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
 
   const EventWords& w = words_of(opt);
   const fs::path png =
-      out_dir / (fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, point_axes(cs, set.axes, axis_units)),
-                             w.tag, threshold_tag(th)) +
-                 ".png");
+      out_dir / (fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, axes), w.tag, threshold_tag(th)) + ".png");
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
   for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
@@ -345,7 +339,7 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
   pls.mtex("b", 3.4, 0.5, 0.5, w.x_label);
   pls.mtex("l", 4.6, 0.5, 0.5, fmt::format("fraction of {} recovered", w.plural).c_str());
   draw_titles(out, scale, fmt::format("Recovery after {}: chord < {}", w.plural, th),
-              title_parts(point, variant, cs, ref, set.axes, axis_units, w.plural));
+              title_parts(point, variant, cs, ref, axes, w.plural));
   out.commit();
   return png;
 }
@@ -374,14 +368,13 @@ std::vector<double> thresholds_to_draw(const EcdfOptions& opt, const CurveSet& s
 
 }  // namespace
 
-std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::json& manifest, const EcdfOptions& opt,
+std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const Manifest& manifest, const EcdfOptions& opt,
                                    const fs::path& out_dir) {
   check_options(opt);
   const CsvTable t = CsvTable::read(results_dir / words_of(opt).csv, "recovery table");
   const CurveSet set = read_curves(t);
   if (set.curves.empty()) return {};
   const std::vector<double> thresholds = thresholds_to_draw(opt, set, t);
-  const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
   std::vector<fs::path> written;
   for (const auto& [point, variant] : set.point_variant)
     for (double th : thresholds) {
@@ -389,7 +382,7 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const nlohmann::
       for (const Curve& c : set.curves)
         if (c.point == point && same_threshold(c.threshold, th) && c.events > 0) cs.push_back(&c);
       if (cs.empty()) continue;  // no target changes at this point
-      written.push_back(draw_ecdf(point, variant, th, cs, set, axis_units, opt, out_dir));
+      written.push_back(draw_ecdf(point, variant, th, cs, set, manifest, opt, out_dir));
     }
   return written;
 }

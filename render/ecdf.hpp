@@ -21,8 +21,9 @@
 #pragma once
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <vector>
+
+#include "framework/format/manifest.hpp"
 
 namespace poltrack::render {
 
@@ -44,14 +45,12 @@ struct EcdfOptions {
 };
 
 // Writes the figures into out_dir (created if needed) and returns their paths (none when
-// no point has target changes). `manifest` (manifest.json) gives "axis_units" for the
-// subtitle (optional). Throws poltrack::Error (bad_input) for a bad size or a threshold that
-// recovery.csv does not hold (listing those it does); std::runtime_error "file:line: what"
-// for a missing or malformed recovery.csv (recovered > events, counts that decrease,
-// periods not ascending or not a non-negative integer, ...), or "<png>: what" when a
-// figure cannot be written.
-std::vector<std::filesystem::path> render_ecdfs(const std::filesystem::path& results_dir,
-                                                const nlohmann::json& manifest, const EcdfOptions& opt,
-                                                const std::filesystem::path& out_dir);
+// no point has target changes). `manifest` gives the axis units of the subtitle, and
+// which axes are a strategy's own parameters (not the point's). Throws poltrack::Error (bad_input) for a bad size or a
+// threshold that recovery.csv does not hold (listing those it does); std::runtime_error "file:line: what" for a missing
+// or malformed recovery.csv (recovered > events, counts that decrease, periods not ascending or not a non-negative
+// integer, ...), or "<png>: what" when a figure cannot be written.
+std::vector<std::filesystem::path> render_ecdfs(const std::filesystem::path& results_dir, const Manifest& manifest,
+                                                const EcdfOptions& opt, const std::filesystem::path& out_dir);
 
 }  // namespace poltrack::render

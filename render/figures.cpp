@@ -4,13 +4,13 @@
 #include "framework/core/stop_signal.hpp"
 #include "framework/core/temp_file.hpp"
 #include "framework/format/file_names.hpp"
+#include "framework/format/manifest.hpp"
 #include "framework/format/results_layout.hpp"
 #include "framework/format/trace_path.hpp"
 
 #include <fmt/format.h>
 
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "render/timeseries.hpp"
 #include "render/trace_file.hpp"
@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json read_manifest(const fs::path& dir) {
+Manifest read_manifest(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw ResultsError(fmt::format("{}: not a results folder ({})", dir.string(),
                                    fs::exists(dir) ? "not a folder" : "no such folder"));
@@ -29,33 +29,21 @@ nlohmann::json read_manifest(const fs::path& dir) {
     throw ResultsError(fmt::format("{}: not a results folder (no {})", dir.string(), layout::kManifest));
   const std::string text = read_input_file(file, "manifest", std::uintmax_t{1} << 30);
   try {
-    nlohmann::json j = nlohmann::json::parse(text);
-    if (!j.is_object() || !j.contains("files") || !j["files"].is_array())
-      throw ResultsError(fmt::format("{}: not a poltrack manifest (no list of files)", file.string()));
-    return j;
-  } catch (const nlohmann::json::exception& e) {
-    throw ResultsError(fmt::format("{}: corrupt manifest: {}", file.string(), e.what()));
+    return parse_manifest(text, file.string());
+  } catch (const Error& e) {
+    throw ResultsError(e.what());  // a malformed results folder, as render reports one
   }
 }
 
 // The strategy's switching threshold from the manifest's configuration (0.1, the
 // paper's, when the strategy has none).
-double eps_of(const nlohmann::json& manifest, const TracePath& name) {
-  try {
-    const std::int64_t point = name.point();
-    for (const auto& s : manifest.at("config").at("points").at(static_cast<std::size_t>(point)).at("strategies"))
-      if ((s.at("label") == name.label || file_safe(s.at("label").get<std::string>()) == name.label) &&
-          s.contains("eps") && s["eps"].is_number() && s["eps"].get<double>() > 0)
-        return s["eps"].get<double>();
-  } catch (...) {
-  }
+double eps_of(const Manifest& manifest, const TracePath& name) {
+  const std::vector<ManifestPoint> points = manifest.points();
+  const std::int64_t point = name.point();
+  if (point < 0 || static_cast<std::size_t>(point) >= points.size()) return 0.1;
+  for (const auto& [label, eps] : points[static_cast<std::size_t>(point)].switch_thresholds)
+    if ((label == name.label || file_safe(label) == name.label) && eps) return *eps;
   return 0.1;
-}
-
-bool lists(const nlohmann::json& manifest, std::string_view file) {
-  for (const auto& f : manifest["files"])
-    if (f.is_string() && f.get<std::string>() == file) return true;
-  return false;
 }
 
 }  // namespace
@@ -88,15 +76,14 @@ struct Drawing {
 };
 
 // The traces the manifest lists (only trial K's with --trial K).
-TraceList listed_traces(const fs::path& dir, const nlohmann::json& manifest, const RenderOptions& opt) {
+TraceList listed_traces(const fs::path& dir, const Manifest& manifest, const RenderOptions& opt) {
   TraceList traces;
   std::vector<std::int64_t> traced;
-  for (const auto& f : manifest["files"]) {
-    if (!f.is_string()) continue;
-    const auto name = parse_trace_path(f.get<std::string>());
+  for (const std::string& f : manifest.files) {
+    const auto name = parse_trace_path(f);
     if (!name) continue;
     if (std::find(traced.begin(), traced.end(), name->trial) == traced.end()) traced.push_back(name->trial);
-    if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f.get<std::string>(), *name);
+    if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f, *name);
   }
   if (opt.trial && traces.empty()) {
     std::string list;
@@ -117,7 +104,7 @@ TraceFile load_trace(const fs::path& file) {
   }
 }
 
-void draw_trace(const TraceFile& t, const TracePath& name, const nlohmann::json& manifest, const FigureOptions& opt,
+void draw_trace(const TraceFile& t, const TracePath& name, const Manifest& manifest, const FigureOptions& opt,
                 const Drawing& how, const fs::path& out, RenderReport& report) {
   // Safe names whatever folder the trace is in (older folders kept the label as it is).
   const std::string stem =
@@ -157,7 +144,7 @@ std::vector<fs::path> from_exports(Draw draw) {
 }
 
 // The SOP speeds over every traced trial: one figure for the folder, not one per trace.
-void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces, const Drawing& how,
+void draw_speeds(const fs::path& dir, const Manifest& manifest, const TraceList& traces, const Drawing& how,
                  const fs::path& out, RenderReport& report) {
   if (traces.empty()) {
     report.notes.push_back("the run wrote no traces: no SOP-speed figure");
@@ -170,10 +157,10 @@ void draw_speeds(const fs::path& dir, const nlohmann::json& manifest, const Trac
 }
 
 // The comparison, ECDF and SOP-speed figures (--trial K asks for that trial's figures only).
-void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const TraceList& traces,
-                  const FigureOptions& opt, const Drawing& how, const fs::path& out, RenderReport& report) {
+void draw_exports(const fs::path& dir, const Manifest& manifest, const TraceList& traces, const FigureOptions& opt,
+                  const Drawing& how, const fs::path& out, RenderReport& report) {
   if (opt.comparison) {
-    if (!lists(manifest, layout::file_of(layout::Export::summary))) {
+    if (!manifest.lists(layout::file_of(layout::Export::summary))) {
       report.notes.push_back(
           fmt::format("the manifest lists no {}: no comparison figure", layout::file_of(layout::Export::summary)));
     } else {
@@ -183,7 +170,7 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
     }
   }
   if (opt.ecdf) {
-    if (!lists(manifest, layout::file_of(layout::Export::recovery))) {
+    if (!manifest.lists(layout::file_of(layout::Export::recovery))) {
       report.notes.push_back(fmt::format("the folder has no {} (written by an older poltrack): no recovery ECDF",
                                          layout::file_of(layout::Export::recovery)));
     } else {
@@ -192,7 +179,7 @@ void draw_exports(const fs::path& dir, const nlohmann::json& manifest, const Tra
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
     // Transients are a drift's own events: only runs that had some get their figures.
-    if (lists(manifest, layout::file_of(layout::Export::transient_recovery))) {
+    if (manifest.lists(layout::file_of(layout::Export::transient_recovery))) {
       EcdfOptions transient = how.ecdf;
       transient.transients = true;
       const auto files = from_exports([&] { return render_ecdfs(dir, manifest, transient, out); });
@@ -219,7 +206,7 @@ void publish(const fs::path& stage, const fs::path& out, RenderReport& report) {
 }  // namespace
 
 RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
-  const nlohmann::json manifest = read_manifest(dir);
+  const Manifest manifest = read_manifest(dir);
   const TraceList traces = listed_traces(dir, manifest, opt);
   const FigureOptions& fig = opt.figures;
   const Drawing how(fig);

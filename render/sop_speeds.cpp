@@ -39,35 +39,9 @@ std::pair<std::int64_t, std::string> split_point_variant(const std::string& pv, 
 // The strategy label of "traces/<point>-<variant>/<label>/trial_<k>.csv" (its folder).
 std::string label_of(const std::string& rel) { return fs::path(rel).parent_path().filename().string(); }
 
-// j[key] when j is an object holding it; nullptr otherwise (a foreign manifest never throws
-// a JSON exception from here).
-const nlohmann::json* member(const nlohmann::json* j, const char* key) {
-  if (!j || !j->is_object()) return nullptr;
-  const auto it = j->find(key);
-  return it == j->end() ? nullptr : &*it;
-}
-
-const nlohmann::json* point_json(const nlohmann::json& manifest, std::int64_t point) {
-  const nlohmann::json* points = member(member(&manifest, "config"), "points");
-  if (!points || !points->is_array() || point < 0 || static_cast<std::size_t>(point) >= points->size()) return nullptr;
-  return &(*points)[static_cast<std::size_t>(point)];
-}
-
-// A positive finite number at j[key], if any.
-std::optional<double> positive(const nlohmann::json* j, const char* key) {
-  const nlohmann::json* v = member(j, key);
-  if (!v || !v->is_number()) return std::nullopt;
-  const double x = v->get<double>();
-  return x > 0 && std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
-}
-
-// The point's loop period T: the manifest writes config.points[P].period_s; the others
-// are what a hand-written or older manifest may hold.
-double period_of(const nlohmann::json& manifest, std::int64_t point, const fs::path& results_dir) {
-  const nlohmann::json* p = point_json(manifest, point);
-  const nlohmann::json* config = member(&manifest, "config");
-  for (const auto& [j, key] : {std::pair{p, "period_s"}, {p, "period"}, {config, "period_s"}, {config, "period"}})
-    if (const auto t = positive(j, key)) return *t;
+// The point's loop period T.
+double period_of(const Manifest& manifest, std::int64_t point, const fs::path& results_dir) {
+  if (const auto t = manifest.period_s(point)) return *t;
   throw std::runtime_error(fmt::format("{}: no loop period of point {} (config.points[{}].period_s, a positive number)",
                                        (results_dir / layout::kManifest).string(), point, point));
 }
@@ -108,23 +82,19 @@ std::string percent(std::int64_t part, std::int64_t whole) {
 }
 
 // ": drift.speed=1000 rad/s, ..." from the manifest's config.points[P].axes.
-std::string axes_text(const nlohmann::json& manifest, std::int64_t point) {
-  const nlohmann::json* axes = member(point_json(manifest, point), "axes");
-  if (!axes || !axes->is_object()) return "";
+std::string axes_text(const Manifest& manifest, std::int64_t point) {
+  const std::vector<ManifestPoint> points = manifest.points();
+  if (point < 0 || static_cast<std::size_t>(point) >= points.size()) return "";
   const std::map<std::string, std::string> units = axis_units_of(manifest);
   std::string s;
-  for (const auto& [axis, v] : axes->items()) {
-    std::string value = v.is_string()           ? v.get<std::string>()
-                        : v.is_number_integer() ? fmt::format("{}", v.get<std::int64_t>())
-                        : v.is_number()         ? fmt::format("{}", v.get<double>())
-                                                : v.dump();
-    const auto u = units.find(axis);
-    s += ", " + axis + "=" + value + (u != units.end() ? " " + u->second : "");
+  for (const SweepValue& v : points[static_cast<std::size_t>(point)].axes) {
+    const auto u = units.find(v.axis);
+    s += ", " + v.axis + "=" + v.value + (u != units.end() ? " " + u->second : "");
   }
   return s;
 }
 
-std::string legend_text(const PointSpeeds& p, const nlohmann::json& manifest) {
+std::string legend_text(const PointSpeeds& p, const Manifest& manifest) {
   std::string s = fmt::format("point {} ({}){}", p.point, p.variant, axes_text(manifest, p.point));
   if (p.periods() == 0) return s + ": fewer than two periods traced";
   s += fmt::format(": median {}, p99 {} rad/s", short_number(p.quantile(0.5)), short_number(p.quantile(0.99)));
@@ -194,7 +164,7 @@ struct Style {
 // Palette colors in point order. Points of one drift and seed have identical curves:
 // each drawn thinner than the one before it, so an earlier curve shows as the outline of
 // a later one instead of vanishing beneath it.
-std::vector<Style> styles_of(const std::vector<PointSpeeds>& points, const nlohmann::json& manifest, double lw) {
+std::vector<Style> styles_of(const std::vector<PointSpeeds>& points, const Manifest& manifest, double lw) {
   std::vector<Style> styles;
   const std::size_t n = points.size();
   for (std::size_t k = 0; k < n; ++k) {
@@ -259,7 +229,7 @@ void check_options(const SopSpeedOptions& opt) {
                 fmt::format("SOP-speed figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
 }
 
-fs::path draw_figure(const std::vector<PointSpeeds>& points, const nlohmann::json& manifest, const SopSpeedOptions& opt,
+fs::path draw_figure(const std::vector<PointSpeeds>& points, const Manifest& manifest, const SopSpeedOptions& opt,
                      const fs::path& out_dir) {
   const auto [wx0, wx1] = x_window(points);
   const fs::path png = out_dir / "sop-speeds.png";
@@ -312,7 +282,7 @@ double sop_speed(const Stokes& a, const Stokes& b, double period_s) {
   return angle < kRestAngle ? 0.0 : angle / period_s;
 }
 
-std::vector<PointSpeeds> collect_sop_speeds(const fs::path& results_dir, const nlohmann::json& manifest,
+std::vector<PointSpeeds> collect_sop_speeds(const fs::path& results_dir, const Manifest& manifest,
                                             const std::vector<std::pair<std::string, std::string>>& traces) {
   std::map<std::int64_t, PointSpeeds> by_point;  // sweep order
   std::set<std::string> seen;
@@ -341,7 +311,7 @@ std::vector<PointSpeeds> collect_sop_speeds(const fs::path& results_dir, const n
   return out;
 }
 
-std::vector<fs::path> render_sop_speeds(const fs::path& results_dir, const nlohmann::json& manifest,
+std::vector<fs::path> render_sop_speeds(const fs::path& results_dir, const Manifest& manifest,
                                         const std::vector<std::pair<std::string, std::string>>& traces,
                                         const SopSpeedOptions& opt, const fs::path& out_dir) {
   check_options(opt);

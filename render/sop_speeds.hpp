@@ -20,12 +20,12 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "framework/core/stokes.hpp"
+#include "framework/format/manifest.hpp"
 
 namespace poltrack::render {
 
@@ -68,7 +68,7 @@ double sop_speed(const Stokes& a, const Stokes& b, double period_s);
 // the speeds of the traces of the first label listed for it. Throws std::runtime_error naming the file for a
 // malformed trace (read_trace), a trace name without its point, or a manifest without the
 // point's loop period (config.points[P].period_s, else .period, else config's).
-std::vector<PointSpeeds> collect_sop_speeds(const std::filesystem::path& results_dir, const nlohmann::json& manifest,
+std::vector<PointSpeeds> collect_sop_speeds(const std::filesystem::path& results_dir, const Manifest& manifest,
                                             const std::vector<std::pair<std::string, std::string>>& traces);
 
 // One figure, sop-speeds.png in out_dir (created if needed), from `traces`: (path
@@ -78,8 +78,7 @@ std::vector<PointSpeeds> collect_sop_speeds(const std::filesystem::path& results
 // written, empty when there are no traces. Throws poltrack::Error (bad_input) for a bad
 // size; std::runtime_error as collect_sop_speeds, or "<png>: what" when the figure cannot
 // be written.
-std::vector<std::filesystem::path> render_sop_speeds(const std::filesystem::path& results_dir,
-                                                     const nlohmann::json& manifest,
+std::vector<std::filesystem::path> render_sop_speeds(const std::filesystem::path& results_dir, const Manifest& manifest,
                                                      const std::vector<std::pair<std::string, std::string>>& traces,
                                                      const SopSpeedOptions& opt, const std::filesystem::path& out_dir);
 

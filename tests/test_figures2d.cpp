@@ -44,12 +44,18 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// A hand-written manifest, read as render reads one (its list of files may be left out).
+poltrack::Manifest manifest_of(nlohmann::json j) {
+  if (!j.contains("files")) j["files"] = nlohmann::json::array();
+  return poltrack::manifest_from_json(j, "manifest.json");
+}
+
 // One real run, shared by the comparison tests: drift speed swept over three values,
 // two strategies (hybrid with the oracle gradient, hybrid with the measured one).
 struct SweepRun {
   TempDir dir;
   fs::path out;
-  nlohmann::json manifest;
+  poltrack::Manifest manifest;
   SweepRun() {
     std::string cfg = poltrack::test::small_config(3, 150);
     cfg.replace(cfg.find("traces: [0, 1]\n"), 15, "");
@@ -59,7 +65,7 @@ struct SweepRun {
     const auto run = poltrack::test::run_poltrack("run c.yaml --out out --quiet", dir.path());
     if (run.status != 0) throw std::runtime_error("poltrack run failed: " + run.err);
     out = dir / "out";
-    manifest = nlohmann::json::parse(read_text(out / "manifest.json"));
+    manifest = poltrack::parse_manifest(read_text(out / "manifest.json"), "manifest.json");
   }
 };
 
@@ -181,9 +187,19 @@ TEST(ComparisonFigure, StrategyAxesAndOtherAxesMakeTheLines) {
     ++point;
   }
   write_text(dir / "summary.csv", csv);
-  const nlohmann::json manifest = {{"config", {{"axes", {"drift.speed", "h.eps"}}}},
-                                   {"axis_units", {{"drift.speed", "rad/s"}}},
-                                   {"metrics", {{"chord_mean", {{"unit", "1"}, {"definition", "mean chord error"}}}}}};
+  // The manifest says which labels a strategy's own sweep made (not their spelling).
+  nlohmann::json strategies = nlohmann::json::array();
+  for (int p : {0, 1})
+    for (const char* eps : {"0.05", "0.2"})
+      strategies.push_back({{"point", p},
+                            {"strategy", fmt::format("h[eps={}]", eps)},
+                            {"base", "h"},
+                            {"sweep", {{{"axis", "h.eps"}, {"param", "eps"}, {"value", eps}}}}});
+  const poltrack::Manifest manifest =
+      manifest_of({{"config", {{"axes", {"drift.speed", "h.eps"}}}},
+                   {"axis_units", {{"drift.speed", "rad/s"}}},
+                   {"metrics", {{"chord_mean", {{"unit", "1"}, {"definition", "mean chord error"}}}}},
+                   {"strategies", strategies}});
   ComparisonOptions opt;
   opt.metrics = {"chord_mean"};
   const auto files = render_comparisons(dir.path(), manifest, opt, dir / "figs");
@@ -211,8 +227,9 @@ TEST(ComparisonFigure, ForcedLogScalesNeedPositiveValues) {
              "frac_ci95_hi,frac_n\n"
              "default,0,0,a,hybrid,0,5,0,0,0,0,5\n"
              "default,1,0.01,a,hybrid,0,5,0.2,0.1,0.1,0.3,5\n");
-  const nlohmann::json manifest = {{"config", {{"axes", {"polarimeter.noise"}}}},
-                                   {"metrics", {{"frac", {{"unit", "1"}, {"definition", "a fraction"}}}}}};
+  const poltrack::Manifest manifest =
+      manifest_of({{"config", {{"axes", {"polarimeter.noise"}}}},
+                   {"metrics", {{"frac", {{"unit", "1"}, {"definition", "a fraction"}}}}}});
   ComparisonOptions opt;
   opt.metrics = {"frac"};
   EXPECT_EQ(render_comparisons(dir.path(), manifest, opt, dir / "figs").size(), 1u);  // automatic: linear
@@ -254,7 +271,7 @@ std::string recovery_fixture() {
          "default,1,100000,fast,hybrid,0,0.01,,0,0\n";
 }
 
-const nlohmann::json kMinimalManifest = {{"axis_units", {{"drift.speed", "rad/s"}}}};
+const poltrack::Manifest kMinimalManifest = manifest_of({{"axis_units", {{"drift.speed", "rad/s"}}}});
 
 // Pixel of (n periods, fraction y) in an ECDF figure whose largest n is nmax.
 std::pair<int, int> ecdf_pixel(const Image& img, double n, double y, double nmax) {

@@ -67,12 +67,18 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// A hand-written manifest, read as render reads one (its list of files left out).
+poltrack::Manifest manifest_of(nlohmann::json j) {
+  j["files"] = nlohmann::json::array();
+  return poltrack::manifest_from_json(j, "manifest.json");
+}
+
 // One real run shared by the end-to-end tests: the reference drift and no drift, two
 // strategies, trials 0 and 1 traced.
 struct TwoVariantRun {
   TempDir dir;
   fs::path out;
-  nlohmann::json manifest;
+  poltrack::Manifest manifest;
   poltrack::test::Run run;
   static std::string config(const std::string& extra) {
     return poltrack::test::small_config(2, 150) +
@@ -86,7 +92,7 @@ struct TwoVariantRun {
     write_text(dir / "c.yaml", config(""));
     run = run_poltrack("run c.yaml --out out --quiet", dir.path());
     out = dir / "out";
-    if (run.status == 0) manifest = nlohmann::json::parse(read_text(out / "manifest.json"));
+    if (run.status == 0) manifest = poltrack::parse_manifest(read_text(out / "manifest.json"), "manifest.json");
   }
 };
 
@@ -129,7 +135,8 @@ TEST(SopSpeedsFigure, QuantilesCountTheRestAsZero) {
 // (must not count); point 1: a held SOP, at twice the period.
 TEST(SopSpeedsFigure, CollectsTheFirstLabelsTracesOfEachPointOnce) {
   TempDir dir;
-  const nlohmann::json manifest = {{"config", {{"points", {{{"period_s", 1e-6}}, {{"period_s", 2e-6}}}}}}};
+  const poltrack::Manifest manifest =
+      manifest_of({{"config", {{"points", {{{"period_s", 1e-6}}, {{"period_s", 2e-6}}}}}}});
   write_text(dir / "traces/0-arcs/a/trial_0.csv", trace_csv({equator(0), equator(0.01), equator(0.01), equator(0.03)}));
   write_text(dir / "traces/0-arcs/a/trial_1.csv", trace_csv({equator(1), equator(1)}));
   write_text(dir / "traces/0-arcs/b/trial_0.csv", trace_csv({equator(0), equator(2), equator(0)}));
@@ -170,14 +177,15 @@ TEST(SopSpeedsFigure, CollectsTheFirstLabelsTracesOfEachPointOnce) {
 
 TEST(SopSpeedsFigure, BadInputIsAClearError) {
   TempDir dir;
-  const nlohmann::json manifest = {{"config", {{"points", {{{"period_s", 1e-6}}}}}}};
+  const poltrack::Manifest manifest = manifest_of({{"config", {{"points", {{{"period_s", 1e-6}}}}}}});
   write_text(dir / "traces/0-v/a/trial_0.csv", trace_csv({equator(0), equator(0.1)}));
   const std::vector<std::pair<std::string, std::string>> ok{{"traces/0-v/a/trial_0.csv", "0-v"}};
   // No period for point 0, or a foreign manifest: the manifest is named.
-  for (const nlohmann::json& m :
-       {nlohmann::json::object(), nlohmann::json{{"config", 3}},
-        nlohmann::json{{"config", {{"points", {{{"period_s", -1}}}}}}}, nlohmann::json::array()})
-    EXPECT_NE(error_of([&] { collect_sop_speeds(dir.path(), m, ok); }).find("manifest.json: no loop period of point 0"),
+  for (const nlohmann::json& m : {nlohmann::json::object(), nlohmann::json{{"config", 3}},
+                                  nlohmann::json{{"config", {{"points", {{{"period_s", -1}}}}}}}})
+    EXPECT_NE(error_of([&] {
+                collect_sop_speeds(dir.path(), manifest_of(m), ok);
+              }).find("manifest.json: no loop period of point 0"),
               std::string::npos)
         << m.dump();
   EXPECT_NE(error_of([&] {

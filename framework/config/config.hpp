@@ -61,10 +61,12 @@ struct ScenarioSpec {
 struct AxisValue {
   std::string axis;   // axis name, e.g. "drift.speed" or "hybrid.eps"
   std::string value;  // as written in outputs
+  std::string param;  // of a strategy's own axis, the swept parameter ("eps"); "" otherwise
 };
 
 struct StrategySpec {
   std::string label;  // unique within a point; names the strategy in outputs
+  std::string base;   // the label before its own sweep values (format/names.hpp)
   std::string name;   // registry name
   Built<Strategy> built;
   std::string calibration_name = "none";  // its calibration stage's method

@@ -1,4 +1,5 @@
 #include "framework/report/output.hpp"
+#include "framework/format/manifest.hpp"
 
 #include "framework/core/stop_signal.hpp"
 #include "framework/engine/executor.hpp"
@@ -216,106 +217,97 @@ std::string cpu_model() {
   return "unknown";
 }
 
-void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
-                    const ExportResult& ex) {
-  nlohmann::json j;
-  j["tool"] = "poltrack";
-  j["experiment"] = cfg.experiment;
-  j["config_file"] = cfg.file;
-  j["config_hash"] = cfg.hash;
-  j["config_identity"] = cfg.identity;
-  j["config"] = cfg.normalized;
-  j["seed"] = cfg.seed;
-  j["git_revision"] = git_revision();
-  j["command_line"] = info.command_line;
-  j["host"] = host_name();
-  j["start_utc"] = info.start_utc;
-  j["end_utc"] = info.end_utc;
-  j["wall_seconds"] = info.wall_seconds;
-  j["threads"] = info.threads;
-  j["shard"] = {{"index", info.shard.index}, {"count", info.shard.count}};
-  j["execution"] = {{"kind", info.execution.kind},
-                    {"processes", info.execution.processes},
-                    {"threads_per_process", info.execution.threads},
-                    {"hosts", info.execution.hosts}};
-  if (!info.merged_from.empty()) {
-    nlohmann::json from = nlohmann::json::array();
-    for (const auto& [folder, shard] : info.merged_from)
-      from.push_back({{"folder", folder}, {"shard", {{"index", shard.index}, {"count", shard.count}}}});
-    j["merged_from"] = from;
+// The libraries the program was built with, and their versions.
+std::map<std::string, std::string> library_versions() {
+  return {{"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
+          {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
+          {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+                                        NLOHMANN_JSON_VERSION_PATCH)},
+          {"cli11", CLI11_VERSION},
+          {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
+          {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
+          {"sqlite", sqlite3_libversion()},
+          {"yaml-cpp", POLTRACK_YAML_CPP_VERSION},
+          {"random123", "Philox4x32-10"}};
+}
+
+ManifestShard manifest_shard(const Shard& s) { return {s.index, s.count}; }
+
+void describe_run(Manifest& m, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report) {
+  m.experiment = cfg.experiment;
+  m.config_file = cfg.file;
+  m.config_hash = cfg.hash;
+  m.config_identity = cfg.identity;
+  m.config = cfg.normalized;
+  m.seed = cfg.seed;
+  m.git_revision = git_revision();
+  m.command_line = info.command_line;
+  m.host = host_name();
+  m.start_utc = info.start_utc;
+  m.end_utc = info.end_utc;
+  m.wall_seconds = info.wall_seconds;
+  m.threads = info.threads;
+  m.shard = manifest_shard(info.shard);
+  m.execution = {info.execution.kind, info.execution.processes, info.execution.threads, info.execution.hosts};
+  for (const auto& [folder, shard] : info.merged_from) m.merged_from.push_back({folder, manifest_shard(shard)});
+  m.trials_run = report.computed;
+  m.trials_reused = report.reused;
+  m.warnings = cfg.warnings;
+  m.compiler = compiler_name();
+  m.cpu = {cpu_model(), std::thread::hardware_concurrency()};
+  m.libraries = library_versions();
+}
+
+ManifestStrategy manifest_strategy(const ExperimentConfig& cfg, const SummaryRow& r) {
+  const SweepPoint& pt = cfg.point(r.point);
+  const StrategySpec& s = cfg.strategy(r.point, r.strategy);
+  ManifestStrategy out{r.point, pt.variant, s.label, s.name, r.oracle, r.trials, r.periods_per_s(cfg), s.base, {}};
+  for (const AxisValue& a : s.axes) out.sweep.push_back({a.axis, a.value, a.param});
+  return out;
+}
+
+std::vector<ManifestStop> stop_outcomes(const ExperimentConfig& cfg, const RunReport& report) {
+  std::vector<ManifestStop> stop;
+  for (std::size_t p = 0; p < report.stop.size(); ++p) {
+    const StopOutcome& o = report.stop[p];
+    const auto point = static_cast<std::int32_t>(p);
+    stop.push_back({point, cfg.point(point).variant, report.trials.empty() ? cfg.trials : report.trials[p],
+                    o.capped ? "capped" : "converged", cfg.stop.metric, cfg.stop.half_width,
+                    std::isnan(o.widest_half_width) ? std::nullopt : std::optional<double>(o.widest_half_width),
+                    cfg.strategy(point, o.limiting_strategy).label});
   }
-  j["trials_run"] = report.computed;
-  j["trials_reused"] = report.reused;
-  if (!cfg.warnings.empty()) j["warnings"] = cfg.warnings;
-  j["compiler"] = compiler_name();
-  j["cpu"] = {{"model", cpu_model()}, {"logical_cores", std::thread::hardware_concurrency()}};
-  j["libraries"] = {
-      {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
-      {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
-      {"nlohmann_json",
-       fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
-      {"cli11", CLI11_VERSION},
-      {"boost", fmt::format("{}.{}.{}", BOOST_VERSION / 100000, BOOST_VERSION / 100 % 1000, BOOST_VERSION % 100)},
-      {"onetbb", fmt::format("{}.{}", TBB_VERSION_MAJOR, TBB_VERSION_MINOR)},
-      {"sqlite", sqlite3_libversion()},
-      {"yaml-cpp", POLTRACK_YAML_CPP_VERSION},
-      {"random123", "Philox4x32-10"}};
-  nlohmann::json strategies = nlohmann::json::array();
+  return stop;
+}
+
+void describe_outputs(Manifest& m, const ExperimentConfig& cfg, const RunReport& report, const ExportResult& ex) {
   for (const PointSummary& ps : ex.points)
-    for (const SummaryRow& r : ps.rows) {
-      const SweepPoint& pt = cfg.point(r.point);
-      const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
-      strategies.push_back({{"point", r.point},
-                            {"variant", pt.variant},
-                            {"strategy", s.label},
-                            {"strategy_name", s.name},
-                            {"oracle", r.oracle},
-                            {"trials", r.trials},
-                            {"periods_per_s", r.periods_per_s(cfg)}});
-    }
-  j["strategies"] = strategies;
-  nlohmann::json metrics = nlohmann::json::object();
-  for (std::size_t m = 0; m < kMetricCount; ++m) {
-    const MetricInfo& mi = cfg.metrics[static_cast<Metric>(m)];
-    metrics[mi.name] = {{"unit", mi.unit}, {"definition", mi.definition}};
+    for (const SummaryRow& r : ps.rows) m.strategies.push_back(manifest_strategy(cfg, r));
+  for (std::size_t k = 0; k < kMetricCount; ++k) {
+    const MetricInfo& mi = cfg.metrics[static_cast<Metric>(k)];
+    m.metrics[mi.name] = {mi.unit, mi.definition, ""};
   }
-  j["metrics"] = metrics;
-  nlohmann::json properties = nlohmann::json::object();
   for (const PropertyColumn& c : property_columns(cfg)) {
-    properties[c.column] = {{"unit", c.info.unit}, {"definition", c.info.definition}};
-    if (!c.info.censored_by.empty())
-      properties[c.column]["censored_by"] =
-          c.column.substr(0, c.column.size() - c.info.name.size()) + c.info.censored_by;
+    const std::string role = c.column.substr(0, c.column.size() - c.info.name.size());
+    m.properties[c.column] = {c.info.unit, c.info.definition,
+                              c.info.censored_by.empty() ? "" : role + c.info.censored_by};
   }
-  j["properties"] = properties;
-  nlohmann::json units = nlohmann::json::object(), scales = nlohmann::json::object();
+  if (cfg.stop.enabled) m.stop = stop_outcomes(cfg, report);
   for (const auto& name : cfg.axis_names) {
     const auto it = cfg.axis_info.find(name);
-    units[name] = it == cfg.axis_info.end() ? "" : it->second.unit;
-    scales[name] = it == cfg.axis_info.end() ? "list" : it->second.scale;
+    m.axis_units[name] = it == cfg.axis_info.end() ? "" : it->second.unit;
+    m.axis_scales[name] = it == cfg.axis_info.end() ? "list" : it->second.scale;
   }
-  if (cfg.stop.enabled) {
-    nlohmann::json stop = nlohmann::json::array();
-    for (std::size_t p = 0; p < report.stop.size(); ++p) {
-      const StopOutcome& o = report.stop[p];
-      const SweepPoint& pt = cfg.points[p];
-      stop.push_back({{"point", p},
-                      {"variant", pt.variant},
-                      {"trials", report.trials.empty() ? cfg.trials : report.trials[p]},
-                      {"outcome", o.capped ? "capped" : "converged"},
-                      {"metric", cfg.stop.metric},
-                      {"target_half_width", cfg.stop.half_width},
-                      {"widest_half_width",
-                       std::isnan(o.widest_half_width) ? nlohmann::json(nullptr) : nlohmann::json(o.widest_half_width)},
-                      {"limiting_strategy", pt.strategies[static_cast<std::size_t>(o.limiting_strategy)].label}});
-    }
-    j["stop"] = stop;
-  }
-  j["axis_units"] = units;
-  j["axis_scales"] = scales;
-  j["files"] = ex.files;
+  m.files = ex.files;
+}
+
+void write_manifest(const fs::path& dir, const ExperimentConfig& cfg, const RunInfo& info, const RunReport& report,
+                    const ExportResult& ex) {
+  Manifest m;
+  describe_run(m, cfg, info, report);
+  describe_outputs(m, cfg, report, ex);
   // Paths and the command line may hold bytes that are not UTF-8: shown as U+FFFD.
-  write_file_atomic(dir / layout::kManifest, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write_file_atomic(dir / layout::kManifest,
+                    to_json(m).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace

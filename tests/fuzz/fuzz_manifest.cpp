@@ -1,7 +1,7 @@
-// libFuzzer target: the manifest reader of render (read_manifest in render/figures.cpp,
-// not public), through its public entry render_results(): a results folder holding the
-// fuzz input as manifest.json and nothing else, every figure kind switched off so that
-// nothing is drawn or read besides the manifest. A malformed folder is a poltrack::Error
+// libFuzzer target: the manifest reader (parse_manifest, framework/format/manifest.hpp)
+// as render uses it, through render's public entry render_results(): a results folder
+// holding the fuzz input as manifest.json and nothing else, every figure kind switched
+// off so that nothing is drawn or read besides the manifest. A malformed folder is a poltrack::Error
 // (ResultsError, bad_input): expected. Anything else escaping is left uncaught (a crash).
 //
 // The folder is nested a few levels deep in this process's scratch folder so that the

@@ -18,6 +18,7 @@
 #include "framework/config/tree_json.hpp"
 #include "framework/config/units.hpp"
 #include "framework/format/file_names.hpp"
+#include "framework/format/names.hpp"
 #include "framework/loop/stage_properties.hpp"
 
 namespace poltrack {
@@ -89,6 +90,7 @@ StrategySpec build_strategy(const Tree& item, const Where& wi, const Registry& r
   } else {
     spec.label = spec.name + (spec.built.oracle && spec.name != "oracle" ? "[oracle]" : "");
   }
+  spec.base = spec.label;  // the sweep values of its own parameters follow
   return spec;
 }
 
@@ -113,7 +115,7 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
     std::vector<std::string> params, names;
     for (const SweepAxis& a : sweep.axes()) {
       params.push_back(a.path.substr(wi.path.size() + 1));
-      names.push_back(base + "." + params.back());
+      names.push_back(strategy_axis(base, params.back()));
       axis_info[names.back()] = {a.unit, a.scale};
     }
     const std::size_t combos = sweep.combinations();
@@ -128,11 +130,12 @@ std::vector<StrategySpec> build_strategies(const Tree& n, const Where& w, const 
         const std::vector<std::size_t> c = sweep.combination(k);
         sweep.assign(c);
         spec = build_strategy(item, wi, reg, label_node);
+        std::vector<std::pair<std::string, std::string>> values;
         for (std::size_t a = 0; a < c.size(); ++a) {
-          const std::string& v = sweep.axes()[a].texts[c[a]];
-          spec.axes.push_back({names[a], v});
-          spec.label += "[" + params[a] + "=" + v + "]";
+          values.emplace_back(params[a], sweep.axes()[a].texts[c[a]]);
+          spec.axes.push_back({names[a], values.back().second, params[a]});
         }
+        spec.label = swept_label(spec.base, values);
       }
       if (!valid_name(spec.label))
         wi.fail(item, fmt::format("the strategy label '{}' made from the sweep values is not valid: {}", spec.label,

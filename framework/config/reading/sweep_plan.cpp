@@ -77,7 +77,7 @@ void build_points(const std::string& variant, const std::string& description, co
       build(p);
       for (std::size_t a = 0; a < c.size(); ++a) {
         const SweepAxis& ax = sweep.axes()[a];
-        p.axes.push_back({scenario_axis_name(ax.path), ax.texts[c[a]]});
+        p.axes.push_back({scenario_axis_name(ax.path), ax.texts[c[a]], ""});
         cfg.axis_info[p.axes.back().axis] = {ax.unit, ax.scale};
       }
     }
