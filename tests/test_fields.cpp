@@ -3,17 +3,23 @@
 // in and come back bit for bit: the results store, the MPI archive, trials.csv.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
+#include <type_traits>
 
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
 #include "framework/engine/mpi/protocol.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/engine/trial_columns.hpp"
 #include "framework/loop/stage_properties.hpp"
 #include "tests/test_support.hpp"
 
@@ -102,6 +108,23 @@ TEST(Fields, TrialHistogramsVisitsEveryHistogramUnderItsKind) {
   EXPECT_EQ(h.after_transient[1].counts()[7], 1);
 }
 
+namespace {
+
+// Each field of a TrialResult on its own, as the archive writes it, by name.
+std::vector<std::pair<std::string, std::string>> archived_fields(TrialResult r) {
+  std::vector<std::pair<std::string, std::string>> out;
+  TrialResult::visit(r, [&](const char* name, auto& field) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, TrialHistograms>) {
+      std::string bytes;
+      field.visit([&](std::size_t, auto& h) { bytes += mpi::to_bytes(h.counts()); });
+      out.emplace_back(name, bytes);
+    } else {
+      out.emplace_back(name, mpi::to_bytes(field));
+    }
+  });
+  return out;
+}
+
 TEST(Fields, ATrialResultRoundTripsThroughTheArchive) {
   const Registry reg = make_registry();
   const ExperimentConfig cfg = parse_experiment(small_config(3, 60), "small.yaml", reg);
@@ -109,24 +132,60 @@ TEST(Fields, ATrialResultRoundTripsThroughTheArchive) {
   mpi::ResultBatch batch;
   batch.last = true;
   batch.results = random_results(cfg, rng);
+  batch.results[1].oracle_used = true;
+  batch.results[2].properties = {{"strategy_x", std::numeric_limits<double>::quiet_NaN()}, {"drift_y", -0.0}};
+  TraceRow row;
+  row.period = 41;
+  row.chord = 0.25;
+  row.hold_chord = std::numeric_limits<double>::quiet_NaN();
+  batch.results[0].trace = {row, row};
   const mpi::ResultBatch back = mpi::from_bytes<mpi::ResultBatch>(mpi::to_bytes(batch));
   ASSERT_EQ(back.results.size(), batch.results.size());
   EXPECT_TRUE(back.last);
   for (std::size_t i = 0; i < batch.results.size(); ++i) {
-    const TrialResult &a = batch.results[i], &b = back.results[i];
-    EXPECT_EQ(a.key, b.key);
-    EXPECT_TRUE(same_stages(a.estimated, b.estimated)) << i;
-    EXPECT_EQ(a.histograms, b.histograms) << i;
-    EXPECT_EQ(a.properties.size(), b.properties.size());
-    for (std::size_t m = 0; m < kMetricCount; ++m) EXPECT_TRUE(same_bits(a.metrics.values[m], b.metrics.values[m]));
+    const auto sent = archived_fields(batch.results[i]), received = archived_fields(back.results[i]);
+    ASSERT_EQ(sent.size(), 8u);  // every field of TrialResult, by its visit
+    for (std::size_t f = 0; f < sent.size(); ++f) EXPECT_EQ(sent[f], received[f]) << "result " << i;
+    EXPECT_TRUE(same_stages(batch.results[i].estimated, back.results[i].estimated)) << i;
+    EXPECT_EQ(batch.results[i].histograms, back.results[i].histograms) << i;
   }
 }
+
+// Each stored column of a trial as its bits, by name (visit_trial_columns).
+std::vector<std::pair<std::string, std::string>> stored_columns(const auto& trial, const MetricTable& metrics) {
+  std::vector<std::pair<std::string, std::string>> out;
+  auto bits = [](double v) { return std::isnan(v) ? std::string("nan") : fmt::format("{:a}", v); };
+  visit_trial_columns(trial, metrics, [&](std::string_view name, const auto& field, bool = false) {
+    using Field = std::decay_t<decltype(field)>;
+    std::string text;
+    if constexpr (std::is_same_v<Field, std::vector<StageParams>>) {
+      for (const StageParams& p : field) visit_fields(p, [&](const auto&, double v) { text += bits(v) + " "; });
+    } else if constexpr (std::is_floating_point_v<Field>) {
+      text = bits(field);
+    } else {
+      text = std::to_string(field);
+    }
+    out.emplace_back(name, text);
+  });
+  return out;
+}
+
+bool same_properties(const std::vector<std::pair<std::string, double>>& a,
+                     const std::vector<std::pair<std::string, double>>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const auto& x, const auto& y) {
+    return x.first == y.first && (same_bits(x.second, y.second) || (std::isnan(x.second) && std::isnan(y.second)));
+  });
+}
+
+}  // namespace
 
 TEST(Fields, ATrialResultRoundTripsThroughTheStore) {
   const Registry reg = make_registry();
   const ExperimentConfig cfg = parse_experiment(small_config(3, 60), "small.yaml", reg);
   std::mt19937_64 rng(3102);
-  const std::vector<TrialResult> results = random_results(cfg, rng);
+  std::vector<TrialResult> results = random_results(cfg, rng);
+  results[1].oracle_used = true;
+  results[2].seconds = 0.125;
   TempDir dir;
   {
     ResultStore store(dir.path(), cfg, false);
@@ -137,11 +196,9 @@ TEST(Fields, ATrialResultRoundTripsThroughTheStore) {
   store.for_each_trial(0, [&](const StoredTrial& t) {
     ASSERT_LT(i, results.size());
     const TrialResult& r = results[i++];
-    EXPECT_EQ(t.key, r.key);
+    EXPECT_EQ(stored_columns(t, cfg.metrics), stored_columns(r, cfg.metrics)) << i;
     EXPECT_TRUE(same_stages(t.estimated, r.estimated)) << i;
-    for (std::size_t m = 0; m < kMetricCount; ++m)
-      EXPECT_TRUE(same_bits(t.metrics.values[m], r.metrics.values[m]) ||
-                  (std::isnan(t.metrics.values[m]) && std::isnan(r.metrics.values[m])));
+    EXPECT_TRUE(same_properties(t.properties, r.properties)) << i;
   });
   EXPECT_EQ(i, results.size());
   for (std::int32_t s = 0; s < cfg.strategy_count(0); ++s) {

@@ -30,6 +30,19 @@ struct TrialResult {
   // ones left unset are NaN.
   std::vector<std::pair<std::string, double>> properties;
   double seconds = 0.0;  // wall time of the closed loop
+
+  // f(name, field) for every field, in the order the MPI archive sends them.
+  template <class Self, class F>
+  static void visit(Self& r, F&& f) {
+    f("key", r.key);
+    f("metrics", r.metrics.values);
+    f("oracle_used", r.oracle_used);
+    f("estimated", r.estimated);
+    f("histograms", r.histograms);
+    f("trace", r.trace);
+    f("properties", r.properties);
+    f("seconds", r.seconds);
+  }
 };
 
 // A job-array shard (`poltrack run --shard I/N`): shard I of N (1-based) runs the

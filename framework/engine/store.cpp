@@ -13,6 +13,7 @@
 #include "framework/engine/revision.hpp"
 #include "framework/engine/sqlite_statement.hpp"
 #include "framework/engine/store_integrity.hpp"
+#include "framework/engine/trial_columns.hpp"
 
 namespace poltrack {
 namespace fs = std::filesystem;
@@ -103,9 +104,15 @@ void check_configuration(const HeldRun& held, const fs::path& file, const Experi
                   kRunAdviceForResults);
 }
 
-std::string metric_columns(const MetricTable& metrics, const char* prefix) {
+// The trials table's columns before its checksums, as `name TYPE [NOT NULL]`, or their
+// names alone: each joined by ", ".
+std::string trial_columns(const MetricTable& metrics, bool with_types) {
   std::string s;
-  for (std::size_t m = 0; m < kMetricCount; ++m) s += fmt::format("{}{}", prefix, metrics[static_cast<Metric>(m)].name);
+  StoredTrial none;
+  visit_trial_columns(none, metrics, [&](std::string_view name, const auto& field, bool nullable = false) {
+    s += fmt::format("{}{}", s.empty() ? "" : ", ", name);
+    if (with_types) s += fmt::format(" {}{}", sql_type<std::decay_t<decltype(field)>>(), nullable ? "" : " NOT NULL");
+  });
   return s;
 }
 
@@ -377,13 +384,9 @@ void ResultStore::create(const ExperimentConfig& cfg) {
           CREATE TABLE trial_properties(point INTEGER NOT NULL, strategy INTEGER NOT NULL,
             trial INTEGER NOT NULL, name TEXT NOT NULL, value REAL,
             PRIMARY KEY(point, strategy, trial, name));)");
-  std::string columns;
-  for (std::size_t m = 0; m < kMetricCount; ++m)
-    columns += fmt::format(", {} REAL", metrics_[static_cast<Metric>(m)].name);
-  exec(fmt::format("CREATE TABLE trials(point INTEGER NOT NULL, strategy INTEGER NOT NULL, trial INTEGER NOT NULL, "
-                   "oracle_used INTEGER NOT NULL, seconds REAL NOT NULL, estimated_json TEXT NOT NULL{}, "
-                   "checksum INTEGER NOT NULL, hist_check INTEGER NOT NULL, PRIMARY KEY(point, strategy, trial))",
-                   columns)
+  exec(fmt::format("CREATE TABLE trials({}, checksum INTEGER NOT NULL, hist_check INTEGER NOT NULL, "
+                   "PRIMARY KEY(point, strategy, trial))",
+                   trial_columns(metrics_, true))
            .c_str());
   {
     Statement q(db_, "INSERT INTO experiment VALUES(?,?,?,?,strftime('%Y-%m-%dT%H:%M:%SZ','now'),?,?,?,?,?,?,?,?,0)");
@@ -423,12 +426,17 @@ void ResultStore::create(const ExperimentConfig& cfg) {
 // The row's values as SQLite will hold them (NaN as NULL), in column order.
 std::pair<std::uint64_t, std::uint64_t> ResultStore::checksums(const TrialResult& r,
                                                                const std::string& estimated) const {
-  auto integer = [](std::int64_t v) { return RowValue{RowValue::Type::integer, v, 0.0, {}}; };
   auto real = [](double v) { return std::isnan(v) ? RowValue{} : RowValue{RowValue::Type::real, 0, v, {}}; };
-  std::vector<RowValue> row{integer(r.key.point), integer(r.key.strategy),
-                            integer(r.key.trial), integer(r.oracle_used),
-                            real(r.seconds),      RowValue{RowValue::Type::text, 0, 0.0, estimated}};
-  for (double v : r.metrics.values) row.push_back(real(v));
+  std::vector<RowValue> row;
+  visit_trial_columns(r, metrics_, [&](std::string_view, const auto& field, bool = false) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<Field, std::vector<StageParams>>)
+      row.push_back(RowValue{RowValue::Type::text, 0, 0.0, estimated});
+    else if constexpr (std::is_floating_point_v<Field>)
+      row.push_back(real(field));
+    else
+      row.push_back(RowValue{RowValue::Type::integer, std::int64_t{field}, 0.0, {}});
+  });
   std::vector<std::pair<std::string, RowValue>> props;
   for (const auto& [name, value] : r.properties) props.emplace_back(name, real(value));
   std::sort(props.begin(), props.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -449,8 +457,8 @@ void ResultStore::write_cell(Statement& insert, const Cell& cell, const TrialHis
 
 void ResultStore::commit(const std::vector<TrialResult>& batch) {
   if (batch.empty()) return;
-  std::string sql = "INSERT INTO trials VALUES(?,?,?,?,?,?";
-  for (std::size_t m = 0; m < kMetricCount + 2; ++m) sql += ",?";
+  std::string sql = "INSERT INTO trials VALUES(?,?";  // and the checksums
+  visit_trial_columns(batch.front(), metrics_, [&](std::string_view, const auto&, bool = false) { sql += ",?"; });
   sql += ")";
   // Merged counts of the touched cells, applied to hist_ only if the transaction commits.
   std::map<Cell, TrialHistograms> merged;
@@ -465,14 +473,19 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
         qp.bind(4, name).bind(5, value);
         qp.run();
       }
-      q.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
-      q.bind(4, std::int64_t{r.oracle_used}).bind(5, r.seconds);
       const std::string estimated = estimated_json(r.estimated);
-      q.bind(6, estimated);
-      for (std::size_t m = 0; m < kMetricCount; ++m) q.bind(7 + static_cast<int>(m), r.metrics.values[m]);
+      int column = 1;
+      visit_trial_columns(r, metrics_, [&](std::string_view, const auto& field, bool = false) {
+        using Field = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<Field, std::vector<StageParams>>)
+          q.bind(column++, estimated);
+        else if constexpr (std::is_floating_point_v<Field>)
+          q.bind(column++, field);
+        else
+          q.bind(column++, std::int64_t{field});
+      });
       const auto [checksum, hist_check] = checksums(r, estimated);
-      q.bind(7 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(checksum));
-      q.bind(8 + static_cast<int>(kMetricCount), static_cast<std::int64_t>(hist_check));
+      q.bind(column, static_cast<std::int64_t>(checksum)).bind(column + 1, static_cast<std::int64_t>(hist_check));
       q.run();
       const Cell cell{r.key.point, r.key.strategy};
       auto it = merged.find(cell);
@@ -530,10 +543,9 @@ ResultStore::TrialReader::TrialReader(const ResultStore& store, std::int32_t poi
     : store_(store),
       file_(store.file_),
       point_(point),
-      trials_(std::make_unique<Statement>(
-          store.db_, fmt::format("SELECT point, strategy, trial, oracle_used, seconds, estimated_json{} FROM trials "
-                                 "WHERE point = ? ORDER BY strategy, trial",
-                                 metric_columns(store.metrics_, ", ")))),
+      trials_(std::make_unique<Statement>(store.db_,
+                                          fmt::format("SELECT {} FROM trials WHERE point = ? ORDER BY strategy, trial",
+                                                      trial_columns(store.metrics_, false)))),
       // Properties in one pass over the point's rows, alongside the ordered trials.
       properties_(std::make_unique<Statement>(store.db_,
                                               "SELECT strategy, trial, name, value FROM trial_properties WHERE "
@@ -554,12 +566,19 @@ bool ResultStore::TrialReader::next(StoredTrial& t) {
     if (property_) throw corrupt();
     return false;
   }
-  t.key = {static_cast<std::int32_t>(q.integer(0)), static_cast<std::int32_t>(q.integer(1)), q.integer(2)};
+  int column = 0;
+  visit_trial_columns(t, store_.metrics_, [&](std::string_view, auto& field, bool = false) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<Field, std::vector<StageParams>>)
+      field = estimated_from(q.text(column++));
+    else if constexpr (std::is_floating_point_v<Field>)
+      field = q.real(column++);
+    else if constexpr (std::is_same_v<Field, bool>)
+      field = q.integer(column++) != 0;
+    else
+      field = static_cast<Field>(q.integer(column++));
+  });
   store_.check_cell(t.key);
-  t.oracle_used = q.integer(3) != 0;
-  t.seconds = q.real(4);
-  t.estimated = estimated_from(q.text(5));
-  for (std::size_t m = 0; m < kMetricCount; ++m) t.metrics.values[m] = q.real(6 + static_cast<int>(m));
   t.properties.clear();
   for (Statement& qp = *properties_; property_; property_ = qp.step()) {
     const TrialKey k{point_, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};

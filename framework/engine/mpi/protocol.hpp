@@ -14,6 +14,7 @@
 
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "framework/core/error.hpp"
@@ -73,9 +74,12 @@ SparseCounts<N> sparse(std::array<std::int64_t, N>& counts) {
 
 template <class Archive>
 void serialize(Archive& ar, TrialResult& r) {
-  ar(r.key, r.metrics.values, r.oracle_used, r.estimated);
-  r.histograms.visit([&](std::size_t, auto& h) { ar(sparse(h.counts())); });
-  ar(r.trace, r.properties, r.seconds);
+  TrialResult::visit(r, [&](const char*, auto& field) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, TrialHistograms>)
+      field.visit([&](std::size_t, auto& h) { ar(sparse(h.counts())); });
+    else
+      ar(field);
+  });
 }
 
 namespace mpi {
