@@ -69,7 +69,9 @@ int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, Resul
 }  // namespace
 
 ExperimentConfig load_run(const RunCommand& cmd, const Registry& registry) {
-  ExperimentConfig cfg = load_experiment(cmd.config, registry, Overrides{cmd.trials, cmd.seed});
+  const Overrides ov{cmd.trials, cmd.seed};
+  ExperimentConfig cfg =
+      cmd.document ? parse_experiment(*cmd.document, registry, ov) : load_experiment(cmd.config, registry, ov);
   if (cmd.shard && !parse_shard(*cmd.shard).whole() && cfg.stop.enabled)
     throw Error(ErrorCategory::bad_input,
                 fmt::format("{}: its stopping rule decides the trial count from every trial's results, which a "
@@ -132,7 +134,7 @@ namespace {
 
 // The configuration the shards ran, read again from the text their store keeps, with
 // the trial count and seed they ran with; refused if it no longer gives their identity.
-ExperimentConfig stored_configuration(const StoreHeader& h, const Registry& registry) {
+ExperimentConfig stored_configuration(const StoreHeader& h, const ConfigDocument& doc, const Registry& registry) {
   Overrides ov;
   try {
     const nlohmann::json stored = nlohmann::json::parse(h.config_json);
@@ -140,7 +142,7 @@ ExperimentConfig stored_configuration(const StoreHeader& h, const Registry& regi
   } catch (const nlohmann::json::exception&) {
     throw StoreError(fmt::format("{}: the store is corrupt (its configuration)", h.file.string()));
   }
-  ExperimentConfig cfg = parse_experiment(h.config_text, h.config_path, registry, ov);
+  ExperimentConfig cfg = parse_experiment(doc, registry, ov);
   if (cfg.identity != h.identity)
     throw Error(ErrorCategory::failed_precondition,
                 fmt::format("{}: its configuration ({}), read again from the text the store keeps, now gives "
@@ -166,8 +168,9 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
   try {
     shards = check_shard_set(std::vector<fs::path>(cmd.shards.begin(), cmd.shards.end()));
     const StoreHeader& h = shards.front().header;
-    if (cmd.load_plugins) cmd.load_plugins(h.config_text, h.config_path);
-    cfg = stored_configuration(h, registry);
+    const ConfigDocument doc = parse_config_document(h.config_text, h.config_path);
+    if (cmd.load_plugins) cmd.load_plugins(doc);
+    cfg = stored_configuration(h, doc, registry);
     for (const ShardStore& s : shards)
       if (std::error_code ec; fs::equivalent(s.dir, dir, ec))
         throw Error(ErrorCategory::bad_input,

@@ -26,6 +26,9 @@ struct RunCommand {
   bool strict = false;               // the configuration's warnings are errors
   std::optional<std::string> shard;  // "I/N": only shard I of N (none: the whole work list)
   std::string command_line;
+  // The configuration file, once read (its plugins are loaded from it first); none:
+  // load_run reads `config`.
+  std::optional<ConfigDocument> document;
   // What runs the trials, made once the configuration is read (none: this process's
   // threads). Under mpirun, the MPI executor of rank 0.
   std::function<std::unique_ptr<Executor>(const ExperimentConfig&)> executor;
@@ -36,8 +39,8 @@ struct MergeCommand {
   std::string out;                  // the merged results folder
   int threads = 0;                  // for the exports; 0: all cores
   bool force = false;               // replace a store already in `out`
-  // Loads the plugins the stored configuration names (its text and path) before it is read.
-  std::function<void(const std::string& text, const std::string& path)> load_plugins;
+  // Loads the plugins the stored configuration names before it is read.
+  std::function<void(const ConfigDocument&)> load_plugins;
   std::string command_line;
 };
 

@@ -220,9 +220,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
     if (*merge_cmd) {
       for (const auto& p : merge_plugins) plugins.load(poltrack::command_line_plugin(p));
-      merge.load_plugins = [&](const std::string& text, const std::string& path) {
-        plugins.load(poltrack::config_plugins(text, path));
-      };
+      merge.load_plugins = [&](const poltrack::ConfigDocument& doc) { plugins.load(poltrack::config_plugins(doc)); };
       merge.command_line = run.command_line;
       return finish(poltrack::merge_command(merge, registry, std::cout, std::cerr));
     }
@@ -239,7 +237,8 @@ int main(int argc, char** argv) {
       }
       if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
       for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p));
-      plugins.load(poltrack::config_plugins(run.config));
+      run.document = poltrack::read_config_document(run.config);  // read once, for its plugins and then whole
+      plugins.load(poltrack::config_plugins(*run.document));
     };
 #if POLTRACK_HAVE_MPI
     // Under mpirun or srun: rank 0 runs the command, every other rank works for it.

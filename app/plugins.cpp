@@ -1,7 +1,5 @@
 #include "app/plugins.hpp"
 
-#include "framework/core/input_file.hpp"
-
 #include <dlfcn.h>
 
 #include <fstream>
@@ -10,7 +8,6 @@
 #include <string_view>
 #include <utility>
 
-#include "framework/config/yaml_tree.hpp"
 #include "framework/core/version.hpp"
 
 namespace poltrack {
@@ -87,28 +84,13 @@ PluginRequest command_line_plugin(const std::string& path) {
   return r;
 }
 
-std::vector<PluginRequest> config_plugins(const std::string& config_path) {
-  std::string text;
-  try {
-    text = read_input_file(config_path, "configuration file", kMaxConfigBytes);
-  } catch (const Error&) {
-    return {};  // load_experiment reports it
-  }
-  return config_plugins(text, config_path);
-}
-
-std::vector<PluginRequest> config_plugins(const std::string& text, const std::string& config_path) {
-  Tree doc;
-  try {
-    doc = parse_yaml(text, config_path);
-  } catch (const Error&) {
-    return {};  // parse_experiment reports it
-  }
+std::vector<PluginRequest> config_plugins(const ConfigDocument& config) {
+  const Tree& doc = config.tree;
   if (!doc.is_mapping()) return {};
   const Tree* list = doc.find("plugins");
   if (!list || !list->is_sequence()) return {};
-  const fs::path folder = fs::absolute(fs::path(config_path)).parent_path();
-  const Where w = Where{config_path, ""}.child("plugins");
+  const fs::path folder = fs::absolute(fs::path(config.path)).parent_path();
+  const Where w = Where{config.file, ""}.child("plugins");
   std::vector<PluginRequest> out;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const Tree& item = (*list)[i];

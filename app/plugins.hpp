@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/config/config.hpp"
 #include "framework/config/registry.hpp"
 
 namespace poltrack {
@@ -42,13 +43,11 @@ struct PluginRequest {
 // A --plugin PATH given on the command line, resolved against the working directory.
 PluginRequest command_line_plugin(const std::string& path);
 
-// The `plugins:` list of the configuration file `config_path`, each entry resolved
-// against the file's folder, read before the experiment is loaded so that its
-// strategies and plants can be found. Empty when the file cannot be read or parsed
-// or its `plugins` is not a list of text values: load_experiment then reports that.
-std::vector<PluginRequest> config_plugins(const std::string& config_path);
-// The same from the configuration's text (as a results store keeps it).
-std::vector<PluginRequest> config_plugins(const std::string& text, const std::string& config_path);
+// The `plugins:` list of the configuration, each entry resolved against the file's
+// folder, read before the experiment is so that its strategies and plants can be
+// found. Empty when `plugins` is not a list of text values: parse_experiment then
+// reports that.
+std::vector<PluginRequest> config_plugins(const ConfigDocument& doc);
 
 class PluginLoader {
  public:

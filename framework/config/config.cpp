@@ -255,19 +255,34 @@ class ExperimentReader {
 
 }  // namespace
 
-ExperimentConfig parse_experiment(const std::string& text, const std::string& file, const Registry& reg,
-                                  const Overrides& ov) {
-  const Tree doc = parse_yaml(text, file);
-  if (!doc.defined() || doc.is_null()) Where{file, ""}.fail(Mark{}, "the file is empty");
+ConfigDocument parse_config_document(std::string text, const std::string& file) {
+  Tree tree = parse_yaml(text, file);
+  return {file, file, std::move(text), std::move(tree)};
+}
+
+ConfigDocument read_config_document(const std::string& path) {
+  ConfigDocument doc =
+      parse_config_document(read_input_file(path, "configuration file", kMaxConfigBytes), printable_utf8(path));
+  doc.path = path;
+  return doc;
+}
+
+ExperimentConfig parse_experiment(const ConfigDocument& doc, const Registry& reg, const Overrides& ov) {
+  if (!doc.tree.defined() || doc.tree.is_null()) Where{doc.file, ""}.fail(Mark{}, "the file is empty");
   const ConfigWarnings warnings;
-  ExperimentConfig cfg = ExperimentReader(file, doc, reg).read(ov);
-  cfg.source = text;
+  ExperimentConfig cfg = ExperimentReader(doc.file, doc.tree, reg).read(ov);
+  cfg.source = doc.text;
   cfg.warnings = warnings.all();
   return cfg;
 }
 
+ExperimentConfig parse_experiment(const std::string& text, const std::string& file, const Registry& reg,
+                                  const Overrides& ov) {
+  return parse_experiment(parse_config_document(text, file), reg, ov);
+}
+
 ExperimentConfig load_experiment(const std::string& path, const Registry& reg, const Overrides& ov) {
-  return parse_experiment(read_input_file(path, "configuration file", kMaxConfigBytes), printable_utf8(path), reg, ov);
+  return parse_experiment(read_config_document(path), reg, ov);
 }
 
 }  // namespace poltrack

@@ -18,6 +18,7 @@
 
 #include "framework/config/registry.hpp"
 #include "framework/config/sweep.hpp"
+#include "framework/config/tree.hpp"
 #include "framework/config/tree_json.hpp"
 #include "framework/format/figure_options.hpp"
 #include "framework/hardware/device.hpp"
@@ -174,9 +175,22 @@ struct Overrides {
   std::optional<std::uint64_t> seed;
 };
 
-ExperimentConfig load_experiment(const std::string& path, const Registry& registry, const Overrides& overrides = {});
+// An experiment file read and parsed once: the plugins it names are loaded from its
+// tree before the registry reads the whole of it. Throws the located error of a file
+// that cannot be read or is not YAML.
+struct ConfigDocument {
+  std::string path;  // as given: what it names relative to itself is found from its folder
+  std::string file;  // as messages name it (path, printable)
+  std::string text;  // kept in the store, as written
+  Tree tree;
+};
+ConfigDocument read_config_document(const std::string& path);
+ConfigDocument parse_config_document(std::string yaml_text, const std::string& file);
 
-// The same from YAML text; `file` names it in messages.
+ExperimentConfig parse_experiment(const ConfigDocument& doc, const Registry& registry, const Overrides& overrides = {});
+
+// The same from a file, or from YAML text (`file` names it in messages).
+ExperimentConfig load_experiment(const std::string& path, const Registry& registry, const Overrides& overrides = {});
 ExperimentConfig parse_experiment(const std::string& yaml_text, const std::string& file, const Registry& registry,
                                   const Overrides& overrides = {});
 
