@@ -52,8 +52,7 @@ int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, Resul
          "means over trials.\n  track p99: 99th percentile over tracking periods; recovery: periods from a target "
          "change to chord < "
       << cfg.recovery.chord[0] << ";\n  vs baseline: paired mean difference of mean chord to '"
-      << cfg.points.front().strategies[static_cast<std::size_t>(baseline_of(cfg, 0))].label
-      << "' on the same trials, Wilcoxon signed-rank p.\n";
+      << cfg.points.front().strategy(baseline_of(cfg, 0)).label << "' on the same trials, Wilcoxon signed-rank p.\n";
   out << stop_report(cfg, report);
   out << done;
   if (cfg.render.enabled) {

@@ -92,6 +92,7 @@ struct SweepPoint {
   TrialClock clock;
   ScenarioSpec scenario;
   std::vector<StrategySpec> strategies;
+  const StrategySpec& strategy(std::int32_t s) const { return strategies.at(static_cast<std::size_t>(s)); }
 };
 
 // Optional stopping rule: after the first `trials` trials, add batches of
@@ -136,9 +137,7 @@ struct ExperimentConfig {
   std::int32_t point_count() const { return static_cast<std::int32_t>(points.size()); }
   const SweepPoint& point(std::int32_t p) const { return points.at(static_cast<std::size_t>(p)); }
   std::int32_t strategy_count(std::int32_t p) const { return static_cast<std::int32_t>(point(p).strategies.size()); }
-  const StrategySpec& strategy(std::int32_t p, std::int32_t s) const {
-    return point(p).strategies.at(static_cast<std::size_t>(s));
-  }
+  const StrategySpec& strategy(std::int32_t p, std::int32_t s) const { return point(p).strategy(s); }
   struct AxisInfo {
     std::string unit;   // of the swept parameter ("" if unitless)
     std::string scale;  // "list", "linear" or "log", as the config swept it

@@ -116,93 +116,148 @@ RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const 
   return run_experiment(cfg, store, dir, opt, threads, progress_out);
 }
 
-RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
-                         Executor& executor, std::ostream& progress_out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  RunReport report;
-  const auto npoints = static_cast<std::int32_t>(cfg.points.size());
-  std::vector<std::int64_t> have(cfg.points.size(), 0), want(cfg.points.size(), cfg.trials);
-  std::vector<char> settled(cfg.points.size(), 0);
-  ProgressBar bar(progress_out, opt.progress);
-  if (cfg.stop.enabled) report.stop.resize(cfg.points.size());
+namespace {
 
-  auto trace_missing = [&](const TrialKey& k) { return traced(cfg, k) && !fs::exists(dir / trace_path(cfg, k)); };
-  std::int64_t planned = 0;
-  for (;;) {
+// Where a sweep point stands: the trials planned so far, the trials it wants now, and
+// whether it is done (no stopping rule, or its rule satisfied or capped).
+struct PointProgress {
+  std::int64_t have = 0, want = 0;
+  bool settled = false;
+};
+
+// One run: batches of trials until every point is settled. A batch is what the points
+// want beyond what they have, less what the store holds already; the stopping rule
+// then raises what a point wants, or settles it.
+class ExperimentRun {
+ public:
+  ExperimentRun(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
+                Executor& executor, std::ostream& progress_out)
+      : cfg_(cfg),
+        store_(store),
+        dir_(dir),
+        opt_(opt),
+        executor_(executor),
+        bar_(progress_out, opt.progress),
+        points_(cfg.points.size(), PointProgress{0, cfg.trials, false}) {
+    if (cfg.stop.enabled) report_.stop.resize(cfg.points.size());
+  }
+
+  RunReport run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    do run_batch(plan_batch());
+    while (advance());
+    bar_.finish();
+    for (const PointProgress& p : points_) report_.trials.push_back(p.want);
+    report_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report_;
+  }
+
+ private:
+  bool trace_missing(const TrialKey& k) const { return traced(cfg_, k) && !fs::exists(dir_ / trace_path(cfg_, k)); }
+
+  // The keys of the trials the unsettled points want and the store does not hold.
+  std::vector<TrialKey> plan_batch() {
     std::vector<TrialKey> keys;
     std::int64_t reused = 0;
-    for (std::int32_t p = 0; p < npoints; ++p) {
-      if (settled[static_cast<std::size_t>(p)]) continue;
-      for_each_trial(cfg, p, have[static_cast<std::size_t>(p)], want[static_cast<std::size_t>(p)], opt.shard,
-                     [&](const TrialKey& k) {
-                       ++planned;
-                       if (!store.has(k) || trace_missing(k))
-                         keys.push_back(k);
-                       else
-                         ++reused;
-                     });
-      have[static_cast<std::size_t>(p)] = want[static_cast<std::size_t>(p)];
-    }
-    report.reused += reused;
-    bar.total(planned);
-    bar.add(reused);
-
-    std::vector<TrialResult> pending;
-    pending.reserve(opt.commit_batch);
-    auto last_commit = std::chrono::steady_clock::now();
-    try {
-      executor.run(cfg, keys, trace_missing, [&](TrialResult&& r) {
-        if (!r.trace.empty()) {
-          const auto& pt = cfg.point(r.key.point);
-          const bool oracle = r.oracle_used || pt.strategies[static_cast<std::size_t>(r.key.strategy)].built.oracle;
-          AtomicFile file(dir / trace_path(cfg, r.key));
-          write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);
-          file.commit();
-          r.trace.clear();
-          r.trace.shrink_to_fit();
-        }
-        if (!store.has(r.key)) pending.push_back(std::move(r));
-        ++report.computed;
-        bar.add(1);
-        const auto now = std::chrono::steady_clock::now();
-        if (pending.size() >= opt.commit_batch ||
-            std::chrono::duration<double>(now - last_commit).count() >= opt.commit_interval_s) {
-          store.commit(pending);
-          pending.clear();
-          last_commit = now;
-        }
+    for (std::int32_t p = 0; p < cfg_.point_count(); ++p) {
+      PointProgress& at = progress(p);
+      if (at.settled) continue;
+      for_each_trial(cfg_, p, at.have, at.want, opt_.shard, [&](const TrialKey& k) {
+        ++planned_;
+        if (!store_.has(k) || trace_missing(k))
+          keys.push_back(k);
+        else
+          ++reused;
       });
+      at.have = at.want;
+    }
+    report_.reused += reused;
+    bar_.total(planned_);
+    bar_.add(reused);
+    return keys;
+  }
+
+  void run_batch(const std::vector<TrialKey>& keys) {
+    pending_.reserve(opt_.commit_batch);
+    last_commit_ = std::chrono::steady_clock::now();
+    try {
+      executor_.run(
+          cfg_, keys, [this](const TrialKey& k) { return trace_missing(k); },
+          [this](TrialResult&& r) { take(std::move(r)); });
     } catch (const Interrupted&) {  // an executor that says so itself (MPI): the message is below
     }
-    store.commit(pending);
+    store_.commit(pending_);
+    pending_.clear();
     // After the trials in flight: what finished is in the store, and a rerun resumes.
     throw_if_stopped(fmt::format("{} holds {} finished trials; the same command resumes the run",
-                                 ResultStore::file_in(dir).string(), store.size()));
+                                 ResultStore::file_in(dir_).string(), store_.size()));
+  }
 
+  // A finished trial: its trace written at once, its result committed in batches.
+  void take(TrialResult&& r) {
+    if (!r.trace.empty()) {
+      const auto& pt = cfg_.point(r.key.point);
+      const bool oracle = r.oracle_used || pt.strategy(r.key.strategy).built.oracle;
+      AtomicFile file(dir_ / trace_path(cfg_, r.key));
+      write_trace_csv(file.out(), r.trace, pt.clock.period_s, oracle);
+      file.commit();
+      r.trace.clear();
+      r.trace.shrink_to_fit();
+    }
+    if (!store_.has(r.key)) pending_.push_back(std::move(r));
+    ++report_.computed;
+    bar_.add(1);
+    const auto now = std::chrono::steady_clock::now();
+    if (pending_.size() >= opt_.commit_batch ||
+        std::chrono::duration<double>(now - last_commit_).count() >= opt_.commit_interval_s) {
+      store_.commit(pending_);
+      pending_.clear();
+      last_commit_ = now;
+    }
+  }
+
+  // The stopping rule at each unsettled point; whether any wants more trials.
+  bool advance() {
     bool more = false;
-    for (std::int32_t p = 0; p < npoints; ++p) {
-      auto& s = settled[static_cast<std::size_t>(p)];
-      if (s) continue;
-      if (!cfg.stop.enabled) {
-        s = true;
+    for (std::int32_t p = 0; p < cfg_.point_count(); ++p) {
+      PointProgress& at = progress(p);
+      if (at.settled) continue;
+      if (!cfg_.stop.enabled) {
+        at.settled = true;
         continue;
       }
-      const StopOutcome o = stop_outcome(cfg, store, p, want[static_cast<std::size_t>(p)]);
-      report.stop[static_cast<std::size_t>(p)] = o;
-      if (needs_more(cfg, o, want[static_cast<std::size_t>(p)])) {
-        want[static_cast<std::size_t>(p)] =
-            std::min(cfg.stop.max_trials, want[static_cast<std::size_t>(p)] + cfg.stop.batch);
+      const StopOutcome o = stop_outcome(cfg_, store_, p, at.want);
+      report_.stop[static_cast<std::size_t>(p)] = o;
+      if (needs_more(cfg_, o, at.want)) {
+        at.want = std::min(cfg_.stop.max_trials, at.want + cfg_.stop.batch);
         more = true;
       } else {
-        s = true;
+        at.settled = true;
       }
     }
-    if (!more) break;
+    return more;
   }
-  bar.finish();
-  report.trials = want;
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return report;
+
+  PointProgress& progress(std::int32_t p) { return points_[static_cast<std::size_t>(p)]; }
+
+  const ExperimentConfig& cfg_;
+  ResultStore& store_;
+  const fs::path& dir_;
+  const EngineOptions& opt_;
+  Executor& executor_;
+  ProgressBar bar_;
+  std::vector<PointProgress> points_;
+  RunReport report_;
+  std::int64_t planned_ = 0;
+  std::vector<TrialResult> pending_;
+  std::chrono::steady_clock::time_point last_commit_;
+};
+
+}  // namespace
+
+RunReport run_experiment(const ExperimentConfig& cfg, ResultStore& store, const fs::path& dir, const EngineOptions& opt,
+                         Executor& executor, std::ostream& progress_out) {
+  return ExperimentRun(cfg, store, dir, opt, executor, progress_out).run();
 }
 
 }  // namespace poltrack

@@ -64,14 +64,14 @@ void collect(const std::vector<PropertyInfo>& declared, const TrialProperties& r
 std::string trial_name(const ExperimentConfig& cfg, const TrialKey& key) {
   const SweepPoint& point = cfg.point(key.point);
   return fmt::format("point {} ({}), strategy '{}', trial {}", key.point, point.variant,
-                     point.strategies[static_cast<std::size_t>(key.strategy)].label, key.trial);
+                     point.strategy(key.strategy).label, key.trial);
 }
 
 }  // namespace
 
 void check_estimates(const ExperimentConfig& cfg, const TrialKey& key, const std::vector<StageParams>& estimated) {
   const SweepPoint& point = cfg.point(key.point);
-  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
+  const StrategySpec& spec = point.strategy(key.strategy);
   const CalibrationOptions& c = point.scenario.calibration;
   for (std::size_t k = 0; k < estimated.size(); ++k) {
     visit_fields(estimated[k], [&](const auto& f, double v) {
@@ -100,8 +100,8 @@ std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg, std::i
   add_columns(out, p.scenario.drift.properties, "drift");
   add_columns(out, p.scenario.targets.properties, "targets");
   add_columns(out, p.scenario.device_properties, "device");
-  add_columns(out, p.strategies[static_cast<std::size_t>(strategy)].built.properties, "strategy");
-  add_columns(out, p.strategies[static_cast<std::size_t>(strategy)].calibration.properties, "calibration");
+  add_columns(out, p.strategy(strategy).built.properties, "strategy");
+  add_columns(out, p.strategy(strategy).calibration.properties, "calibration");
   return out;
 }
 
@@ -121,7 +121,7 @@ std::vector<PropertyColumn> property_columns(const ExperimentConfig& cfg) {
 
 TrialResult run_trial(const ExperimentConfig& cfg, const TrialKey& key, bool trace) {
   const SweepPoint& point = cfg.point(key.point);
-  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
+  const StrategySpec& spec = point.strategy(key.strategy);
 
   TrialResult result;
   result.key = key;

@@ -24,7 +24,7 @@ std::vector<StageParams> calibrated_stages(const ExperimentConfig& cfg, const Tr
 PreparedTrial make_trial(const ExperimentConfig& cfg, const TrialKey& key, const TrialOptions& opt) {
   const SweepPoint& point = cfg.point(key.point);
   const ScenarioSpec& sc = point.scenario;
-  const StrategySpec& spec = point.strategies[static_cast<std::size_t>(key.strategy)];
+  const StrategySpec& spec = point.strategy(key.strategy);
 
   TrialContext ctx;
   ctx.stages = static_cast<int>(sc.device.stages.size());

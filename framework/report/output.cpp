@@ -39,7 +39,7 @@ std::size_t max_stages(const ExperimentConfig& cfg) {
 // "variant,point,<axis...>" values for a strategy at a point.
 std::string key_columns(const ExperimentConfig& cfg, std::int32_t point, std::int32_t strategy) {
   const SweepPoint& pt = cfg.point(point);
-  const StrategySpec& st = pt.strategies[static_cast<std::size_t>(strategy)];
+  const StrategySpec& st = pt.strategy(strategy);
   std::string out = fmt::format("{},{}", pt.variant, point);
   for (const auto& name : cfg.axis_names) {
     std::string v;
@@ -403,10 +403,9 @@ class CsvRows {
     const MetricInfo& mi = cfg_.metrics[c.metric];
     const double h = c.diff.ci_half_width(0.95);
     return key_columns(cfg_, p, c.strategy) +
-           fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategies[static_cast<std::size_t>(c.strategy)].label,
-                       pt.strategies[static_cast<std::size_t>(c.baseline)].label, mi.name, mi.unit, c.diff.count(),
-                       num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h), num(c.diff.mean() + h),
-                       num(c.wilcoxon_p));
+           fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", pt.strategy(c.strategy).label, pt.strategy(c.baseline).label,
+                       mi.name, mi.unit, c.diff.count(), num(c.diff.mean()), num(c.diff.sd()), num(c.diff.mean() - h),
+                       num(c.diff.mean() + h), num(c.wilcoxon_p));
   }
 
  private:
@@ -558,7 +557,7 @@ std::string stop_report(const ExperimentConfig& cfg, const RunReport& report) {
     const StopOutcome& o = report.stop[p];
     const SweepPoint& pt = cfg.points[p];
     const std::int64_t n = report.trials.empty() ? cfg.trials : report.trials[p];
-    const std::string& who = pt.strategies[static_cast<std::size_t>(o.limiting_strategy)].label;
+    const std::string& who = pt.strategy(o.limiting_strategy).label;
     out += o.capped ? fmt::format("  point {} ({}): CAPPED at {} trials, half-width {:.3g}{} > {} (widest: '{}')\n", p,
                                   pt.variant, n, o.widest_half_width, unit, cfg.stop.half_width, who)
                     : fmt::format("  point {} ({}): converged at {} trials, widest half-width {:.3g}{} ('{}')\n", p,
@@ -583,9 +582,9 @@ std::string summary_table(const ExperimentConfig& cfg, const PointSummary& ps, s
                      "mean chord (95% CI)", "track p99 chord", "frac > 0.1", "recovery (per.)",
                      "vs baseline: Δ chord (p)", "periods/s");
   for (const SummaryRow& r : ps.rows) {
-    const StrategySpec& s = pt.strategies[static_cast<std::size_t>(r.strategy)];
+    const StrategySpec& s = pt.strategy(r.strategy);
     auto mean = [&r](Metric x) { return r.metrics[static_cast<std::size_t>(x)].mean(); };
-    const double h = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].ci_half_width(0.95);
+    const double h = r.metric(Metric::chord_mean).ci_half_width(0.95);
     std::string vs = "(baseline)";
     for (const ComparisonRow& c : ps.comparisons)
       if (c.strategy == r.strategy && c.metric == Metric::chord_mean)

@@ -99,10 +99,10 @@ PointSummary PointSummarizer::finish() {
   for (std::size_t s = 0; s < out_.rows.size(); ++s)
     for (auto& [column, values] : censored_[s]) out_.rows[s].censored[column] = kaplan_meier_median(std::move(values));
   for (SummaryRow& r : out_.rows) {
-    const double mine = r.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean();
+    const double mine = r.metric(Metric::chord_mean).mean();
     r.rank = 1;
     for (const SummaryRow& o : out_.rows)
-      if (o.metrics[static_cast<std::size_t>(Metric::chord_mean)].mean() < mine) ++r.rank;
+      if (o.metric(Metric::chord_mean).mean() < mine) ++r.rank;
   }
   if (out_.rows.size() > 1) {
     std::int64_t rows = 0;

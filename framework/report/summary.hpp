@@ -21,8 +21,9 @@ namespace poltrack {
 struct SummaryRow {
   std::int32_t point = 0, strategy = 0;
   std::int64_t trials = 0;
-  bool oracle = false;  // declared by the strategy's options or observed in any trial
-  std::array<RunningMoments, kMetricCount> metrics;
+  bool oracle = false;                               // declared by the strategy's options or observed in any trial
+  std::array<RunningMoments, kMetricCount> metrics;  // by Metric
+  const RunningMoments& metric(Metric m) const { return metrics[static_cast<std::size_t>(m)]; }
   std::map<std::string, RunningMoments> properties;  // by column (engine/runner.hpp)
   // Right-censored properties (PropertyInfo::censored_by), by column: never averaged.
   std::map<std::string, KaplanMeierMedian> censored;
