@@ -56,11 +56,11 @@ int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, Resul
   out << stop_report(cfg, report);
   out << done;
   if (cfg.render.enabled) {
-    RenderCommand rc;
-    rc.results = dir.string();
-    rc.figures = cfg.render;
-    rc.nothing_is_error = false;
-    if (const int rc_status = render_command(rc, out, err); rc_status != 0) return rc_status;
+    RenderCommand render;
+    render.results = dir.string();
+    render.figures = cfg.render;
+    render.nothing_is_error = false;
+    if (const int status = render_command(render, out, err); status != 0) return status;
   }
   return 0;
 }

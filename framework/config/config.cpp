@@ -28,7 +28,7 @@ namespace {
 class ExperimentReader {
  public:
   ExperimentReader(const std::string& file, const Tree& doc, const Registry& reg)
-      : root_{file, ""}, doc_(doc), e_(entries_of(doc, root_)), reg_(reg) {}
+      : root_{file, ""}, doc_(doc), entries_(entries_of(doc, root_)), reg_(reg) {}
 
   ExperimentConfig read(const Overrides& ov) {
     cfg_.file = root_.file;
@@ -44,7 +44,7 @@ class ExperimentReader {
     if (cfg_.stop.enabled && cfg_.stop.max_trials < cfg_.trials)
       root_.child("stop")
           .child("max_trials")
-          .fail(*find_entry(e_, "stop"), fmt::format("must be >= trials ({})", cfg_.trials));
+          .fail(*find_entry(entries_, "stop"), fmt::format("must be >= trials ({})", cfg_.trials));
     normalize(cfg_);
     return std::move(cfg_);
   }
@@ -52,7 +52,7 @@ class ExperimentReader {
  private:
   void read_top(const Overrides& ov) {
     TopOptions top;
-    top_schema().apply(e_, root_, doc_.mark(), top, "the experiment", top_level_keys());
+    top_schema().apply(entries_, root_, doc_.mark(), top, "the experiment", top_level_keys());
     if (ov.trials || ov.seed) {
       // Command-line values go through the same schema as the file's.
       Tree given = Tree::mapping();
@@ -70,7 +70,7 @@ class ExperimentReader {
   }
 
   void read_traces() {
-    const Tree* t = find_entry(e_, "traces");
+    const Tree* t = find_entry(entries_, "traces");
     if (!t) return;
     const Where wt = root_.child("traces");
     if (!t->is_sequence()) wt.fail(*t, "expected a list of trial indices");
@@ -83,7 +83,7 @@ class ExperimentReader {
 
   // Loaded by the front end before this (app/plugins.cpp); recorded here.
   void read_plugins() {
-    const Tree* pl = find_entry(e_, "plugins");
+    const Tree* pl = find_entry(entries_, "plugins");
     if (!pl) return;
     const Where wp = root_.child("plugins");
     if (!pl->is_sequence()) wp.fail(*pl, "expected a list of plugin library files (relative to this file's folder)");
@@ -96,7 +96,7 @@ class ExperimentReader {
   // Two different chord thresholds in (0, 2]; their metric names must differ too.
   void read_recovery() {
     cfg_.metrics = MetricTable(cfg_.recovery);
-    const Tree* t = find_entry(e_, "recovery");
+    const Tree* t = find_entry(entries_, "recovery");
     if (!t) return;
     const Where w = root_.child("recovery");
     if (!t->is_sequence() || t->size() != 2)
@@ -139,7 +139,7 @@ class ExperimentReader {
 
   void check_stop_metric() const {
     if (cfg_.stop.enabled) {
-      const Tree& stop = *find_entry(e_, "stop");
+      const Tree& stop = *find_entry(entries_, "stop");
       const Tree* m = stop.find("metric");
       check_metric(cfg_.stop.metric, root_.child("stop").child("metric"), m ? *m : stop);
     }
@@ -147,7 +147,7 @@ class ExperimentReader {
 
   void check_figure_metrics() const {
     if (cfg_.render.enabled) {
-      const Tree& render = *find_entry(e_, "render");
+      const Tree& render = *find_entry(entries_, "render");
       const Tree* m = render.find("metrics");
       const std::vector<std::string> props = figure_properties();
       for (std::size_t i = 0; i < cfg_.render.metrics.size(); ++i) {
@@ -159,30 +159,30 @@ class ExperimentReader {
   }
 
   void read_sections() {
-    if (const Tree* rd = find_entry(e_, "render")) {
+    if (const Tree* rd = find_entry(entries_, "render")) {
       figure_schema().apply(entries_of(*rd, root_.child("render")), root_.child("render"), rd->mark(), cfg_.render,
                             "render");
       cfg_.render.enabled = true;
     }
-    if (const Tree* li = find_entry(e_, "limits"))
+    if (const Tree* li = find_entry(entries_, "limits"))
       limits_schema().apply(entries_of(*li, root_.child("limits")), root_.child("limits"), li->mark(), cfg_.limits,
                             "limits");
-    if (const Tree* st = find_entry(e_, "stop")) {
+    if (const Tree* st = find_entry(entries_, "stop")) {
       stop_schema().apply(entries_of(*st, root_.child("stop")), root_.child("stop"), st->mark(), cfg_.stop, "stop");
       cfg_.stop.enabled = true;
     }
   }
 
   void read_points() {
-    scen_ = find_entry(e_, "scenario");
+    scen_ = find_entry(entries_, "scenario");
     base_ = scen_ ? raw_scenario(*scen_, root_.child("scenario")) : RawScenario{};
-    strategies_ = find_entry(e_, "strategies");
-    if (const Tree* variants = find_entry(e_, "variants")) {
+    strategies_ = find_entry(entries_, "strategies");
+    if (const Tree* variants = find_entry(entries_, "variants")) {
       read_variants(*variants);
     } else {
       if (!strategies_) root_.child("strategies").fail(doc_, "missing required key");
       const auto list = top_strategies();
-      build_points("default", "", e_, doc_.mark(), base_, scen_mark(), root_.child("scenario"), list, reg_, cfg_);
+      build_points("default", "", entries_, doc_.mark(), base_, scen_mark(), root_.child("scenario"), list, reg_, cfg_);
     }
     for (const auto& a : strategy_axes_)
       if (std::find(cfg_.axis_names.begin(), cfg_.axis_names.end(), a) == cfg_.axis_names.end())
@@ -220,8 +220,8 @@ class ExperimentReader {
       if (!strategies_) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
       list = top_strategies();
     }
-    build_points(vname, vdesc, e_, doc_.mark(), overlay_scenario(base_, patch), item.mark(), wi.child("scenario"), list,
-                 reg_, cfg_);
+    build_points(vname, vdesc, entries_, doc_.mark(), overlay_scenario(base_, patch), item.mark(), wi.child("scenario"),
+                 list, reg_, cfg_);
   }
 
   std::vector<StrategySpec> top_strategies() {
@@ -237,14 +237,14 @@ class ExperimentReader {
       for (const auto& s : p.strategies) labels.push_back(s.label);
       if (std::find(labels.begin(), labels.end(), cfg_.baseline) != labels.end()) continue;
       root_.child("baseline")
-          .fail(*find_entry(e_, "baseline"), fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}",
-                                                         cfg_.baseline, p.variant, join_names(labels)));
+          .fail(*find_entry(entries_, "baseline"), fmt::format("no strategy labelled '{}' in variant '{}'; labels: {}",
+                                                               cfg_.baseline, p.variant, join_names(labels)));
     }
   }
 
   const Where root_;
   const Tree& doc_;
-  const Entries e_;
+  const Entries entries_;
   const Registry& reg_;
   ExperimentConfig cfg_;
   const Tree* scen_ = nullptr;

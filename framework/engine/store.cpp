@@ -39,9 +39,9 @@ Connection open_existing(const fs::path& file, int flags, const std::string& mis
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw StoreError(missing, ErrorCategory::bad_input);
   sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(file.c_str(), &db, flags, nullptr);
+  const int status = sqlite3_open_v2(file.c_str(), &db, flags, nullptr);
   Connection hold(db, &sqlite3_close);
-  if (rc != SQLITE_OK) throw refusal(file, "cannot open the store", "");
+  if (status != SQLITE_OK) throw refusal(file, "cannot open the store", "");
   sqlite3_busy_timeout(db, 5000);
   return hold;
 }
@@ -162,8 +162,8 @@ bool TrialKeySet::insert(const TrialKey& k) {
 }
 
 void ResultStore::exec(const char* sql) {
-  if (const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr); rc != SQLITE_OK)
-    throw Statement::failure(db_, rc);
+  if (const int status = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr); status != SQLITE_OK)
+    throw Statement::failure(db_, status);
 }
 
 RepairReport repair_results(const fs::path& dir) {
@@ -398,25 +398,25 @@ void ResultStore::create(const ExperimentConfig& cfg) {
     q.bind(11, cfg.source).bind(12, absolute_config_path(cfg));
     q.run();
   }
-  Statement qp(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");
-  Statement qs(db_, "INSERT INTO strategies VALUES(?,?,?,?,?,?,?)");
+  Statement insert_point(db_, "INSERT INTO sweep_points VALUES(?,?,?,?,?)");
+  Statement insert_strategy(db_, "INSERT INTO strategies VALUES(?,?,?,?,?,?,?)");
   for (std::size_t p = 0; p < cfg.points.size(); ++p) {
     const SweepPoint& pt = cfg.points[p];
     nlohmann::json axes = nlohmann::json::object();
     for (const auto& a : pt.axes) axes[a.axis] = a.value;
-    qp.bind(1, static_cast<std::int64_t>(p)).bind(2, pt.variant).bind(3, axes.dump());
-    qp.bind(4, pt.clock.periods).bind(5, pt.clock.period_s);
-    qp.run();
+    insert_point.bind(1, static_cast<std::int64_t>(p)).bind(2, pt.variant).bind(3, axes.dump());
+    insert_point.bind(4, pt.clock.periods).bind(5, pt.clock.period_s);
+    insert_point.run();
     for (std::size_t s = 0; s < pt.strategies.size(); ++s) {
       const StrategySpec& st = pt.strategies[s];
       nlohmann::json sa = nlohmann::json::object();
       for (const auto& a : st.axes) sa[a.axis] = a.value;
-      qs.bind(1, static_cast<std::int64_t>(p)).bind(2, static_cast<std::int64_t>(s)).bind(3, st.label);
-      qs.bind(4, st.name)
+      insert_strategy.bind(1, static_cast<std::int64_t>(p)).bind(2, static_cast<std::int64_t>(s)).bind(3, st.label);
+      insert_strategy.bind(4, st.name)
           .bind(5, std::int64_t{st.built.oracle})
           .bind(6, sa.dump())
           .bind(7, to_json(st.built.params).dump());
-      qs.run();
+      insert_strategy.run();
     }
   }
   seal_header();
@@ -465,13 +465,13 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
   exec("BEGIN");
   try {
     Statement q(db_, sql);
-    Statement qp(db_, "INSERT INTO trial_properties VALUES(?,?,?,?,?)");
+    Statement insert_property(db_, "INSERT INTO trial_properties VALUES(?,?,?,?,?)");
     for (const TrialResult& r : batch) {
       if (finished_.contains(r.key)) continue;
       for (const auto& [name, value] : r.properties) {
-        qp.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
-        qp.bind(4, name).bind(5, value);
-        qp.run();
+        insert_property.bind(1, std::int64_t{r.key.point}).bind(2, std::int64_t{r.key.strategy}).bind(3, r.key.trial);
+        insert_property.bind(4, name).bind(5, value);
+        insert_property.run();
       }
       const std::string estimated = estimated_json(r.estimated);
       int column = 1;
@@ -492,8 +492,8 @@ void ResultStore::commit(const std::vector<TrialResult>& batch) {
       if (it == merged.end()) it = merged.emplace(cell, hist_.at(cell)).first;
       it->second.merge(r.histograms);
     }
-    Statement qh(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
-    for (const auto& [cell, h] : merged) write_cell(qh, cell, h);
+    Statement insert_histogram(db_, "INSERT OR REPLACE INTO histograms VALUES(?,?,?,?)");
+    for (const auto& [cell, h] : merged) write_cell(insert_histogram, cell, h);
     exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -516,12 +516,12 @@ void ResultStore::absorb(const ResultStore& shard) {
     exec(
         "INSERT INTO main.trials SELECT * FROM shard.trials ORDER BY rowid; "
         "INSERT INTO main.trial_properties SELECT * FROM shard.trial_properties ORDER BY rowid");
-    Statement qh(db_, "INSERT OR REPLACE INTO main.histograms VALUES(?,?,?,?)");
+    Statement insert_histogram(db_, "INSERT OR REPLACE INTO main.histograms VALUES(?,?,?,?)");
     for (auto& [cell, h] : merged) {
       const auto it = shard.hist_.find(cell);
       if (it == shard.hist_.end()) continue;
       h.merge(it->second);
-      write_cell(qh, cell, h);
+      write_cell(insert_histogram, cell, h);
     }
     exec("COMMIT");
   } catch (...) {
@@ -580,11 +580,11 @@ bool ResultStore::TrialReader::next(StoredTrial& t) {
   });
   store_.check_cell(t.key);
   t.properties.clear();
-  for (Statement& qp = *properties_; property_; property_ = qp.step()) {
-    const TrialKey k{point_, static_cast<std::int32_t>(qp.integer(0)), qp.integer(1)};
+  for (Statement& properties = *properties_; property_; property_ = properties.step()) {
+    const TrialKey k{point_, static_cast<std::int32_t>(properties.integer(0)), properties.integer(1)};
     if (k < t.key) throw corrupt();
     if (!(k == t.key)) break;
-    t.properties.emplace_back(qp.text(2), qp.real(3));
+    t.properties.emplace_back(properties.text(2), properties.real(3));
   }
   return true;
 }

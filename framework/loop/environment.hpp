@@ -66,11 +66,11 @@ class SimEnvironment final : public Port {
   // A stop asked for by a signal (core/stop_signal.hpp) ends the trial early, as if
   // its periods were over, so every strategy returns as it does at a trial's end; the
   // caller sees interrupted() and keeps nothing of it.
-  bool done() const override { return period_ >= s_.clock.periods || interrupted_; }
+  bool done() const override { return period_ >= setup_.clock.periods || interrupted_; }
   bool interrupted() const { return interrupted_; }
-  const Voltages& initial_voltages() const override { return s_.initial_voltages; }
-  int driven_stages() const override { return std::min(s_.driven_stages, s_.initial_voltages.stages()); }
-  const Device& calibrated_device() const override { return s_.calibrated_device; }
+  const Voltages& initial_voltages() const override { return setup_.initial_voltages; }
+  int driven_stages() const override { return std::min(setup_.driven_stages, setup_.initial_voltages.stages()); }
+  const Device& calibrated_device() const override { return setup_.calibrated_device; }
   OracleView oracle() override;
   // Advances the drift one period early (the same calls in the same order: the
   // next measure() uses what it returned).
@@ -79,9 +79,9 @@ class SimEnvironment final : public Port {
   void oracle_hold_path(std::span<Stokes> nodes) override;
 
   bool oracle_used() const { return oracle_used_; }
-  const Drift& drift() const { return *s_.drift; }
-  const TargetSchedule& targets() const { return *s_.targets; }
-  const DeviceModel& device() const { return *s_.device; }
+  const Drift& drift() const { return *setup_.drift; }
+  const TargetSchedule& targets() const { return *setup_.targets; }
+  const DeviceModel& device() const { return *setup_.device; }
   // The calibration's own properties and the error of its estimates against the true
   // parameters when its last successful calibration ended (a measuring calibration).
   void report_calibration(TrialProperties& out, bool errors) const;
@@ -89,7 +89,7 @@ class SimEnvironment final : public Port {
   Recorder& recorder() { return recorder_; }
 
  private:
-  EnvironmentSetup s_;
+  EnvironmentSetup setup_;
   Recorder recorder_;
   Reading reading_;
   Stokes s_in_, target_, s_out_;
