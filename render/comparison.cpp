@@ -588,44 +588,68 @@ std::map<std::string, std::string> axis_units_of(const Manifest& manifest) {
   return units;
 }
 
+namespace {
+
+// The metrics a figure may draw, as the manifest defines them (its metrics and its
+// uncensored properties); none when it defines none (summary.csv's columns then).
+std::vector<std::string> defined_metrics(const Manifest& manifest) {
+  std::vector<std::string> valid;
+  if (manifest.metrics.empty()) return valid;
+  for (const auto& [name, info] : manifest.metrics) valid.push_back(name);
+  for (const auto& [name, info] : manifest.properties)
+    if (info.censored_by.empty()) valid.push_back(name);
+  return valid;
+}
+
+// What every figure of one summary shares.
+struct SummaryFigures {
+  const CsvTable& t;
+  const std::vector<Row>& rows;
+  const std::vector<std::string>& axes;
+  const std::vector<MetricColumns>& metrics;
+  bool several_variants;
+  const std::map<std::string, std::string>& axis_units;
+};
+
+// The figures of one variant: each axis with two values or more, against each metric.
+void draw_variant(const SummaryFigures& s, const std::string& variant, const ComparisonOptions& opt,
+                  const fs::path& out_dir, std::vector<fs::path>& written) {
+  std::vector<const Row*> vrows;
+  for (const auto& r : s.rows)
+    if (r.variant == variant) vrows.push_back(&r);
+  const std::vector<bool> varies = varying_axes(vrows, s.axes);
+  for (std::size_t a = 0; a < s.axes.size(); ++a) {
+    if (!opt.axes.empty() && std::find(opt.axes.begin(), opt.axes.end(), s.axes[a]) == opt.axes.end()) continue;
+    const AxisLines al = lines_of(s.t, s.rows, vrows, s.axes, a, varies, variant);
+    if (al.xvals.size() < 2) continue;
+    const XAxis x = x_axis_of(al.xvals);
+    const auto [trials_min, trials_max] = trials_range(al.lines, s.rows);
+    for (const MetricColumns& m : s.metrics) {
+      Figure fig{s.t,        s.rows,     al.lines,    x, s.axes[a], m, variant, s.several_variants,
+                 trials_min, trials_max, s.axis_units};
+      written.push_back(draw_comparison(fig, a, opt, out_dir));
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<fs::path> render_comparisons(const fs::path& results_dir, const Manifest& manifest,
                                          const ComparisonOptions& opt, const fs::path& out_dir) {
   check_options(opt);
-  // Valid metrics: the manifest's definitions (else the summary's columns).
-  if (!manifest.metrics.empty()) {
-    std::vector<std::string> valid;
-    for (const auto& [name, info] : manifest.metrics) valid.push_back(name);
-    for (const auto& [name, info] : manifest.properties)
-      if (info.censored_by.empty()) valid.push_back(name);
-    check_metrics(opt, valid);
-  }
+  const std::vector<std::string> defined = defined_metrics(manifest);
+  if (!defined.empty()) check_metrics(opt, defined);  // before the summary is read
   const CsvTable t = CsvTable::read(results_dir / layout::file_of(layout::Export::summary), "summary");
-  if (manifest.metrics.empty()) check_metrics(opt, metrics_in_header(t));
+  if (defined.empty()) check_metrics(opt, metrics_in_header(t));
   const std::vector<std::string> axes = axes_of(manifest, t, opt);
   const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, manifest);
   std::vector<Row> rows;
   std::vector<std::string> variants;
   read_rows(t, manifest, axes, metrics, rows, variants);
   const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
-
+  const SummaryFigures figures{t, rows, axes, metrics, variants.size() > 1, axis_units};
   std::vector<fs::path> written;
-  for (const std::string& variant : variants) {
-    std::vector<const Row*> vrows;
-    for (const auto& r : rows)
-      if (r.variant == variant) vrows.push_back(&r);
-    const std::vector<bool> varies = varying_axes(vrows, axes);
-    for (std::size_t a = 0; a < axes.size(); ++a) {
-      if (!opt.axes.empty() && std::find(opt.axes.begin(), opt.axes.end(), axes[a]) == opt.axes.end()) continue;
-      const AxisLines al = lines_of(t, rows, vrows, axes, a, varies, variant);
-      if (al.xvals.size() < 2) continue;
-      const XAxis x = x_axis_of(al.xvals);
-      const auto [trials_min, trials_max] = trials_range(al.lines, rows);
-      for (const MetricColumns& m : metrics) {
-        Figure fig{t, rows, al.lines, x, axes[a], m, variant, variants.size() > 1, trials_min, trials_max, axis_units};
-        written.push_back(draw_comparison(fig, a, opt, out_dir));
-      }
-    }
-  }
+  for (const std::string& variant : variants) draw_variant(figures, variant, opt, out_dir, written);
   return written;
 }
 

@@ -34,48 +34,80 @@ void run_trials(const ExperimentConfig& cfg, const std::vector<TrialKey>& keys, 
       threads, trace, sink);
 }
 
+namespace {
+
+// The pipeline's three stages: keys in order, trials in parallel, results to the sink
+// one at a time. The first failure, a trial's or the sink's, stops it and is kept.
+class TrialPipeline {
+ public:
+  TrialPipeline(const ExperimentConfig& cfg, const KeySource& next, const std::function<bool(const TrialKey&)>& trace,
+                const std::function<void(TrialResult&&)>& sink)
+      : cfg_(cfg), next_(next), trace_(trace), sink_(sink) {}
+
+  TrialKey next_key(tbb::flow_control& fc) {
+    TrialKey k;
+    if (failing_.load() || stop_signal() != 0 || !next_(k, failing_)) fc.stop();
+    return k;
+  }
+
+  std::optional<TrialResult> run(const TrialKey& k) {
+    if (failing_.load()) return std::nullopt;
+    try {
+      return run_trial(cfg_, k, trace_(k));
+    } catch (const Interrupted&) {
+      return std::nullopt;  // the run ends after those in flight
+    } catch (...) {
+      fail();
+      return std::nullopt;
+    }
+  }
+
+  void deliver(std::optional<TrialResult> r) {
+    if (!r || failing_.load()) return;
+    try {
+      sink_(std::move(*r));
+    } catch (...) {
+      fail();
+    }
+  }
+
+  void rethrow_failure() const {
+    if (first_error_) std::rethrow_exception(first_error_);
+  }
+
+ private:
+  // Written once, by the thread that set `failing_`.
+  void fail() {
+    if (!failing_.exchange(true)) first_error_ = std::current_exception();
+  }
+
+  const ExperimentConfig& cfg_;
+  const KeySource& next_;
+  const std::function<bool(const TrialKey&)>& trace_;
+  const std::function<void(TrialResult&&)>& sink_;
+  std::atomic<bool> failing_{false};
+  std::exception_ptr first_error_;
+};
+
+}  // namespace
+
 void run_trials(const ExperimentConfig& cfg, const KeySource& next, int threads,
                 const std::function<bool(const TrialKey&)>& trace, const std::function<void(TrialResult&&)>& sink) {
   const int n = threads > 0 ? threads : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
-  const std::size_t tokens = trials_in_flight(n);
-  std::atomic<bool> failing{false};
-  // Written once, by the thread that set `failing` (a trial's or the sink's failure).
-  std::exception_ptr first_error;
+  TrialPipeline pipeline(cfg, next, trace, sink);
   arena.execute([&] {
     tbb::parallel_pipeline(
-        tokens, tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
-                                                 [&](tbb::flow_control& fc) -> TrialKey {
-                                                   TrialKey k;
-                                                   if (failing.load() || stop_signal() != 0 || !next(k, failing))
-                                                     fc.stop();
-                                                   return k;
-                                                 }) &
-                    tbb::make_filter<TrialKey, std::optional<TrialResult>>(
-                        tbb::filter_mode::parallel,
-                        [&](const TrialKey& k) -> std::optional<TrialResult> {
-                          if (failing.load()) return std::nullopt;
-                          try {
-                            return run_trial(cfg, k, trace(k));
-                          } catch (const Interrupted&) {
-                            return std::nullopt;  // the run ends after those in flight
-                          } catch (...) {
-                            if (!failing.exchange(true)) first_error = std::current_exception();
-                            return std::nullopt;
-                          }
-                        }) &
-                    tbb::make_filter<std::optional<TrialResult>, void>(tbb::filter_mode::serial_out_of_order,
-                                                                       [&](std::optional<TrialResult> r) {
-                                                                         if (!r || failing.load()) return;
-                                                                         try {
-                                                                           sink(std::move(*r));
-                                                                         } catch (...) {
-                                                                           if (!failing.exchange(true))
-                                                                             first_error = std::current_exception();
-                                                                         }
-                                                                       }));
+        trials_in_flight(n),
+        tbb::make_filter<void, TrialKey>(tbb::filter_mode::serial_in_order,
+                                         [&](tbb::flow_control& fc) { return pipeline.next_key(fc); }) &
+            tbb::make_filter<TrialKey, std::optional<TrialResult>>(tbb::filter_mode::parallel,
+                                                                   [&](const TrialKey& k) { return pipeline.run(k); }) &
+            tbb::make_filter<std::optional<TrialResult>, void>(
+                tbb::filter_mode::serial_out_of_order,
+                [&](std::optional<TrialResult> r) { pipeline.deliver(std::move(r)); }));
   });
-  if (first_error) std::rethrow_exception(first_error);
+  pipeline.rethrow_failure();
 }
 
 namespace {
