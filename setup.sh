@@ -72,9 +72,11 @@ sanitize_address() {
     # the Python recomputation of the expected outputs) and the runs that repeat there
     # byte for byte what the paper experiment and the unit tests already put under the
     # sanitizers (the compare and drift_sweep experiments, the plugin built against an install,
-    # the committed experiments' reruns into copies of their folders).
+    # the committed experiments' reruns into copies of their folders, and the folder-lock
+    # test, whose holder runs 12 million periods of code the unit tests cover so that four
+    # other commands come while it holds the lock: 3.5 s in Release, 105 s here).
     cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 \
-      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$|Experiments/CommittedFolder\.)'
+      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$|Experiments/CommittedFolder\.|FolderLock\.ARefusedCommandNeverUnlocksAnothersFolder$)'
   )
   local seconds=${POLTRACK_FUZZ_SECONDS:-60} status=0 other
   tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace fuzz_sop_series &

@@ -108,16 +108,26 @@ void check_pages(sqlite3* db, IntegrityReport& r) {
 }
 
 // Checks every row's checksum; returns the sum of hist_check per cell.
+// The index of the query's column `name`, -1 without one.
+int column_named(const Statement& q, std::string_view name) {
+  for (int c = 0; c < q.columns(); ++c)
+    if (q.name(c) == name) return c;
+  return -1;
+}
+
+// A row whose checksum fails: its rowid, and the first three by their key.
+void note_bad_row(IntegrityReport& r, std::int64_t rowid, const TrialId& id) {
+  r.bad_rows.push_back(rowid);
+  if (r.bad_row_names.size() < 3)
+    r.bad_row_names.push_back(fmt::format("point {}, strategy {}, trial {}", id.point, id.strategy, id.trial));
+}
+
 std::map<TrialCell, std::uint64_t> check_rows(sqlite3* db, IntegrityReport& r) {
   const Properties props = read_properties(db);
   std::map<TrialCell, std::uint64_t> sums;
   std::set<TrialId> seen;
   Statement q(db, "SELECT rowid, * FROM trials");
-  int c_sum = -1, c_hist = -1;
-  for (int c = 0; c < q.columns(); ++c) {
-    if (q.name(c) == "checksum") c_sum = c;
-    if (q.name(c) == "hist_check") c_hist = c;
-  }
+  const int c_sum = column_named(q, "checksum"), c_hist = column_named(q, "hist_check");
   if (c_sum < 0 || c_hist < 0)
     throw StoreError(fmt::format("{}: the trials table has no checksum columns", store_file(db)));
   static const std::vector<std::pair<std::string, RowValue>> none;
@@ -131,12 +141,8 @@ std::map<TrialCell, std::uint64_t> check_rows(sqlite3* db, IntegrityReport& r) {
     const TrialId id{q.integer(1), q.integer(2), q.integer(3)};
     seen.insert(id);
     const auto it = props.find(id);
-    const auto expected = trial_checksum(row, it == props.end() ? none : it->second);
-    if (static_cast<std::uint64_t>(q.integer(c_sum)) != expected) {
-      r.bad_rows.push_back(q.integer(0));
-      if (r.bad_row_names.size() < 3)
-        r.bad_row_names.push_back(fmt::format("point {}, strategy {}, trial {}", id.point, id.strategy, id.trial));
-    }
+    if (static_cast<std::uint64_t>(q.integer(c_sum)) != trial_checksum(row, it == props.end() ? none : it->second))
+      note_bad_row(r, q.integer(0), id);
     sums[{id.point, id.strategy}] += static_cast<std::uint64_t>(q.integer(c_hist));
   }
   for (const auto& [id, list] : props)

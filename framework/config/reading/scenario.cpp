@@ -57,6 +57,20 @@ void check_spread(const DeviceOptions& d, const Where& w, const Mark& at) {
   }
 }
 
+// The device's stages, in the light's path.
+std::vector<StageParams> parse_stages(const Tree& list, const Where& w) {
+  if (!list.is_sequence() || list.size() == 0 || list.size() > static_cast<std::size_t>(kMaxStages))
+    w.fail(list, fmt::format("expected a list of 1 to {} stages", kMaxStages));
+  std::vector<StageParams> stages;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const Tree n = list[i];
+    StageParams p;
+    stage_schema().apply(entries_of(n, w.index(i)), w.index(i), n.mark(), p, "a stage");
+    stages.push_back(p);
+  }
+  return stages;
+}
+
 // The device section: the module (stages, spread, initial and device_schema's keys) and its model
 // (`model: NAME`, default linbo3, with the model's parameters beside them).
 DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg, ScenarioSpec& out) {
@@ -82,18 +96,7 @@ DeviceOptions parse_device(const Section& s, const Where& w, const Registry& reg
   out.device_model = plugin.build(params, w, s.mark);
   if (!s.present) return d;
   device_schema().apply(scalars, w, s.mark, d, "device");
-  if (const Tree* st = find_entry(s.entries, "stages")) {
-    const Where ws = w.child("stages");
-    if (!st->is_sequence() || st->size() == 0 || st->size() > static_cast<std::size_t>(kMaxStages))
-      ws.fail(*st, fmt::format("expected a list of 1 to {} stages", kMaxStages));
-    d.stages.clear();
-    for (std::size_t i = 0; i < st->size(); ++i) {
-      const Tree n = (*st)[i];
-      StageParams p;
-      stage_schema().apply(entries_of(n, ws.index(i)), ws.index(i), n.mark(), p, "a stage");
-      d.stages.push_back(p);
-    }
-  }
+  if (const Tree* st = find_entry(s.entries, "stages")) d.stages = parse_stages(*st, w.child("stages"));
   if (const Tree* sp = find_entry(s.entries, "spread")) {
     spread_schema().apply(entries_of(*sp, w.child("spread")), w.child("spread"), sp->mark(), d.spread, "spread");
     check_spread(d, w.child("spread"), sp->mark());
