@@ -182,7 +182,8 @@ class ExperimentReader {
     } else {
       if (!strategies_) root_.child("strategies").fail(doc_, "missing required key");
       const auto list = top_strategies();
-      build_points("default", "", entries_, doc_.mark(), base_, scen_mark(), root_.child("scenario"), list, reg_, cfg_);
+      build_points({"default", "", &entries_, doc_.mark(), base_, scen_mark(), root_.child("scenario"), list}, reg_,
+                   cfg_);
     }
     for (const auto& a : strategy_axes_)
       if (std::find(cfg_.axis_names.begin(), cfg_.axis_names.end(), a) == cfg_.axis_names.end())
@@ -192,8 +193,8 @@ class ExperimentReader {
   void read_variants(const Tree& variants) {
     {
       // Errors in the base scenario are reported at its own key paths, not as a variant's.
-      SweepContext discover;
-      build_scenario(base_, scen_mark(), root_.child("scenario").with_sweep(&discover), reg_, true);
+      const SweepDiscovery sweeps_allowed;
+      build_scenario(base_, scen_mark(), root_.child("scenario"), reg_, true);
     }
     const Where wv = root_.child("variants");
     if (!variants.is_sequence() || variants.size() == 0) wv.fail(variants, "expected a non-empty list of variants");
@@ -220,8 +221,9 @@ class ExperimentReader {
       if (!strategies_) wi.child("strategies").fail(item, "missing: give 'strategies' here or at the top level");
       list = top_strategies();
     }
-    build_points(vname, vdesc, entries_, doc_.mark(), overlay_scenario(base_, patch), item.mark(), wi.child("scenario"),
-                 list, reg_, cfg_);
+    build_points(
+        {vname, vdesc, &entries_, doc_.mark(), overlay_scenario(base_, patch), item.mark(), wi.child("scenario"), list},
+        reg_, cfg_);
   }
 
   std::vector<StrategySpec> top_strategies() {

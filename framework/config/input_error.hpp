@@ -16,20 +16,15 @@ struct InputError : Error {
   explicit InputError(const std::string& what) : Error(ErrorCategory::bad_input, what) {}
 };
 
-class SweepContext;
-
 // Where in the input a value sits: the file, and the dotted key path to it.
-// `sweep`, when set, lets scalar values be lists or ranges (sweep axes).
 struct Where {
   std::string file;
   std::string path;
-  SweepContext* sweep = nullptr;
 
   Where child(std::string_view key) const {
-    return {file, path.empty() ? std::string(key) : path + "." + std::string(key), sweep};
+    return {file, path.empty() ? std::string(key) : path + "." + std::string(key)};
   }
-  Where index(std::size_t i) const { return {file, path + "[" + std::to_string(i) + "]", sweep}; }
-  Where with_sweep(SweepContext* s) const { return {file, path, s}; }
+  Where index(std::size_t i) const { return {file, path + "[" + std::to_string(i) + "]"}; }
 
   // "file:line:col: key: message" (line and column when the node has them).
   std::string located(const Mark& at, std::string_view message) const;

@@ -72,15 +72,14 @@ std::string check_value(const ParamInfo& p, const std::string& text) {
 
 namespace {
 
-// The scalar to parse at `n`: a sweep's current value when `n` is a list or range
-// and sweeps are allowed here. `mark` tells where errors about it point.
+// The scalar to parse at `n`: while sweeps are discovered, a list's or range's first
+// value. `mark` tells where errors about it point.
 Tree resolve(const Tree& n, const Where& w, std::string_view expected, Mark& mark) {
   mark = n.defined() ? n.mark() : Mark{};
   if (!n.defined() || n.is_null()) w.fail(mark, fmt::format("missing value: expected {}", expected));
   if (n.is_scalar()) return n;
-  if (w.sweep && SweepContext::is_sweep(n)) return w.sweep->pick(n, w, mark);
-  if (SweepContext::is_sweep(n))
-    w.fail(mark, fmt::format("expected {}; this value cannot be swept (a list or range)", expected));
+  if (SweepDiscovery* d = SweepDiscovery::active(); d && is_sweep(n)) return d->first_value(n, w, mark);
+  if (is_sweep(n)) w.fail(mark, fmt::format("expected {}; this value cannot be swept (a list or range)", expected));
   w.fail(mark, fmt::format("expected {}", expected));
 }
 
@@ -143,7 +142,6 @@ double parse_quantity(const Tree& node, const Where& w, const Range& r, std::str
   if (!r.contains(x))
     w.fail(at, written ? fmt::format("must be {} (in {}), got {} = {:g} {}", r.describe(), unit, n.text(), x, unit)
                        : fmt::format("must be {}, got {}", r.describe(), n.text()));
-  if (written && w.sweep) w.sweep->note_value(w.path, fmt::format("{}", x));
   if (plausible) warn_if_implausible(x, n, at, w, unit, *plausible);
   // Beyond pi/2 rad a period the samples no longer show the motion (it aliases above pi)
   // and a held setting is a quarter turn off by the hold's end.
@@ -162,7 +160,6 @@ std::int64_t parse_integer_quantity(const Tree& node, const Where& w, const Rang
   if (!std::isfinite(x) || x != std::floor(x) || std::abs(x) > 9.007199254740992e15)
     w.fail(at, fmt::format("expected an integer, got '{}'", n.text()));
   if (!r.contains(x)) w.fail(at, fmt::format("must be {}, got {}", r.describe(), n.text()));
-  if (written && w.sweep) w.sweep->note_value(w.path, fmt::format("{}", static_cast<std::int64_t>(x)));
   return static_cast<std::int64_t>(x);
 }
 
@@ -209,8 +206,8 @@ std::string parse_choice(const Tree& node, const Where& w, const std::vector<std
 Stokes parse_sop(const Tree& n, const Where& w) {
   if (!n.is_sequence() || n.size() != 3) w.fail(n, "expected an SOP [s1, s2, s3]");
   Stokes s;
-  const Where plain{w.file, w.path};  // an SOP's components are not sweep axes
-  for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], plain.index(static_cast<std::size_t>(i)), any_finite());
+  const SweepDiscovery::Pause components;  // an SOP's components are not sweeps
+  for (int i = 0; i < 3; ++i) s[i] = parse_number(n[i], w.index(static_cast<std::size_t>(i)), any_finite());
   const double norm = s.norm();
   if (!(norm > 1e-9)) w.fail(n, "an SOP must have non-zero length");
   if (std::abs(norm - 1.0) > 1e-3)
@@ -221,8 +218,8 @@ Stokes parse_sop(const Tree& n, const Where& w) {
 std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r) {
   if (!n.is_sequence()) w.fail(n, "expected a list of numbers");
   std::vector<double> out;
-  const Where plain{w.file, w.path};
-  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_number(n[i], plain.index(i), r));
+  const SweepDiscovery::Pause items;  // a list read as a list
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_number(n[i], w.index(i), r));
   return out;
 }
 

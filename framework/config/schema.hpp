@@ -397,18 +397,17 @@ class Schema {
           else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
             if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
             x.clear();
-            const Where plain{w.file, w.path};
-            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], plain.index(i)));
+            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], w.index(i)));
           } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
             x.clear();
-            const Where plain{w.file, w.path};
+            const SweepDiscovery::Pause names;  // a list of names is read as a list
             if (v.is_scalar()) {
-              x.push_back(f.choices.empty() ? parse_text(v, plain) : parse_choice(v, plain, f.choices));
+              x.push_back(f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices));
             } else {
               if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
               for (std::size_t i = 0; i < v.size(); ++i)
-                x.push_back(f.choices.empty() ? parse_text(v[i], plain.index(i))
-                                              : parse_choice(v[i], plain.index(i), f.choices));
+                x.push_back(f.choices.empty() ? parse_text(v[i], w.index(i))
+                                              : parse_choice(v[i], w.index(i), f.choices));
             }
           } else {
             x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
@@ -416,9 +415,9 @@ class Schema {
         },
         f.member);
     // An axis's unit, for outputs (after parsing: discovery creates the axis).
-    if (w.sweep &&
-        (std::holds_alternative<double Opt::*>(f.member) || std::holds_alternative<std::int64_t Opt::*>(f.member)))
-      w.sweep->note_unit(w.path, f.unit);
+    const bool integer = std::holds_alternative<std::int64_t Opt::*>(f.member);
+    if (SweepDiscovery* d = SweepDiscovery::active(); d && (integer || std::holds_alternative<double Opt::*>(f.member)))
+      d->note_unit(v, f.unit, integer);
   }
 
   std::vector<Field> fields_;

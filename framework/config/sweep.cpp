@@ -4,14 +4,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "framework/config/schema.hpp"
 
 namespace poltrack {
 
-bool SweepContext::is_sweep(const Tree& n) {
+bool is_sweep(const Tree& n) {
   if (n.is_sequence()) return true;
   if (!n.is_mapping()) return false;
   return n.find("from") || n.find("to") || n.find("steps");
@@ -36,23 +38,24 @@ double range_value(double from, double to, std::int64_t steps, std::int64_t i, b
 SweepAxis make_axis(const Tree& n, const Where& w) {
   SweepAxis a;
   a.path = w.path;
+  a.node = n.id();
   a.mark = n.mark();
-  const Where plain{w.file, w.path};  // the range's own keys are not sweepable
+  const SweepDiscovery::Pause own_keys;  // a range's own keys are not sweeps
   if (n.is_sequence()) {
     if (n.size() == 0) w.fail(n, "an empty list: a sweep needs at least one value");
     for (std::size_t i = 0; i < n.size(); ++i) {
       const Tree v = n[i];
-      if (!v.is_scalar()) plain.index(i).fail(v, "a sweep list holds single values");
+      if (!v.is_scalar()) w.index(i).fail(v, "a sweep list holds single values");
       a.values.push_back(v);
       a.texts.push_back(v.text());
     }
     return a;
   }
-  const Entries e = entries_of(n, plain);
-  check_keys(e, {"from", "to", "steps", "scale"}, plain, "a range");
+  const Entries e = entries_of(n, w);
+  check_keys(e, {"from", "to", "steps", "scale"}, w, "a range");
   auto need = [&](const char* key) -> const Tree& {
     const Tree* x = find_entry(e, key);
-    if (!x) plain.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
+    if (!x) w.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
     return *x;
   };
   // The ends may carry a unit, the same for both: each value is then written with it,
@@ -63,27 +66,27 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
     const bool to = std::string_view(key) == "to";
     const std::optional<WrittenQuantity> q = x.is_scalar() ? split_quantity(x.text()) : std::nullopt;
     if (to && (q ? q->unit : std::string()) != unit)
-      plain.child(key).fail(
+      w.child(key).fail(
           x, fmt::format("give from and to in one unit (from is in '{}')", unit.empty() ? "its option's unit" : unit));
-    if (!q) return parse_number(x, plain.child(key), any_finite());
+    if (!q) return parse_number(x, w.child(key), any_finite());
     unit = q->unit;
     return q->number;
   };
   const double from = end("from");
   const double to = end("to");
-  const std::int64_t steps = parse_integer(need("steps"), plain.child("steps"), between(1, 100000));
+  const std::int64_t steps = parse_integer(need("steps"), w.child("steps"), between(1, 100000));
   std::string scale = "linear";
   if (const Tree* s = find_entry(e, "scale")) {
-    scale = parse_text(*s, plain.child("scale"));
+    scale = parse_text(*s, w.child("scale"));
     if (scale != "linear" && scale != "log")
-      plain.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
-    if (scale == "log" && !(from > 0 && to > 0)) plain.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
+      w.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
+    if (scale == "log" && !(from > 0 && to > 0)) w.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
   }
   a.scale = scale;
   for (std::int64_t i = 0; i < steps; ++i) {
     const double v = range_value(from, to, steps, i, scale == "log");
     const std::string text = unit.empty() ? fmt::format("{}", v) : fmt::format("{} {}", v, unit);
-    a.values.push_back(Tree::text(text));
+    a.values.push_back(Tree::text(text, a.mark));
     a.texts.push_back(text);
   }
   return a;
@@ -91,53 +94,92 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
 
 }  // namespace
 
-Tree SweepContext::pick(const Tree& n, const Where& w, Mark& mark) {
-  for (std::size_t i = 0; i < axes_.size(); ++i) {
-    if (axes_[i].path != w.path) continue;
-    const std::size_t k = assigning_ ? choice_[i] : 0;
-    const Tree v = axes_[i].values[k];
-    mark = v.mark().known() ? v.mark() : axes_[i].mark;
-    return v;
+namespace {
+thread_local SweepDiscovery* active_discovery = nullptr;
+}  // namespace
+
+SweepDiscovery::SweepDiscovery() : outer_(active_discovery) { active_discovery = this; }
+SweepDiscovery::~SweepDiscovery() { active_discovery = outer_; }
+SweepDiscovery* SweepDiscovery::active() { return active_discovery; }
+
+SweepDiscovery::Pause::Pause() : paused_(active_discovery) { active_discovery = nullptr; }
+SweepDiscovery::Pause::~Pause() { active_discovery = paused_; }
+
+Tree SweepDiscovery::first_value(const Tree& n, const Where& w, Mark& mark) {
+  auto axis = std::find_if(axes_.begin(), axes_.end(), [&](const SweepAxis& a) { return a.node == n.id(); });
+  if (axis == axes_.end()) {
+    axes_.push_back(make_axis(n, w));
+    axis = axes_.end() - 1;
   }
-  if (assigning_) w.fail(n, "internal error: a sweep axis appeared after discovery");
-  axes_.push_back(make_axis(n, w));
-  const Tree v = axes_.back().values.front();
-  mark = v.mark().known() ? v.mark() : axes_.back().mark;
+  const Tree& v = axis->values.front();
+  mark = v.mark().known() ? v.mark() : axis->mark;
   return v;
 }
 
-void SweepContext::note_unit(const std::string& path, const std::string& unit) {
-  for (auto& a : axes_)
-    if (a.path == path) a.unit = unit;
+namespace {
+
+// `text` in `unit` when it is written with another unit of its dimension, else nullopt.
+std::optional<double> in_own_unit(const Tree& value, const std::string& unit) {
+  double plain;
+  if (scalar_to_double(value.scalar(), plain)) return std::nullopt;
+  const std::optional<WrittenQuantity> q = split_quantity(value.text());
+  if (!q) return std::nullopt;
+  for (const UnitFactor& u : units_for(unit))
+    if (u.name == q->unit) return q->number * u.factor;
+  return std::nullopt;
 }
 
-void SweepContext::note_value(const std::string& path, const std::string& text) {
-  for (std::size_t i = 0; i < axes_.size(); ++i)
-    if (axes_[i].path == path) axes_[i].texts[assigning_ ? choice_[i] : 0] = text;
+}  // namespace
+
+void SweepDiscovery::note_unit(const Tree& n, const std::string& unit, bool integer) {
+  for (SweepAxis& a : axes_) {
+    if (a.node != n.id()) continue;
+    a.unit = unit;
+    for (std::size_t i = 0; i < a.values.size(); ++i)
+      if (const std::optional<double> x = in_own_unit(a.values[i], unit))
+        a.texts[i] = integer ? fmt::format("{}", static_cast<std::int64_t>(*x)) : fmt::format("{}", *x);
+  }
 }
 
-void SweepContext::assign(const std::vector<std::size_t>& choice) {
-  choice_ = choice;
-  assigning_ = true;
-}
-
-std::size_t SweepContext::combinations() const {
+std::size_t combinations(const std::vector<SweepAxis>& axes) {
   // Saturates instead of wrapping, so a limit check on the result is never fooled.
   std::size_t n = 1;
-  for (const auto& a : axes_) {
+  for (const auto& a : axes) {
     const std::size_t m = a.values.size();
     n = m != 0 && n > std::numeric_limits<std::size_t>::max() / m ? std::numeric_limits<std::size_t>::max() : n * m;
   }
   return n;
 }
 
-std::vector<std::size_t> SweepContext::combination(std::size_t k) const {
-  std::vector<std::size_t> c(axes_.size());
-  for (std::size_t i = axes_.size(); i-- > 0;) {
-    c[i] = k % axes_[i].values.size();
-    k /= axes_[i].values.size();
+std::vector<std::size_t> combination(const std::vector<SweepAxis>& axes, std::size_t k) {
+  std::vector<std::size_t> c(axes.size());
+  for (std::size_t i = axes.size(); i-- > 0;) {
+    c[i] = k % axes[i].values.size();
+    k /= axes[i].values.size();
   }
   return c;
+}
+
+std::vector<SweepAssignment> assignments(const std::vector<SweepAxis>& axes, const std::vector<std::size_t>& choice) {
+  std::vector<SweepAssignment> out;
+  for (std::size_t i = 0; i < axes.size(); ++i) out.push_back({axes[i].node, axes[i].values[choice[i]]});
+  return out;
+}
+
+Tree assigned(const Tree& t, const std::vector<SweepAssignment>& values) {
+  if (t.is_scalar() || !t.defined() || t.is_null()) return t;
+  for (const SweepAssignment& a : values)
+    if (a.node == t.id()) return a.value;
+  Tree out = t.is_sequence() ? Tree::sequence(t.mark()) : Tree::mapping(t.mark());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    t.is_sequence() ? out.push_back(assigned(t[i], values)) : out.add(t.key(i), assigned(t[i], values));
+  return out;
+}
+
+Entries assigned(const Entries& entries, const std::vector<SweepAssignment>& values) {
+  Entries out = entries;
+  for (Entry& e : out) e.second = assigned(e.second, values);
+  return out;
 }
 
 }  // namespace poltrack

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -48,15 +49,24 @@ Tree Tree::flag(bool b, Mark m) {
   return t;
 }
 
+namespace {
+std::uint64_t next_id() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+}  // namespace
+
 Tree Tree::sequence(Mark m) {
   Tree t = null(m);
   t.kind_ = Kind::sequence;
+  t.id_ = next_id();
   return t;
 }
 
 Tree Tree::mapping(Mark m) {
   Tree t = null(m);
   t.kind_ = Kind::mapping;
+  t.id_ = next_id();
   return t;
 }
 

@@ -52,6 +52,10 @@ class Tree {
   bool is_sequence() const { return kind_ == Kind::sequence; }
   bool is_mapping() const { return kind_ == Kind::mapping; }
   Mark mark() const { return mark_; }
+  // A sequence's or a mapping's identity (0 for other nodes): unique per node built,
+  // shared by its copies, so a sweep list found in one copy of a section (an overlay,
+  // a strategy entry) is found again in another.
+  std::uint64_t id() const { return id_; }
 
   // A scalar's value as the source gave it.
   const Scalar& scalar() const { return scalar_; }
@@ -69,6 +73,7 @@ class Tree {
  private:
   Kind kind_ = Kind::missing;
   Mark mark_;
+  std::uint64_t id_ = 0;
   Scalar scalar_;
   std::vector<Tree> keys_;   // mapping keys, parallel to items_
   std::vector<Tree> items_;  // sequence items or mapping values

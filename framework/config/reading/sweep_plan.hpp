@@ -10,8 +10,18 @@
 
 namespace poltrack {
 
-void build_points(const std::string& variant, const std::string& description, const Entries& top, const Mark& top_mark,
-                  const RawScenario& raw, const Mark& scen_mark, const Where& scen_where,
-                  const std::vector<StrategySpec>& strategies, const Registry& reg, ExperimentConfig& cfg);
+// One variant as its points are read: the experiment's top-level keys (its clock), its
+// scenario (overlaid on the base) and its strategies.
+struct VariantInput {
+  std::string name, description;
+  const Entries* top = nullptr;
+  Mark top_mark;
+  RawScenario scenario;
+  Mark scenario_mark;
+  Where scenario_where;
+  std::vector<StrategySpec> strategies;
+};
+
+void build_points(const VariantInput& variant, const Registry& reg, ExperimentConfig& cfg);
 
 }  // namespace poltrack
