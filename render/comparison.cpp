@@ -1,5 +1,6 @@
 #include "render/comparison.hpp"
 #include "framework/core/error.hpp"
+#include "framework/format/columns.hpp"
 #include "framework/format/results_layout.hpp"
 
 #include <fmt/format.h>
@@ -72,10 +73,11 @@ std::string metric_list(const std::vector<std::string>& names) { return join(nam
 // Metric names with summary columns M_mean, M_ci95_lo, M_ci95_hi.
 std::vector<std::string> metrics_in_header(const CsvTable& t) {
   std::vector<std::string> out;
+  const std::string mean = columns::of("", columns::mean);  // "_mean"
   for (const auto& h : t.header())
-    if (h.size() > 5 && h.compare(h.size() - 5, 5, "_mean") == 0) {
-      const std::string m = h.substr(0, h.size() - 5);
-      if (t.find(m + "_ci95_lo") && t.find(m + "_ci95_hi")) out.push_back(m);
+    if (h.size() > mean.size() && h.compare(h.size() - mean.size(), mean.size(), mean) == 0) {
+      const std::string m = h.substr(0, h.size() - mean.size());
+      if (t.find(columns::of(m, columns::ci95_lo)) && t.find(columns::of(m, columns::ci95_hi))) out.push_back(m);
     }
   return out;
 }
@@ -113,7 +115,7 @@ void check_metrics(const ComparisonOptions& opt, const std::vector<std::string>&
 std::vector<std::string> axes_of(const Manifest& manifest, const CsvTable& t, const ComparisonOptions& opt) {
   std::vector<std::string> axes = manifest.axes();
   if (axes.empty()) {
-    const std::size_t p = t.column("point"), s = t.column("strategy");
+    const std::size_t p = t.column(columns::point), s = t.column(columns::strategy);
     for (std::size_t c = p + 1; c < s; ++c) axes.push_back(t.header()[c]);
   }
   for (const auto& a : opt.axes)
@@ -136,7 +138,12 @@ std::vector<MetricColumns> metric_columns_of(const CsvTable& t, const Comparison
                                              const Manifest& manifest) {
   std::vector<MetricColumns> metrics;
   for (const auto& m : opt.metrics) {
-    MetricColumns mc{m, "", "", t.column(m + "_mean"), t.column(m + "_ci95_lo"), t.column(m + "_ci95_hi")};
+    MetricColumns mc{m,
+                     "",
+                     "",
+                     t.column(columns::of(m, columns::mean)),
+                     t.column(columns::of(m, columns::ci95_lo)),
+                     t.column(columns::of(m, columns::ci95_hi))};
     if (const QuantityInfo* q = quantity(manifest, m)) {
       mc.unit = q->unit;
       mc.definition = q->definition;
@@ -156,9 +163,9 @@ void read_rows(const CsvTable& t, const Manifest& manifest, const std::vector<st
                const std::vector<MetricColumns>& metrics, std::vector<Row>& rows, std::vector<std::string>& variants) {
   std::vector<std::size_t> axis_col;
   for (const auto& a : axes) axis_col.push_back(t.column(a));
-  const std::size_t c_variant = t.column("variant"), c_point = t.column("point"), c_label = t.column("strategy"),
-                    c_oracle = t.column("oracle");
-  const std::optional<std::size_t> c_trials = t.find("trials");
+  const std::size_t c_variant = t.column(columns::variant), c_point = t.column(columns::point),
+                    c_label = t.column(columns::strategy), c_oracle = t.column(columns::oracle);
+  const std::optional<std::size_t> c_trials = t.find(columns::trials);
   for (std::size_t r = 0; r < t.rows(); ++r) {
     Row row;
     row.index = r;

@@ -1,5 +1,6 @@
 #include "render/ecdf.hpp"
 #include "framework/core/error.hpp"
+#include "framework/format/columns.hpp"
 #include "framework/format/file_names.hpp"
 #include "framework/format/names.hpp"
 #include "framework/format/results_layout.hpp"
@@ -47,15 +48,15 @@ bool same_threshold(double a, double b) { return std::abs(a - b) <= 1e-9 * std::
 struct Columns {
   std::size_t variant, point, label, name, oracle, threshold, periods, recovered, events;
   explicit Columns(const CsvTable& t)
-      : variant(t.column("variant")),
-        point(t.column("point")),
-        label(t.column("strategy")),
-        name(t.column("strategy_name")),
-        oracle(t.column("oracle")),
-        threshold(t.column("threshold")),
-        periods(t.column("periods")),
-        recovered(t.column("recovered")),
-        events(t.column("events")) {}
+      : variant(t.column(columns::variant)),
+        point(t.column(columns::point)),
+        label(t.column(columns::strategy)),
+        name(t.column(columns::strategy_name)),
+        oracle(t.column(columns::oracle)),
+        threshold(t.column(columns::threshold)),
+        periods(t.column(columns::periods)),
+        recovered(t.column(columns::recovered)),
+        events(t.column(columns::events)) {}
 };
 
 // One row of recovery.csv, checked on its own.

@@ -6,17 +6,19 @@
 #include <stdexcept>
 #include <string>
 
+#include "framework/format/columns.hpp"
 #include "render/csv_table.hpp"
 
 namespace poltrack::render {
 
 TraceFile read_trace(const std::filesystem::path& path) {
   CsvReader in(path, "trace");
-  const std::size_t c_period = in.column("period"), c_t = in.column("t_s"), c_chord = in.column("chord"),
-                    c_phase = in.column("phase");
-  const std::size_t c_in = in.column("s_in1"), c_out = in.column("s_out1"), c_meas = in.column("meas1"),
-                    c_target = in.column("target1");
-  const std::size_t c_oracle = in.find("oracle").value_or(in.header().size());
+  namespace trace = columns::trace;
+  const std::size_t c_period = in.column(trace::period), c_t = in.column(trace::t_s), c_chord = in.column(trace::chord),
+                    c_phase = in.column(trace::phase);
+  const std::size_t c_in = in.column(trace::sop(trace::s_in, 1)), c_out = in.column(trace::sop(trace::s_out, 1)),
+                    c_meas = in.column(trace::sop(trace::meas, 1)), c_target = in.column(trace::sop(trace::target, 1));
+  const std::size_t c_oracle = in.find(trace::oracle).value_or(in.header().size());
   for (std::size_t c : {c_in, c_out, c_meas, c_target})
     if (c + 2 >= in.header().size())
       throw std::runtime_error(fmt::format("{}:1: the trace has no column after '{}'", path.string(), in.header()[c]));

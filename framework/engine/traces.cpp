@@ -1,5 +1,6 @@
 #include "framework/engine/traces.hpp"
 
+#include "framework/format/columns.hpp"
 #include "framework/format/file_names.hpp"
 #include "framework/format/trace_path.hpp"
 
@@ -10,11 +11,8 @@
 
 namespace poltrack {
 void write_trace_csv(std::ostream& out, const std::vector<TraceRow>& trace, double period_s, bool oracle) {
-  out << "period,t_s,s_in1,s_in2,s_in3";
   const int stages = trace.empty() ? 0 : trace.front().applied.stages();
-  for (int k = 1; k <= stages; ++k) out << fmt::format(",va_{0},vc_{0}", k);
-  out << ",s_out1,s_out2,s_out3,meas1,meas2,meas3,target1,target2,target3,chord,angle,hold_chord,hold_chord_max,phase,"
-         "oracle\n";
+  out << columns::join(columns::trace::all(stages)) << '\n';
   // Row by row into the stream: a long trace is never held twice (rows and text).
   fmt::memory_buffer row;
   for (const TraceRow& r : trace) {

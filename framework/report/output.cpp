@@ -1,4 +1,5 @@
 #include "framework/report/output.hpp"
+#include "framework/format/columns.hpp"
 #include "framework/format/manifest.hpp"
 
 #include "framework/core/stop_signal.hpp"
@@ -53,9 +54,7 @@ std::string key_columns(const ExperimentConfig& cfg, std::int32_t point, std::in
 }
 
 std::string key_header(const ExperimentConfig& cfg) {
-  std::string out = "variant,point";
-  for (const auto& name : cfg.axis_names) out += "," + name;
-  return out;
+  return columns::join(columns::kPointKeys) + columns::join(cfg.axis_names, true);
 }
 
 }  // namespace
@@ -105,7 +104,7 @@ std::string strategy_head(const ExperimentConfig& cfg, std::int32_t p, std::int3
 
 void write_recovery(std::ostream& out, const ExperimentConfig& cfg, const ResultStore& store, const std::string& keys,
                     const std::vector<PointSummary>& summaries, RecoveryEvent event) {
-  out << keys << ",strategy,strategy_name,oracle,threshold,periods,recovered,events\n";
+  out << keys << columns::join(columns::kStrategy, true) << columns::join(columns::kRecovery, true) << '\n';
   for (std::int32_t p = 0; p < static_cast<std::int32_t>(cfg.points.size()); ++p)
     for (std::int32_t s = 0; s < cfg.strategy_count(p); ++s) {
       const std::string head = strategy_head(cfg, p, s, summaries);
@@ -328,26 +327,26 @@ class CsvRows {
   const std::string& keys() const { return keys_; }
 
   std::string trials_header() const {
-    std::string h = keys_ + ",strategy,strategy_name,oracle,trial,seed";
+    std::string h = keys_ + columns::join(columns::kStrategy, true) + columns::join(columns::kTrial, true);
     for (std::size_t k = 1; k <= stages_; ++k)
-      for (const auto& f : StageParams::fields()) h += ",est_" + stage_name(f.name, k);
+      for (const auto& f : StageParams::fields()) h += "," + columns::estimate(f.name, k);
     for (std::size_t m = 0; m < kMetricCount; ++m) h += "," + cfg_.metrics[static_cast<Metric>(m)].name;
     for (const PropertyColumn& c : properties_) h += "," + c.column;
     return h + "\n";
   }
 
   std::string summary_header() const {
-    std::string h = keys_ + ",strategy,strategy_name,oracle,trials,rank_chord_mean";
+    std::string h = keys_ + columns::join(columns::kStrategy, true) + columns::join(columns::kSummary, true);
     for (std::size_t m = 0; m < kMetricCount; ++m) h += moments_header(cfg_.metrics[static_cast<Metric>(m)].name);
-    for (const char* kind : {"chord", "track_chord", "angle", "track_angle"})
-      for (const char* p : {"p50", "p90", "p99", "p999"}) h += fmt::format(",pooled_{}_{}", kind, p);
+    for (std::string_view kind : columns::kPooledKinds)
+      for (std::string_view p : columns::kPooledPercentiles) h += "," + columns::pooled(kind, p);
     for (const PropertyColumn& c : properties_)
       h += c.info.censored_by.empty() ? moments_header(c.column) : km_header(c.column);
     return h + "\n";
   }
 
   std::string comparison_header() const {
-    return keys_ + ",strategy,baseline,metric,unit,pairs,mean_diff,sd_diff,ci95_lo,ci95_hi,wilcoxon_p\n";
+    return keys_ + "," + std::string(columns::strategy) + columns::join(columns::kComparison, true) + "\n";
   }
 
   // Appended to `row` without a string per field: trials.csv has a row per trial.
@@ -409,13 +408,15 @@ class CsvRows {
   }
 
  private:
-  static std::string moments_header(std::string_view name) {
-    return fmt::format(",{0}_mean,{0}_sd,{0}_ci95_lo,{0}_ci95_hi,{0}_n", name);
-  }
+  static std::string moments_header(std::string_view name) { return suffixed(name, columns::kMoments); }
   // A right-censored property: its Kaplan-Meier median, the median's 95% interval,
   // and the counts of exact and censored values (stats/kaplan_meier.hpp).
-  static std::string km_header(std::string_view name) {
-    return fmt::format(",{0}_km_median,{0}_km_ci95_lo,{0}_km_ci95_hi,{0}_events,{0}_censored", name);
+  static std::string km_header(std::string_view name) { return suffixed(name, columns::kKaplanMeier); }
+  template <std::size_t N>
+  static std::string suffixed(std::string_view name, const std::array<std::string_view, N>& suffixes) {
+    std::string h;
+    for (std::string_view s : suffixes) h += "," + columns::of(name, s);
+    return h;
   }
   static std::string km(const KaplanMeierMedian& k) {
     return fmt::format(",{},{},{},{},{}", num(k.median), num(k.ci95_lo), num(k.ci95_hi), k.events, k.censored);
@@ -489,9 +490,7 @@ ExportResult export_results(const fs::path& dir, const ExperimentConfig& cfg, co
   trials.out() << rows.trials_header();
   summary.out() << rows.summary_header();
   comparison.out() << rows.comparison_header();
-  ert.out() << rows.keys()
-            << ",strategy,strategy_name,oracle,event,threshold,events,recovered,periods_spent,ert,ert_ci95_lo,"
-               "ert_ci95_hi\n";
+  ert.out() << rows.keys() << columns::join(columns::kStrategy, true) << columns::join(columns::kErt, true) << '\n';
   const auto points = static_cast<std::int32_t>(cfg.points.size());
   // Each point's ERT bootstrap, from its own read of the few columns it needs, runs as
   // a task beside the point's main pass (and the later points').
