@@ -17,6 +17,7 @@
 
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
+#include "framework/config/framework_schemas.hpp"
 #include "framework/engine/mpi/protocol.hpp"
 #include "framework/engine/store.hpp"
 #include "framework/engine/trial_columns.hpp"
@@ -268,4 +269,63 @@ TEST(Fields, StagePropertiesSetAreThoseDeclared) {
     EXPECT_DOUBLE_EQ(errors.values().back().second, std::sqrt(9.0 / (4.0 * static_cast<double>(stages))));
   }
   EXPECT_TRUE(drawn_stage_properties(DeviceOptions{}).empty());  // no spread: nothing drawn
+}
+
+namespace {
+
+// Random values (fixed seed) within each number's and integer's range, through the
+// schema into the struct and back out as its normalized tree.
+template <class Opt>
+void expect_round_trip(const Schema<Opt>& schema, const char* what, std::mt19937_64& rng) {
+  Tree given = Tree::mapping();
+  std::vector<std::pair<std::string, double>> set;
+  for (const ParamInfo& p : schema.describe()) {
+    if (p.alias || (p.kind != ParamInfo::Kind::number && p.kind != ParamInfo::Kind::integer)) continue;
+    const double lo = std::max(p.range.lo, -1e6), hi = std::min(p.range.hi, 1e6);
+    double x = lo + (hi - lo) * std::uniform_real_distribution<double>(0.05, 0.95)(rng);
+    if (p.kind == ParamInfo::Kind::integer) x = std::round(x);
+    given.add(p.name,
+              p.kind == ParamInfo::Kind::integer ? Tree::integer(static_cast<std::int64_t>(x)) : Tree::number(x));
+    set.emplace_back(p.name, x);
+  }
+  Opt o{};
+  for (const ParamInfo& p : schema.describe())
+    if (p.required && !given.find(p.name)) given.add(p.name, Tree::text("x"));
+  schema.apply(entries_of(given, Where{what, ""}), Where{what, ""}, Mark{}, o, what);
+  const Tree back = schema.to_tree(o);
+  ASSERT_FALSE(set.empty()) << what;
+  for (const auto& [name, x] : set) {
+    const Tree* v = back.find(name);
+    ASSERT_TRUE(v) << what << "." << name;
+    double y;
+    ASSERT_TRUE(scalar_to_double(v->scalar(), y)) << what << "." << name;
+    EXPECT_EQ(y, x) << what << "." << name;
+  }
+}
+
+}  // namespace
+
+// Every framework options struct describes its keys beside itself (`describe`); its
+// schema reads every number it lists into the struct and writes the same back.
+TEST(Fields, EveryFrameworkOptionsStructRoundTripsThroughItsSchema) {
+  std::mt19937_64 rng(2031);
+  for (int round = 0; round < 20; ++round) {
+    expect_round_trip(clock_schema(), "clock", rng);
+    expect_round_trip(stage_schema(), "stage", rng);
+    expect_round_trip(spread_schema(), "spread", rng);
+    expect_round_trip(device_schema(), "device", rng);
+    expect_round_trip(polarimeter_schema(), "polarimeter", rng);
+    expect_round_trip(calibration_schema(), "calibration", rng);
+    expect_round_trip(limits_schema(), "limits", rng);
+    expect_round_trip(figure_schema(), "render", rng);
+  }
+}
+
+// A stage's keys and its spread's are StageParams::fields(), in order: one list.
+TEST(Fields, StageAndSpreadKeysAreTheStageFields) {
+  std::vector<std::string> fields;
+  for (const auto& f : StageParams::fields()) fields.emplace_back(f.name);
+  EXPECT_EQ(stage_schema().names(), fields);
+  EXPECT_EQ(spread_schema().names(), fields);
+  for (const ParamInfo& p : stage_schema().describe()) EXPECT_EQ(p.unit, "V") << p.name;
 }

@@ -20,6 +20,7 @@
 #include "framework/config/sweep.hpp"
 #include "framework/config/tree.hpp"
 #include "framework/config/tree_json.hpp"
+#include "framework/core/range.hpp"
 #include "framework/format/figure_options.hpp"
 #include "framework/hardware/device.hpp"
 #include "framework/hardware/device_model.hpp"
@@ -43,6 +44,14 @@ inline constexpr std::size_t kMaxCells = 100000;
 struct CalibrationOptions {
   double error_mean = -0.05;  // V
   double error_sd = 0.1;      // V
+  template <class S>
+  static void describe(S& s) {
+    s.number("error_mean", &CalibrationOptions::error_mean, "V", "mean error of each estimated device parameter",
+             between(-kMaxVolts, kMaxVolts))
+        .number("error_sd", &CalibrationOptions::error_sd, "V", "standard deviation of that error",
+                between(0, kMaxVolts))
+        .plausible("error_sd", 0, 5, "mV");
+  }
 };
 
 struct ScenarioSpec {
@@ -104,6 +113,18 @@ struct StopRule {
   double half_width = 0.0;
   std::int64_t batch = 50;
   std::int64_t max_trials = 10000;
+  // `enabled` is set by the section's presence. The metric's name depends on the
+  // experiment's recovery thresholds: checked by the reader.
+  template <class S>
+  static void describe(S& s) {
+    s.text("metric", &StopRule::metric, "the metric whose mean must be known well enough (a metric name)")
+        .number("half_width", &StopRule::half_width, "metric's unit", "target 95% CI half-width of its mean",
+                positive())
+        .integer("batch", &StopRule::batch, "count", "trials added per batch", between(1, 1e9))
+        .integer("max_trials", &StopRule::max_trials, "count", "cap on trials per strategy and point", between(1, 1e9))
+        .require("metric")
+        .require("half_width");
+  }
 };
 
 // What one run may use, checked against an estimate of its cost before anything
@@ -112,6 +133,14 @@ struct StopRule {
 struct RunLimits {
   double memory = 0.0;  // MiB
   double disk = 0.0;    // MiB
+  template <class S>
+  static void describe(S& s) {
+    s.number("memory", &RunLimits::memory, "MiB",
+             "most memory the run may need by its estimate (0 = half the machine's physical memory)", at_least(0))
+        .number("disk", &RunLimits::disk, "MiB",
+                "most disk the store and traces may need by the estimate (0 = the file system's free space)",
+                at_least(0));
+  }
 };
 
 struct ExperimentConfig {

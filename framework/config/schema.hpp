@@ -29,6 +29,7 @@
 #include "framework/config/input_error.hpp"
 #include "framework/config/sweep.hpp"
 #include "framework/config/units.hpp"
+#include "framework/core/range.hpp"
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
@@ -66,38 +67,6 @@ inline const Tree* find_entry(const Entries& e, std::string_view key) {
     if (x.first.text() == key) return &x.second;
   return nullptr;
 }
-
-// The largest magnitude any number option takes (in its own unit) unless its range says
-// less: a value that passes the schema must not overflow in the models (1e308 V of
-// calibration error made the estimates inf after the trials had run).
-inline constexpr double kMaxMagnitude = 1e12;
-
-struct Range {
-  double lo = -kMaxMagnitude;
-  double hi = kMaxMagnitude;
-  bool lo_open = false, hi_open = false;
-  bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
-  std::string describe() const {
-    // Exactly (3.141592653589793, 9007199254740991), but 1e+12 rather than 1000000000000.
-    auto text = [](double x) {
-      const std::string g = fmt::format("{:g}", x);
-      return std::strtod(g.c_str(), nullptr) == x ? g : fmt::format("{}", x);
-    };
-    std::string s;
-    if (std::isfinite(lo)) s += fmt::format("{} {}", lo_open ? ">" : ">=", text(lo));
-    if (std::isfinite(hi)) s += fmt::format("{}{} {}", s.empty() ? "" : " and ", hi_open ? "<" : "<=", text(hi));
-    return s.empty() ? "finite" : s;
-  }
-};
-inline Range any_finite() { return {}; }
-inline Range positive() { return {0.0, kMaxMagnitude, true, false}; }
-inline Range at_least(double lo) { return {lo, kMaxMagnitude, false, false}; }
-// The largest voltage, V, any option may name (a driver's range, a stage's parameters,
-// their spread and calibration error, probe ranges, perturbations and steps): beyond
-// any bench's, and far from overflow in the models.
-inline constexpr double kMaxVolts = 1e4;
-inline Range positive_volts() { return {0.0, kMaxVolts, true, false}; }
-inline Range between(double lo, double hi) { return {lo, hi, false, false}; }
 
 // [s1, s2, s3] as a sequence of numbers.
 Tree sop_tree(const Stokes& s);
@@ -422,5 +391,17 @@ class Schema {
 
   std::vector<Field> fields_;
 };
+
+// The schema of an options struct that describes its own fields beside itself
+// (`template <class S> static void describe(S&)`, calling this class's builders).
+template <class Opt>
+const Schema<Opt>& schema_of() {
+  static const Schema<Opt> s = [] {
+    Schema<Opt> x;
+    Opt::describe(x);
+    return x;
+  }();
+  return s;
+}
 
 }  // namespace poltrack

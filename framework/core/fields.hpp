@@ -17,6 +17,7 @@ struct Field {
   std::string_view unit;     // "" when it has none
   std::string_view meaning;  // what it is, as a definition says it
   T Record::*member;
+  std::string_view doc = {};  // as an option: what it does, as `poltrack list` says it
 };
 
 template <class R, class F>

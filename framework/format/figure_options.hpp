@@ -1,5 +1,5 @@
 // What to draw of a results folder and how: a configuration's `render:` section
-// (its schema, figure_schema(), is in config/) and the flags of `poltrack render`.
+// (read by its `describe`, through config/schema.hpp) and the flags of `poltrack render`.
 // Here, beside the names of what poltrack writes, so that render, which reads only
 // files, takes the options as they are.
 #pragma once
@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "framework/core/range.hpp"
 
 namespace poltrack {
 
@@ -30,6 +32,31 @@ struct FigureOptions {
   std::int64_t fps = 30;      // frames per second
   std::int64_t trail = 0;     // periods of trajectory shown behind the current one; 0 = all
   std::string validate() const;
+  template <class S>
+  static void describe(S& s);
 };
+
+// As options (`render:`, and `poltrack render`'s flags; `enabled` is the section's presence).
+template <class S>
+void FigureOptions::describe(S& s) {
+  s.flag("sphere", &FigureOptions::sphere, "one Poincaré-sphere figure per traced trial")
+      .flag("timeseries", &FigureOptions::timeseries, "the paper's time-series figure per traced trial")
+      .integer("size", &FigureOptions::size, "pixels", "image width and height", between(64, 8192))
+      .number("azimuth", &FigureOptions::azimuth, "deg", "view azimuth from +S1 toward +S2", between(-360, 360))
+      .number("elevation", &FigureOptions::elevation, "deg", "view elevation above the equator", between(-90, 90))
+      .number("point_size", &FigureOptions::point_size, "pixels", "diameter of a plotted SOP", between(0.5, 64))
+      .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
+      .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
+      .choices("metrics", &FigureOptions::metrics, {}, "metrics of the comparison figures (names as in summary.csv)")
+      .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
+      .flag("speeds", &FigureOptions::speeds,
+            "the distribution of the drift's per-period SOP speed over the traced trials, one curve per sweep point")
+      .flag("animation", &FigureOptions::animation, "an MP4 of each traced trial on the sphere (ffmpeg)")
+      .integer("frames", &FigureOptions::frames, "count", "frames of each animation", between(1, 100000))
+      .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
+      .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
+               between(0, 1e9))
+      .cli_name("metrics", "metric");
+}
 
 }  // namespace poltrack

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "framework/core/fields.hpp"
+#include "framework/core/range.hpp"
 #include "framework/core/rotation.hpp"
 #include "framework/core/stokes.hpp"
 
@@ -34,10 +35,18 @@ struct StageParams {
   double vc_bias = 0.5;   // bias of electrode C
 
   static constexpr std::array<Field<StageParams, double>, 4> fields() {
-    return {{{"v_pi", "V", "half-wave voltage", &StageParams::v_pi},
-             {"v0", "V", "TE-TM voltage", &StageParams::v0},
-             {"va_bias", "V", "bias of electrode A", &StageParams::va_bias},
-             {"vc_bias", "V", "bias of electrode C", &StageParams::vc_bias}}};
+    return {{{"v_pi", "V", "half-wave voltage", &StageParams::v_pi,
+              "voltage for a 180 degree TE/TM phase shift (non-zero)"},
+             {"v0", "V", "TE-TM voltage", &StageParams::v0, "voltage converting all power TE -> TM (non-zero)"},
+             {"va_bias", "V", "bias of electrode A", &StageParams::va_bias, "bias of electrode A"},
+             {"vc_bias", "V", "bias of electrode C", &StageParams::vc_bias, "bias of electrode C"}}};
+  }
+  // As options of a stage (`schema_of<StageParams>()`, config/schema.hpp): each field,
+  // within the drivers' range (v_limit <= 10 kV): no device needs more.
+  template <class S>
+  static void describe(S& s) {
+    for (const auto& f : fields())
+      s.number(std::string(f.name), f.member, std::string(f.unit), std::string(f.doc), between(-kMaxVolts, kMaxVolts));
   }
   // Empty when usable; otherwise what is wrong.
   std::string validate() const;

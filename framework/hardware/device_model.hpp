@@ -36,6 +36,13 @@ struct StageSpread {
     return {&StageSpread::v_pi, &StageSpread::v0, &StageSpread::va_bias, &StageSpread::vc_bias};
   }
   bool any() const { return v_pi != 0.0 || v0 != 0.0 || va_bias != 0.0 || vc_bias != 0.0; }
+  // As options (`scenario.device.spread`): one per stage parameter, named as it is.
+  template <class S>
+  static void describe(S& s) {
+    for (std::size_t i = 0; i < members().size(); ++i)
+      s.number(std::string(StageParams::fields()[i].name), members()[i], std::string(StageParams::fields()[i].unit),
+               "half-width of the per-trial uniform draw about the nominal value", between(0, kMaxVolts));
+  }
 };
 
 // What every device model shares: the module's data sheet and its population.
@@ -47,6 +54,18 @@ struct DeviceOptions {
   // V: the data sheet a strategy knows before its calibration is every configured
   // parameter plus datasheet_sd N(0, 1) per trial, so a fit never starts at the truth.
   double datasheet_sd = 0.5;
+  // The section's own scalar keys (its lists, stages and initial, are read by hand;
+  // `model` names the device model, whose parameters are the section's other keys).
+  template <class S>
+  static void describe(S& s) {
+    s.number("v_limit", &DeviceOptions::v_limit, "V", "electrodes saturate at +-v_limit (the driver's range)",
+             positive_volts())
+        .plausible("v_limit", 1, 200)
+        .number("datasheet_sd", &DeviceOptions::datasheet_sd, "V",
+                "the data sheet's error: a strategy starts from every configured parameter + datasheet_sd N(0, 1) "
+                "per trial (what a fit starts from)",
+                between(0, kMaxVolts));
+  }
 };
 
 // The true parameters of one trial's stages: nominal + spread * U(-1, 1), drawn

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "framework/core/random.hpp"
+#include "framework/core/range.hpp"
 #include "framework/core/stokes.hpp"
 
 namespace poltrack {
@@ -45,9 +46,41 @@ struct PolarimeterOptions {
   std::int64_t loss_periods = 0;            // its length, periods
   double window = 0.0;                      // integration time, periods, [0, 1]; 0 = a sample
   std::string validate() const;
+  template <class S>
+  static void describe(S& s);
 };
 
 inline constexpr std::int64_t kMaxLatency = 100000;  // periods: the delay line is allocated per trial
+
+// As options (`scenario.polarimeter`); angles also in degrees.
+template <class S>
+void PolarimeterOptions::describe(S& s) {
+  constexpr double pi = 3.14159265358979323846;
+  s.number("noise", &PolarimeterOptions::noise, "rad", "angular noise per tangent axis", between(0, pi))
+      .number_alias("noise_deg", &PolarimeterOptions::noise, "deg", pi / 180.0, "the same in degrees", between(0, 180))
+      .plausible("noise", 0, 10 * pi / 180.0, "deg")
+      .plausible("noise_deg", 0, 10)
+      .integer("adc_bits", &PolarimeterOptions::adc_bits, "bits",
+               "ADC resolution of each normalized Stokes component over [-1, 1] (0 = exact)", between(0, 32))
+      .number("misalignment", &PolarimeterOptions::misalignment, "rad",
+              "fixed rotation between the device's frame and the polarimeter's", between(-pi, pi))
+      .number_alias("misalignment_deg", &PolarimeterOptions::misalignment, "deg", pi / 180.0, "the same in degrees",
+                    between(-180, 180))
+      .sop("misalignment_axis", &PolarimeterOptions::misalignment_axis, "unit axis of that rotation [s1, s2, s3]")
+      .integer("latency", &PolarimeterOptions::latency, "periods",
+               "the reading of period k describes the output of period k - latency", between(0, kMaxLatency))
+      .number("dop", &PolarimeterOptions::dop, "1", "degree of polarization of the light read (|s| of the reading)",
+              Range{0.0, 1.0, true, false})
+      .number("loss", &PolarimeterOptions::loss, "1", "probability that a reading is lost (loss of light)",
+              between(0, 1))
+      .integer("loss_start", &PolarimeterOptions::loss_start, "period",
+               "first period of a window of lost readings (0 = no window)", between(0, 1e12))
+      .integer("loss_periods", &PolarimeterOptions::loss_periods, "periods", "length of that window", between(0, 1e12))
+      .number("window", &PolarimeterOptions::window, "periods",
+              "integration time: the reading is the mean Stokes vector over the period's last `window` (0 = "
+              "an instantaneous sample; needs hold_intervals > 0)",
+              between(0, 1));
+}
 
 class Polarimeter {
  public:
