@@ -50,7 +50,7 @@ include(CMakePackageConfigHelpers)
 # The version a plugin is built against and must match at load time (app/plugins.cpp):
 # the project version plus an ABI tag. Bump the tag whenever a header of the plugin
 # layers (core .. config) changes in a way that breaks plugins built before.
-set(POLTRACK_PLUGIN_ABI_TAG "abi4")
+set(POLTRACK_PLUGIN_ABI_TAG "abi5")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
                ${CMAKE_BINARY_DIR}/generated/framework/core/version.hpp @ONLY)
 
