@@ -113,155 +113,219 @@ std::string parse_failure(const CLI::App& app, const CLI::Error& e, int argc, ch
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
-  app.require_subcommand(1);
-  app.set_version_flag(
-      "--version", [] { return poltrack::version_text(); },
-      "version, git revision, compiler and the optional parts built");
-  app.failure_message(
-      [argc, argv](const CLI::App* a, const CLI::Error& e) { return parse_failure(*a, e, argc, argv); });
+namespace {
 
-  poltrack::RunCommand run;
-  Given run_given;
-  auto* run_cmd = app.add_subcommand("run", "run an experiment configuration");
-  run_cmd->add_option("CONFIG", run.config, "experiment YAML file")->required();
-  add_schema_flags(run_cmd, poltrack::override_params(), run_given);
-  run_cmd->add_option("--out", run.out, "results folder (default results/<experiment>/)");
-  run_cmd->add_option("--threads", run.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
-  run_cmd->add_flag("--quiet", run.quiet, "no progress bar");
-  run_cmd->add_flag("--force", run.force, "replace results of another configuration in the folder");
-  run_cmd->add_flag("--strict", run.strict,
-                    "refuse a configuration with warnings (values outside their plausible range)");
-  std::string shard_text;
-  auto* shard_opt =
-      run_cmd
-          ->add_option(
-              "--shard", shard_text,
-              "run only shard I of N of the work list: the trials whose index is I - 1 modulo N (a job array's task)")
-          ->type_name("I/N");
-  std::vector<std::string> run_plugins, list_plugins;
-  run_cmd->add_option("--plugin", run_plugins, "load strategies and plants from this plugin library (repeatable)")
-      ->type_name("PATH")
-      ->allow_extra_args(false);
-  auto* list_cmd = app.add_subcommand("list", "list strategies and plants with their parameters");
-  list_cmd->add_option("--plugin", list_plugins, "also list this plugin library's strategies and plants (repeatable)")
-      ->type_name("PATH")
-      ->allow_extra_args(false);
-
-  poltrack::RenderCommand render;
-  Given render_given;
-  std::int64_t render_trial = 0;
-  auto* render_cmd = app.add_subcommand("render", "draw figures from a results folder (never re-runs a simulation)");
-  render_cmd->add_option("RESULTS_DIR", render.results, "results folder of a run")->required();
-  auto* render_trial_opt =
-      render_cmd->add_option("--trial", render_trial, "only this traced trial")->check(CLI::NonNegativeNumber);
-  render_cmd->add_option("--out", render.out, "figures folder (default RESULTS_DIR/figures)");
-  add_schema_flags(render_cmd, poltrack::figure_schema().describe(), render_given);
-
-  poltrack::MergeCommand merge;
-  std::vector<std::string> merge_plugins;
-  auto* merge_cmd = app.add_subcommand(
-      "merge",
-      "combine the results folders of a job array's shards (run --shard I/N) into one run's store and exports");
-  merge_cmd->add_option("SHARD_DIR", merge.shards, "the shards' results folders, all N of them")->required();
-  merge_cmd->add_option("--out", merge.out, "the merged results folder")->required();
-  merge_cmd->add_option("--threads", merge.threads, "threads for the exports (default: all cores)")
-      ->check(CLI::Range(1, 1024));
-  merge_cmd->add_flag("--force", merge.force, "replace a results store already in the --out folder");
-  merge_cmd->add_option("--plugin", merge_plugins, "load strategies and plants from this plugin library (repeatable)")
-      ->type_name("PATH")
-      ->allow_extra_args(false);
-
-  std::string init_file;
-  bool init_force = false;
-  auto* init_cmd = app.add_subcommand("init", "write a commented starter experiment that `run` accepts as it is");
-  init_cmd->add_option("FILE", init_file, "the experiment file to write")->required();
-  init_cmd->add_flag("--force", init_force, "replace the file if it exists");
-
-  std::string repair_dir;
-  auto* repair_cmd = app.add_subcommand(
-      "repair", "check a results store and drop the trials that fail its checks (the next run recomputes them)");
-  repair_cmd->add_option("RESULTS_DIR", repair_dir, "results folder of a run")->required();
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+// The program's commands, each one's options bound to its members; then the one given, run.
+class CommandLine {
+ public:
+  CommandLine(int argc, char** argv) : argc_(argc), argv_(argv) {
+    app_.require_subcommand(1);
+    app_.set_version_flag(
+        "--version", [] { return poltrack::version_text(); },
+        "version, git revision, compiler and the optional parts built");
+    app_.failure_message(
+        [argc, argv](const CLI::App* a, const CLI::Error& e) { return parse_failure(*a, e, argc, argv); });
+    define_run();
+    define_list();
+    define_render();
+    define_merge();
+    define_init();
+    define_repair();
   }
 
-  // Output that cannot be written (a full disk, a closed pipe) is an error, not a success.
-  const auto finish = [](int status) {
-    std::cout.flush();
-    if (std::cout) return status;
-    std::cerr << "poltrack: cannot write to standard output (disk full or pipe closed?)\n";
-    return status == 0 ? 1 : status;
-  };
-  try {
-    // SIGINT, SIGTERM and SIGHUP end a command with its message (core/stop_signal.hpp).
-    const poltrack::StopSignals stop_signals;
-    if (*repair_cmd) return finish(poltrack::repair_command(repair_dir, std::cout, std::cerr));
-    poltrack::Registry registry = poltrack::make_registry();
-    poltrack::PluginLoader plugins(registry);
-    if (*init_cmd) return finish(poltrack::init_command(init_file, init_force, registry, std::cout));
-    if (*list_cmd) {
-      for (const auto& p : list_plugins) plugins.load(poltrack::command_line_plugin(p));
-      return finish(poltrack::list_command(registry, std::cout));
+  // The exit status of a command line that does not parse (or asks for help), else nullopt.
+  std::optional<int> parse() {
+    try {
+      app_.parse(argc_, argv_);
+    } catch (const CLI::ParseError& e) {
+      const int code = app_.exit(e);
+      return code == 0 ? 0 : 2;
     }
-    if (*render_cmd) {
-      if (*render_trial_opt) render.trial = render_trial;
-      const Tree given = as_mapping(render_given);
-      const poltrack::Where cli{"command line", ""};
-      poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render.figures,
-                                      "the command line", {}, true);
-      return finish(poltrack::render_command(render, std::cout, std::cerr));
-    }
-    for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
-    if (*merge_cmd) {
-      for (const auto& p : merge_plugins) plugins.load(poltrack::command_line_plugin(p));
-      merge.load_plugins = [&](const poltrack::ConfigDocument& doc) { plugins.load(poltrack::config_plugins(doc)); };
-      merge.command_line = run.command_line;
-      return finish(poltrack::merge_command(merge, registry, std::cout, std::cerr));
-    }
-    // The command line's overrides and plugins, then the configuration can name
-    // their strategies and plants.
-    const auto prepare_run = [&] {
-      for (const auto& [name, value] : run_given) {
-        const poltrack::Where cli{"command line", "--" + name};
-        poltrack::Range range;  // the option's own, as the configuration file has it
-        for (const poltrack::ParamInfo& p : poltrack::override_params())
-          if (p.name == name) range = p.range;
-        if (name == "trials") run.trials = poltrack::parse_integer(value, cli, range);
-        if (name == "seed") run.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, range));
+    return std::nullopt;
+  }
+
+  int dispatch() {
+    try {
+      // SIGINT, SIGTERM and SIGHUP end a command with its message (core/stop_signal.hpp).
+      const poltrack::StopSignals stop_signals;
+      if (*repair_cmd_) return finish(poltrack::repair_command(repair_dir_, std::cout, std::cerr));
+      poltrack::Registry registry = poltrack::make_registry();
+      poltrack::PluginLoader plugins(registry);
+      if (*init_cmd_) return finish(poltrack::init_command(init_file_, init_force_, registry, std::cout));
+      if (*list_cmd_) {
+        for (const auto& p : list_plugins_) plugins.load(poltrack::command_line_plugin(p));
+        return finish(poltrack::list_command(registry, std::cout));
       }
-      if (*shard_opt) run.shard = shard_text;  // given, even empty: parse_shard judges it
-      for (const auto& p : run_plugins) plugins.load(poltrack::command_line_plugin(p));
-      run.document = poltrack::read_config_document(run.config);  // read once, for its plugins and then whole
-      plugins.load(poltrack::config_plugins(*run.document));
-    };
+      if (*render_cmd_) return finish(render());
+      for (int i = 0; i < argc_; ++i) run_.command_line += (i ? " " : "") + std::string(argv_[i]);
+      if (*merge_cmd_) {
+        for (const auto& p : merge_plugins_) plugins.load(poltrack::command_line_plugin(p));
+        merge_.load_plugins = [&](const poltrack::ConfigDocument& doc) { plugins.load(poltrack::config_plugins(doc)); };
+        merge_.command_line = run_.command_line;
+        return finish(poltrack::merge_command(merge_, registry, std::cout, std::cerr));
+      }
+      return run(registry, plugins);
+    } catch (const std::exception& e) {
+      return finish(poltrack::report_error(e, "", std::cerr));
+    }
+  }
+
+ private:
+  void define_run() {
+    run_cmd_ = app_.add_subcommand("run", "run an experiment configuration");
+    run_cmd_->add_option("CONFIG", run_.config, "experiment YAML file")->required();
+    add_schema_flags(run_cmd_, poltrack::override_params(), run_given_);
+    run_cmd_->add_option("--out", run_.out, "results folder (default results/<experiment>/)");
+    run_cmd_->add_option("--threads", run_.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+    run_cmd_->add_flag("--quiet", run_.quiet, "no progress bar");
+    run_cmd_->add_flag("--force", run_.force, "replace results of another configuration in the folder");
+    run_cmd_->add_flag("--strict", run_.strict,
+                       "refuse a configuration with warnings (values outside their plausible range)");
+    shard_opt_ =
+        run_cmd_
+            ->add_option(
+                "--shard", shard_text_,
+                "run only shard I of N of the work list: the trials whose index is I - 1 modulo N (a job array's task)")
+            ->type_name("I/N");
+    add_plugin_option(run_cmd_, run_plugins_, "load strategies and plants from this plugin library (repeatable)");
+  }
+
+  void define_list() {
+    list_cmd_ = app_.add_subcommand("list", "list strategies and plants with their parameters");
+    add_plugin_option(list_cmd_, list_plugins_, "also list this plugin library's strategies and plants (repeatable)");
+  }
+
+  void define_render() {
+    render_cmd_ = app_.add_subcommand("render", "draw figures from a results folder (never re-runs a simulation)");
+    render_cmd_->add_option("RESULTS_DIR", render_.results, "results folder of a run")->required();
+    render_trial_opt_ =
+        render_cmd_->add_option("--trial", render_trial_, "only this traced trial")->check(CLI::NonNegativeNumber);
+    render_cmd_->add_option("--out", render_.out, "figures folder (default RESULTS_DIR/figures)");
+    add_schema_flags(render_cmd_, poltrack::figure_schema().describe(), render_given_);
+  }
+
+  void define_merge() {
+    merge_cmd_ = app_.add_subcommand(
+        "merge",
+        "combine the results folders of a job array's shards (run --shard I/N) into one run's store and exports");
+    merge_cmd_->add_option("SHARD_DIR", merge_.shards, "the shards' results folders, all N of them")->required();
+    merge_cmd_->add_option("--out", merge_.out, "the merged results folder")->required();
+    merge_cmd_->add_option("--threads", merge_.threads, "threads for the exports (default: all cores)")
+        ->check(CLI::Range(1, 1024));
+    merge_cmd_->add_flag("--force", merge_.force, "replace a results store already in the --out folder");
+    add_plugin_option(merge_cmd_, merge_plugins_, "load strategies and plants from this plugin library (repeatable)");
+  }
+
+  void define_init() {
+    init_cmd_ = app_.add_subcommand("init", "write a commented starter experiment that `run` accepts as it is");
+    init_cmd_->add_option("FILE", init_file_, "the experiment file to write")->required();
+    init_cmd_->add_flag("--force", init_force_, "replace the file if it exists");
+  }
+
+  void define_repair() {
+    repair_cmd_ = app_.add_subcommand(
+        "repair", "check a results store and drop the trials that fail its checks (the next run recomputes them)");
+    repair_cmd_->add_option("RESULTS_DIR", repair_dir_, "results folder of a run")->required();
+  }
+
+  static void add_plugin_option(CLI::App* cmd, std::vector<std::string>& paths, const std::string& doc) {
+    cmd->add_option("--plugin", paths, doc)->type_name("PATH")->allow_extra_args(false);
+  }
+
+  int render() {
+    if (*render_trial_opt_) render_.trial = render_trial_;
+    const Tree given = as_mapping(render_given_);
+    const poltrack::Where cli{"command line", ""};
+    poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render_.figures,
+                                    "the command line", {}, true);
+    return poltrack::render_command(render_, std::cout, std::cerr);
+  }
+
+  // The command line's overrides and plugins, then the configuration can name their
+  // strategies and plants.
+  void prepare_run(poltrack::PluginLoader& plugins) {
+    for (const auto& [name, value] : run_given_) {
+      const poltrack::Where cli{"command line", "--" + name};
+      poltrack::Range range;  // the option's own, as the configuration file has it
+      for (const poltrack::ParamInfo& p : poltrack::override_params())
+        if (p.name == name) range = p.range;
+      if (name == "trials") run_.trials = poltrack::parse_integer(value, cli, range);
+      if (name == "seed") run_.seed = static_cast<std::uint64_t>(poltrack::parse_integer(value, cli, range));
+    }
+    if (*shard_opt_) run_.shard = shard_text_;  // given, even empty: parse_shard judges it
+    for (const auto& p : run_plugins_) plugins.load(poltrack::command_line_plugin(p));
+    run_.document = poltrack::read_config_document(run_.config);  // read once, for its plugins and then whole
+    plugins.load(poltrack::config_plugins(*run_.document));
+  }
+
+  int run(poltrack::Registry& registry, poltrack::PluginLoader& plugins) {
 #if POLTRACK_HAVE_MPI
     // Under mpirun or srun: rank 0 runs the command, every other rank works for it.
     std::optional<poltrack::MpiSession> mpi;
-    if (poltrack::mpi_launched()) mpi.emplace(argc, argv);
+    if (poltrack::mpi_launched()) mpi.emplace(argc_, argv_);
     // A worker keeps the handlers too: one that died of mpirun's SIGTERM at once would
     // make mpirun kill rank 0 before it could commit, report and unlock.
     if (mpi && mpi->rank() != 0) {
       return mpi->work(
           [&] {
-            prepare_run();
-            return poltrack::load_run(run, registry);
+            prepare_run(plugins);
+            return poltrack::load_run(run_, registry);
           },
-          run.threads);
+          run_.threads);
     }
     if (mpi)
-      run.executor = [&](const poltrack::ExperimentConfig& cfg) {
-        return std::make_unique<poltrack::MpiExecutor>(*mpi, cfg, run.threads);
+      run_.executor = [&](const poltrack::ExperimentConfig& cfg) {
+        return std::make_unique<poltrack::MpiExecutor>(*mpi, cfg, run_.threads);
       };
 #endif
-    prepare_run();
-    return finish(poltrack::run_command(run, registry, std::cout, std::cerr));
-  } catch (const std::exception& e) {
-    return finish(poltrack::report_error(e, "", std::cerr));
+    prepare_run(plugins);
+    return finish(poltrack::run_command(run_, registry, std::cout, std::cerr));
   }
+
+  // Output that cannot be written (a full disk, a closed pipe) is an error, not a success.
+  static int finish(int status) {
+    std::cout.flush();
+    if (std::cout) return status;
+    std::cerr << "poltrack: cannot write to standard output (disk full or pipe closed?)\n";
+    return status == 0 ? 1 : status;
+  }
+
+  int argc_;
+  char** argv_;
+  CLI::App app_{"poltrack: Monte Carlo benchmark of polarization tracking strategies"};
+
+  poltrack::RunCommand run_;
+  Given run_given_;
+  CLI::App* run_cmd_ = nullptr;
+  std::string shard_text_;
+  CLI::Option* shard_opt_ = nullptr;
+  std::vector<std::string> run_plugins_;
+
+  CLI::App* list_cmd_ = nullptr;
+  std::vector<std::string> list_plugins_;
+
+  poltrack::RenderCommand render_;
+  Given render_given_;
+  std::int64_t render_trial_ = 0;
+  CLI::App* render_cmd_ = nullptr;
+  CLI::Option* render_trial_opt_ = nullptr;
+
+  poltrack::MergeCommand merge_;
+  CLI::App* merge_cmd_ = nullptr;
+  std::vector<std::string> merge_plugins_;
+
+  std::string init_file_;
+  bool init_force_ = false;
+  CLI::App* init_cmd_ = nullptr;
+
+  std::string repair_dir_;
+  CLI::App* repair_cmd_ = nullptr;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CommandLine command_line(argc, argv);
+  if (const std::optional<int> status = command_line.parse()) return *status;
+  return command_line.dispatch();
 }

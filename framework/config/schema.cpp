@@ -223,6 +223,25 @@ std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r)
   return out;
 }
 
+std::vector<Stokes> parse_sops(const Tree& n, const Where& w) {
+  if (!n.is_sequence() || n.size() == 0) w.fail(n, "expected a non-empty list of SOPs [s1, s2, s3]");
+  std::vector<Stokes> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(parse_sop(n[i], w.index(i)));
+  return out;
+}
+
+std::vector<std::string> parse_names(const Tree& n, const Where& w, const std::vector<std::string>& choices) {
+  const SweepDiscovery::Pause names;  // a list of names is read as a list
+  const auto name = [&choices](const Tree& x, const Where& at) {
+    return choices.empty() ? parse_text(x, at) : parse_choice(x, at, choices);
+  };
+  if (n.is_scalar()) return {name(n, w)};
+  if (!n.is_sequence() || n.size() == 0) w.fail(n, "expected a name or a non-empty list of names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(name(n[i], w.index(i)));
+  return out;
+}
+
 void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w, std::string_view what) {
   for (std::size_t i = 0; i < e.size(); ++i) {
     const Tree& k = e[i].first;

@@ -106,6 +106,10 @@ std::string parse_text(const Tree& n, const Where& w);
 std::string parse_choice(const Tree& n, const Where& w, const std::vector<std::string>& choices);
 Stokes parse_sop(const Tree& n, const Where& w);
 std::vector<double> parse_numbers(const Tree& n, const Where& w, const Range& r);
+// A non-empty list of SOPs.
+std::vector<Stokes> parse_sops(const Tree& n, const Where& w);
+// A name or a non-empty list of names, each one of `choices` (any name when there are none).
+std::vector<std::string> parse_names(const Tree& n, const Where& w, const std::vector<std::string>& choices);
 
 // Rejects keys outside `known` with a "did you mean".
 void check_keys(const Entries& e, const std::vector<std::string>& known, const Where& w, std::string_view what);
@@ -350,39 +354,24 @@ class Schema {
         f.member);
   }
 
+  static void read(double& x, const Field& f, const Tree& v, const Where& w) {
+    x = parse_quantity(v, w, f.range, f.unit, f.plausible) * f.scale;
+  }
+  static void read(std::int64_t& x, const Field& f, const Tree& v, const Where& w) {
+    x = parse_integer_quantity(v, w, f.range, f.unit);
+  }
+  static void read(bool& x, const Field&, const Tree& v, const Where& w) { x = parse_flag(v, w); }
+  static void read(Stokes& x, const Field&, const Tree& v, const Where& w) { x = parse_sop(v, w); }
+  static void read(std::vector<Stokes>& x, const Field&, const Tree& v, const Where& w) { x = parse_sops(v, w); }
+  static void read(std::vector<std::string>& x, const Field& f, const Tree& v, const Where& w) {
+    x = parse_names(v, w, f.choices);
+  }
+  static void read(std::string& x, const Field& f, const Tree& v, const Where& w) {
+    x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
+  }
+
   static void set(const Field& f, const Tree& v, const Where& w, Opt& o) {
-    std::visit(
-        [&](auto m) {
-          auto& x = o.*m;
-          using T = std::decay_t<decltype(x)>;
-          if constexpr (std::is_same_v<T, double>)
-            x = parse_quantity(v, w, f.range, f.unit, f.plausible) * f.scale;
-          else if constexpr (std::is_same_v<T, std::int64_t>)
-            x = parse_integer_quantity(v, w, f.range, f.unit);
-          else if constexpr (std::is_same_v<T, bool>)
-            x = parse_flag(v, w);
-          else if constexpr (std::is_same_v<T, Stokes>)
-            x = parse_sop(v, w);
-          else if constexpr (std::is_same_v<T, std::vector<Stokes>>) {
-            if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a non-empty list of SOPs [s1, s2, s3]");
-            x.clear();
-            for (std::size_t i = 0; i < v.size(); ++i) x.push_back(parse_sop(v[i], w.index(i)));
-          } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-            x.clear();
-            const SweepDiscovery::Pause names;  // a list of names is read as a list
-            if (v.is_scalar()) {
-              x.push_back(f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices));
-            } else {
-              if (!v.is_sequence() || v.size() == 0) w.fail(v, "expected a name or a non-empty list of names");
-              for (std::size_t i = 0; i < v.size(); ++i)
-                x.push_back(f.choices.empty() ? parse_text(v[i], w.index(i))
-                                              : parse_choice(v[i], w.index(i), f.choices));
-            }
-          } else {
-            x = f.choices.empty() ? parse_text(v, w) : parse_choice(v, w, f.choices);
-          }
-        },
-        f.member);
+    std::visit([&](auto m) { read(o.*m, f, v, w); }, f.member);
     // An axis's unit, for outputs (after parsing: discovery creates the axis).
     const bool integer = std::holds_alternative<std::int64_t Opt::*>(f.member);
     if (SweepDiscovery* d = SweepDiscovery::active(); d && (integer || std::holds_alternative<double Opt::*>(f.member)))

@@ -35,6 +35,58 @@ double range_value(double from, double to, std::int64_t steps, std::int64_t i, b
   return integral_ends && std::abs(x - r) <= 1e-12 * std::abs(x) ? r : x;
 }
 
+// The values of a sweep list, each a single value.
+void read_list(const Tree& n, const Where& w, SweepAxis& a) {
+  if (n.size() == 0) w.fail(n, "an empty list: a sweep needs at least one value");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const Tree v = n[i];
+    if (!v.is_scalar()) w.index(i).fail(v, "a sweep list holds single values");
+    a.values.push_back(v);
+    a.texts.push_back(v.text());
+  }
+}
+
+// A range {from, to, steps, scale} as written: its ends may carry a unit, the same for
+// both, and each value is then written with it for the option's schema to read.
+struct WrittenRange {
+  double from = 0.0, to = 0.0;
+  std::int64_t steps = 1;
+  std::string scale = "linear", unit;
+};
+
+// One end of a range; `unit` is the unit of the ends read before ("" for none).
+double range_end(const Entries& e, const Tree& n, const Where& w, const char* key, std::string& unit) {
+  const Tree* x = find_entry(e, key);
+  if (!x) w.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
+  const bool to = std::string_view(key) == "to";
+  const std::optional<WrittenQuantity> q = x->is_scalar() ? split_quantity(x->text()) : std::nullopt;
+  if (to && (q ? q->unit : std::string()) != unit)
+    w.child(key).fail(
+        *x, fmt::format("give from and to in one unit (from is in '{}')", unit.empty() ? "its option's unit" : unit));
+  if (!q) return parse_number(*x, w.child(key), any_finite());
+  unit = q->unit;
+  return q->number;
+}
+
+WrittenRange read_range(const Tree& n, const Where& w) {
+  const Entries e = entries_of(n, w);
+  check_keys(e, {"from", "to", "steps", "scale"}, w, "a range");
+  WrittenRange r;
+  r.from = range_end(e, n, w, "from", r.unit);
+  r.to = range_end(e, n, w, "to", r.unit);
+  const Tree* steps = find_entry(e, "steps");
+  if (!steps) w.child("steps").fail(n, "missing required key in a range {from, to, steps, scale}");
+  r.steps = parse_integer(*steps, w.child("steps"), between(1, 100000));
+  if (const Tree* s = find_entry(e, "scale")) {
+    r.scale = parse_text(*s, w.child("scale"));
+    if (r.scale != "linear" && r.scale != "log")
+      w.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", r.scale));
+    if (r.scale == "log" && !(r.from > 0 && r.to > 0))
+      w.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
+  }
+  return r;
+}
+
 SweepAxis make_axis(const Tree& n, const Where& w) {
   SweepAxis a;
   a.path = w.path;
@@ -42,50 +94,14 @@ SweepAxis make_axis(const Tree& n, const Where& w) {
   a.mark = n.mark();
   const SweepDiscovery::Pause own_keys;  // a range's own keys are not sweeps
   if (n.is_sequence()) {
-    if (n.size() == 0) w.fail(n, "an empty list: a sweep needs at least one value");
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const Tree v = n[i];
-      if (!v.is_scalar()) w.index(i).fail(v, "a sweep list holds single values");
-      a.values.push_back(v);
-      a.texts.push_back(v.text());
-    }
+    read_list(n, w, a);
     return a;
   }
-  const Entries e = entries_of(n, w);
-  check_keys(e, {"from", "to", "steps", "scale"}, w, "a range");
-  auto need = [&](const char* key) -> const Tree& {
-    const Tree* x = find_entry(e, key);
-    if (!x) w.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
-    return *x;
-  };
-  // The ends may carry a unit, the same for both: each value is then written with it,
-  // for the option's schema to read (and to record in its own unit).
-  std::string unit;
-  const auto end = [&](const char* key) {
-    const Tree& x = need(key);
-    const bool to = std::string_view(key) == "to";
-    const std::optional<WrittenQuantity> q = x.is_scalar() ? split_quantity(x.text()) : std::nullopt;
-    if (to && (q ? q->unit : std::string()) != unit)
-      w.child(key).fail(
-          x, fmt::format("give from and to in one unit (from is in '{}')", unit.empty() ? "its option's unit" : unit));
-    if (!q) return parse_number(x, w.child(key), any_finite());
-    unit = q->unit;
-    return q->number;
-  };
-  const double from = end("from");
-  const double to = end("to");
-  const std::int64_t steps = parse_integer(need("steps"), w.child("steps"), between(1, 100000));
-  std::string scale = "linear";
-  if (const Tree* s = find_entry(e, "scale")) {
-    scale = parse_text(*s, w.child("scale"));
-    if (scale != "linear" && scale != "log")
-      w.child("scale").fail(*s, fmt::format("unknown value '{}'; valid: linear, log", scale));
-    if (scale == "log" && !(from > 0 && to > 0)) w.child("scale").fail(*s, "a log range needs from > 0 and to > 0");
-  }
-  a.scale = scale;
-  for (std::int64_t i = 0; i < steps; ++i) {
-    const double v = range_value(from, to, steps, i, scale == "log");
-    const std::string text = unit.empty() ? fmt::format("{}", v) : fmt::format("{} {}", v, unit);
+  const WrittenRange r = read_range(n, w);
+  a.scale = r.scale;
+  for (std::int64_t i = 0; i < r.steps; ++i) {
+    const double v = range_value(r.from, r.to, r.steps, i, r.scale == "log");
+    const std::string text = r.unit.empty() ? fmt::format("{}", v) : fmt::format("{} {}", v, r.unit);
     a.values.push_back(Tree::text(text, a.mark));
     a.texts.push_back(text);
   }
