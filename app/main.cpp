@@ -37,44 +37,52 @@ Tree as_mapping(const Given& given) {
   return t;
 }
 
-// One flag per option of a schema: --name VALUE checked by the schema's own parser;
-// a flag option becomes --name (default false) or --no-name (default true); a list of
-// names a repeatable option.
+// A flag option: --name sets it (default false), --no-name clears it (default true).
+void add_flag_option(CLI::App* cmd, const ParamInfo& p, Given& given) {
+  const bool to = !p.default_flag;
+  const std::string name = p.name, flag = "--" + dashed(p.cli.empty() ? p.name : p.cli);
+  cmd->add_flag_callback(
+      to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
+      (to ? "" : "skip: ") + p.doc);
+}
+
+// --name VALUE, checked by the schema's own parser; a list of names is repeatable.
+void add_value_option(CLI::App* cmd, const ParamInfo& p, Given& given) {
+  const std::string name = p.name, flag = "--" + dashed(p.cli.empty() ? p.name : p.cli);
+  const std::string unit = p.unit.empty() || p.unit == "1" ? "" : ", " + p.unit;
+  const CLI::Validator check([p](std::string& s) { return poltrack::check_value(p, s); }, "");
+  const char* type = p.kind == ParamInfo::Kind::number    ? "NUMBER"
+                     : p.kind == ParamInfo::Kind::integer ? "INT"
+                     : p.kind == ParamInfo::Kind::text    ? "TEXT"
+                                                          : "NAME";
+  const std::string help = p.doc + " (default " + p.default_value + unit + ")";
+  if (p.kind != ParamInfo::Kind::choices) {
+    cmd->add_option_function<std::string>(
+           flag, [&given, name](const std::string& v) { given[name] = Tree::text(v); }, help)
+        ->check(check)
+        ->type_name(type);
+    return;
+  }
+  cmd->add_option_function<std::vector<std::string>>(
+         flag,
+         [&given, name](const std::vector<std::string>& v) {
+           Tree list = Tree::sequence();
+           for (const auto& x : v) list.push_back(Tree::text(x));
+           given[name] = list;
+         },
+         help + " (repeatable)")
+      ->check(check)
+      ->type_name(type);
+}
+
+// One option per option of a schema (SOPs and other spellings of an option excepted).
 void add_schema_flags(CLI::App* cmd, const std::vector<ParamInfo>& params, Given& given) {
   for (const ParamInfo& p : params) {
     if (p.alias || p.kind == ParamInfo::Kind::sop || p.kind == ParamInfo::Kind::sops) continue;
-    const std::string name = p.name, flag = "--" + dashed(p.cli.empty() ? p.name : p.cli);
-    const std::string unit = p.unit.empty() || p.unit == "1" ? "" : ", " + p.unit;
-    if (p.kind == ParamInfo::Kind::flag) {
-      const bool to = !p.default_flag;
-      cmd->add_flag_callback(
-          to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
-          (to ? "" : "skip: ") + p.doc);
-      continue;
-    }
-    const CLI::Validator check([p](std::string& s) { return poltrack::check_value(p, s); }, "");
-    const char* type = p.kind == ParamInfo::Kind::number    ? "NUMBER"
-                       : p.kind == ParamInfo::Kind::integer ? "INT"
-                       : p.kind == ParamInfo::Kind::text    ? "TEXT"
-                                                            : "NAME";
-    const std::string help = p.doc + " (default " + p.default_value + unit + ")";
-    if (p.kind == ParamInfo::Kind::choices) {
-      cmd->add_option_function<std::vector<std::string>>(
-             flag,
-             [&given, name](const std::vector<std::string>& v) {
-               Tree list = Tree::sequence();
-               for (const auto& x : v) list.push_back(Tree::text(x));
-               given[name] = list;
-             },
-             help + " (repeatable)")
-          ->check(check)
-          ->type_name(type);
-    } else {
-      cmd->add_option_function<std::string>(
-             flag, [&given, name](const std::string& v) { given[name] = Tree::text(v); }, help)
-          ->check(check)
-          ->type_name(type);
-    }
+    if (p.kind == ParamInfo::Kind::flag)
+      add_flag_option(cmd, p, given);
+    else
+      add_value_option(cmd, p, given);
   }
 }
 

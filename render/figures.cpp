@@ -38,10 +38,9 @@ Manifest read_manifest(const fs::path& dir) {
 // The strategy's switching threshold from the manifest's configuration (0.1, the
 // paper's, when the strategy has none).
 double eps_of(const Manifest& manifest, const TracePath& name) {
-  const std::vector<ManifestPoint> points = manifest.points();
-  const std::int64_t point = name.point();
-  if (point < 0 || static_cast<std::size_t>(point) >= points.size()) return 0.1;
-  for (const auto& [label, eps] : points[static_cast<std::size_t>(point)].switch_thresholds)
+  const std::optional<ManifestPoint> point = manifest.point(name.point());
+  if (!point) return 0.1;
+  for (const auto& [label, eps] : point->switch_thresholds)
     if ((label == name.label || file_safe(label) == name.label) && eps) return *eps;
   return 0.1;
 }

@@ -83,11 +83,11 @@ std::string percent(std::int64_t part, std::int64_t whole) {
 
 // ": drift.speed=1000 rad/s, ..." from the manifest's config.points[P].axes.
 std::string axes_text(const Manifest& manifest, std::int64_t point) {
-  const std::vector<ManifestPoint> points = manifest.points();
-  if (point < 0 || static_cast<std::size_t>(point) >= points.size()) return "";
+  const std::optional<ManifestPoint> at = manifest.point(point);
+  if (!at) return "";
   const std::map<std::string, std::string> units = axis_units_of(manifest);
   std::string s;
-  for (const SweepValue& v : points[static_cast<std::size_t>(point)].axes) {
+  for (const SweepValue& v : at->axes) {
     const auto u = units.find(v.axis);
     s += ", " + v.axis + "=" + v.value + (u != units.end() ? " " + u->second : "");
   }

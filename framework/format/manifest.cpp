@@ -222,9 +222,14 @@ std::vector<ManifestPoint> Manifest::points() const {
   return out;
 }
 
-std::optional<double> Manifest::period_s(std::int64_t point) const {
-  const std::vector<ManifestPoint> all = points();
-  if (point >= 0 && static_cast<std::size_t>(point) < all.size()) return all[static_cast<std::size_t>(point)].period_s;
+std::optional<ManifestPoint> Manifest::point(std::int64_t p) const {
+  std::vector<ManifestPoint> all = points();
+  if (p < 0 || static_cast<std::size_t>(p) >= all.size()) return std::nullopt;
+  return std::move(all[static_cast<std::size_t>(p)]);
+}
+
+std::optional<double> Manifest::period_s(std::int64_t p) const {
+  if (const std::optional<ManifestPoint> at = point(p)) return at->period_s;
   for (const char* key : {"period_s", "period"})
     if (const auto t = positive(config, key)) return t;
   return std::nullopt;

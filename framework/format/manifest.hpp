@@ -220,6 +220,8 @@ struct Manifest {
   // Read from `config`: its sweep axes in order, and its points.
   std::vector<std::string> axes() const;
   std::vector<ManifestPoint> points() const;
+  // Point P, or nullopt when the manifest has no such point.
+  std::optional<ManifestPoint> point(std::int64_t p) const;
   // Point P's loop period T (s): config.points[P].period_s, else what a hand-written
   // manifest may hold (.period, or the configuration's period_s or period).
   std::optional<double> period_s(std::int64_t point) const;
