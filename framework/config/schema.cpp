@@ -110,11 +110,10 @@ double quantity_of(const Tree& n, const Mark& at, const Where& w, std::string_vi
     w.fail(at, units.size() <= 1 ? fmt::format("expected {}, got '{}'", expected, n.text())
                                  : fmt::format("expected {}, plain (in {}) or with a unit ({}), got '{}'", expected,
                                                unit, accepted_units(unit), n.text()));
-  for (const UnitFactor& u : units)
-    if (u.name == q->unit) {
-      written = true;
-      return q->number * u.factor;
-    }
+  if (const std::optional<double> f = factor_to(unit, q->unit)) {
+    written = true;
+    return q->number * *f;
+  }
   w.fail(at, fmt::format("unknown unit '{}' for a value in {}; accepted: {}", q->unit, unit, accepted_units(unit)));
 }
 

@@ -54,10 +54,15 @@ struct WrittenRange {
   std::string scale = "linear", unit;
 };
 
-// One end of a range; `unit` is the unit of the ends read before ("" for none).
-double range_end(const Entries& e, const Tree& n, const Where& w, const char* key, std::string& unit) {
+const Tree* required_key(const Entries& e, const Tree& n, const Where& w, const char* key) {
   const Tree* x = find_entry(e, key);
   if (!x) w.child(key).fail(n, "missing required key in a range {from, to, steps, scale}");
+  return x;
+}
+
+// One end of a range; `unit` is the unit of the ends read before ("" for none).
+double range_end(const Entries& e, const Tree& n, const Where& w, const char* key, std::string& unit) {
+  const Tree* x = required_key(e, n, w, key);
   const bool to = std::string_view(key) == "to";
   const std::optional<WrittenQuantity> q = x->is_scalar() ? split_quantity(x->text()) : std::nullopt;
   if (to && (q ? q->unit : std::string()) != unit)
@@ -74,9 +79,7 @@ WrittenRange read_range(const Tree& n, const Where& w) {
   WrittenRange r;
   r.from = range_end(e, n, w, "from", r.unit);
   r.to = range_end(e, n, w, "to", r.unit);
-  const Tree* steps = find_entry(e, "steps");
-  if (!steps) w.child("steps").fail(n, "missing required key in a range {from, to, steps, scale}");
-  r.steps = parse_integer(*steps, w.child("steps"), between(1, 100000));
+  r.steps = parse_integer(*required_key(e, n, w, "steps"), w.child("steps"), between(1, 100000));
   if (const Tree* s = find_entry(e, "scale")) {
     r.scale = parse_text(*s, w.child("scale"));
     if (r.scale != "linear" && r.scale != "log")
@@ -140,9 +143,8 @@ std::optional<double> in_own_unit(const Tree& value, const std::string& unit) {
   if (scalar_to_double(value.scalar(), plain)) return std::nullopt;
   const std::optional<WrittenQuantity> q = split_quantity(value.text());
   if (!q) return std::nullopt;
-  for (const UnitFactor& u : units_for(unit))
-    if (u.name == q->unit) return q->number * u.factor;
-  return std::nullopt;
+  const std::optional<double> f = factor_to(unit, q->unit);
+  return f ? std::optional<double>(q->number * *f) : std::nullopt;
 }
 
 }  // namespace

@@ -42,6 +42,12 @@ std::vector<UnitFactor> units_for(std::string_view unit) {
   return {{unit, 1.0}};
 }
 
+std::optional<double> factor_to(std::string_view unit, std::string_view written) {
+  for (const UnitFactor& u : units_for(unit))
+    if (u.name == written) return u.factor;
+  return std::nullopt;
+}
+
 std::optional<WrittenQuantity> split_quantity(std::string_view text) {
   const auto first = text.find_first_not_of(" \t");
   if (first == std::string_view::npos) return std::nullopt;

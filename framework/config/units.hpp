@@ -26,6 +26,9 @@ struct UnitFactor {
 // The units a value of an option in `unit` may be written in, `unit` itself first;
 // just `unit` when its dimension has no table (and nothing for "" or "1").
 std::vector<UnitFactor> units_for(std::string_view unit);
+// The factor that takes a value written in `written` to `unit` (one of units_for(unit)),
+// or nullopt when `written` is none of them.
+std::optional<double> factor_to(std::string_view unit, std::string_view written);
 
 // "1 us", "1us", "0.25 deg", "-3 dB": the number and the unit's text (trimmed), or
 // nullopt when the text does not start with a finite number followed by a unit.
