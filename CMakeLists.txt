@@ -27,7 +27,7 @@ find_package(NLopt REQUIRED CONFIG)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
+pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++ plplot)
 find_package(PNG REQUIRED)
 find_package(cereal REQUIRED CONFIG)
 # Optional: `poltrack run` across MPI ranks (framework/engine/mpi/) when MPI is there.

@@ -8,6 +8,7 @@
 
 #include "app/starter.hpp"
 #include "framework/config/config.hpp"
+#include "framework/core/input_file.hpp"
 #include "framework/core/stop_signal.hpp"
 #include "framework/core/version.hpp"
 #include "framework/engine/merge.hpp"
@@ -17,6 +18,8 @@
 #include "framework/engine/run_cost.hpp"
 #include "framework/engine/runner.hpp"
 #include "framework/engine/store.hpp"
+#include "framework/format/manifest.hpp"
+#include "framework/format/results_layout.hpp"
 #include "framework/loop/environment.hpp"
 #include "framework/report/output.hpp"
 #include "framework/report/summary.hpp"
@@ -225,6 +228,20 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
   } catch (const std::exception& e) {
     return report_error(e, dir.string(), err);
   }
+}
+
+FigureOptions folder_figure_options(const std::filesystem::path& dir) {
+  FigureOptions figures;
+  const std::filesystem::path file = dir / layout::kManifest;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return figures;
+  const Manifest manifest = parse_manifest(read_input_file(file, "manifest", std::uintmax_t{1} << 30), file.string());
+  const auto section = manifest.config.find("render");
+  if (section == manifest.config.end() || !section->is_object()) return figures;
+  const Tree tree = tree_from_json(*section);
+  const Where where{file.string(), "config.render"};
+  figure_schema().apply(entries_of(tree, where), where, Mark{}, figures, "the run's render section", {}, true);
+  return figures;
 }
 
 int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& err) {

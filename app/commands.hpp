@@ -52,6 +52,12 @@ struct RenderCommand {
   bool nothing_is_error = true;       // false for the run's render: section
 };
 
+// The figures the run of a results folder drew (its manifest's render: section), the
+// defaults for a folder without one; `poltrack render`'s flags then change them. A
+// folder that is missing or has no manifest gets the defaults (render says what is
+// wrong); a malformed render section throws, naming the manifest and the key.
+FigureOptions folder_figure_options(const std::filesystem::path& results_dir);
+
 // Prints "poltrack: [context: ]what" and returns the exit status of the error's
 // category (framework/core/error.hpp): the one place an error becomes a status.
 int report_error(const std::exception& e, const std::string& context, std::ostream& err);

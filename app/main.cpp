@@ -38,12 +38,15 @@ Tree as_mapping(const Given& given) {
 }
 
 // A flag option: --name sets it (default false), --no-name clears it (default true).
+// --name and --no-name: a default may be another than the schema's (render's are the
+// folder's own), so both ways are given.
 void add_flag_option(CLI::App* cmd, const ParamInfo& p, Given& given) {
-  const bool to = !p.default_flag;
   const std::string name = p.name, flag = "--" + dashed(p.cli.empty() ? p.name : p.cli);
   cmd->add_flag_callback(
-      to ? flag : "--no-" + dashed(p.name), [&given, name, to] { given[name] = Tree::flag(to); },
-      (to ? "" : "skip: ") + p.doc);
+      flag, [&given, name] { given[name] = Tree::flag(true); }, p.doc);
+  cmd->add_flag_callback(
+      "--no-" + dashed(p.cli.empty() ? p.name : p.cli), [&given, name] { given[name] = Tree::flag(false); },
+      "skip: " + p.doc);
 }
 
 // --name VALUE, checked by the schema's own parser; a list of names is repeatable.
@@ -242,6 +245,11 @@ class CommandLine {
 
   int render() {
     if (*render_trial_opt_) render_.trial = render_trial_;
+    try {
+      render_.figures = poltrack::folder_figure_options(render_.results);
+    } catch (const std::exception& e) {
+      return poltrack::report_error(e, "", std::cerr);
+    }
     const Tree given = as_mapping(render_given_);
     const poltrack::Where cli{"command line", ""};
     poltrack::figure_schema().apply(poltrack::entries_of(given, cli), cli, poltrack::Mark{}, render_.figures,

@@ -4,9 +4,13 @@
 add_library(poltrack_render STATIC image.cpp sphere.cpp osmesa_api.cpp text.cpp figures.cpp trace_file.cpp timeseries.cpp
   # the MP4 trace animation: frames in parallel with oneTBB, ffmpeg encodes
   animation.cpp
-  # 2D figures with PLplot pngcairo (plplot_png.cpp), read from CSV exports (csv_table.cpp)
+  # 2D figures with PLplot pngcairo (plplot_figure.cpp), read from CSV exports (csv_table.cpp)
   # and, for the SOP speeds, from the traces
-  csv_table.cpp plplot_png.cpp comparison.cpp ecdf.cpp sop_speeds.cpp)
+  csv_table.cpp plplot_figure.cpp comparison.cpp ecdf.cpp sop_speeds.cpp
+  # what figures print: rounded numbers, labels with units
+  labels.cpp
+  # the sphere with its caption in every format (PNG from GL, SVG and PDF in 2D)
+  sphere_figure.cpp)
 add_library(poltrack::render ALIAS poltrack_render)
 # The 2D figures each keep their own cmap0 layout and helpers under the same names.
 set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -15,7 +15,7 @@
 #include <stdexcept>
 
 #include "render/csv_table.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;
@@ -485,7 +485,7 @@ void draw_means(plstream& pls, const std::vector<Line>& lines, const std::vector
 
 // The axes (numbered by PLplot unless a short log axis is labelled by us) and the
 // category labels; true when the y axis got our own labels.
-bool draw_frame(PlplotPng& out, const Figure& fig, const Frame& f, double lw) {
+bool draw_frame(PlplotFigure& out, const Figure& fig, const Frame& f, double lw) {
   plstream& pls = out.pls();
   const bool numeric = fig.x.numeric;
   std::string xopt = numeric ? (f.xlog ? "bcnstl" : "bcnst") : "bct";
@@ -504,7 +504,7 @@ bool draw_frame(PlplotPng& out, const Figure& fig, const Frame& f, double lw) {
 }
 
 // The axis titles and the figure's titles.
-void draw_titles_of(PlplotPng& out, const Figure& fig, const Frame& f, double scale, bool y_own) {
+void draw_titles_of(PlplotFigure& out, const Figure& fig, const Frame& f, double scale, bool y_own) {
   plstream& pls = out.pls();
   pls.col0(kBlack);
   const auto unit_it = fig.axis_units.find(fig.axis);
@@ -524,13 +524,13 @@ void draw_titles_of(PlplotPng& out, const Figure& fig, const Frame& f, double sc
                fmt::format("line: mean, band: 95% CI of the mean{}", trials_text)});
 }
 
-fs::path draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& opt, const fs::path& out_dir) {
+std::vector<fs::path> draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& opt,
+                                      const fs::path& out_dir) {
   const std::string stem = fmt::format("comparison-{}-{}-{}", fig.variant, fig.axis, fig.m.name);
-  const fs::path png = out_dir / (stem + ".png");
   const bool xlog = x_is_log(fig.x, opt, stem, fig.axis);
   std::vector<double> means, los, his;
   fill_points(fig, a, means, los, his);
-  Frame f = frame_of(fig, opt, stem, xlog, means, los, his);
+  const Frame frame = frame_of(fig, opt, stem, xlog, means, los, his);
 
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
@@ -540,37 +540,37 @@ fs::path draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& op
     c.a = kComparisonBandAlpha;
     cmap.push_back(c);
   }
-  PlplotPng out(png, opt.width, opt.height, cmap);
-  plstream& pls = out.pls();
-  const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
-  pls.schr(0.0, scale);
-  pls.vpor(kComparisonViewport[0], kComparisonViewport[1], kComparisonViewport[2], kComparisonViewport[3]);
+  return draw_figure(out_dir / stem, opt.formats, opt.width, opt.height, cmap, [&](PlplotFigure& out) {
+    Frame f = frame;
+    plstream& pls = out.pls();
+    const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
+    pls.schr(0.0, scale);
+    pls.vpor(kComparisonViewport[0], kComparisonViewport[1], kComparisonViewport[2], kComparisonViewport[3]);
 
-  // Legend: the place that hides the fewest data; when every place hides some, the
-  // y range grows to leave the top free.
-  const std::vector<LegendEntry> entries = legend_entries(fig.lines, lw);
-  LegendBox box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
-  if (box.covered > 0) {
-    const LegendBox flat = flattest_legend(out, entries, 0.9 * scale);
-    if (flat.height < 0.6) {
-      f.y1 = f.y0 + (f.y1 - f.y0) / (1.0 - flat.height - 0.05);
-      box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+    // Legend: the place that hides the fewest data; when every place hides some, the
+    // y range grows to leave the top free.
+    const std::vector<LegendEntry> entries = legend_entries(fig.lines, lw);
+    LegendBox box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+    if (box.covered > 0) {
+      const LegendBox flat = flattest_legend(out, entries, 0.9 * scale);
+      if (flat.height < 0.6) {
+        f.y1 = f.y0 + (f.y1 - f.y0) / (1.0 - flat.height - 0.05);
+        box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+      }
     }
-  }
 
-  pls.wind(f.x0, f.x1, f.y0, f.y1);
-  pls.col0(kGridGrey);
-  pls.width(0.6 * lw);
-  const bool numeric = fig.x.numeric;
-  pls.box(numeric ? (xlog ? "gl" : "g") : "g", numeric ? 0.0 : 1.0, 0, f.ylog ? "gl" : "g", 0.0, 0);
-  pls.width(1.0 * lw);
-  draw_bands(pls, fig.lines, f, lw);
-  draw_means(pls, fig.lines, entries, f);
-  const bool y_own = draw_frame(out, fig, f, lw);
-  draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
-  draw_titles_of(out, fig, f, scale, y_own);
-  out.commit();
-  return png;
+    pls.wind(f.x0, f.x1, f.y0, f.y1);
+    pls.col0(kGridGrey);
+    pls.width(0.6 * lw);
+    const bool numeric = fig.x.numeric;
+    pls.box(numeric ? (xlog ? "gl" : "g") : "g", numeric ? 0.0 : 1.0, 0, f.ylog ? "gl" : "g", 0.0, 0);
+    pls.width(1.0 * lw);
+    draw_bands(pls, fig.lines, f, lw);
+    draw_means(pls, fig.lines, entries, f);
+    const bool y_own = draw_frame(out, fig, f, lw);
+    draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
+    draw_titles_of(out, fig, f, scale, y_own);
+  });
 }
 
 // The fewest and most trials behind the lines' points (-1 when summary.csv has no trials).
@@ -634,7 +634,8 @@ void draw_variant(const SummaryFigures& s, const std::string& variant, const Com
     for (const MetricColumns& m : s.metrics) {
       Figure fig{s.t,        s.rows,     al.lines,    x, s.axes[a], m, variant, s.several_variants,
                  trials_min, trials_max, s.axis_units};
-      written.push_back(draw_comparison(fig, a, opt, out_dir));
+      const auto files = draw_comparison(fig, a, opt, out_dir);
+      written.insert(written.end(), files.begin(), files.end());
     }
   }
 }

@@ -12,7 +12,7 @@
 // Undefined means (nan) leave a gap in their line; undefined CI ends leave out the band
 // there.
 //
-// Thread-safety: PLplot figures are serialized (see plplot_png.hpp).
+// Thread-safety: PLplot figures are serialized (see plplot_figure.hpp).
 #pragma once
 
 #include <filesystem>
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "framework/format/manifest.hpp"
+#include "render/figure_format.hpp"
 
 namespace poltrack::render {
 
@@ -30,13 +31,14 @@ enum class AxisScale { automatic, linear, log };
 // The plot area as fractions of the image (left, right, bottom, top; y from the bottom).
 inline constexpr double kComparisonViewport[4] = {0.11, 0.97, 0.11, 0.87};
 // Opacity of the CI bands; line i (in order of first appearance in summary.csv) is drawn
-// in palette_color(i) (plplot_png.hpp), its band in that color at this opacity.
+// in palette_color(i) (plplot_figure.hpp), its band in that color at this opacity.
 inline constexpr double kComparisonBandAlpha = 0.22;
 
 struct ComparisonOptions {
   std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};
   std::vector<std::string> axes;  // sweep axes to draw against; empty: every axis with >= 2 values
   int width = 900, height = 650;  // pixels
+  std::vector<FigureFormat> formats{FigureFormat::png};  // a file of each
   // automatic: x log when every x > 0 and max/min >= 10; y log when every mean and CI low
   // is > 0 and they span at least 10×. Forcing log on values that are not all positive is
   // an error (CI lows <= 0 are cut at the bottom of the plot).

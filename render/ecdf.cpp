@@ -17,7 +17,7 @@
 
 #include "render/comparison.hpp"
 #include "render/csv_table.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;
@@ -293,8 +293,9 @@ const EventWords& words_of(const EcdfOptions& opt) {
 }
 
 // One figure: the curves `cs` of a point and threshold.
-fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, const std::vector<const Curve*>& cs,
-                   const CurveSet& set, const Manifest& manifest, const EcdfOptions& opt, const fs::path& out_dir) {
+std::vector<fs::path> draw_ecdf(std::int64_t point, const std::string& variant, double th,
+                                const std::vector<const Curve*>& cs, const CurveSet& set, const Manifest& manifest,
+                                const EcdfOptions& opt, const fs::path& out_dir) {
   const std::vector<AxisText> axes = point_axes(cs, set.axes, manifest);
   const Curve* ref = nullptr;
   for (const Curve* c : cs)
@@ -309,40 +310,39 @@ fs::path draw_ecdf(std::int64_t point, const std::string& variant, double th, co
   const double wx0 = 0.0, wx1 = (1.0 + kEcdfXMargin) * lx1;
 
   const EventWords& w = words_of(opt);
-  const fs::path png =
-      out_dir / (fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, axes), w.tag, threshold_tag(th)) + ".png");
+  const fs::path stem =
+      out_dir / fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, axes), w.tag, threshold_tag(th));
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
   for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
-  PlplotPng out(png, opt.width, opt.height, cmap);
-  plstream& pls = out.pls();
-  const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
-  pls.schr(0.0, scale);
-  pls.vpor(kEcdfViewport[0], kEcdfViewport[1], kEcdfViewport[2], kEcdfViewport[3]);
-  pls.wind(wx0, wx1, kEcdfYRange[0], kEcdfYRange[1]);
+  return draw_figure(stem, opt.formats, opt.width, opt.height, cmap, [&](PlplotFigure& out) {
+    plstream& pls = out.pls();
+    const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
+    pls.schr(0.0, scale);
+    pls.vpor(kEcdfViewport[0], kEcdfViewport[1], kEcdfViewport[2], kEcdfViewport[3]);
+    pls.wind(wx0, wx1, kEcdfYRange[0], kEcdfYRange[1]);
 
-  const std::vector<Style> styles = styles_of(cs, ref, lw);
-  std::vector<LegendEntry> entries;
-  for (const auto& s : styles) entries.push_back(s.e);
-  const LegendBox box = place_legend(out, entries, 0.9 * scale, curve_samples(styles, lx1, wx0, wx1));
+    const std::vector<Style> styles = styles_of(cs, ref, lw);
+    std::vector<LegendEntry> entries;
+    for (const auto& s : styles) entries.push_back(s.e);
+    const LegendBox box = place_legend(out, entries, 0.9 * scale, curve_samples(styles, lx1, wx0, wx1));
 
-  pls.col0(kGridGrey);
-  pls.width(0.6 * lw);
-  pls.box("gl", 0.0, 0, "g", 0.1, 0);
-  pls.width(1.0 * lw);
-  draw_curves(pls, styles, lx1, scale);
-  pls.width(1.0 * lw);
-  pls.col0(kBlack);
-  pls.box(label_short_log_axis(out, 'x', wx0, wx1) ? "bcstl" : "bcnstl", 0.0, 0, "bcnstv", 0.2, 2);
-  draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
+    pls.col0(kGridGrey);
+    pls.width(0.6 * lw);
+    pls.box("gl", 0.0, 0, "g", 0.1, 0);
+    pls.width(1.0 * lw);
+    draw_curves(pls, styles, lx1, scale);
+    pls.width(1.0 * lw);
+    pls.col0(kBlack);
+    pls.box(label_short_log_axis(out, 'x', wx0, wx1) ? "bcstl" : "bcnstl", 0.0, 0, "bcnstv", 0.2, 2);
+    draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
 
-  pls.col0(kBlack);
-  pls.mtex("b", 3.4, 0.5, 0.5, w.x_label);
-  pls.mtex("l", 4.6, 0.5, 0.5, fmt::format("fraction of {} recovered", w.plural).c_str());
-  draw_titles(out, scale, fmt::format("Recovery after {}: chord < {}", w.plural, th),
-              title_parts(point, variant, cs, ref, axes, w.plural));
-  out.commit();
-  return png;
+    pls.col0(kBlack);
+    pls.mtex("b", 3.4, 0.5, 0.5, w.x_label);
+    pls.mtex("l", 4.6, 0.5, 0.5, fmt::format("fraction of {} recovered", w.plural).c_str());
+    draw_titles(out, scale, fmt::format("Recovery after {}: chord < {}", w.plural, th),
+                title_parts(point, variant, cs, ref, axes, w.plural));
+  });
 }
 
 void check_options(const EcdfOptions& opt) {
@@ -383,7 +383,8 @@ std::vector<fs::path> render_ecdfs(const fs::path& results_dir, const Manifest& 
       for (const Curve& c : set.curves)
         if (c.point == point && same_threshold(c.threshold, th) && c.events > 0) cs.push_back(&c);
       if (cs.empty()) continue;  // no target changes at this point
-      written.push_back(draw_ecdf(point, variant, th, cs, set, manifest, opt, out_dir));
+      const auto files = draw_ecdf(point, variant, th, cs, set, manifest, opt, out_dir);
+      written.insert(written.end(), files.begin(), files.end());
     }
   return written;
 }

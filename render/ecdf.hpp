@@ -17,20 +17,21 @@
 // without target changes give no figure. File: ecdf-<point>-recover<t>.png with
 // the threshold's '.' as 'p' (0.1 -> recover0p1).
 //
-// Thread-safety: PLplot figures are serialized (see plplot_png.hpp).
+// Thread-safety: PLplot figures are serialized (see plplot_figure.hpp).
 #pragma once
 
 #include <filesystem>
 #include <vector>
 
 #include "framework/format/manifest.hpp"
+#include "render/figure_format.hpp"
 
 namespace poltrack::render {
 
 // The plot area as fractions of the image (left, right, bottom, top; y from the bottom);
 // its world window: x = log10(n) from 0 to (1 + kEcdfXMargin)·log10(max(largest n, 10)),
 // y from kEcdfYRange[0] to kEcdfYRange[1]. Curve i (in order of first appearance in
-// recovery.csv, the reference left out) is drawn in palette_color(i) (plplot_png.hpp).
+// recovery.csv, the reference left out) is drawn in palette_color(i) (plplot_figure.hpp).
 inline constexpr double kEcdfViewport[4] = {0.10, 0.96, 0.11, 0.87};
 inline constexpr double kEcdfYRange[2] = {-0.03, 1.05};
 inline constexpr double kEcdfXMargin = 0.05;
@@ -38,6 +39,7 @@ inline constexpr double kEcdfXMargin = 0.05;
 struct EcdfOptions {
   std::vector<double> thresholds;  // recovery thresholds of chord, as in recovery.csv; empty: its first
   int width = 900, height = 650;   // pixels
+  std::vector<FigureFormat> formats{FigureFormat::png};  // a file of each
   // Recovery after the drift's transients: transient_recovery.csv (the same columns,
   // events are transients, times from each one's first disturbed period), figures
   // ecdf-<point>-transient<t>.png.

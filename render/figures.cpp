@@ -12,6 +12,8 @@
 
 #include <fstream>
 
+#include "render/labels.hpp"
+#include "render/sphere_figure.hpp"
 #include "render/timeseries.hpp"
 #include "render/trace_file.hpp"
 
@@ -35,14 +37,14 @@ Manifest read_manifest(const fs::path& dir) {
   }
 }
 
-// The strategy's switching threshold from the manifest's configuration (0.1, the
-// paper's, when the strategy has none).
-double eps_of(const Manifest& manifest, const TracePath& name) {
+// The strategy's switching threshold from the manifest's configuration: none for a
+// strategy without one.
+std::optional<double> eps_of(const Manifest& manifest, const TracePath& name) {
   const std::optional<ManifestPoint> point = manifest.point(name.point());
-  if (!point) return 0.1;
+  if (!point) return std::nullopt;
   for (const auto& [label, eps] : point->switch_thresholds)
-    if ((label == name.label || file_safe(label) == name.label) && eps) return *eps;
-  return 0.1;
+    if (label == name.label || file_safe(label) == name.label) return eps;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -55,18 +57,20 @@ using TraceList = std::vector<std::pair<std::string, TracePath>>;
 // render's own options.
 struct Drawing {
   SphereView view;
-  int timeseries_width = 900, timeseries_height = 1100;  // pixels
+  std::vector<FigureFormat> formats;
+  TimeseriesOptions timeseries;
   ComparisonOptions comparison;
   EcdfOptions ecdf;
   SopSpeedOptions speeds;
   AnimationOptions animation;
-  explicit Drawing(const FigureOptions& f) {
+  explicit Drawing(const FigureOptions& f) : formats(figure_formats_of(f.formats)) {
     view.width = view.height = static_cast<int>(f.size);
     view.azimuth_deg = f.azimuth;
     view.elevation_deg = f.elevation;
     view.point_size = f.point_size;
     view.samples = static_cast<int>(f.samples);
     comparison.metrics = f.metrics;
+    timeseries.formats = comparison.formats = ecdf.formats = speeds.formats = formats;
     animation.view = view;
     animation.frames = static_cast<int>(f.frames);
     animation.fps = static_cast<int>(f.fps);
@@ -103,25 +107,35 @@ TraceFile load_trace(const fs::path& file) {
   }
 }
 
+// What the sphere's point sets are, for its legend.
+std::vector<SphereLegendEntry> sphere_legend(const PointSet& in, const PointSet& out, const PointSet& target) {
+  return {{"input SOP (before the controller)", in.color, false},
+          {"output SOP (after it)", out.color, false},
+          {"target", target.color, true}};
+}
+
 void draw_trace(const TraceFile& t, const TracePath& name, const Manifest& manifest, const FigureOptions& opt,
                 const Drawing& how, const fs::path& out, RenderReport& report) {
   // Safe names whatever folder the trace is in (older folders kept the label as it is).
   const std::string stem =
       fmt::format("{}-{}-trial{}", file_safe(name.point_folder), file_safe(name.label), name.trial);
+  const std::vector<std::string> title = trial_title(manifest, name.point(), name.label, name.trial);
   if (opt.sphere) {
     // Targets are few and the figure is about them: black rings around the outputs held there.
     PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
     PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
     PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
-    const Image img = render_sphere(how.view, {in, output, target});
-    const fs::path file = out / fmt::format("sphere-{}.png", stem);
-    write_png(file, img);
-    report.files.push_back(file);
+    SphereCaption caption{title, sphere_legend(in, output, target), {}};
+    const auto files =
+        write_sphere_figure(how.view, {in, output, target}, caption, how.formats, out / fmt::format("sphere-{}", stem));
+    report.files.insert(report.files.end(), files.begin(), files.end());
   }
   if (opt.timeseries) {
-    const fs::path file = out / fmt::format("timeseries-{}.png", stem);
-    render_timeseries(t, eps_of(manifest, name), file, how.timeseries_width, how.timeseries_height);
-    report.files.push_back(file);
+    TimeseriesOptions ts = how.timeseries;
+    ts.eps = eps_of(manifest, name);
+    ts.subtitle = title;
+    const auto files = render_timeseries(t, ts, out / fmt::format("timeseries-{}", stem));
+    report.files.insert(report.files.end(), files.begin(), files.end());
   }
   if (opt.animation) {
     const fs::path file = out / fmt::format("animation-{}.mp4", stem);

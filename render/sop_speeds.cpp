@@ -14,7 +14,7 @@
 #include <string>
 
 #include "render/comparison.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 #include "render/trace_file.hpp"
 
 namespace poltrack::render {
@@ -229,40 +229,39 @@ void check_options(const SopSpeedOptions& opt) {
                 fmt::format("SOP-speed figure size {}x{} out of range (200 .. 20000 px)", opt.width, opt.height));
 }
 
-fs::path draw_figure(const std::vector<PointSpeeds>& points, const Manifest& manifest, const SopSpeedOptions& opt,
-                     const fs::path& out_dir) {
-  const auto [wx0, wx1] = x_window(points);
-  const fs::path png = out_dir / "sop-speeds.png";
+std::vector<fs::path> draw_speeds(const std::vector<PointSpeeds>& points, const Manifest& manifest,
+                                  const SopSpeedOptions& opt, const fs::path& out_dir) {
+  const auto window = x_window(points);
+  const double wx0 = window.first, wx1 = window.second;
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
   for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
-  PlplotPng out(png, opt.width, opt.height, cmap);
-  plstream& pls = out.pls();
-  const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
-  pls.schr(0.0, scale);
-  pls.vpor(kSopSpeedViewport[0], kSopSpeedViewport[1], kSopSpeedViewport[2], kSopSpeedViewport[3]);
-  pls.wind(wx0, wx1, kSopSpeedYRange[0], kSopSpeedYRange[1]);
+  return draw_figure(out_dir / "sop-speeds", opt.formats, opt.width, opt.height, cmap, [&](PlplotFigure& out) {
+    plstream& pls = out.pls();
+    const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
+    pls.schr(0.0, scale);
+    pls.vpor(kSopSpeedViewport[0], kSopSpeedViewport[1], kSopSpeedViewport[2], kSopSpeedViewport[3]);
+    pls.wind(wx0, wx1, kSopSpeedYRange[0], kSopSpeedYRange[1]);
 
-  const std::vector<Style> styles = styles_of(points, manifest, lw);
-  std::vector<LegendEntry> entries;
-  for (const auto& s : styles) entries.push_back(s.e);
-  const LegendBox box = place_legend(out, entries, 0.9 * scale, curve_samples(styles, wx0, wx1));
+    const std::vector<Style> styles = styles_of(points, manifest, lw);
+    std::vector<LegendEntry> entries;
+    for (const auto& s : styles) entries.push_back(s.e);
+    const LegendBox box = place_legend(out, entries, 0.9 * scale, curve_samples(styles, wx0, wx1));
 
-  pls.col0(kGridGrey);
-  pls.width(0.6 * lw);
-  pls.box("gl", 0.0, 0, "g", 0.1, 0);
-  draw_curves(pls, styles, wx0, wx1);
-  pls.width(1.0 * lw);
-  pls.col0(kBlack);
-  pls.box(label_short_log_axis(out, 'x', wx0, wx1) ? "bcstl" : "bcnstl", 0.0, 0, "bcnstv", 0.2, 2);
-  draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
+    pls.col0(kGridGrey);
+    pls.width(0.6 * lw);
+    pls.box("gl", 0.0, 0, "g", 0.1, 0);
+    draw_curves(pls, styles, wx0, wx1);
+    pls.width(1.0 * lw);
+    pls.col0(kBlack);
+    pls.box(label_short_log_axis(out, 'x', wx0, wx1) ? "bcstl" : "bcnstl", 0.0, 0, "bcnstv", 0.2, 2);
+    draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
 
-  pls.col0(kBlack);
-  pls.mtex("b", 3.4, 0.5, 0.5, "SOP speed (rad/s)");
-  pls.mtex("l", 4.6, 0.5, 0.5, "fraction of periods");
-  draw_titles(out, scale, "Input SOP speed per period", title_parts(points));
-  out.commit();
-  return png;
+    pls.col0(kBlack);
+    pls.mtex("b", 3.4, 0.5, 0.5, "SOP speed (rad/s)");
+    pls.mtex("l", 4.6, 0.5, 0.5, "fraction of periods");
+    draw_titles(out, scale, "Input SOP speed per period", title_parts(points));
+  });
 }
 
 }  // namespace
@@ -317,7 +316,7 @@ std::vector<fs::path> render_sop_speeds(const fs::path& results_dir, const Manif
   check_options(opt);
   if (traces.empty()) return {};
   const std::vector<PointSpeeds> points = collect_sop_speeds(results_dir, manifest, traces);
-  return {draw_figure(points, manifest, opt, out_dir)};
+  return draw_speeds(points, manifest, opt, out_dir);
 }
 
 }  // namespace poltrack::render

@@ -15,7 +15,7 @@
 // gives each point's median and 99th-percentile speed over all its periods (rest
 // included, so they are where the curve crosses 0.5 and 0.99).
 //
-// Thread-safety: PLplot figures are serialized (see plplot_png.hpp).
+// Thread-safety: PLplot figures are serialized (see plplot_figure.hpp).
 #pragma once
 
 #include <cstdint>
@@ -26,12 +26,13 @@
 
 #include "framework/core/stokes.hpp"
 #include "framework/format/manifest.hpp"
+#include "render/figure_format.hpp"
 
 namespace poltrack::render {
 
 // The plot area as fractions of the image (left, right, bottom, top; y from the bottom)
 // and its y range; curve i (points in ascending point index) is drawn in palette_color(i)
-// (plplot_png.hpp), each thinner than the one before (identical curves stay visible).
+// (plplot_figure.hpp), each thinner than the one before (identical curves stay visible).
 inline constexpr double kSopSpeedViewport[4] = {0.10, 0.96, 0.11, 0.87};
 inline constexpr double kSopSpeedYRange[2] = {-0.03, 1.05};
 // At most this many steps per curve: a trace may hold 10^6 periods, and the figure
@@ -42,7 +43,8 @@ inline constexpr std::size_t kSopSpeedMaxSteps = 1000;
 inline constexpr double kRestAngle = 1e-12;
 
 struct SopSpeedOptions {
-  int width = 900, height = 650;  // pixels
+  int width = 900, height = 650;                         // pixels
+  std::vector<FigureFormat> formats{FigureFormat::png};  // a file of each
 };
 
 // The speeds of one sweep point over its traced trials.

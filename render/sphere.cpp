@@ -33,7 +33,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kRadiusFraction = 0.38;  // sphere radius / min(width, height): ~80% diameter with margin
-constexpr double kAxisLength = 1.2;
+constexpr SphereParts kParts{};
+constexpr double kAxisLength = kParts.axis_length;
 
 struct Frame {
   Eigen::Vector3d right, up, dir;  // dir: from the origin toward the viewer
@@ -176,23 +177,11 @@ namespace {
 constexpr int kCircleSegments = 360;
 
 // Refuses a view or point sets that cannot be drawn.
-void check_view(const SphereView& view, const std::vector<PointSet>& sets) {
-  if (view.width <= 0 || view.height <= 0)
-    throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
-  if (view.samples < 1) throw Error(ErrorCategory::bad_input, "render_sphere: samples must be at least 1");
-  if (static_cast<long>(view.width) * view.samples > 16384 || static_cast<long>(view.height) * view.samples > 16384)
-    throw Error(ErrorCategory::bad_input, "render_sphere: width*samples and height*samples must be at most 16384");
-  if (!(view.point_size > 0) || !std::isfinite(view.point_size))
-    throw Error(ErrorCategory::bad_input, "render_sphere: point_size must be positive");
-  for (const auto& set : sets)
-    if (!(set.size > 0) || !std::isfinite(set.size) || set.size > 64)
-      throw Error(ErrorCategory::bad_input, "render_sphere: a point set's size must be in (0, 64]");
-}
 
 // The equator and the two principal meridians (back halves lighter and thinner: a
 // depth cue) and the three axes.
 void add_circles_and_axes(const Frame& f, double px, Batch& back, Batch& front) {
-  const Rgb circle_color{85, 85, 85}, back_circle_color{165, 165, 165}, axis_color{60, 60, 60};
+  const Rgb circle_color = kParts.circle, back_circle_color = kParts.back_circle, axis_color = kParts.axis;
   const double circle_half = 0.5 * 1.0 * px, axis_half = 0.5 * 1.2 * px;
   for (int plane = 0; plane < 3; ++plane) {
     auto at = [plane](double t) -> Stokes {
@@ -264,7 +253,7 @@ void add_points(const Frame& f, double px, const SphereView& view, const std::ve
 
 // The outline of the disk, under the front circles and points.
 void add_outline(double px, Batch& front) {
-  const Rgb outline_color{140, 148, 160};
+  const Rgb outline_color = kParts.outline;
   // Outline of the disk, drawn in front.
   for (int i = 0; i < kCircleSegments; ++i) {
     const double t0 = 2 * kPi * i / kCircleSegments, t1 = 2 * kPi * (i + 1) / kCircleSegments;
@@ -365,8 +354,32 @@ Image downsample(const SphereView& view, const std::uint8_t* pixels, int W, int 
   return img;
 }
 
-void add_labels(const SphereView& view, const Frame& f, Image& img) {
-  const int em = std::max(10, static_cast<int>(std::lround(0.032 * std::min(view.width, view.height))));
+void add_labels(const SphereView& view, Image& img) {
+  const AxisLabels labels = axis_labels(view);
+  for (int k = 0; k < 3; ++k)
+    draw_axis_label(img, std::to_string(k + 1), labels.centre[k][0], labels.centre[k][1], labels.em, {0, 0, 0});
+}
+
+}  // namespace
+
+void check_sphere_view(const SphereView& view, const std::vector<PointSet>& sets) {
+  if (view.width <= 0 || view.height <= 0)
+    throw Error(ErrorCategory::bad_input, "render_sphere: width and height must be positive");
+  if (view.samples < 1) throw Error(ErrorCategory::bad_input, "render_sphere: samples must be at least 1");
+  if (static_cast<long>(view.width) * view.samples > 16384 || static_cast<long>(view.height) * view.samples > 16384)
+    throw Error(ErrorCategory::bad_input, "render_sphere: width*samples and height*samples must be at most 16384");
+  if (!(view.point_size > 0) || !std::isfinite(view.point_size))
+    throw Error(ErrorCategory::bad_input, "render_sphere: point_size must be positive");
+  for (const auto& set : sets)
+    if (!(set.size > 0) || !std::isfinite(set.size) || set.size > 64)
+      throw Error(ErrorCategory::bad_input, "render_sphere: a point set's size must be in (0, 64]");
+}
+
+AxisLabels axis_labels(const SphereView& view) {
+  const Frame f = make_frame(view);
+  AxisLabels out;
+  out.em = std::max(10, static_cast<int>(std::lround(0.032 * std::min(view.width, view.height))));
+  const double em = out.em;
   for (int k = 0; k < 3; ++k) {
     const Projected tip = project(view, kAxisLength * Stokes::Unit(k));
     double dx = tip.x - 0.5 * f.w, dy = tip.y - 0.5 * f.h;
@@ -378,17 +391,15 @@ void add_labels(const SphereView& view, const Frame& f, Image& img) {
       dx /= len;
       dy /= len;
     }
-    double cx = tip.x + dx * 0.9 * em, cy = tip.y + dy * 0.9 * em;
-    cx = std::clamp(cx, 1.0 * em, f.w - em);
-    cy = std::clamp(cy, 1.0 * em, f.h - em);
-    draw_axis_label(img, std::to_string(k + 1), cx, cy, em, {0, 0, 0});
+    out.centre[k] = {std::clamp(tip.x + dx * 0.9 * em, em, f.w - em), std::clamp(tip.y + dy * 0.9 * em, em, f.h - em)};
   }
+  return out;
 }
 
-}  // namespace
+double sphere_radius_px(const SphereView& view) { return make_frame(view).scale; }
 
 Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
-  check_view(view, sets);
+  check_sphere_view(view, sets);
   const Frame f = make_frame(view);
   const int W = view.width * view.samples, H = view.height * view.samples;
   const double px = 1.0 / f.scale;  // one output pixel in eye units
@@ -406,7 +417,7 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   draw_batches(view, f, W, H, back, sphere, front);
   // OSMesa rendered into the workspace's buffer after glFinish.
   Image img = downsample(view, ws.fb.data(), W, H);
-  if (view.labels) add_labels(view, f, img);
+  if (view.labels) add_labels(view, img);
   return img;
 }
 

@@ -47,4 +47,24 @@ Projected project(const SphereView& view, const Stokes& p);
 
 Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets);
 
+// Throws poltrack::Error (bad_input) for a view or point set render_sphere refuses.
+void check_sphere_view(const SphereView& view, const std::vector<PointSet>& sets);
+
+// Where the S1, S2, S3 labels sit (centres, pixels) and their height, for figures that
+// draw the sphere in another way (sphere_figure.hpp) or keep clear of them.
+struct AxisLabels {
+  std::array<std::array<double, 2>, 3> centre{};
+  int em = 10;
+};
+AxisLabels axis_labels(const SphereView& view);
+double sphere_radius_px(const SphereView& view);  // the unit sphere's radius on screen
+
+// The look both drawings (GL here, 2D in sphere_figure.cpp) share.
+struct SphereParts {
+  double axis_length = 1.2;  // the axes run from -axis_length to +axis_length
+  std::array<std::uint8_t, 3> circle{85, 85, 85}, back_circle{165, 165, 165}, axis{60, 60, 60}, outline{140, 148, 160},
+      body{179, 199, 230};
+  double body_alpha = 0.30;
+};
+
 }  // namespace poltrack::render

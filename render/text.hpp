@@ -1,10 +1,12 @@
-// Axis labels rasterized with FreeType and composited onto an Image.
+// Text rasterized with FreeType and composited onto an Image: the sphere's axis labels,
+// its caption and the animation's time stamp.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "render/image.hpp"
 
@@ -20,5 +22,15 @@ std::filesystem::path find_label_font();
 // Thread-safe (a FreeType library per call).
 void draw_axis_label(Image& img, const std::string& subscript, double cx, double cy, int em,
                      std::array<std::uint8_t, 3> color);
+
+enum class TextAlign { left, center, right };
+
+// Width in pixels of UTF-8 `text` at `em` pixels (malformed bytes are U+FFFD).
+double text_width(std::string_view text, int em);
+
+// Draws UTF-8 `text` `em` pixels high with its baseline at y = `baseline`, starting at,
+// centred on or ending at x by `align`. Thread-safe.
+void draw_text(Image& img, std::string_view text, double x, double baseline, int em, TextAlign align,
+               std::array<std::uint8_t, 3> color);
 
 }  // namespace poltrack::render

@@ -63,7 +63,8 @@ set(POLTRACK_TEST_SOURCES
   test_fields.cpp
   test_manifest.cpp
   test_sweep.cpp
-  test_columns.cpp)
+  test_columns.cpp
+  test_figure_formats.cpp)
 
 # The tests' own code is built at -O1 in Release: what they test is built with the
 # project's flags, and -O1 compiles them about 20% faster (a sample of 9 files).

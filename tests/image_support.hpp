@@ -5,7 +5,7 @@
 #include <cstdlib>
 
 #include "render/image.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 
 namespace poltrack::test {
 

@@ -17,7 +17,7 @@
 #include "render/comparison.hpp"
 #include "render/ecdf.hpp"
 #include "render/image.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 #include "tests/image_support.hpp"
 #include "tests/test_support.hpp"
 

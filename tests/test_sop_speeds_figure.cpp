@@ -16,7 +16,7 @@
 
 #include "render/figures.hpp"
 #include "render/image.hpp"
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 #include "render/sop_speeds.hpp"
 #include "tests/image_support.hpp"
 #include "tests/test_support.hpp"
@@ -262,12 +262,17 @@ TEST(SopSpeedsFigure, SwitchedOffByTheRenderSectionAndTheFlag) {
   EXPECT_TRUE(fs::exists(dir / "off" / "figures")) << off.out;  // the ECDFs
   EXPECT_FALSE(fs::exists(dir / "off" / "figures" / "sop-speeds.png")) << off.out;
 
-  const auto flag = run_poltrack("render on --no-speeds --out flag", dir.path());
+  // render draws what the run drew (its render: section), and its flags change that.
+  const auto again = run_poltrack("render on --out again", dir.path());
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_TRUE(fs::exists(dir / "again" / "sop-speeds.png"));
+  EXPECT_FALSE(fs::exists(dir / "again" / "sphere-0-arcs-hybrid-oracle-trial0.png"));
+  const auto flag = run_poltrack("render on --no-speeds --sphere --out flag", dir.path());
   ASSERT_EQ(flag.status, 0) << flag.err;
   EXPECT_TRUE(fs::exists(dir / "flag" / "sphere-0-arcs-hybrid-oracle-trial0.png"));
   EXPECT_FALSE(fs::exists(dir / "flag" / "sop-speeds.png"));
   // One trial's figures only: not the figure of every traced trial.
-  const auto one = run_poltrack("render on --trial 1 --out one --size 64 --samples 1", dir.path());
+  const auto one = run_poltrack("render on --trial 1 --sphere --out one --size 64 --samples 1", dir.path());
   ASSERT_EQ(one.status, 0) << one.err;
   EXPECT_FALSE(fs::exists(dir / "one" / "sop-speeds.png"));
 }

@@ -48,12 +48,20 @@ TraceFile synthetic_trace() {
   return t;
 }
 
+poltrack::render::TimeseriesOptions options(int width, int height) {
+  poltrack::render::TimeseriesOptions o;
+  o.width = width;
+  o.height = height;
+  o.eps = 0.05;
+  return o;
+}
+
 }  // namespace
 
 TEST(RenderTimeseries, WritesPngOfAskedSizeWithLinesAndBackground) {
   poltrack::test::TempDir dir;
   const auto png = dir / "timeseries.png";
-  poltrack::render::render_timeseries(synthetic_trace(), 0.05, png, 900, 1100);
+  poltrack::render::render_timeseries(synthetic_trace(), options(900, 1100), dir / "timeseries");
   ASSERT_TRUE(std::filesystem::exists(png));
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
     EXPECT_EQ(e.path().filename(), "timeseries.png") << "left behind: " << e.path();
@@ -92,7 +100,7 @@ TEST(RenderTimeseries, DoesNotReadStdinWhenItIsClosed) {
   if (pid == 0) {
     ::close(0);
     try {
-      poltrack::render::render_timeseries(t, 0.05, png, 640, 800);
+      poltrack::render::render_timeseries(t, options(640, 800), dir / "closed_stdin");
     } catch (...) {
       ::_exit(3);
     }
@@ -117,7 +125,7 @@ TEST(RenderTimeseries, ThrowsNamingTheFileForAMissingFolder) {
   poltrack::test::TempDir dir;
   const auto png = dir / "no" / "such" / "folder" / "ts.png";
   try {
-    poltrack::render::render_timeseries(synthetic_trace(), 0.05, png, 640, 800);
+    poltrack::render::render_timeseries(synthetic_trace(), options(640, 800), png.parent_path() / "ts");
     FAIL() << "expected a throw";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(png.string()), std::string::npos) << e.what();

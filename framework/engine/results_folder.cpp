@@ -41,7 +41,11 @@ bool is_trace_name(std::string_view f) {
 bool is_figure_name(std::string_view f) {
   const bool kind = std::any_of(layout::kFigureKinds.begin(), layout::kFigureKinds.end(),
                                 [&](std::string_view k) { return f.rfind(k, 0) == 0; });
-  return kind && (ends_with(f, ".png") || ends_with(f, ".mp4"));
+  const auto has = [&](std::string_view ext) {
+    return f.size() > ext.size() + 1 && f[f.size() - ext.size() - 1] == '.' && ends_with(f, ext);
+  };
+  return kind && (has(layout::kAnimationFormat) ||
+                  std::any_of(layout::kFigureFormats.begin(), layout::kFigureFormats.end(), has));
 }
 
 // Removes the empty folders below `top` (deepest first), then `top` if empty.

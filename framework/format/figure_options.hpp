@@ -9,8 +9,16 @@
 #include <vector>
 
 #include "framework/core/range.hpp"
+#include "framework/format/results_layout.hpp"
 
 namespace poltrack {
+
+// The file formats a figure is written in, by their extension (results_layout.hpp): a
+// PNG image, and SVG and PDF with text as text (not as outlines), for papers.
+inline const std::vector<std::string>& figure_formats() {
+  static const std::vector<std::string> formats(layout::kFigureFormats.begin(), layout::kFigureFormats.end());
+  return formats;
+}
 
 // Figures `poltrack run` draws at the end from the results folder (render/), as
 // `poltrack render` would. Not part of the configuration's identity.
@@ -25,12 +33,13 @@ struct FigureOptions {
   std::int64_t samples = 4;  // supersampling per axis
   bool comparison = true;    // a metric against each sweep axis, 95% CI bands, per strategy
   std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
-  bool ecdf = true;           // ECDF of periods-to-recover after target changes, per point
-  bool speeds = true;         // distribution of the drift's per-period SOP speed, per point
-  bool animation = false;     // an MP4 of each traced trial on the sphere (needs ffmpeg)
-  std::int64_t frames = 300;  // of each animation
-  std::int64_t fps = 30;      // frames per second
-  std::int64_t trail = 0;     // periods of trajectory shown behind the current one; 0 = all
+  bool ecdf = true;                         // ECDF of periods-to-recover after target changes, per point
+  bool speeds = true;                       // distribution of the drift's per-period SOP speed, per point
+  bool animation = false;                   // an MP4 of each traced trial on the sphere (needs ffmpeg)
+  std::int64_t frames = 300;                // of each animation
+  std::int64_t fps = 30;                    // frames per second
+  std::int64_t trail = 0;                   // periods of trajectory shown behind the current one; 0 = all
+  std::vector<std::string> formats{"png"};  // of every figure (the animation is an MP4)
   std::string validate() const;
   template <class S>
   static void describe(S& s);
@@ -56,7 +65,10 @@ void FigureOptions::describe(S& s) {
       .integer("fps", &FigureOptions::fps, "1/s", "animation frames per second", between(1, 240))
       .integer("trail", &FigureOptions::trail, "periods", "trajectory shown behind the current period (0 = all)",
                between(0, 1e9))
-      .cli_name("metrics", "metric");
+      .choices("formats", &FigureOptions::formats, figure_formats(),
+               "file formats of every figure (the animation is an MP4)")
+      .cli_name("metrics", "metric")
+      .cli_name("formats", "format");
 }
 
 }  // namespace poltrack

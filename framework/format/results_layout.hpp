@@ -6,7 +6,7 @@
 //
 // A results folder holds, at its top, the store with its journals, the lock, the
 // exports and the manifest; below it traces/<point>/<label>/trial_<k>.csv
-// and figures/<kind>…(.png|.mp4). Temporary files (core/temp_file.hpp) may stand
+// and figures/<kind>…(.png|.svg|.pdf|.mp4). Temporary files (core/temp_file.hpp) may stand
 // anywhere inside.
 #pragma once
 
@@ -34,6 +34,11 @@ inline constexpr std::string_view kFigures = "figures";
 // The name prefixes of the figures render writes into figures/.
 inline constexpr std::array<std::string_view, 6> kFigureKinds{"sphere-",     "timeseries-", "animation-",
                                                               "comparison-", "ecdf-",       "sop-speeds"};
+
+// The formats a figure is written in, by extension (the `render:` section's
+// `formats`), and the animation's.
+inline constexpr std::array<std::string_view, 3> kFigureFormats{"png", "svg", "pdf"};
+inline constexpr std::string_view kAnimationFormat = "mp4";
 
 // Whether `name` is one of the files poltrack writes at the top of a results folder.
 constexpr bool is_top_file(std::string_view name) {

@@ -1,11 +1,14 @@
-#include "render/plplot_png.hpp"
+#include "render/plplot_figure.hpp"
 
+#include "framework/core/error.hpp"
 #include "framework/core/temp_file.hpp"
+#include "framework/format/results_layout.hpp"
 
 #include <plstream.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -23,14 +26,15 @@ std::mutex& plplot_mutex() {
   return m;
 }
 
-// Without the device, init() would prompt for one on stdin.
-bool device_available(plstream& pls, const char* name) {
+// Without the device, init() would prompt for one on stdin. plgDevs lists every
+// device (the file devices of plgFileDevs leave out PLplot's own svg).
+bool device_available(const char* name) {
   // The caller provides the arrays and their capacity in n.
   std::vector<const char*> menu_v(128, nullptr), devs_v(128, nullptr);
   const char** menu = menu_v.data();
   const char** devs = devs_v.data();
   int n = static_cast<int>(devs_v.size());
-  pls.gFileDevs(&menu, &devs, &n);
+  plgDevs(&menu, &devs, &n);
   for (int i = 0; i < n; ++i)
     if (devs[i] != nullptr && std::string(devs[i]) == name) return true;
   return false;
@@ -43,6 +47,35 @@ constexpr PlColor kPalette[kPaletteSize] = {{31, 119, 180},  {255, 127, 14}, {44
                                             {230, 171, 2},   {0, 128, 128},  {100, 60, 10},   {120, 170, 255}};
 
 }  // namespace
+
+namespace {
+
+// The PLplot device of each FigureFormat, in its order (layout::kFigureFormats').
+// PLplot's svgcairo would draw text as glyph outlines: its own svg device keeps it text.
+constexpr std::array<const char*, 3> kDevices{"pngcairo", "svg", "pdfcairo"};
+static_assert(kDevices.size() == layout::kFigureFormats.size());
+
+const char* device_of(FigureFormat f) { return kDevices[static_cast<std::size_t>(f)]; }
+
+}  // namespace
+
+std::vector<FigureFormat> figure_formats_of(const std::vector<std::string>& names) {
+  const auto& known = layout::kFigureFormats;
+  std::vector<FigureFormat> out;
+  for (const std::string& n : names) {
+    const auto it = std::find(known.begin(), known.end(), n);
+    if (it == known.end()) {
+      std::string valid;
+      for (std::string_view k : known) valid += (valid.empty() ? "" : ", ") + std::string(k);
+      throw Error(ErrorCategory::bad_input, "unknown figure format '" + n + "'; valid: " + valid);
+    }
+    out.push_back(static_cast<FigureFormat>(it - known.begin()));
+  }
+  if (out.empty()) throw Error(ErrorCategory::bad_input, "no figure format asked for");
+  return out;
+}
+
+std::string_view extension_of(FigureFormat f) { return layout::kFigureFormats[static_cast<std::size_t>(f)]; }
 
 PlColor palette_color(int i) { return kPalette[((i % kPaletteSize) + kPaletteSize) % kPaletteSize]; }
 
@@ -60,13 +93,14 @@ std::string pl_text(const std::string& s) {
   return out;
 }
 
-PlplotPng::PlplotPng(const fs::path& png, int width, int height, const std::vector<PlColor>& cmap0)
-    : lock_(plplot_mutex()), png_(png), width_(width), height_(height) {
+PlplotFigure::PlplotFigure(const fs::path& file, FigureFormat format, int width, int height,
+                           const std::vector<PlColor>& cmap0)
+    : lock_(plplot_mutex()), file_(file), format_(format), width_(width), height_(height) {
   if (width < 200 || height < 200 || width > 20000 || height > 20000)
     fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " out of range");
   if (cmap0.empty()) fail("no colors");
-  const fs::path dir = png.has_parent_path() ? png.parent_path() : fs::path(".");
-  tmp_ = temp_path_for(dir / png.filename());
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  tmp_ = temp_path_for(dir / file.filename());
   {
     // PLplot exits the process when it cannot open its output: make sure it can.
     std::ofstream probe(tmp_, std::ios::binary | std::ios::trunc);
@@ -74,10 +108,11 @@ PlplotPng::PlplotPng(const fs::path& png, int width, int height, const std::vect
   }
   try {
     pls_ = std::make_unique<plstream>();
-    if (!device_available(*pls_, "pngcairo"))
-      fail("PLplot device pngcairo is not available (install plplot-driver-cairo)");
+    const char* device = device_of(format);
+    if (!device_available(device))
+      fail(std::string("PLplot device ") + device + " is not available (install plplot-driver-cairo)");
     // Device, file and size before init(), so PLplot never prompts on stdin.
-    pls_->sdev("pngcairo");
+    pls_->sdev(device);
     pls_->sfnam(tmp_.string().c_str());
     pls_->spage(0.0, 0.0, width, height, 0, 0);
     pls_->scmap0n(static_cast<PLINT>(cmap0.size()));
@@ -101,7 +136,7 @@ PlplotPng::PlplotPng(const fs::path& png, int width, int height, const std::vect
   }
 }
 
-PlplotPng::~PlplotPng() {
+PlplotFigure::~PlplotFigure() {
   if (committed_) return;
   pls_.reset();
   if (!tmp_.empty()) {
@@ -110,16 +145,16 @@ PlplotPng::~PlplotPng() {
   }
 }
 
-double PlplotPng::text_px() const { return std::max(7.0, 11.2 * std::sqrt(std::min(width_, height_) / 650.0)); }
+double PlplotFigure::text_px() const { return std::max(7.0, 11.2 * std::sqrt(std::min(width_, height_) / 650.0)); }
 
-double PlplotPng::line_scale() const { return std::clamp(std::min(width_, height_) / 650.0, 0.75, 20.0); }
+double PlplotFigure::line_scale() const { return std::clamp(std::min(width_, height_) / 650.0, 0.75, 20.0); }
 
-void PlplotPng::commit() {
+void PlplotFigure::commit() {
   pls_.reset();  // ends the stream and closes the file
   std::error_code ec;
   const auto size = fs::file_size(tmp_, ec);
   if (ec || size == 0) fail("PLplot wrote no image");
-  fs::rename(tmp_, png_, ec);
+  fs::rename(tmp_, file_, ec);
   if (ec) fail("cannot rename " + tmp_.string() + ": " + ec.message());
   committed_ = true;
 }
@@ -130,7 +165,7 @@ constexpr double kLegendSpacing = 1.9;    // row height in character heights
 constexpr double kLegendOffset = 0.02;    // from the viewport's edges
 }  // namespace
 
-LegendBox legend_box(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale, int columns) {
+LegendBox legend_box(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale, int columns) {
   LegendBox box;
   if (entries.empty()) return box;
   // pllegend's text scale is relative to the default character height.
@@ -188,7 +223,7 @@ void extent(const LegendBox& b, double& x0, double& x1, double& y0, double& y1) 
 
 }  // namespace
 
-LegendBox place_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale,
+LegendBox place_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale,
                        const std::vector<std::pair<double, double>>& points) {
   const LegendPos order[8] = {LegendPos::top_right,   LegendPos::top_left, LegendPos::bottom_right,
                               LegendPos::bottom_left, LegendPos::right,    LegendPos::left,
@@ -214,7 +249,7 @@ LegendBox place_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, 
   return best;
 }
 
-LegendBox flattest_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale) {
+LegendBox flattest_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale) {
   LegendBox best = legend_box(out, entries, text_scale, 1);
   for (int columns = 2; columns <= 3; ++columns) {
     const LegendBox b = legend_box(out, entries, text_scale, columns);
@@ -225,7 +260,7 @@ LegendBox flattest_legend(PlplotPng& out, const std::vector<LegendEntry>& entrie
   return best;
 }
 
-void draw_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,
+void draw_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,
                  int bg_color, int frame_color) {
   if (entries.empty()) return;
   const PLINT n = static_cast<PLINT>(entries.size());
@@ -287,7 +322,7 @@ void draw_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, const 
               line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_p.data());
 }
 
-void draw_titles(PlplotPng& out, double scale, const std::string& title, const std::vector<std::string>& parts) {
+void draw_titles(PlplotFigure& out, double scale, const std::string& title, const std::vector<std::string>& parts) {
   PLFLT def_mm = 0, cur_mm = 0;
   out->gchr(def_mm, cur_mm);
   PLFLT vx0, vx1, vy0, vy1;
@@ -339,7 +374,7 @@ void draw_titles(PlplotPng& out, double scale, const std::string& title, const s
   out->schr(0.0, scale);
 }
 
-bool label_short_log_axis(PlplotPng& out, char axis, double w0, double w1) {
+bool label_short_log_axis(PlplotFigure& out, char axis, double w0, double w1) {
   const double span = w1 - w0;
   if (!(span > 0) || span >= 2.5) return false;
   std::vector<int> mantissas = span < 0.7 ? std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9} : std::vector<int>{1, 2, 5};
@@ -359,7 +394,7 @@ bool label_short_log_axis(PlplotPng& out, char axis, double w0, double w1) {
   return true;
 }
 
-double PlplotPng::text_length_mm(const std::string& text) {
+double PlplotFigure::text_length_mm(const std::string& text) {
   // PLplot's own plstrl is not exported. The cairo driver draws with the sans font
   // (DejaVu Sans) at an em of about 1.35 character heights: sum its advance widths
   // (font units of 2048 per em) for printable ASCII, a digit's width otherwise.
@@ -381,6 +416,6 @@ double PlplotPng::text_length_mm(const std::string& text) {
   return units / 2048.0 * 1.35 * ht;
 }
 
-void PlplotPng::fail(const std::string& what) const { throw std::runtime_error(png_.string() + ": " + what); }
+void PlplotFigure::fail(const std::string& what) const { throw std::runtime_error(file_.string() + ": " + what); }
 
 }  // namespace poltrack::render

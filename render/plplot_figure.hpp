@@ -1,8 +1,10 @@
-// The PLplot boilerplate of every 2D figure: one PNG drawn with the pngcairo device
-// (no X server), which never prompts on stdin, written atomically (a temporary name in
-// the same folder, renamed into place by commit()).
+// The PLplot boilerplate of every 2D figure: one file in one format — PNG (pngcairo),
+// SVG (PLplot's own svg device, which writes text as <text>) or PDF (pdfcairo, its
+// fonts embedded) — with no X server and never a prompt on stdin, written atomically
+// (a temporary name in the same folder, renamed into place by commit()). Every format
+// has the same page: the image's pixels are the vector formats' points.
 //
-// Thread-safety: PLplot keeps global state (the current stream); a PlplotPng holds a
+// Thread-safety: PLplot keeps global state (the current stream); a PlplotFigure holds a
 // process-wide lock from construction to commit() or destruction, so figures drawn from
 // several threads are serialized (do not make a second one in the same thread while the
 // first is alive).
@@ -14,6 +16,8 @@
 #include <mutex>
 #include <string>
 #include <vector>
+
+#include "render/figure_format.hpp"
 
 class plstream;
 
@@ -33,24 +37,27 @@ PlColor palette_color(int i);
 // The color a translucent fill of `c` with opacity `alpha` shows over white.
 PlColor blend_on_white(PlColor c, double alpha);
 
-class PlplotPng {
+class PlplotFigure {
  public:
-  // Checks the size (200 .. 20000 px), creates the temporary file, starts a pngcairo
-  // stream of width × height px with `cmap0` as color map 0 (entry 0 the background)
-  // and advances to the page. Throws std::runtime_error "<png>: what" (size out of
-  // range, folder not writable, pngcairo unavailable).
-  PlplotPng(const std::filesystem::path& png, int width, int height, const std::vector<PlColor>& cmap0);
-  ~PlplotPng();  // without commit(): ends the stream and removes the temporary file
-  PlplotPng(const PlplotPng&) = delete;
-  PlplotPng& operator=(const PlplotPng&) = delete;
+  // Checks the size (200 .. 20000 px), creates the temporary file, starts a stream of
+  // the format's device of width × height px (pt) with `cmap0` as color map 0 (entry 0
+  // the background) and advances to the page. Throws std::runtime_error "<file>: what"
+  // (size out of range, folder not writable, device unavailable).
+  PlplotFigure(const std::filesystem::path& file, FigureFormat format, int width, int height,
+               const std::vector<PlColor>& cmap0);
+  ~PlplotFigure();  // without commit(): ends the stream and removes the temporary file
+  PlplotFigure(const PlplotFigure&) = delete;
+  PlplotFigure& operator=(const PlplotFigure&) = delete;
 
   plstream& pls() { return *pls_; }
   plstream* operator->() { return pls_.get(); }
   int width() const { return width_; }
   int height() const { return height_; }
 
-  // The plschr scale that makes characters `px` pixels high (pngcairo's default height
-  // grows with the image).
+  FigureFormat format() const { return format_; }
+
+  // The plschr scale that makes characters `px` pixels high (the default height grows
+  // with the image).
   double char_scale(double px) const { return px / (def_char_mm_ * width_ / page_w_mm_); }
   // Text height (px) and line width factor that read well at this image size.
   double text_px() const;
@@ -69,12 +76,31 @@ class PlplotPng {
 
  private:
   std::unique_lock<std::mutex> lock_;
-  std::filesystem::path png_, tmp_;
+  std::filesystem::path file_, tmp_;
+  FigureFormat format_ = FigureFormat::png;
   int width_ = 0, height_ = 0;
   double page_w_mm_ = 0, page_h_mm_ = 0, def_char_mm_ = 1;
   std::unique_ptr<plstream> pls_;
   bool committed_ = false;
 };
+
+// One figure in each of `formats`: `draw(PlplotFigure&)` on a fresh stream per format,
+// written to `stem`.<extension>; the files written, in the order of `formats`.
+template <class Draw>
+std::vector<std::filesystem::path> draw_figure(const std::filesystem::path& stem,
+                                               const std::vector<FigureFormat>& formats, int width, int height,
+                                               const std::vector<PlColor>& cmap0, Draw&& draw) {
+  std::vector<std::filesystem::path> files;
+  for (const FigureFormat f : formats) {
+    std::filesystem::path file = stem;
+    file += "." + std::string(extension_of(f));
+    PlplotFigure out(file, f, width, height, cmap0);
+    draw(out);
+    out.commit();
+    files.push_back(file);
+  }
+  return files;
+}
 
 // A legend inside the plot's viewport (PLplot's pllegend): one row per entry, a line
 // sample (with an optional translucent box behind it and an optional symbol on it)
@@ -100,30 +126,30 @@ struct LegendBox {
 
 // The legend's size for the current viewport with text `text_scale` times PLplot's
 // default character height (estimated from the text lengths) in that many columns.
-LegendBox legend_box(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale, int columns);
+LegendBox legend_box(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale, int columns);
 // The placement (1 to 3 columns, any LegendPos) that covers the fewest of `points`
 // (viewport fractions (x, y), 0..1 inside): fewer columns first, then corners before
 // sides, top right first.
-LegendBox place_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale,
+LegendBox place_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale,
                        const std::vector<std::pair<double, double>>& points);
 // The placement at the top right with the least height (for growing the y range to
 // make room when every placement covers data).
-LegendBox flattest_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, double text_scale);
+LegendBox flattest_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale);
 // Draws the legend at its place in the current viewport on a background of cmap0
 // `bg_color` framed in `frame_color`.
-void draw_legend(PlplotPng& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,
+void draw_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,
                  int bg_color, int frame_color);
 
 // A title above the current viewport (`scale` times the default character height,
 // enlarged) and below it the subtitle `parts` joined by "; " — on one line when it fits
 // the viewport's width, else on two, shrunk if still too long.
-void draw_titles(PlplotPng& out, double scale, const std::string& title, const std::vector<std::string>& parts);
+void draw_titles(PlplotFigure& out, double scale, const std::string& title, const std::vector<std::string>& parts);
 
 // PLplot labels a log axis only at decades. For a log axis of the current window
 // spanning [w0, w1] (log10 units) of under 2.5 decades, this writes labels at 1, 2, 5
 // (under 0.7 decades: every mantissa) × 10^k on the bottom ('x') or left ('y') edge and
 // returns true; otherwise nothing, false (label it with plbox's "n").
-bool label_short_log_axis(PlplotPng& out, char axis, double w0, double w1);
+bool label_short_log_axis(PlplotFigure& out, char axis, double w0, double w1);
 
 // Text for PLplot: '#' starts an escape sequence there, so a literal one is doubled.
 std::string pl_text(const std::string& s);

@@ -1,0 +1,258 @@
+// Every figure kind in every format: PNG, and SVG and PDF with text as text; the
+// numbers and titles figures print; the sphere's caption.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+
+#include "framework/core/error.hpp"
+#include "framework/format/figure_options.hpp"
+#include "render/figure_format.hpp"
+#include "render/image.hpp"
+#include "render/labels.hpp"
+#include "render/sphere_figure.hpp"
+#include "render/text.hpp"
+#include "tests/test_support.hpp"
+
+using namespace poltrack::test;
+using namespace poltrack::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A swept run (two drift speeds, so comparisons too) with traces and target changes.
+struct SweptRun {
+  TempDir dir;
+  Run run;
+  SweptRun() {
+    std::string config = small_config(3, 150);
+    const std::string speed = "speed: 6283.185307179586";
+    config.replace(config.find(speed), speed.size(), "speed: [3000, 6283.185307179586]");
+    write_text(dir / "c.yaml", config + "render: {formats: [png, svg, pdf]}\n");
+    run = run_poltrack("run c.yaml --out out --quiet", dir.path());
+  }
+};
+
+const SweptRun& swept_run() {
+  static const auto r = std::make_unique<SweptRun>();
+  return *r;
+}
+
+// The figure kinds of a folder's files: "sphere", "timeseries", "comparison", ...
+std::map<std::string, std::set<std::string>> formats_by_kind(const fs::path& figures) {
+  std::map<std::string, std::set<std::string>> out;
+  for (const auto& e : fs::directory_iterator(figures)) {
+    const std::string name = e.path().filename().string();
+    out[name.substr(0, name.find('-'))].insert(e.path().extension().string());
+  }
+  return out;
+}
+
+// An SVG's text as a reader sees it: PLplot writes every character as a reference (&#x74;).
+std::string svg_text(const std::string& svg) {
+  std::string out;
+  for (std::size_t i = 0; i < svg.size(); ++i) {
+    if (svg.compare(i, 3, "&#x") == 0) {
+      const std::size_t end = svg.find(';', i);
+      const auto c = static_cast<char32_t>(std::stoul(svg.substr(i + 3, end - i - 3), nullptr, 16));
+      if (c < 0x80) {
+        out += static_cast<char>(c);
+      } else if (c < 0x800) {
+        out += static_cast<char>(0xC0 | (c >> 6));
+        out += static_cast<char>(0x80 | (c & 0x3F));
+      } else {
+        out += static_cast<char>(0xE0 | (c >> 12));
+        out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+        out += static_cast<char>(0x80 | (c & 0x3F));
+      }
+      i = end;
+    } else {
+      out += svg[i];
+    }
+  }
+  return out;
+}
+
+fs::path first_file(const fs::path& dir, const std::string& prefix, const std::string& ext) {
+  std::vector<fs::path> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && e.path().extension() == ext) found.push_back(e.path());
+  }
+  std::sort(found.begin(), found.end());
+  return found.empty() ? dir / "none" : found.front();
+}
+
+}  // namespace
+
+TEST(FigureFormats, EveryNameOfTheOptionsHasADeviceAndOthersAreRefused) {
+  const auto formats = figure_formats_of(poltrack::figure_formats());
+  ASSERT_EQ(formats.size(), poltrack::figure_formats().size());
+  for (std::size_t i = 0; i < formats.size(); ++i) EXPECT_EQ(extension_of(formats[i]), poltrack::figure_formats()[i]);
+  try {
+    figure_formats_of({"png", "eps"});
+    FAIL() << "expected a throw";
+  } catch (const poltrack::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown figure format 'eps'; valid: png, svg, pdf"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(figure_formats_of({}), poltrack::Error);
+}
+
+TEST(FigureFormats, ARunsRenderSectionWritesEveryKindInEachFormat) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  const auto kinds = formats_by_kind(r.dir / "out" / "figures");
+  for (const char* kind : {"sphere", "timeseries", "comparison", "ecdf", "sop"}) {
+    ASSERT_TRUE(kinds.count(kind)) << kind;
+    EXPECT_EQ(kinds.at(kind), (std::set<std::string>{".png", ".svg", ".pdf"})) << kind;
+  }
+}
+
+TEST(FigureFormats, AFolderWithVectorFiguresIsStillPoltracksOwn) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  TempDir copy;
+  fs::copy(r.dir / "out", copy / "out", fs::copy_options::recursive);
+  write_text(copy / "c.yaml", read_text(r.dir / "c.yaml"));
+  const auto again = run_poltrack("run c.yaml --out out --force --quiet", copy.path());
+  EXPECT_EQ(again.status, 0) << again.err;
+}
+
+TEST(FigureFormats, SvgKeepsTextAsTextAndPdfEmbedsItsFont) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  int svgs = 0, pdfs = 0;
+  for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
+    const std::string text = read_text(e.path());
+    if (e.path().extension() == ".svg") {
+      ++svgs;
+      EXPECT_EQ(text.rfind("<?xml", 0), 0u) << e.path();
+      EXPECT_NE(text.find("</svg>"), std::string::npos) << e.path();
+      EXPECT_NE(text.find("<text"), std::string::npos) << e.path() << ": no <text>";
+    } else if (e.path().extension() == ".pdf") {
+      ++pdfs;
+      EXPECT_EQ(text.rfind("%PDF-", 0), 0u) << e.path();
+      EXPECT_NE(text.find("%%EOF"), std::string::npos) << e.path();
+      EXPECT_NE(text.find("/FontFile"), std::string::npos) << e.path() << ": no embedded font";
+    }
+  }
+  EXPECT_GE(svgs, 5);
+  EXPECT_EQ(svgs, pdfs);
+  // The sphere's caption is in its vector files as text a reader can find.
+  const std::string sphere = svg_text(read_text(first_file(r.dir / "out" / "figures", "sphere-0-", ".svg")));
+  for (const char* words : {"target", "trial 0", "small: hybrid"})
+    EXPECT_NE(sphere.find(words), std::string::npos) << words;
+}
+
+TEST(FigureFormats, TheFlagsOfRenderChooseTheFormats) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  TempDir out;
+  const auto svg = run_poltrack(
+      fmt::format("render {} --format svg --out {}", (r.dir / "out").string(), out.path().string()), r.dir.path());
+  ASSERT_EQ(svg.status, 0) << svg.err;
+  for (const auto& [kind, exts] : formats_by_kind(out.path())) EXPECT_EQ(exts, std::set<std::string>{".svg"}) << kind;
+  const auto twice =
+      run_poltrack(fmt::format("render {} --format svg --format svg", (r.dir / "out").string()), r.dir.path());
+  EXPECT_NE(twice.status, 0);
+  EXPECT_NE(twice.err.find("'svg' is given twice"), std::string::npos) << twice.err;
+  const auto unknown = run_poltrack(fmt::format("render {} --format eps", (r.dir / "out").string()), r.dir.path());
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_NE(unknown.err.find("eps"), std::string::npos) << unknown.err;
+}
+
+TEST(FigureFormats, AConfigurationsBadFormatIsLocated) {
+  TempDir dir;
+  write_text(dir / "c.yaml", small_config(1, 50) + "render: {formats: [png, tiff]}\n");
+  const auto run = run_poltrack("run c.yaml --out out --quiet", dir.path());
+  EXPECT_NE(run.status, 0);
+  EXPECT_NE(run.err.find("c.yaml"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("tiff"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.sqlite"));
+}
+
+TEST(FigureLabels, NumbersAreRoundedToTheirSignificance) {
+  EXPECT_EQ(rounded(6283.185307179586), "6283");
+  EXPECT_EQ(rounded(30000.0), "30000");
+  EXPECT_EQ(rounded(0.0125), "0.0125");
+  EXPECT_EQ(rounded(0.1), "0.1");
+  EXPECT_EQ(rounded(9999.7), "10000");
+  EXPECT_EQ(rounded(-2.5e-5), "-2.5e-05");
+  EXPECT_EQ(rounded(1.23456e7), "1.235e+07");
+  EXPECT_EQ(rounded(0.0), "0");
+  EXPECT_EQ(rounded(std::nan("")), "nan");
+  EXPECT_EQ(rounded(-INFINITY), "-inf");
+  EXPECT_EQ(rounded_text("6283.185307179586"), "6283");
+  EXPECT_EQ(rounded_text("random"), "random");
+  std::mt19937_64 rng(20261225);
+  std::uniform_real_distribution<double> exponent(-12, 12), mantissa(-10, 10);
+  for (int i = 0; i < 2000; ++i) {
+    const double v = mantissa(rng) * std::pow(10.0, exponent(rng));
+    for (int sig : {1, 3, 4, 6}) {
+      const std::string s = rounded(v, sig);
+      const double back = std::stod(s);
+      EXPECT_LE(std::abs(back - v), 0.5 * std::pow(10.0, 1 - sig) * std::abs(v) * 1.0000001) << v << " " << s;
+    }
+  }
+}
+
+TEST(FigureLabels, SweepValuesCarryTheirUnits) {
+  const std::vector<poltrack::SweepValue> values{{"drift.rate", "6283.185307179586", ""},
+                                                 {"drift.plant", "lightning", ""}};
+  EXPECT_EQ(sweep_text(values, {{"drift.rate", "rad/s"}}), "drift.rate = 6283 rad/s, drift.plant = lightning");
+  EXPECT_EQ(sweep_text({}, {}), "");
+  EXPECT_EQ(quantity_label("chord_mean", "1"), "chord_mean");
+  EXPECT_EQ(quantity_label("v_max", "V"), "v_max (V)");
+}
+
+TEST(FigureText, DrawsAnyUtf8AndMalformedBytesAsAReplacement) {
+  Image img;
+  img.width = 200;
+  img.height = 40;
+  img.rgba.assign(200 * 40 * 4, 255);
+  draw_text(img, "t = 12 µs, ε", 5, 30, 16, TextAlign::left, {0, 0, 0});
+  int dark = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) dark += img.at(x, y)[0] < 128;
+  EXPECT_GT(dark, 60);
+  EXPECT_GT(text_width("\xff\xfe broken", 16), text_width(" broken", 16));
+  EXPECT_EQ(text_width("", 16), 0.0);
+  // Off the image: clipped, not written outside it.
+  draw_text(img, "far away", -500, -500, 16, TextAlign::right, {0, 0, 0});
+}
+
+TEST(SphereFigure, TheCaptionIsDrawnAndTheVectorFilesHoldItsWords) {
+  TempDir dir;
+  SphereView view;
+  view.width = view.height = 400;
+  view.samples = 1;
+  const std::vector<PointSet> sets{
+      {{poltrack::Stokes(0, 0, 1), poltrack::Stokes(1, 0, 0)}, {0, 160, 0}, true, 1.0, false},
+      {{poltrack::Stokes(0, 1, 0)}, {0, 0, 0}, false, 4.0, true}};
+  const SphereCaption caption{{"an experiment: a strategy", "point 0; trial 3"},
+                              {{"input", {0, 160, 0}, false}, {"target", {0, 0, 0}, true}},
+                              "t = 5 µs"};
+  const auto files =
+      write_sphere_figure(view, sets, caption, {FigureFormat::png, FigureFormat::svg, FigureFormat::pdf}, dir / "s");
+  ASSERT_EQ(files.size(), 3u);
+  const Image with = read_png(files[0]);
+  const Image without = render_sphere(view, sets);
+  // The caption's corners changed, the sphere's middle did not.
+  long changed_top_left = 0, changed_middle = 0;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 150; ++x) changed_top_left += with.at(x, y)[0] != without.at(x, y)[0];
+  for (int y = 180; y < 220; ++y)
+    for (int x = 180; x < 220; ++x) changed_middle += with.at(x, y)[0] != without.at(x, y)[0];
+  EXPECT_GT(changed_top_left, 50);
+  EXPECT_EQ(changed_middle, 0);
+  const std::string svg = svg_text(read_text(files[1]));
+  for (const char* words : {"an experiment: a strategy", "point 0; trial 3", "input", "target"})
+    EXPECT_NE(svg.find(words), std::string::npos) << words;
+  EXPECT_EQ(read_text(files[2]).rfind("%PDF-", 0), 0u);
+}
