@@ -10,7 +10,11 @@ add_library(poltrack_render STATIC image.cpp sphere.cpp osmesa_api.cpp text.cpp 
   # what figures print: rounded numbers, labels with units
   labels.cpp
   # the sphere with its caption in every format (PNG from GL, SVG and PDF in 2D)
-  sphere_figure.cpp)
+  sphere_figure.cpp
+  # one look per strategy label in every figure
+  strategy_style.cpp
+  # intervals of the mean inside a metric's range, from the per-trial values
+  trial_values.cpp bootstrap.cpp)
 add_library(poltrack::render ALIAS poltrack_render)
 # The 2D figures each keep their own cmap0 layout and helpers under the same names.
 set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
@@ -18,7 +22,7 @@ set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_
 # framework it needs the SOP math and the names of what poltrack writes alone.
 target_link_libraries(poltrack_render
   PUBLIC poltrack::format
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::PLPLOTCXX PNG::PNG Freetype::Freetype TBB::tbb Boost::headers
   ${CMAKE_DL_LIBS})
 # OSMesa is loaded at the first sphere figure (osmesa_api.cpp), not linked: linked, it
 # and its LLVM were 45 MB of every process's resident memory. Its headers give the types.

@@ -14,8 +14,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "framework/core/fnv1a.hpp"
+#include "render/bootstrap.hpp"
 #include "render/csv_table.hpp"
+#include "render/labels.hpp"
 #include "render/plplot_figure.hpp"
+#include "render/strategy_style.hpp"
+#include "render/trial_values.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;
@@ -24,16 +29,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // cmap0 layout of the comparison figures.
-enum : int {
-  kWhite = 0,
-  kBlack = 1,
-  kGrey = 2,
-  kGridGrey = 3,
-  kLegendBg = 4,
-  kLine0 = 5,
-  kBand0 = kLine0 + kPaletteSize
-};
-const char* const kSymbols[] = {"●", "■", "▲", "◆", "▼", "⬟"};
+// Line i is drawn in cmap0 entry kLine0 + 2i, its band in kLine0 + 2i + 1.
+enum : int { kWhite = 0, kBlack = 1, kGrey = 2, kGridGrey = 3, kLegendBg = 4, kLine0 = 5 };
+int line_color(std::size_t i) { return kLine0 + 2 * static_cast<int>(i); }
+int band_color(std::size_t i) { return kLine0 + 2 * static_cast<int>(i) + 1; }
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
   std::string out;
@@ -44,10 +43,13 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
 struct MetricColumns {
   std::string name, unit, definition;
   std::size_t mean = 0, lo = 0, hi = 0;
+  std::optional<std::size_t> n;  // summary's M_n, values behind the mean
+  bool per_trial = false;        // trials.csv has its values: a bootstrap interval
 };
 
 struct Row {
   std::size_t index = 0;  // in the table
+  std::int64_t point = 0;
   std::string variant, label;
   const ManifestStrategy* strategy = nullptr;  // the manifest's, when it has it
   bool oracle = false;
@@ -60,10 +62,13 @@ bool own_axis(const Row& r, const std::string& axis) { return r.strategy && r.st
 
 struct Point {
   double x = 0, mean = kNaN, lo = kNaN, hi = kNaN;
+  std::int64_t n = -1;  // values behind the mean; -1 unknown
+  bool too_few() const { return n >= 0 && n < static_cast<std::int64_t>(kMinValuesForInterval); }
 };
 
 struct Line {
   std::string key, legend;
+  StrategyStyle style;
   std::vector<std::size_t> rows;  // rows of the summary, one per x
   std::vector<Point> points;      // sorted by x
 };
@@ -143,7 +148,8 @@ std::vector<MetricColumns> metric_columns_of(const CsvTable& t, const Comparison
                      "",
                      t.column(columns::of(m, columns::mean)),
                      t.column(columns::of(m, columns::ci95_lo)),
-                     t.column(columns::of(m, columns::ci95_hi))};
+                     t.column(columns::of(m, columns::ci95_hi)),
+                     t.find(columns::of(m, columns::n))};
     if (const QuantityInfo* q = quantity(manifest, m)) {
       mc.unit = q->unit;
       mc.definition = q->definition;
@@ -172,6 +178,7 @@ void read_rows(const CsvTable& t, const Manifest& manifest, const std::vector<st
     row.variant = t.cell(r, c_variant);
     if (row.variant.empty()) t.fail(r, "empty variant");
     const std::int64_t point = t.integer(r, c_point);
+    row.point = point;
     row.label = t.cell(r, c_label);
     if (row.label.empty()) t.fail(r, "empty strategy label");
     row.strategy = manifest.strategy(point, row.label);
@@ -235,8 +242,10 @@ AxisLines lines_of(const CsvTable& t, const std::vector<Row>& rows, const std::v
     if (it == out.lines.end()) {
       Line l;
       l.key = key;
-      l.legend = label + (others.empty() ? "" : ", " + join(others, ", "));
-      if (r->oracle && label.find("[oracle]") == std::string::npos && label != "oracle") l.legend += " (oracle)";
+      l.legend = strategy_legend(label, r->oracle) + (others.empty() ? "" : ", " + join(others, ", "));
+      l.style = strategy_style(label, r->oracle);
+      // Lines of one label split by another axis: one colour, a dash each.
+      if (!others.empty()) l.style.line_style = 1 + static_cast<int>(out.lines.size() % 8);
       out.lines.push_back(std::move(l));
       it = out.lines.end() - 1;
     }
@@ -290,6 +299,8 @@ struct Figure {
   bool several_variants;
   std::int64_t trials_min, trials_max;
   const std::map<std::string, std::string>& axis_units;
+  const std::string& experiment;
+  const TrialValues* values;  // trials.csv's, when the folder lists it
 };
 
 // The lines' points of metric m, sorted by x; the finite means, lows and highs.
@@ -299,12 +310,22 @@ void fill_points(Figure& fig, std::size_t a, std::vector<double>& means, std::ve
     l.points.clear();
     for (std::size_t r : l.rows) {
       Point p;
-      p.x = fig.x.of(fig.rows[r].axes[a]);
+      const Row& row = fig.rows[r];
+      p.x = fig.x.of(row.axes[a]);
       p.mean = value_or_nan(fig.t, r, fig.m.mean);
-      p.lo = value_or_nan(fig.t, r, fig.m.lo);
-      p.hi = value_or_nan(fig.t, r, fig.m.hi);
+      if (fig.values && fig.m.per_trial) {
+        const MeanInterval iv = bootstrap_mean_interval(fig.values->of(row.point, row.label, fig.m.name),
+                                                        fnv1a(row.label + "\x1f" + fig.m.name) + row.point);
+        p.lo = iv.lo;
+        p.hi = iv.hi;
+        p.n = static_cast<std::int64_t>(iv.n);
+      } else {
+        p.lo = value_or_nan(fig.t, r, fig.m.lo);
+        p.hi = value_or_nan(fig.t, r, fig.m.hi);
+        p.n = fig.m.n ? static_cast<std::int64_t>(value_or_nan(fig.t, r, *fig.m.n)) : row.trials;
+      }
       if (!std::isfinite(p.mean)) p.mean = kNaN;
-      if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) p.lo = p.hi = kNaN;
+      if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || p.too_few()) p.lo = p.hi = kNaN;
       l.points.push_back(p);
       if (std::isfinite(p.mean)) means.push_back(p.mean);
       if (std::isfinite(p.lo)) {
@@ -376,11 +397,13 @@ std::vector<LegendEntry> legend_entries(const std::vector<Line>& lines, double l
   for (std::size_t i = 0; i < lines.size(); ++i) {
     LegendEntry e;
     e.text = lines[i].legend;
-    e.line_color = kLine0 + static_cast<int>(i % kPaletteSize);
-    e.line_style = 1 + static_cast<int>((i / kPaletteSize) % 8);
-    e.box_color = kBand0 + static_cast<int>(i % kPaletteSize);
-    e.line_width = 2.0 * lw;
-    e.symbol = kSymbols[i % std::size(kSymbols)];
+    e.line_color = line_color(i);
+    e.line_style = lines[i].style.line_style;
+    const bool banded =
+        std::any_of(lines[i].points.begin(), lines[i].points.end(), [](const Point& p) { return std::isfinite(p.lo); });
+    e.box_color = banded ? band_color(i) : -1;  // a band in the legend only for a line that has one
+    e.line_width = 2.0 * lw * lines[i].style.width;
+    e.symbol = lines[i].style.marker;
     entries.push_back(e);
   }
   return entries;
@@ -417,7 +440,7 @@ void draw_bands(plstream& pls, const std::vector<Line>& lines, const Frame& f, d
   auto ylo_w = [&](double v) { return f.ylog ? (v > 0 ? std::log10(v) : f.y0 - 1.0) : v; };
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto& pts = lines[i].points;
-    pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
+    pls.col0(band_color(i));
     std::size_t s = 0;
     while (s < pts.size()) {
       if (!std::isfinite(pts[s].lo)) {
@@ -439,10 +462,10 @@ void draw_bands(plstream& pls, const std::vector<Line>& lines, const Frame& f, d
         pls.fill(static_cast<PLINT>(px.size()), px.data(), py.data());
       } else {  // a lone point: an error bar
         PLFLT bx[2] = {f.X(pts[s].x), f.X(pts[s].x)}, by[2] = {std::max(ylo_w(pts[s].lo), f.y0), f.Y(pts[s].hi)};
-        pls.col0(kLine0 + static_cast<int>(i % kPaletteSize));
+        pls.col0(line_color(i));
         pls.width(1.0 * lw);
         pls.line(2, bx, by);
-        pls.col0(kBand0 + static_cast<int>(i % kPaletteSize));
+        pls.col0(band_color(i));
       }
       s = e + 1;
     }
@@ -483,6 +506,23 @@ void draw_means(plstream& pls, const std::vector<Line>& lines, const std::vector
   }
 }
 
+// Points with too few values for an interval: their n beside the marker.
+bool mark_too_few(plstream& pls, const std::vector<Line>& lines, const std::vector<LegendEntry>& entries,
+                  const Frame& f, double scale) {
+  bool any = false;
+  pls.schr(0.0, 0.75 * scale);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    for (const Point& p : lines[i].points) {
+      if (!std::isfinite(p.mean) || !p.too_few()) continue;
+      any = true;
+      pls.col0(entries[i].line_color);
+      pls.ptex(f.X(p.x) + 0.012 * (f.x1 - f.x0), f.Y(p.mean) + 0.015 * (f.y1 - f.y0), 1, 0, 0.0,
+               fmt::format("n={}", p.n).c_str());
+    }
+  pls.schr(0.0, scale);
+  return any;
+}
+
 // The axes (numbered by PLplot unless a short log axis is labelled by us) and the
 // category labels; true when the y axis got our own labels.
 bool draw_frame(PlplotFigure& out, const Figure& fig, const Frame& f, double lw) {
@@ -504,24 +544,49 @@ bool draw_frame(PlplotFigure& out, const Figure& fig, const Frame& f, double lw)
 }
 
 // The axis titles and the figure's titles.
-void draw_titles_of(PlplotFigure& out, const Figure& fig, const Frame& f, double scale, bool y_own) {
+void draw_titles_of(PlplotFigure& out, const Figure& fig, const Frame& f, double scale, bool y_own, bool too_few) {
   plstream& pls = out.pls();
   pls.col0(kBlack);
   const auto unit_it = fig.axis_units.find(fig.axis);
-  const std::string xlabel = fig.axis + (unit_it != fig.axis_units.end() ? " (" + unit_it->second + ")" : "");
-  const std::string ylabel = fig.m.name + (fig.m.unit.empty() || fig.m.unit == "1" ? "" : " (" + fig.m.unit + ")");
+  const std::string xlabel = quantity_label(fig.axis, unit_it != fig.axis_units.end() ? unit_it->second : "");
+  const std::string ylabel = quantity_label(short_definition(fig.m.definition, fig.m.name), fig.m.unit);
   pls.mtex("b", 3.4, 0.5, 0.5, pl_text(xlabel).c_str());
   pls.mtex("l", f.ylog && !y_own ? 4.2 : 5.2, 0.5, 0.5, pl_text(ylabel).c_str());
   const std::string title =
-      fmt::format("{} vs {}{}", fig.m.name, fig.axis,
+      fmt::format("{}{} vs {}{}", fig.experiment.empty() ? "" : fig.experiment + ": ", fig.m.name, fig.axis,
                   fig.several_variants || fig.variant != "default" ? " — variant " + fig.variant : "");
   std::string trials_text;
   if (fig.trials_min >= 0)
     trials_text = fig.trials_min == fig.trials_max ? fmt::format(" of {} trials", fig.trials_min)
                                                    : fmt::format(" of {}–{} trials", fig.trials_min, fig.trials_max);
-  draw_titles(out, scale, title,
-              {fig.m.definition.empty() ? fig.m.name : fig.m.definition,
-               fmt::format("line: mean, band: 95% CI of the mean{}", trials_text)});
+  const std::string band = fig.values && fig.m.per_trial
+                               ? fmt::format("band: 95% bootstrap CI of the mean ({} resamples)", kBootstrapResamples)
+                               : std::string("band: 95% Student-t CI of the mean");
+  std::vector<std::string> parts{fig.m.definition.empty() ? fig.m.name : fig.m.definition,
+                                 fmt::format("line: mean{}, {}", trials_text, band)};
+  if (too_few) parts.push_back(fmt::format("no band under {} values (n shown)", kMinValuesForInterval));
+  draw_titles(out, scale, title, parts);
+}
+
+// " (under sbplx)" for a line whose every mean is another's, drawn earlier and so hidden
+// under this one's markers: the legend says where it is.
+void note_coincident(std::vector<Line>& lines, const Frame& f) {
+  const double tol = 2e-3 * (f.y1 - f.y0);
+  std::vector<std::string> notes(lines.size());
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    for (std::size_t j = lines.size(); j-- > i + 1;) {  // the last drawn over it
+      const auto& a = lines[i].points;
+      const auto& b = lines[j].points;
+      bool same = a.size() == b.size() && !a.empty();
+      for (std::size_t k = 0; same && k < a.size(); ++k)
+        same = a[k].x == b[k].x && std::isfinite(a[k].mean) && std::isfinite(b[k].mean) &&
+               std::abs(f.Y(a[k].mean) - f.Y(b[k].mean)) <= tol;
+      if (same) {
+        notes[i] = " (under " + lines[j].legend + ")";
+        break;
+      }
+    }
+  for (std::size_t i = 0; i < lines.size(); ++i) lines[i].legend += notes[i];
 }
 
 std::vector<fs::path> draw_comparison(Figure& fig, std::size_t a, const ComparisonOptions& opt,
@@ -531,14 +596,15 @@ std::vector<fs::path> draw_comparison(Figure& fig, std::size_t a, const Comparis
   std::vector<double> means, los, his;
   fill_points(fig, a, means, los, his);
   const Frame frame = frame_of(fig, opt, stem, xlog, means, los, his);
+  note_coincident(fig.lines, frame);
 
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
-  for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
-  for (int i = 0; i < kPaletteSize; ++i) {
-    PlColor c = palette_color(i);
-    c.a = kComparisonBandAlpha;
-    cmap.push_back(c);
+  for (const Line& l : fig.lines) {
+    PlColor band = l.style.color;
+    band.a = kComparisonBandAlpha;
+    cmap.push_back(l.style.color);
+    cmap.push_back(band);
   }
   return draw_figure(out_dir / stem, opt.formats, opt.width, opt.height, cmap, [&](PlplotFigure& out) {
     Frame f = frame;
@@ -550,8 +616,10 @@ std::vector<fs::path> draw_comparison(Figure& fig, std::size_t a, const Comparis
     // Legend: the place that hides the fewest data; when every place hides some, the
     // y range grows to leave the top free.
     const std::vector<LegendEntry> entries = legend_entries(fig.lines, lw);
-    LegendBox box = place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
-    if (box.covered > 0) {
+    const bool beside = entries.size() > kLegendInsideMax;
+    LegendBox box = beside ? make_room_for_legend(out, entries, 0.9 * scale)
+                           : place_legend(out, entries, 0.9 * scale, legend_samples(fig.lines, f));
+    if (!beside && box.covered > 0) {
       const LegendBox flat = flattest_legend(out, entries, 0.9 * scale);
       if (flat.height < 0.6) {
         f.y1 = f.y0 + (f.y1 - f.y0) / (1.0 - flat.height - 0.05);
@@ -567,9 +635,10 @@ std::vector<fs::path> draw_comparison(Figure& fig, std::size_t a, const Comparis
     pls.width(1.0 * lw);
     draw_bands(pls, fig.lines, f, lw);
     draw_means(pls, fig.lines, entries, f);
+    const bool too_few = mark_too_few(pls, fig.lines, entries, f, scale);
     const bool y_own = draw_frame(out, fig, f, lw);
     draw_legend(out, entries, box, 0.9 * scale, kLegendBg, kGrey);
-    draw_titles_of(out, fig, f, scale, y_own);
+    draw_titles_of(out, fig, f, scale, y_own, too_few);
   });
 }
 
@@ -616,6 +685,8 @@ struct SummaryFigures {
   const std::vector<MetricColumns>& metrics;
   bool several_variants;
   const std::map<std::string, std::string>& axis_units;
+  const std::string& experiment;
+  const TrialValues* values;
 };
 
 // The figures of one variant: each axis with two values or more, against each metric.
@@ -632,12 +703,26 @@ void draw_variant(const SummaryFigures& s, const std::string& variant, const Com
     const XAxis x = x_axis_of(al.xvals);
     const auto [trials_min, trials_max] = trials_range(al.lines, s.rows);
     for (const MetricColumns& m : s.metrics) {
-      Figure fig{s.t,        s.rows,     al.lines,    x, s.axes[a], m, variant, s.several_variants,
-                 trials_min, trials_max, s.axis_units};
+      Figure fig{s.t,        s.rows,       al.lines,     x,       s.axes[a], m, variant, s.several_variants, trials_min,
+                 trials_max, s.axis_units, s.experiment, s.values};
       const auto files = draw_comparison(fig, a, opt, out_dir);
       written.insert(written.end(), files.begin(), files.end());
     }
   }
+}
+
+// The per-trial values of the metrics trials.csv has (and marks those metrics), for
+// bootstrap intervals; none when the folder lists no trials.csv.
+std::optional<TrialValues> per_trial_values(const fs::path& dir, const Manifest& manifest,
+                                            std::vector<MetricColumns>& metrics) {
+  const std::string_view file = layout::file_of(layout::Export::trials);
+  if (!manifest.lists(file)) return std::nullopt;
+  CsvReader header(dir / file, "trials table");
+  std::vector<std::string> names;
+  for (MetricColumns& m : metrics)
+    if ((m.per_trial = header.find(m.name).has_value())) names.push_back(m.name);
+  if (names.empty()) return std::nullopt;
+  return TrialValues::read(dir / file, names);
 }
 
 }  // namespace
@@ -650,12 +735,14 @@ std::vector<fs::path> render_comparisons(const fs::path& results_dir, const Mani
   const CsvTable t = CsvTable::read(results_dir / layout::file_of(layout::Export::summary), "summary");
   if (defined.empty()) check_metrics(opt, metrics_in_header(t));
   const std::vector<std::string> axes = axes_of(manifest, t, opt);
-  const std::vector<MetricColumns> metrics = metric_columns_of(t, opt, manifest);
+  std::vector<MetricColumns> metrics = metric_columns_of(t, opt, manifest);
   std::vector<Row> rows;
   std::vector<std::string> variants;
   read_rows(t, manifest, axes, metrics, rows, variants);
   const std::map<std::string, std::string> axis_units = axis_units_of(manifest);
-  const SummaryFigures figures{t, rows, axes, metrics, variants.size() > 1, axis_units};
+  const std::optional<TrialValues> values = per_trial_values(results_dir, manifest, metrics);
+  const SummaryFigures figures{
+      t, rows, axes, metrics, variants.size() > 1, axis_units, manifest.experiment, values ? &*values : nullptr};
   std::vector<fs::path> written;
   for (const std::string& variant : variants) draw_variant(figures, variant, opt, out_dir, written);
   return written;

@@ -49,6 +49,22 @@ std::optional<std::size_t> find_in(const std::vector<std::string>& header, std::
   return std::nullopt;
 }
 
+// split_csv_line into `cells`, reusing its strings' storage (a row of a wide table
+// costs no allocation once the first row has sized them).
+void split_into(std::string_view line, std::vector<std::string>& cells) {
+  std::size_t n = 0, start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    const std::string_view field =
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    if (n == cells.size()) cells.emplace_back();
+    cells[n++].assign(field.data(), field.size());
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  cells.resize(n);
+}
+
 bool read_line(std::ifstream& in, std::string& line) {
   if (!std::getline(in, line)) return false;
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -73,11 +89,10 @@ std::size_t CsvReader::column(std::string_view name) const {
 }
 
 bool CsvReader::next() {
-  std::string line;
-  while (read_line(in_, line)) {
+  while (read_line(in_, buffer_)) {
     ++line_;
-    if (line.empty()) continue;
-    cells_ = split_csv_line(line);
+    if (buffer_.empty()) continue;
+    split_into(buffer_, cells_);
     if (cells_.size() != header_.size())
       fail(fmt::format("{} fields, the header has {}", cells_.size(), header_.size()));
     return true;

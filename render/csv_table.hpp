@@ -57,6 +57,7 @@ class CsvReader {
   std::string what_;
   std::ifstream in_;
   std::vector<std::string> header_, cells_;
+  std::string buffer_;  // the current line
   std::size_t line_ = 1;
 };
 

@@ -17,15 +17,17 @@
 
 #include "render/comparison.hpp"
 #include "render/csv_table.hpp"
+#include "render/labels.hpp"
 #include "render/plplot_figure.hpp"
+#include "render/strategy_style.hpp"
 
 namespace poltrack::render {
 namespace fs = std::filesystem;
 
 namespace {
 
+// Curve i (in the order styles_of gives) is drawn in cmap0 entry kLine0 + i.
 enum : int { kWhite = 0, kBlack = 1, kGrey = 2, kGridGrey = 3, kLegendBg = 4, kLine0 = 5 };
-const char* const kSymbols[] = {"●", "■", "▲", "◆", "▼", "⬟"};
 
 struct Curve {
   std::string variant, label, name;
@@ -181,32 +183,27 @@ void staircase(const Curve& c, double lx1, std::vector<PLFLT>& x, std::vector<PL
 struct Style {
   const Curve* c;
   LegendEntry e;
+  PlColor color;
 };
 
-// Legend entries and curve styles: the others in palette order, the reference last.
+// Legend entries and curve styles (strategy_style.hpp), the reference first: drawn
+// first, under the others, so a curve that follows it stays in sight.
 std::vector<Style> styles_of(const std::vector<const Curve*>& cs, const Curve* ref, double lw) {
   std::vector<Style> styles;
-  int k = 0;
-  for (const Curve* c : cs) {
-    if (c == ref) continue;
+  std::vector<const Curve*> order;
+  if (ref) order.push_back(ref);
+  for (const Curve* c : cs)
+    if (c != ref) order.push_back(c);
+  for (const Curve* c : order) {
+    const StrategyStyle st = strategy_style(c->label, c->oracle);
     LegendEntry e;
-    e.text = c->label +
-             (c->oracle && c->label.find("[oracle]") == std::string::npos && c->label != "oracle" ? " (oracle)" : "");
-    e.line_color = kLine0 + k % kPaletteSize;
-    e.line_style = 1 + (k / kPaletteSize) % 8;
-    e.line_width = 2.0 * lw;
-    e.symbol = kSymbols[static_cast<std::size_t>(k) % std::size(kSymbols)];
-    styles.push_back({c, e});
-    ++k;
-  }
-  if (ref) {
-    LegendEntry e;
-    e.text = ref->label + (ref->label == "oracle" ? " (reference)" : " (oracle, reference)");
-    e.line_color = kBlack;
-    e.line_style = 3;  // 2 mm dashes, 2 mm gaps
-    e.line_width = 3.2 * lw;
-    e.symbol = "◆";
-    styles.push_back({ref, e});
+    e.text = c == ref ? c->label + (c->label == "oracle" ? " (reference)" : " (oracle, reference)")
+                      : strategy_legend(c->label, c->oracle);
+    e.line_color = kLine0 + static_cast<int>(styles.size());
+    e.line_style = st.line_style;
+    e.line_width = 2.0 * lw * st.width;
+    e.symbol = st.marker;
+    styles.push_back({c, e, st.color});
   }
   return styles;
 }
@@ -268,7 +265,8 @@ std::vector<std::string> title_parts(std::int64_t point, const std::string& vari
     ev_max = std::max(ev_max, c->events);
   }
   std::vector<std::string> where;
-  for (const AxisText& a : axes) where.push_back(a.name + "=" + a.value + (a.unit.empty() ? "" : " " + a.unit));
+  for (const AxisText& a : axes)
+    where.push_back(a.name + " = " + rounded_text(a.value) + (a.unit.empty() || a.unit == "1" ? "" : " " + a.unit));
   std::vector<std::string> parts{fmt::format("point {} ({})", point, variant)};
   for (std::size_t i = 0; i < where.size(); ++i) parts[0] += (i == 0 ? ": " : ", ") + where[i];
   parts.push_back(ev_min == ev_max ? fmt::format("{} {}", ev_min, plural)
@@ -314,7 +312,8 @@ std::vector<fs::path> draw_ecdf(std::int64_t point, const std::string& variant, 
       out_dir / fmt::format("ecdf-{}-{}{}", point_file_name(point, variant, axes), w.tag, threshold_tag(th));
   fs::create_directories(out_dir);
   std::vector<PlColor> cmap{{255, 255, 255}, {0, 0, 0}, {110, 110, 110}, {215, 215, 215}, {255, 255, 255, 0.85}};
-  for (int i = 0; i < kPaletteSize; ++i) cmap.push_back(palette_color(i));
+  const std::vector<Style> styles = styles_of(cs, ref, 1.0);
+  for (const Style& st : styles) cmap.push_back(st.color);
   return draw_figure(stem, opt.formats, opt.width, opt.height, cmap, [&](PlplotFigure& out) {
     plstream& pls = out.pls();
     const double scale = out.char_scale(out.text_px()), lw = out.line_scale();
@@ -322,16 +321,22 @@ std::vector<fs::path> draw_ecdf(std::int64_t point, const std::string& variant, 
     pls.vpor(kEcdfViewport[0], kEcdfViewport[1], kEcdfViewport[2], kEcdfViewport[3]);
     pls.wind(wx0, wx1, kEcdfYRange[0], kEcdfYRange[1]);
 
-    const std::vector<Style> styles = styles_of(cs, ref, lw);
+    std::vector<Style> drawn = styles;
     std::vector<LegendEntry> entries;
-    for (const auto& s : styles) entries.push_back(s.e);
-    const LegendBox box = place_legend(out, entries, 0.9 * scale, curve_samples(styles, lx1, wx0, wx1));
+    for (auto& st : drawn) {
+      st.e.line_width *= lw;
+      entries.push_back(st.e);
+    }
+    const LegendBox box = entries.size() > kLegendInsideMax
+                              ? make_room_for_legend(out, entries, 0.9 * scale)
+                              : place_legend(out, entries, 0.9 * scale, curve_samples(drawn, lx1, wx0, wx1));
+    pls.wind(wx0, wx1, kEcdfYRange[0], kEcdfYRange[1]);  // again, for a viewport the legend narrowed
 
     pls.col0(kGridGrey);
     pls.width(0.6 * lw);
     pls.box("gl", 0.0, 0, "g", 0.1, 0);
     pls.width(1.0 * lw);
-    draw_curves(pls, styles, lx1, scale);
+    draw_curves(pls, drawn, lx1, scale);
     pls.width(1.0 * lw);
     pls.col0(kBlack);
     pls.box(label_short_log_axis(out, 'x', wx0, wx1) ? "bcstl" : "bcnstl", 0.0, 0, "bcnstv", 0.2, 2);
@@ -340,7 +345,9 @@ std::vector<fs::path> draw_ecdf(std::int64_t point, const std::string& variant, 
     pls.col0(kBlack);
     pls.mtex("b", 3.4, 0.5, 0.5, w.x_label);
     pls.mtex("l", 4.6, 0.5, 0.5, fmt::format("fraction of {} recovered", w.plural).c_str());
-    draw_titles(out, scale, fmt::format("Recovery after {}: chord < {}", w.plural, th),
+    draw_titles(out, scale,
+                fmt::format("{}Recovery after {}: chord < {}",
+                            manifest.experiment.empty() ? "" : manifest.experiment + ": ", w.plural, rounded(th)),
                 title_parts(point, variant, cs, ref, axes, w.plural));
   });
 }

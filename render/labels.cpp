@@ -64,6 +64,19 @@ std::string quantity_label(const std::string& name, const std::string& unit) {
   return unit.empty() || unit == "1" ? name : fmt::format("{} ({})", name, unit);
 }
 
+std::string short_definition(const std::string& definition, const std::string& fallback, std::size_t max) {
+  if (definition.empty()) return fallback;
+  std::string s = definition;
+  for (const char* stop : {": ", "; ", " ("}) {
+    const std::size_t at = s.find(stop);
+    if (at != std::string::npos && at >= 12) s.resize(at);
+  }
+  if (s.size() <= max) return s;
+  std::size_t cut = s.rfind(' ', max - 1);
+  if (cut == std::string::npos || cut < 12) cut = max - 1;
+  return s.substr(0, cut) + "…";
+}
+
 std::vector<std::string> trial_title(const Manifest& manifest, std::int64_t point, const std::string& label,
                                      std::int64_t trial) {
   const ManifestStrategy* s = manifest.strategy(point, label);

@@ -27,6 +27,11 @@ std::string sweep_text(const std::vector<SweepValue>& values, const std::map<std
 // no unit for a dimensionless "1".
 std::string quantity_label(const std::string& name, const std::string& unit);
 
+// A quantity's definition short enough for an axis: up to its first ": ", "; " or " ("
+// when that keeps a dozen characters, then at most `max` characters cut at a word
+// (with "…"); `fallback` (the quantity's name) when the definition is empty.
+std::string short_definition(const std::string& definition, const std::string& fallback, std::size_t max = 52);
+
 // The lines that title a figure of one trial: "<experiment>: <label> (oracle)" and
 // "point P[, variant V]: <sweep values>; trial K".
 std::vector<std::string> trial_title(const Manifest& manifest, std::int64_t point, const std::string& label,

@@ -260,6 +260,16 @@ LegendBox flattest_legend(PlplotFigure& out, const std::vector<LegendEntry>& ent
   return best;
 }
 
+LegendBox make_room_for_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale) {
+  LegendBox box = legend_box(out, entries, text_scale, 1);
+  PLFLT vx0, vx1, vy0, vy1;
+  out->gvpd(vx0, vx1, vy0, vy1);
+  const double width = box.width * (vx1 - vx0) + kLegendOffset + 0.01;  // of the page
+  out->vpor(vx0, std::max(vx0 + 0.3, vx1 - width), vy0, vy1);
+  box.pos = LegendPos::outside_right;
+  return box;
+}
+
 void draw_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,
                  int bg_color, int frame_color) {
   if (entries.empty()) return;
@@ -310,17 +320,70 @@ void draw_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, con
     case LegendPos::bottom:
       position |= PL_POSITION_BOTTOM;
       break;
+    case LegendPos::outside_right:  // from the page's top left: beside the viewport, level with its top
+      position = PL_POSITION_INSIDE | PL_POSITION_SUBPAGE | PL_POSITION_LEFT | PL_POSITION_TOP;
+      break;
   }
   const PLINT rows = (n + box.columns - 1) / box.columns;
   PLFLT w = 0, h = 0;
   const bool middle_x = box.pos == LegendPos::top || box.pos == LegendPos::bottom;
   const bool middle_y = box.pos == LegendPos::left || box.pos == LegendPos::right;
-  out->legend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, middle_x ? 0.0 : kLegendOffset,
-              middle_y ? 0.0 : kLegendOffset, kLegendLineFrac, bg_color, frame_color, 1, rows, box.columns, n,
-              opts.data(), 1.0, text_scale, kLegendSpacing, 0.0, text_colors.data(), text_p.data(), box_colors.data(),
-              box_patterns.data(), box_scales.data(), box_widths.data(), line_colors.data(), line_styles.data(),
-              line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_p.data());
+  double x = middle_x ? 0.0 : kLegendOffset, y = middle_y ? 0.0 : kLegendOffset;
+  if (box.pos == LegendPos::outside_right) {
+    PLFLT vx0, vx1, vy0, vy1;
+    out->gvpd(vx0, vx1, vy0, vy1);
+    x = vx1 + kLegendOffset;
+    y = 1.0 - vy1;
+  }
+  out->legend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, x, y, kLegendLineFrac, bg_color,
+              frame_color, 1, rows, box.columns, n, opts.data(), 1.0, text_scale, kLegendSpacing, 0.0,
+              text_colors.data(), text_p.data(), box_colors.data(), box_patterns.data(), box_scales.data(),
+              box_widths.data(), line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
+              symbol_scales.data(), symbol_numbers.data(), symbol_p.data());
 }
+
+namespace {
+
+// The subtitle's parts joined by "; " on one line when it fits `width_mm`, else on two
+// (the split that makes the longer line shortest); `length` measures a line.
+template <class Length>
+std::vector<std::string> join_parts(const std::vector<std::string>& parts, double width_mm, Length length) {
+  auto join = [&](std::size_t from, std::size_t to) {
+    std::string s;
+    for (std::size_t i = from; i < to; ++i) s += (i == from ? "" : "; ") + parts[i];
+    return pl_text(s);
+  };
+  if (parts.empty()) return {};
+  const std::string one = join(0, parts.size());
+  if (length(one) <= width_mm || parts.size() == 1) return {one};
+  std::size_t best = 1;
+  double best_len = 1e300;
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    const double l = std::max(length(join(0, k)), length(join(k, parts.size())));
+    if (l < best_len) best = k, best_len = l;
+  }
+  return {join(0, best), join(best, parts.size())};
+}
+
+// A line still too wide, wrapped once at the space that balances its halves.
+template <class Length>
+void wrap_line(const std::string& line, double width_mm, Length length, std::vector<std::string>& out) {
+  std::size_t best = std::string::npos;
+  double best_len = 1e300;
+  if (length(line) > width_mm)
+    for (std::size_t at = line.find(' '); at != std::string::npos; at = line.find(' ', at + 1)) {
+      const double l = std::max(length(line.substr(0, at)), length(line.substr(at + 1)));
+      if (l < best_len) best = at, best_len = l;
+    }
+  if (best == std::string::npos) {
+    out.push_back(line);
+    return;
+  }
+  out.push_back(line.substr(0, best));
+  out.push_back(line.substr(best + 1));
+}
+
+}  // namespace
 
 void draw_titles(PlplotFigure& out, double scale, const std::string& title, const std::vector<std::string>& parts) {
   PLFLT def_mm = 0, cur_mm = 0;
@@ -332,11 +395,6 @@ void draw_titles(PlplotFigure& out, double scale, const std::string& title, cons
   const double width_mm =
       std::min((vx1 - vx0) * 1.06, 2.0 * std::min(centre, 1.0 - centre) * 0.97) * out.page_width_mm();
   const double base_mm = def_mm * scale;
-  auto join = [&](std::size_t from, std::size_t to) {
-    std::string s;
-    for (std::size_t i = from; i < to; ++i) s += (i == from ? "" : "; ") + parts[i];
-    return pl_text(s);
-  };
   // Length at the subtitle's scale (0.85).
   auto length = [&](const std::string& text) {
     PLFLT d = 0, ht = 0;
@@ -344,20 +402,7 @@ void draw_titles(PlplotFigure& out, double scale, const std::string& title, cons
     return out.text_length_mm(text) / ht * base_mm * 0.85;
   };
   std::vector<std::string> lines;
-  if (!parts.empty()) {
-    const std::string one = join(0, parts.size());
-    if (length(one) <= width_mm || parts.size() == 1) {
-      lines.push_back(one);
-    } else {  // the split that makes the longer line shortest
-      std::size_t best = 1;
-      double best_len = 1e300;
-      for (std::size_t k = 1; k < parts.size(); ++k) {
-        const double l = std::max(length(join(0, k)), length(join(k, parts.size())));
-        if (l < best_len) best = k, best_len = l;
-      }
-      lines = {join(0, best), join(best, parts.size())};
-    }
-  }
+  for (const std::string& line : join_parts(parts, width_mm, length)) wrap_line(line, width_mm, length, lines);
   // mtex places the middle of the text `disp` character heights from the edge.
   double centre_mm = 1.0 * base_mm;
   for (std::size_t i = lines.size(); i-- > 0;) {
@@ -378,6 +423,16 @@ bool label_short_log_axis(PlplotFigure& out, char axis, double w0, double w1) {
   const double span = w1 - w0;
   if (!(span > 0) || span >= 2.5) return false;
   std::vector<int> mantissas = span < 0.7 ? std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9} : std::vector<int>{1, 2, 5};
+  // Labels that would touch their neighbours: PLplot's decades instead.
+  PLFLT vx0, vx1, vy0, vy1, def = 0, ht = 0;
+  out->gvpd(vx0, vx1, vy0, vy1);
+  out->gchr(def, ht);
+  const double length_mm = axis == 'x' ? (vx1 - vx0) * out.page_width_mm() : (vy1 - vy0) * out.page_height_mm();
+  const double closest = std::log10(span < 0.7 ? 10.0 / 9.0 : 2.0) / span * length_mm;  // mm between two labels
+  char widest[32];
+  std::snprintf(widest, sizeof widest, "%g", std::pow(10.0, std::ceil(w1)));
+  const double needed = axis == 'x' ? 1.3 * out.text_length_mm(widest) : 1.6 * ht;
+  if (closest < needed) return false;
   for (int k = static_cast<int>(std::floor(w0)) - 1; k <= static_cast<int>(std::ceil(w1)); ++k)
     for (int m : mantissas) {
       const double v = m * std::pow(10.0, k);

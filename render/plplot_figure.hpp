@@ -115,7 +115,11 @@ struct LegendEntry {
 };
 
 // Where the legend sits inside the viewport: a corner or the middle of a side.
-enum class LegendPos { top_right, top_left, bottom_right, bottom_left, right, left, top, bottom };
+// outside_right: beside the viewport, which make_room_for_legend narrowed for it.
+enum class LegendPos { top_right, top_left, bottom_right, bottom_left, right, left, top, bottom, outside_right };
+
+// More entries than this and a legend goes beside the plot, where it hides nothing.
+inline constexpr std::size_t kLegendInsideMax = 6;
 
 struct LegendBox {
   double width = 0, height = 0;  // fractions of the viewport
@@ -135,6 +139,9 @@ LegendBox place_legend(PlplotFigure& out, const std::vector<LegendEntry>& entrie
 // The placement at the top right with the least height (for growing the y range to
 // make room when every placement covers data).
 LegendBox flattest_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale);
+// Narrows the current viewport from the right to hold the legend beside it (one
+// column, top aligned) and returns the legend's box there.
+LegendBox make_room_for_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, double text_scale);
 // Draws the legend at its place in the current viewport on a background of cmap0
 // `bg_color` framed in `frame_color`.
 void draw_legend(PlplotFigure& out, const std::vector<LegendEntry>& entries, const LegendBox& box, double text_scale,

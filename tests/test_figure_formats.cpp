@@ -9,14 +9,20 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "framework/core/error.hpp"
 #include "framework/format/figure_options.hpp"
+#include "render/bootstrap.hpp"
+#include "render/comparison.hpp"
 #include "render/figure_format.hpp"
 #include "render/image.hpp"
 #include "render/labels.hpp"
+#include "render/plplot_figure.hpp"
 #include "render/sphere_figure.hpp"
+#include "render/strategy_style.hpp"
 #include "render/text.hpp"
+#include "tests/image_support.hpp"
 #include "tests/test_support.hpp"
 
 using namespace poltrack::test;
@@ -255,4 +261,141 @@ TEST(SphereFigure, TheCaptionIsDrawnAndTheVectorFilesHoldItsWords) {
   for (const char* words : {"an experiment: a strategy", "point 0; trial 3", "input", "target"})
     EXPECT_NE(svg.find(words), std::string::npos) << words;
   EXPECT_EQ(read_text(files[2]).rfind("%PDF-", 0), 0u);
+}
+
+TEST(StrategyStyle, OneLookPerLabelEverywhereAndOraclesApart) {
+  // The same label, the same look, whatever else is drawn.
+  const StrategyStyle a = strategy_style("hybrid", false), b = strategy_style("hybrid", false);
+  EXPECT_EQ(a.marker, b.marker);
+  EXPECT_EQ(a.line_style, 1);
+  EXPECT_EQ(std::tie(a.color.r, a.color.g, a.color.b), std::tie(b.color.r, b.color.g, b.color.b));
+  // poltrack's own strategies and algorithms: colours of their own.
+  const std::vector<std::string> own{"hybrid", "sgd",    "spsa",   "cobyla", "predictive", "neldermead",
+                                     "sbplx",  "praxis", "bobyqa", "hold",   "fit",        "refit"};
+  std::set<std::tuple<int, int, int>> colours;
+  for (const auto& l : own) {
+    const PlColor c = strategy_style(l, false).color;
+    colours.insert({c.r, c.g, c.b});
+  }
+  EXPECT_EQ(colours.size(), own.size());
+  // A family's other labels: another shade, dashed, another marker.
+  for (const char* l : {"hybrid-measured", "hybrid-rotation-only", "hybrid[eps=0.05]", "hybrid-spsa"}) {
+    const StrategyStyle s = strategy_style(l, false);
+    EXPECT_NE(std::tie(s.color.r, s.color.g, s.color.b), std::tie(a.color.r, a.color.g, a.color.b)) << l;
+    EXPECT_GE(s.line_style, 2) << l;
+    EXPECT_NE(s.marker, a.marker) << l;
+  }
+  // Oracles are greys and black, thick, never a family's colour.
+  for (const char* l : {"oracle", "hybrid[oracle]", "zoh[oracle]", "oracle-clairvoyant"}) {
+    const StrategyStyle s = strategy_style(l, true);
+    EXPECT_EQ(s.color.r, s.color.g) << l;
+    EXPECT_EQ(s.color.g, s.color.b) << l;
+    EXPECT_GT(s.width, 1.0) << l;
+    EXPECT_FALSE(colours.count({s.color.r, s.color.g, s.color.b})) << l;
+  }
+  EXPECT_EQ(strategy_legend("hybrid", true), "hybrid (oracle)");
+  EXPECT_EQ(strategy_legend("zoh[oracle]", true), "zoh[oracle]");
+  // Random labels (fixed seed): always a defined look.
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 500; ++i) {
+    std::string label;
+    for (int k = 0; k < 1 + static_cast<int>(rng() % 12); ++k) label += "ab-[]=x1"[rng() % 8];
+    const StrategyStyle s = strategy_style(label, rng() % 2 == 0);
+    EXPECT_FALSE(s.marker.empty()) << label;
+    EXPECT_GE(s.line_style, 1);
+    EXPECT_LE(s.line_style, 8);
+  }
+}
+
+TEST(Bootstrap, TheIntervalOfTheMeanStaysInsideTheValuesAndIsReproducible) {
+  std::mt19937_64 rng(11);
+  std::exponential_distribution<double> skewed(1.0);
+  for (int round = 0; round < 50; ++round) {
+    std::vector<double> x(10 + rng() % 200);
+    for (double& v : x) v = skewed(rng);
+    const MeanInterval a = bootstrap_mean_interval(x, 42), b = bootstrap_mean_interval(x, 42);
+    ASSERT_TRUE(a.defined());
+    EXPECT_EQ(a.lo, b.lo);
+    EXPECT_EQ(a.hi, b.hi);
+    const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
+    EXPECT_GE(a.lo, *mn);
+    EXPECT_LE(a.hi, *mx);
+    double mean = 0;
+    for (double v : x) mean += v / static_cast<double>(x.size());
+    EXPECT_LE(a.lo, mean);
+    EXPECT_GE(a.hi, mean);
+    EXPECT_EQ(a.n, x.size());
+  }
+  // Values all alike: the interval is the value. Too few: none, with their count.
+  EXPECT_EQ(bootstrap_mean_interval(std::vector<double>(30, 0.25), 1).lo, 0.25);
+  EXPECT_EQ(bootstrap_mean_interval(std::vector<double>(30, 0.25), 1).hi, 0.25);
+  const MeanInterval two = bootstrap_mean_interval({-398.0, 466.0}, 1);
+  EXPECT_FALSE(two.defined());
+  EXPECT_EQ(two.n, 2u);
+  // Undefined values are not values.
+  std::vector<double> with_nan(20, 1.0);
+  with_nan.push_back(std::nan(""));
+  EXPECT_EQ(bootstrap_mean_interval(with_nan, 1).n, 20u);
+  EXPECT_FALSE(bootstrap_mean_interval({}, 1).defined());
+}
+
+TEST(Bootstrap, CoversTheTrueMeanAboutAsOftenAsItSays) {
+  // 400 samples of 60 exponential values: a 95% interval holds the mean 1 in roughly
+  // 90-99% of them (a plain percentile interval held it in 89.75%: BCa corrects that).
+  std::mt19937_64 rng(5);
+  std::exponential_distribution<double> e(1.0);
+  int covered = 0;
+  for (int s = 0; s < 400; ++s) {
+    std::vector<double> x(60);
+    for (double& v : x) v = e(rng);
+    const MeanInterval iv = bootstrap_mean_interval(x, static_cast<std::uint64_t>(s));
+    covered += iv.lo <= 1.0 && 1.0 <= iv.hi;
+  }
+  EXPECT_GE(covered, 360);
+  EXPECT_LE(covered, 396);
+}
+
+TEST(ComparisonIntervals, TooFewTrialsGetNoBandAndDoNotRescaleTheAxes) {
+  TempDir dir;
+  // "few" has 2 trials, its Student-t interval -398 .. 466 periods; "many" 20 trials.
+  std::string summary =
+      "variant,point,drift.speed,strategy,strategy_name,oracle,trials,recover_mean,recover_sd,recover_ci95_lo,"
+      "recover_ci95_hi,recover_n\n";
+  std::string trials = "variant,point,drift.speed,strategy,strategy_name,oracle,trial,seed,recover\n";
+  for (int point = 0; point < 2; ++point) {
+    const double speed = point == 0 ? 1000 : 10000;
+    summary += fmt::format("default,{},{},few,hybrid,0,2,34,48,-398,466,2\n", point, speed);
+    summary += fmt::format("default,{},{},many,sgd,0,20,{},1,{},{},20\n", point, speed, 20 + point, 19.5 + point,
+                           20.5 + point);
+    trials += fmt::format("default,{},{},few,hybrid,0,0,1,0\ndefault,{},{},few,hybrid,0,1,2,68\n", point, speed, point,
+                          speed);
+    for (int k = 0; k < 20; ++k)
+      trials += fmt::format("default,{},{},many,sgd,0,{},{},{}\n", point, speed, k, k, 19.0 + point + 0.1 * k);
+  }
+  write_text(dir / "summary.csv", summary);
+  write_text(dir / "trials.csv", trials);
+  const poltrack::Manifest manifest = poltrack::manifest_from_json(
+      {{"experiment", "intervals"},
+       {"files", {"summary.csv", "trials.csv"}},
+       {"config", {{"axes", {"drift.speed"}}}},
+       {"axis_units", {{"drift.speed", "rad/s"}}},
+       {"metrics", {{"recover", {{"unit", "periods"}, {"definition", "periods to recover"}}}}}},
+      "manifest.json");
+  ComparisonOptions opt;
+  opt.metrics = {"recover"};
+  opt.formats = {FigureFormat::png, FigureFormat::svg};
+  const auto files = render_comparisons(dir.path(), manifest, opt, dir / "figs");
+  ASSERT_EQ(files.size(), 2u);
+  const Image img = read_png(files[0]);
+  const PlColor few = strategy_style("few", false).color, many = strategy_style("many", false).color;
+  EXPECT_GT(count_color(img, blend_on_white(many, kComparisonBandAlpha), 3), 100);  // many's band
+  EXPECT_LT(count_color(img, blend_on_white(few, kComparisonBandAlpha), 3), 20);    // few's: none, not in the legend
+  const std::string svg = svg_text(read_text(files[1]));
+  EXPECT_NE(svg.find("n=2"), std::string::npos);
+  EXPECT_NE(svg.find("no band under 10 values"), std::string::npos);
+  EXPECT_NE(svg.find("bootstrap"), std::string::npos);
+  // The y axis is the means' and many's band's, not few's -398 .. 466: no tick label
+  // below 0 or above 100.
+  for (const char* far : {">-100<", ">-200<", ">200<", ">400<", ">-400<"})
+    EXPECT_EQ(svg.find(far), std::string::npos) << far;
 }

@@ -18,6 +18,7 @@
 #include "render/ecdf.hpp"
 #include "render/image.hpp"
 #include "render/plplot_figure.hpp"
+#include "render/strategy_style.hpp"
 #include "tests/image_support.hpp"
 #include "tests/test_support.hpp"
 
@@ -57,7 +58,7 @@ struct SweepRun {
   fs::path out;
   poltrack::Manifest manifest;
   SweepRun() {
-    std::string cfg = poltrack::test::small_config(3, 150);
+    std::string cfg = poltrack::test::small_config(10, 150);  // enough trials for an interval
     cfg.replace(cfg.find("traces: [0, 1]\n"), 15, "");
     const std::string speed = "speed: 6283.185307179586";
     cfg.replace(cfg.find(speed), speed.size(), "speed: [1000, 10000, 100000]");
@@ -92,12 +93,18 @@ TEST(ComparisonFigure, OneLineAndBandPerStrategyAtTheAskedSize) {
   EXPECT_EQ(img.height, 650);
   EXPECT_TRUE(is_white(img, 0, 0));
   EXPECT_TRUE(is_white(img, img.width - 1, img.height - 1));
-  // Each strategy's line (beyond its legend sample) and its translucent band.
-  for (int i = 0; i < 2; ++i) {
-    EXPECT_GT(count_color(img, palette_color(i), 12), 400) << "line " << i;
-    EXPECT_GT(count_color(img, blend_on_white(palette_color(i), kComparisonBandAlpha), 3), 150) << "band " << i;
+  // Each strategy's line (beyond its legend sample) and its translucent band, in the
+  // strategy's own colour.
+  int strategies = 0;
+  for (const auto& s : run.manifest.strategies) {
+    if (s.point != 0) continue;
+    ++strategies;
+    const PlColor c = strategy_style(s.label, s.oracle).color;
+    EXPECT_GT(count_color(img, c, 12), 400) << "line " << s.label;
+    EXPECT_GT(count_color(img, blend_on_white(c, kComparisonBandAlpha), 3), 150) << "band " << s.label;
   }
-  EXPECT_LT(count_color(img, palette_color(2), 12), 5);  // two strategies, two colors
+  EXPECT_EQ(strategies, 2);
+  EXPECT_LT(count_color(img, palette_color(2), 12), 5);  // no colour of another strategy
 
   // The default metrics, another size.
   opt = ComparisonOptions{};
@@ -134,6 +141,11 @@ TEST(ComparisonFigure, MissingOrBrokenSummaryNamesFileAndLine) {
   fs::copy_file(run.out / "manifest.json", copy / "manifest.json");
   std::string what = error_of([&] { render_comparisons(copy.path(), run.manifest, opt, figs.path()); });
   EXPECT_NE(what.find((copy / "summary.csv").string()), std::string::npos) << what;
+  // The intervals' trials.csv, which the manifest lists, missing: named too.
+  fs::copy_file(run.out / "summary.csv", copy / "summary.csv");
+  what = error_of([&] { render_comparisons(copy.path(), run.manifest, opt, figs.path()); });
+  EXPECT_NE(what.find((copy / "trials.csv").string()), std::string::npos) << what;
+  fs::copy_file(run.out / "trials.csv", copy / "trials.csv");
 
   // Line 3 (the second data row) with a field missing, then with a non-number.
   std::istringstream in(read_text(run.out / "summary.csv"));
@@ -208,10 +220,10 @@ TEST(ComparisonFigure, StrategyAxesAndOtherAxesMakeTheLines) {
   EXPECT_EQ(files[1].filename(), "comparison-default-h.eps-chord_mean.png");
   // Against speed: hybrid[oracle], h[eps=0.05], h[eps=0.2]; against eps: h at each speed.
   const Image by_speed = read_png(files[0]), by_eps = read_png(files[1]);
-  for (int i = 0; i < 3; ++i) EXPECT_GT(count_color(by_speed, palette_color(i), 12), 300) << i;
-  EXPECT_LT(count_color(by_speed, palette_color(3), 12), 5);
-  for (int i = 0; i < 2; ++i) EXPECT_GT(count_color(by_eps, palette_color(i), 12), 300) << i;
-  EXPECT_LT(count_color(by_eps, palette_color(2), 12), 5);
+  for (const auto& [label, oracle] : {std::pair{"hybrid[oracle]", true}, {"h[eps=0.05]", false}, {"h[eps=0.2]", false}})
+    EXPECT_GT(count_color(by_speed, strategy_style(label, oracle).color, 12), 300) << label;
+  // Against eps, one line of h per speed: h's colour.
+  EXPECT_GT(count_color(by_eps, strategy_style("h", false).color, 12), 600);
 
   opt.axes = {"h.eps"};
   EXPECT_EQ(render_comparisons(dir.path(), manifest, opt, dir / "figs").size(), 1u);
@@ -294,7 +306,7 @@ TEST(EcdfFigure, StaircasesPerStrategyWithTheOracleDashedInBlack) {
   ASSERT_EQ(img.width, 900);
   ASSERT_EQ(img.height, 650);
   EXPECT_TRUE(is_white(img, 0, 0));
-  const PlColor fast = palette_color(0), slow = palette_color(1);
+  const PlColor fast = strategy_style("fast", false).color, slow = strategy_style("slow", false).color;
   EXPECT_GT(count_color(img, fast, 12), 400);
   EXPECT_GT(count_color(img, slow, 12), 400);
 
@@ -377,12 +389,13 @@ TEST(EcdfFigure, NoFigureWithoutTargetChangesAndNoReferenceWithoutOracle) {
   const auto files = render_ecdfs(dir.path(), kMinimalManifest, EcdfOptions{}, dir / "figs");
   ASSERT_EQ(files.size(), 1u);
   const Image img = read_png(files[0]);
-  EXPECT_GT(count_color(img, palette_color(0), 12), 300);
-  EXPECT_GT(count_color(img, palette_color(1), 12), 300);  // "stuck" along 0
+  const PlColor fast = strategy_style("fast", false).color, stuck = strategy_style("stuck", false).color;
+  EXPECT_GT(count_color(img, fast, 12), 300);
+  EXPECT_GT(count_color(img, stuck, 12), 300);  // along 0
   // Without a reference there are no black dashes at the fast strategy's 4/5.
   const auto [x0, y] = ecdf_pixel(img, 1.3, 0.8, 10);
   const auto [x1, y_] = ecdf_pixel(img, 8.0, 0.8, 10);
-  EXPECT_GT(count_color(img, palette_color(0), 12, x0, y - 3, x1, y + 4), 100);
+  EXPECT_GT(count_color(img, fast, 12, x0, y - 3, x1, y + 4), 100);
   EXPECT_LT(count_color(img, PlColor{0, 0, 0}, 50, x0, y - 3, x1, y + 4), 5);
 }
 

@@ -32,7 +32,8 @@ std::string estimate(std::string_view param, std::size_t stage);
 inline constexpr std::string_view trials = "trials";
 inline constexpr std::array<std::string_view, 2> kSummary = {trials, "rank_chord_mean"};
 inline constexpr std::string_view mean = "mean", ci95_lo = "ci95_lo", ci95_hi = "ci95_hi";  // the t-interval
-inline constexpr std::array<std::string_view, 5> kMoments = {mean, "sd", ci95_lo, ci95_hi, "n"};
+inline constexpr std::string_view n = "n";  // the trials whose value is defined
+inline constexpr std::array<std::string_view, 5> kMoments = {mean, "sd", ci95_lo, ci95_hi, n};
 inline constexpr std::array<std::string_view, 5> kKaplanMeier = {"km_median", "km_ci95_lo", "km_ci95_hi", "events",
                                                                  "censored"};
 // A column of a metric or property: of("chord_mean", "ci95_lo") -> "chord_mean_ci95_lo".

@@ -1,0 +1,32 @@
+// Per-trial values of metrics from a results folder's trials.csv, by sweep point and
+// strategy label: what a figure's interval of the mean (bootstrap.hpp) and its
+// distributions are drawn from. Only the finite values are kept (a metric undefined
+// in a trial, such as a recovery time without target changes, is "nan" there).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace poltrack::render {
+
+class TrialValues {
+ public:
+  // Reads the columns of `metrics` (each must be in the header). Throws
+  // std::runtime_error "file:line: what" for a missing or malformed file.
+  static TrialValues read(const std::filesystem::path& trials_csv, const std::vector<std::string>& metrics);
+
+  // The finite values of `metric` over the trials of (point, label); empty when none.
+  const std::vector<double>& of(std::int64_t point, const std::string& label, const std::string& metric) const;
+  // Trials of (point, label) in the file, with the metric defined or not.
+  std::size_t trials(std::int64_t point, const std::string& label) const;
+
+ private:
+  std::map<std::tuple<std::int64_t, std::string, std::string>, std::vector<double>> values_;
+  std::map<std::pair<std::int64_t, std::string>, std::size_t> trials_;
+};
+
+}  // namespace poltrack::render
