@@ -14,10 +14,12 @@ add_library(poltrack_render STATIC image.cpp sphere.cpp osmesa_api.cpp text.cpp 
   # one look per strategy label in every figure
   strategy_style.cpp
   # intervals of the mean inside a metric's range, from the per-trial values
-  trial_values.cpp bootstrap.cpp)
+  trial_values.cpp bootstrap.cpp
+  # per-trial distributions per sweep point
+  distribution.cpp)
 add_library(poltrack::render ALIAS poltrack_render)
 # The 2D figures each keep their own cmap0 layout and helpers under the same names.
-set_source_files_properties(ecdf.cpp sop_speeds.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(ecdf.cpp sop_speeds.cpp distribution.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # It reads only a results folder (manifest.json, CSV exports, traces): of the
 # framework it needs the SOP math and the names of what poltrack writes alone.
 target_link_libraries(poltrack_render

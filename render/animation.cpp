@@ -11,6 +11,8 @@
 #include "render/animation.hpp"
 #include "framework/core/error.hpp"
 #include "framework/core/temp_file.hpp"
+#include "render/labels.hpp"
+#include "render/sphere_figure.hpp"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -47,7 +49,7 @@ namespace {
 
 using Rgb = std::array<std::uint8_t, 3>;
 // The sphere figure's colors (figures.cpp).
-constexpr Rgb kInputColor{0, 160, 0}, kOutputColor{220, 0, 0}, kTargetColor{0, 0, 0};
+constexpr Rgb kInputColor = kInputSopColor, kOutputColor = kOutputSopColor;
 // Darker rims that set the current markers off from their own trajectories.
 constexpr Rgb kInputRim{0, 70, 0}, kOutputRim{100, 0, 0};
 // Marker diameters in units of view.point_size: the current input and output are
@@ -256,6 +258,13 @@ std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& o
   return (static_cast<std::size_t>(k) + 1) * periods_of(t) / n - 1;
 }
 
+// "t = 12.3 µs, period 123": where frame's period is in the trial.
+std::string frame_stamp(const TraceFile& t, std::size_t i) {
+  const double us = t.t_s[i] * 1e6;
+  return fmt::format("t = {} µs, period {}", rounded(us, 5),
+                     i < t.period.size() ? t.period[i] : static_cast<std::int64_t>(i));
+}
+
 Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, int k) {
   if (const std::string p = frame_problem(t, opt); !p.empty())
     throw Error(ErrorCategory::bad_input, "render_animation_frame: " + p);
@@ -286,9 +295,13 @@ Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, in
     const auto m = marker(v, g, target_px, true);
     targets.points.insert(targets.points.end(), m.begin(), m.end());
   }
-  return render_sphere(
+  Image img = render_sphere(
       v, {in, out, current(t.s_in[last], rim_px, kInputRim), current(t.s_in[last], current_px, kInputColor),
           current(t.s_out[last], rim_px, kOutputRim), current(t.s_out[last], current_px, kOutputColor), targets});
+  SphereCaption caption = opt.caption;
+  caption.stamp = frame_stamp(t, last);
+  draw_caption(img, v, caption);
+  return img;
 }
 
 void render_animation(const TraceFile& t, const AnimationOptions& opt, const fs::path& mp4) {

@@ -16,6 +16,7 @@
 
 #include "render/image.hpp"
 #include "render/sphere.hpp"
+#include "render/sphere_figure.hpp"
 #include "render/trace_file.hpp"
 
 namespace poltrack::render {
@@ -25,10 +26,11 @@ struct AnimationOptions {
   // the MP4. 2x2 supersampling by default, not the figure's 4x4: a frame costs a
   // quarter of the time and H.264 yuv420p would blur the finer detail away.
   SphereView view{.samples = 2};
-  int frames = 300;  // frames in the video; a trace of fewer periods gives one frame per period
-  int fps = 30;      // frames per second, 1..240
-  int trail = 0;     // periods of trajectory shown behind the current period; 0 = all since the start
-  int threads = 0;   // frame-rendering threads, 0 = all cores
+  int frames = 300;       // frames in the video; a trace of fewer periods gives one frame per period
+  int fps = 30;           // frames per second, 1..240
+  int trail = 0;          // periods of trajectory shown behind the current period; 0 = all since the start
+  int threads = 0;        // frame-rendering threads, 0 = all cores
+  SphereCaption caption;  // title and legend of every frame; its stamp is the frame's time
 };
 
 // Frames the video of `t` has: min(opt.frames, periods of the trace).
@@ -43,7 +45,8 @@ std::size_t animation_frame_period(const TraceFile& t, const AnimationOptions& o
 // input SOP (green, points joined by a line), output (red) — the current input
 // and output as discs three point sizes across with a darker rim, and the
 // trail's targets as black rings five point sizes across (drawn last, hollow:
-// the current output shows inside).
+// the current output shows inside); the caption's title and legend, and at the top
+// right the frame's time ("t = 12.3 µs, period 123").
 // Throws poltrack::Error (bad_input) for an empty or ragged trace, bad options or k
 // out of range. Thread-safe.
 Image render_animation_frame(const TraceFile& t, const AnimationOptions& opt, int k);

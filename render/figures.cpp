@@ -60,6 +60,7 @@ struct Drawing {
   std::vector<FigureFormat> formats;
   TimeseriesOptions timeseries;
   ComparisonOptions comparison;
+  DistributionOptions distributions;
   EcdfOptions ecdf;
   SopSpeedOptions speeds;
   AnimationOptions animation;
@@ -69,8 +70,8 @@ struct Drawing {
     view.elevation_deg = f.elevation;
     view.point_size = f.point_size;
     view.samples = static_cast<int>(f.samples);
-    comparison.metrics = f.metrics;
-    timeseries.formats = comparison.formats = ecdf.formats = speeds.formats = formats;
+    comparison.metrics = distributions.metrics = f.metrics;
+    timeseries.formats = comparison.formats = distributions.formats = ecdf.formats = speeds.formats = formats;
     animation.view = view;
     animation.frames = static_cast<int>(f.frames);
     animation.fps = static_cast<int>(f.fps);
@@ -107,13 +108,6 @@ TraceFile load_trace(const fs::path& file) {
   }
 }
 
-// What the sphere's point sets are, for its legend.
-std::vector<SphereLegendEntry> sphere_legend(const PointSet& in, const PointSet& out, const PointSet& target) {
-  return {{"input SOP (before the controller)", in.color, false},
-          {"output SOP (after it)", out.color, false},
-          {"target", target.color, true}};
-}
-
 void draw_trace(const TraceFile& t, const TracePath& name, const Manifest& manifest, const FigureOptions& opt,
                 const Drawing& how, const fs::path& out, RenderReport& report) {
   // Safe names whatever folder the trace is in (older folders kept the label as it is).
@@ -122,10 +116,10 @@ void draw_trace(const TraceFile& t, const TracePath& name, const Manifest& manif
   const std::vector<std::string> title = trial_title(manifest, name.point(), name.label, name.trial);
   if (opt.sphere) {
     // Targets are few and the figure is about them: black rings around the outputs held there.
-    PointSet in{t.s_in, {0, 160, 0}, true, 1.0, false};
-    PointSet target{t.target, {0, 0, 0}, false, 4.0, true};
-    PointSet output{t.s_out, {220, 0, 0}, false, 1.0, false};
-    SphereCaption caption{title, sphere_legend(in, output, target), {}};
+    PointSet in{t.s_in, kInputSopColor, true, 1.0, false};
+    PointSet target{t.target, kTargetColor, false, 4.0, true};
+    PointSet output{t.s_out, kOutputSopColor, false, 1.0, false};
+    SphereCaption caption{title, trial_legend(), {}};
     const auto files =
         write_sphere_figure(how.view, {in, output, target}, caption, how.formats, out / fmt::format("sphere-{}", stem));
     report.files.insert(report.files.end(), files.begin(), files.end());
@@ -139,7 +133,9 @@ void draw_trace(const TraceFile& t, const TracePath& name, const Manifest& manif
   }
   if (opt.animation) {
     const fs::path file = out / fmt::format("animation-{}.mp4", stem);
-    render_animation(t, how.animation, file);
+    AnimationOptions animation = how.animation;
+    animation.caption = {title, trial_legend(), {}};
+    render_animation(t, animation, file);
     report.files.push_back(file);
   }
 }
@@ -179,6 +175,15 @@ void draw_exports(const fs::path& dir, const Manifest& manifest, const TraceList
     } else {
       const auto files = from_exports([&] { return render_comparisons(dir, manifest, how.comparison, out); });
       if (files.empty()) report.notes.push_back("no sweep axis has two or more values: no comparison figure");
+      report.files.insert(report.files.end(), files.begin(), files.end());
+    }
+  }
+  if (opt.distributions) {
+    if (!manifest.lists(layout::file_of(layout::Export::trials))) {
+      report.notes.push_back(
+          fmt::format("the manifest lists no {}: no distribution figure", layout::file_of(layout::Export::trials)));
+    } else {
+      const auto files = from_exports([&] { return render_distributions(dir, manifest, how.distributions, out); });
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }

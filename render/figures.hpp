@@ -17,6 +17,7 @@
 #include "framework/format/figure_options.hpp"
 #include "render/animation.hpp"
 #include "render/comparison.hpp"
+#include "render/distribution.hpp"
 #include "render/ecdf.hpp"
 #include "render/sop_speeds.hpp"
 #include "render/sphere.hpp"

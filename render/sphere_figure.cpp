@@ -80,6 +80,12 @@ void draw_marker(Image& img, double cx, double cy, double d, bool ring, Rgb colo
 
 }  // namespace
 
+std::vector<SphereLegendEntry> trial_legend() {
+  return {{"input SOP (before the controller)", kInputSopColor, false},
+          {"output SOP (after it)", kOutputSopColor, false},
+          {"target", kTargetColor, true}};
+}
+
 void draw_caption(Image& img, const SphereView& view, const SphereCaption& c) {
   const CaptionLayout l = layout_of(view, c);
   for (std::size_t i = 0; i < c.title.size(); ++i)

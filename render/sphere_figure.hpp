@@ -19,6 +19,10 @@
 
 namespace poltrack::render {
 
+// The colours of a trial's point sets, in the sphere figure and the animation.
+inline constexpr std::array<std::uint8_t, 3> kInputSopColor{0, 160, 0}, kOutputSopColor{220, 0, 0},
+    kTargetColor{0, 0, 0};
+
 struct SphereLegendEntry {
   std::string text;
   std::array<std::uint8_t, 3> color{0, 0, 0};
@@ -30,6 +34,9 @@ struct SphereCaption {
   std::vector<SphereLegendEntry> legend;
   std::string stamp;  // at the top right (an animation frame's time)
 };
+
+// The legend of a trial's sets: input SOP, output SOP, target.
+std::vector<SphereLegendEntry> trial_legend();
 
 // The caption onto a rendered sphere image of `view`'s size.
 void draw_caption(Image& img, const SphereView& view, const SphereCaption& caption);

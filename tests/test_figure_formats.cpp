@@ -13,8 +13,10 @@
 
 #include "framework/core/error.hpp"
 #include "framework/format/figure_options.hpp"
+#include "render/animation.hpp"
 #include "render/bootstrap.hpp"
 #include "render/comparison.hpp"
+#include "render/distribution.hpp"
 #include "render/figure_format.hpp"
 #include "render/image.hpp"
 #include "render/labels.hpp"
@@ -398,4 +400,65 @@ TEST(ComparisonIntervals, TooFewTrialsGetNoBandAndDoNotRescaleTheAxes) {
   // below 0 or above 100.
   for (const char* far : {">-100<", ">-200<", ">200<", ">400<", ">-400<"})
     EXPECT_EQ(svg.find(far), std::string::npos) << far;
+}
+
+TEST(AnimationFrame, CarriesItsTimeAtTheTopRight) {
+  TraceFile t;
+  for (int i = 0; i < 50; ++i) {
+    const double a = 0.05 * i;
+    t.period.push_back(i);
+    t.t_s.push_back(i * 1e-6);
+    t.s_in.emplace_back(std::cos(a), std::sin(a), 0.0);
+    t.s_out.emplace_back(0.0, 0.0, 1.0);
+    t.target.emplace_back(0.0, 0.0, 1.0);
+    t.meas.emplace_back(0.0, 0.0, 1.0);
+    t.chord.push_back(0.0);
+  }
+  AnimationOptions opt;
+  opt.view.width = opt.view.height = 300;
+  opt.view.samples = 1;
+  opt.frames = 50;
+  const Image first = render_animation_frame(t, opt, 0), last = render_animation_frame(t, opt, 49);
+  // The stamp's corner differs between frames 0 and 49 ("t = 0 µs" and "t = 49 µs").
+  long differ = 0;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 200; x < 300; ++x) differ += first.at(x, y)[0] != last.at(x, y)[0];
+  EXPECT_GT(differ, 10);
+}
+
+TEST(DistributionFigure, BoxStatisticsOfKnownValues) {
+  const BoxStats b = box_stats({1, 2, 3, 4, 5, 6, 7, 8, 9, 100, std::nan("")});
+  EXPECT_EQ(b.n, 10u);
+  EXPECT_DOUBLE_EQ(b.median, 5.5);
+  EXPECT_DOUBLE_EQ(b.q1, 3.25);
+  EXPECT_DOUBLE_EQ(b.q3, 7.75);
+  EXPECT_DOUBLE_EQ(b.low, 1.0);
+  EXPECT_DOUBLE_EQ(b.high, 9.0);  // 100 is beyond 7.75 + 1.5 × 4.5
+  ASSERT_EQ(b.outliers.size(), 1u);
+  EXPECT_EQ(b.outliers[0], 100.0);
+  const BoxStats none = box_stats({});
+  EXPECT_EQ(none.n, 0u);
+  EXPECT_TRUE(std::isnan(none.median));
+  const BoxStats one = box_stats({2.5});
+  EXPECT_EQ(one.low, 2.5);
+  EXPECT_EQ(one.high, 2.5);
+}
+
+TEST(DistributionFigure, EveryPointAndMetricOfASweepAndASinglePointRun) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  int found = 0;
+  for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
+    const std::string name = e.path().filename().string();
+    found += name.rfind("distribution-", 0) == 0 && e.path().extension() == ".png";
+  }
+  EXPECT_EQ(found, 4);  // two points × the two default metrics
+  TempDir dir;
+  write_text(dir / "c.yaml", small_config(4, 80) + "render: {sphere: false, timeseries: false}\n");
+  const auto one = run_poltrack("run c.yaml --out out --quiet", dir.path());
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "distribution-0-default-chord_mean.png"));
+  const auto bad = run_poltrack("render out --metric no_such_metric --no-comparison", dir.path());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("no_such_metric"), std::string::npos) << bad.err;
 }

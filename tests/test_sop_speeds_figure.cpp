@@ -211,7 +211,7 @@ TEST(SopSpeedsFigure, OneCurvePerVariantFromARealRun) {
   const fs::path png = r.out / "figures" / "sop-speeds.png";
   TempDir here;
   const auto run =
-      run_poltrack(fmt::format("render '{}' --out '{}' --no-sphere --no-timeseries --no-ecdf --no-comparison",
+      run_poltrack(fmt::format("render '{}' --out '{}' --no-sphere --no-timeseries --no-ecdf --no-comparison --no-distributions",
                                r.out.string(), (here / "figs").string()),
                    here.path());
   ASSERT_EQ(run.status, 0) << run.err;

@@ -33,6 +33,7 @@ struct FigureOptions {
   std::int64_t samples = 4;  // supersampling per axis
   bool comparison = true;    // a metric against each sweep axis, 95% CI bands, per strategy
   std::vector<std::string> metrics{"chord_mean", "track_chord_p99"};  // of the comparison figures
+  bool distributions = true;                // each metric's distribution over the trials, per point and strategy
   bool ecdf = true;                         // ECDF of periods-to-recover after target changes, per point
   bool speeds = true;                       // distribution of the drift's per-period SOP speed, per point
   bool animation = false;                   // an MP4 of each traced trial on the sphere (needs ffmpeg)
@@ -57,6 +58,8 @@ void FigureOptions::describe(S& s) {
       .integer("samples", &FigureOptions::samples, "count", "supersampling per axis (1 = none)", between(1, 8))
       .flag("comparison", &FigureOptions::comparison, "each metric against each sweep axis, a 95% CI band per strategy")
       .choices("metrics", &FigureOptions::metrics, {}, "metrics of the comparison figures (names as in summary.csv)")
+      .flag("distributions", &FigureOptions::distributions,
+            "each metric's distribution over the trials per sweep point, a box per strategy with its mean and 95% CI")
       .flag("ecdf", &FigureOptions::ecdf, "ECDF of periods-to-recover after target changes, per sweep point")
       .flag("speeds", &FigureOptions::speeds,
             "the distribution of the drift's per-period SOP speed over the traced trials, one curve per sweep point")

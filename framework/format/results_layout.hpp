@@ -32,8 +32,8 @@ constexpr std::string_view file_of(Export e) { return kExports[static_cast<std::
 inline constexpr std::string_view kTraces = "traces";
 inline constexpr std::string_view kFigures = "figures";
 // The name prefixes of the figures render writes into figures/.
-inline constexpr std::array<std::string_view, 6> kFigureKinds{"sphere-",     "timeseries-", "animation-",
-                                                              "comparison-", "ecdf-",       "sop-speeds"};
+inline constexpr std::array<std::string_view, 7> kFigureKinds{"sphere-", "timeseries-", "animation-",   "comparison-",
+                                                              "ecdf-",   "sop-speeds",  "distribution-"};
 
 // The formats a figure is written in, by extension (the `render:` section's
 // `formats`), and the animation's.
