@@ -26,7 +26,6 @@ find_package(NLopt REQUIRED CONFIG)
 # A misspelled component is only a warning: keep REQUIRED.
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++ plplot)
 find_package(PNG REQUIRED)
 find_package(cereal REQUIRED CONFIG)

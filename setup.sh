@@ -19,7 +19,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libboost-math-dev librandom123-dev libgtest-dev libtbb-dev libsqlite3-dev libbenchmark-dev
   libnlopt-cxx-dev libsundials-dev libcereal-dev libopenmpi-dev openmpi-bin
-  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  libosmesa6 libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev libfreetype-dev fonts-dejavu-core
   libplplot-dev plplot-driver-cairo
   ffmpeg
   clang-format clang-tidy
@@ -28,6 +28,8 @@ packages=(
 
 # The sanitizer and fuzzing build needs clang and its runtimes.
 [ "$mode" = sanitize ] && packages+=(clang-14 libclang-rt-14-dev dpkg-dev)
+# The report's browser tests open it in a real browser, headless.
+[ "$mode" = test ] && packages+=(chromium)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,4 +1,4 @@
-add_library(poltrack_app STATIC commands.cpp registrations.cpp plugins.cpp starter.cpp)
+add_library(poltrack_app STATIC commands.cpp registrations.cpp plugins.cpp starter.cpp option_units.cpp)
 target_link_libraries(poltrack_app PUBLIC poltrack::report poltrack::strategies poltrack::plants poltrack::render)
 target_link_libraries(poltrack_app PRIVATE TBB::tbb ${CMAKE_DL_LIBS})
 target_link_libraries(poltrack_app PUBLIC cereal::cereal)

@@ -6,6 +6,7 @@
 #include <optional>
 #include <ostream>
 
+#include "app/option_units.hpp"
 #include "app/starter.hpp"
 #include "framework/config/config.hpp"
 #include "framework/core/input_file.hpp"
@@ -24,7 +25,7 @@
 #include "framework/report/output.hpp"
 #include "framework/report/summary.hpp"
 #include "render/figures.hpp"
-#include "render/osmesa_api.hpp"
+#include "render/gl_context.hpp"
 
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
@@ -43,8 +44,9 @@ namespace {
 
 // A run's outputs from its store: the exports and manifest, one table per point on
 // the console (with `done`, the run's own line), and the configuration's figures.
-int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, ResultStore& store, const RunInfo& info,
-            const RunReport& report, const std::string& done, std::ostream& out, std::ostream& err) {
+int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, const Registry& registry, ResultStore& store,
+            const RunInfo& info, const RunReport& report, const std::string& done, std::ostream& out,
+            std::ostream& err) {
   store.checkpoint_in_background();  // the log into the file while the exports are written
   // The export's parallel statistics use the run's threads, no more.
   ExportResult ex;
@@ -63,6 +65,7 @@ int publish(const std::filesystem::path& dir, const ExperimentConfig& cfg, Resul
     render.results = dir.string();
     render.figures = cfg.render;
     render.nothing_is_error = false;
+    render.units = option_units(registry);
     if (const int status = render_command(render, out, err); status != 0) return status;
   }
   return 0;
@@ -125,7 +128,7 @@ int run_command(const RunCommand& cmd, const Registry& registry, std::ostream& o
     info.end_utc = utc_now();
     const std::string done = fmt::format("wrote {}: {} trials run, {} reused from the store ({:.2f} s)\n", dir.string(),
                                          report.computed, report.reused, info.wall_seconds);
-    return publish(dir, cfg, store, info, report, done, out, err);
+    return publish(dir, cfg, registry, store, info, report, done, out, err);
   } catch (const std::exception& e) {
     return report_error(e, dir.string(), err);
   }
@@ -214,7 +217,7 @@ int merge_command(const MergeCommand& cmd, const Registry& registry, std::ostrea
       report.seconds = info.wall_seconds;
       const std::string done = fmt::format("wrote {}: {} trials merged from {} shards ({:.2f} s)\n", dir.string(),
                                            report.reused, shards.size(), info.wall_seconds);
-      return publish(dir, cfg, *store, info, report, done, out, err);
+      return publish(dir, cfg, registry, *store, info, report, done, out, err);
     } catch (...) {
       // No half-merged store, traces or exports stay behind (a signal included); the
       // error reported is the merge's.
@@ -250,11 +253,13 @@ int render_command(const RenderCommand& cmd, std::ostream& out, std::ostream& er
   opt.out = cmd.out;
   opt.figures = cmd.figures;
   opt.nothing_is_error = cmd.nothing_is_error;
+  opt.units = cmd.units;
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const render::RenderReport report = render::render_results(cmd.results, opt);
     for (const auto& f : report.files) out << "wrote " << f.string() << "\n";
     for (const auto& n : report.notes) out << "note: " << n << "\n";
+    if (!report.page.empty()) out << "wrote " << report.page.string() << "\n";
     out << fmt::format("{} figure(s) in {:.2f} s\n", report.files.size(),
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   } catch (const std::exception& e) {
@@ -340,12 +345,34 @@ int init_command(const std::string& file, bool force, const Registry& registry, 
   return 0;
 }
 
+namespace {
+
+// Each off-screen OpenGL backend of the sphere figures, whether it works here, and the
+// one `renderer: auto` takes.
+std::string renderers_text() {
+  std::string out;
+  for (std::size_t k = 0; k < render::kGlBackends.size(); ++k) {
+    const auto b = static_cast<render::GlBackend>(k);
+    const std::string problem = render::gl_backend_problem(b);
+    out += fmt::format("  {} ({}): {}\n", render::kGlBackends[k], render::gl_backend_library(b),
+                       problem.empty() ? "works" : "unavailable: " + problem);
+  }
+  try {
+    return out + fmt::format("  renderer: auto takes {}\n", render::name_of(render::choose_gl_backend("auto")));
+  } catch (const std::exception& e) {
+    return out + "  renderer: auto finds none: sphere figures cannot be drawn (SVG and PDF still can)\n";
+  }
+}
+
+}  // namespace
+
 std::string version_text() {
   return fmt::format(
-      "poltrack {} (plugin ABI {})\ngit revision: {}\ncompiler: {}\nMPI executor: {}\nOSMesa (sphere figures): {}\n",
+      "poltrack {} (plugin ABI {})\ngit revision: {}\ncompiler: {}\nMPI executor: {}\nsphere figures' off-screen "
+      "OpenGL:\n{}",
       kVersion, kPluginVersion, git_revision(), compiler_name(),
       POLTRACK_HAVE_MPI ? "built (mpirun -np K poltrack run ...)" : "not built (no MPI found at configure time)",
-      render::osmesa_library());
+      renderers_text());
 }
 
 int list_command(const Registry& registry, std::ostream& out) {

@@ -12,6 +12,7 @@
 
 #include "framework/config/config.hpp"
 #include "framework/engine/executor.hpp"
+#include "render/report.hpp"
 
 namespace poltrack {
 
@@ -50,6 +51,7 @@ struct RenderCommand {
   std::string out;                    // default: RESULTS/figures
   FigureOptions figures;              // what to draw and how (the render: section's schema)
   bool nothing_is_error = true;       // false for the run's render: section
+  render::OptionUnits units;          // of the report's conditions (option_units.hpp)
 };
 
 // The figures the run of a results folder drew (its manifest's render: section), the

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "app/commands.hpp"
+#include "app/option_units.hpp"
 #include "app/plugins.hpp"
 #include "app/registrations.hpp"
 #include "framework/config/config.hpp"
@@ -167,7 +168,7 @@ class CommandLine {
         for (const auto& p : list_plugins_) plugins.load(poltrack::command_line_plugin(p));
         return finish(poltrack::list_command(registry, std::cout));
       }
-      if (*render_cmd_) return finish(render());
+      if (*render_cmd_) return finish(render(registry));
       for (int i = 0; i < argc_; ++i) run_.command_line += (i ? " " : "") + std::string(argv_[i]);
       if (*merge_cmd_) {
         for (const auto& p : merge_plugins_) plugins.load(poltrack::command_line_plugin(p));
@@ -243,8 +244,9 @@ class CommandLine {
     cmd->add_option("--plugin", paths, doc)->type_name("PATH")->allow_extra_args(false);
   }
 
-  int render() {
+  int render(const poltrack::Registry& registry) {
     if (*render_trial_opt_) render_.trial = render_trial_;
+    render_.units = poltrack::option_units(registry);
     try {
       render_.figures = poltrack::folder_figure_options(render_.results);
     } catch (const std::exception& e) {

@@ -14,7 +14,6 @@
 #include <set>
 #include <stdexcept>
 
-#include "framework/core/fnv1a.hpp"
 #include "render/bootstrap.hpp"
 #include "render/csv_table.hpp"
 #include "render/labels.hpp"
@@ -314,8 +313,7 @@ void fill_points(Figure& fig, std::size_t a, std::vector<double>& means, std::ve
       p.x = fig.x.of(row.axes[a]);
       p.mean = value_or_nan(fig.t, r, fig.m.mean);
       if (fig.values && fig.m.per_trial) {
-        const MeanInterval iv = bootstrap_mean_interval(fig.values->of(row.point, row.label, fig.m.name),
-                                                        fnv1a(row.label + "\x1f" + fig.m.name) + row.point);
+        const MeanInterval iv = mean_interval_of(*fig.values, row.point, row.label, fig.m.name);
         p.lo = iv.lo;
         p.hi = iv.hi;
         p.n = static_cast<std::int64_t>(iv.n);

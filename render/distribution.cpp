@@ -8,7 +8,6 @@
 #include <limits>
 
 #include "framework/core/error.hpp"
-#include "framework/core/fnv1a.hpp"
 #include "framework/format/file_names.hpp"
 #include "framework/format/results_layout.hpp"
 #include "render/bootstrap.hpp"
@@ -236,7 +235,7 @@ std::vector<Box> boxes_of(const Manifest& manifest, const TrialValues& values, s
     double sum = 0;
     for (double x : v) sum += x;
     b.mean = v.empty() ? kNaN : sum / static_cast<double>(v.size());
-    b.ci = bootstrap_mean_interval(v, fnv1a(s.label + "\x1f" + metric) + static_cast<std::uint64_t>(point));
+    b.ci = mean_interval_of(values, point, s.label, metric);
     boxes.push_back(std::move(b));
   }
   return boxes;

@@ -61,6 +61,8 @@ struct Drawing {
   TimeseriesOptions timeseries;
   ComparisonOptions comparison;
   DistributionOptions distributions;
+  HeatmapOptions heatmaps;
+  TimelineOptions timelines;
   EcdfOptions ecdf;
   SopSpeedOptions speeds;
   AnimationOptions animation;
@@ -70,8 +72,10 @@ struct Drawing {
     view.elevation_deg = f.elevation;
     view.point_size = f.point_size;
     view.samples = static_cast<int>(f.samples);
-    comparison.metrics = distributions.metrics = f.metrics;
-    timeseries.formats = comparison.formats = distributions.formats = ecdf.formats = speeds.formats = formats;
+    view.renderer = f.renderer;
+    comparison.metrics = distributions.metrics = heatmaps.metrics = f.metrics;
+    timeseries.formats = comparison.formats = distributions.formats = heatmaps.formats = timelines.formats =
+        ecdf.formats = speeds.formats = formats;
     animation.view = view;
     animation.frames = static_cast<int>(f.frames);
     animation.fps = static_cast<int>(f.fps);
@@ -79,13 +83,21 @@ struct Drawing {
   }
 };
 
-// The traces the manifest lists (only trial K's with --trial K).
-TraceList listed_traces(const fs::path& dir, const Manifest& manifest, const RenderOptions& opt) {
+// The traces the manifest lists (only trial K's with --trial K) that are in the folder:
+// a folder kept or copied without its traces (they can be large) still gets every
+// figure its exports give, and a note of those it cannot draw.
+TraceList listed_traces(const fs::path& dir, const Manifest& manifest, const RenderOptions& opt, RenderReport& report) {
   TraceList traces;
   std::vector<std::int64_t> traced;
+  std::size_t absent = 0;
   for (const std::string& f : manifest.files) {
     const auto name = parse_trace_path(f);
     if (!name) continue;
+    std::error_code ec;
+    if (!fs::exists(dir / f, ec)) {
+      ++absent;
+      continue;
+    }
     if (std::find(traced.begin(), traced.end(), name->trial) == traced.end()) traced.push_back(name->trial);
     if (!opt.trial || *opt.trial == name->trial) traces.emplace_back(f, *name);
   }
@@ -95,6 +107,11 @@ TraceList listed_traces(const fs::path& dir, const Manifest& manifest, const Ren
     throw ResultsError(fmt::format("{}: no trace of trial {} (traced trials: {})", dir.string(), *opt.trial,
                                    list.empty() ? "none" : list));
   }
+  if (absent > 0)
+    report.notes.push_back(
+        fmt::format("{} of the traces the manifest lists are not in {}: the figures drawn from "
+                    "them (spheres, time series, SOP speeds, timelines) are not redrawn",
+                    absent, dir.string()));
   return traces;
 }
 
@@ -178,6 +195,10 @@ void draw_exports(const fs::path& dir, const Manifest& manifest, const TraceList
       report.files.insert(report.files.end(), files.begin(), files.end());
     }
   }
+  if (opt.heatmaps && manifest.lists(layout::file_of(layout::Export::summary))) {
+    const auto files = from_exports([&] { return render_heatmaps(dir, manifest, how.heatmaps, out); });
+    report.files.insert(report.files.end(), files.begin(), files.end());
+  }
   if (opt.distributions) {
     if (!manifest.lists(layout::file_of(layout::Export::trials))) {
       report.notes.push_back(
@@ -205,6 +226,10 @@ void draw_exports(const fs::path& dir, const Manifest& manifest, const TraceList
     }
   }
   if (opt.speeds) draw_speeds(dir, manifest, traces, how, out, report);
+  if (opt.timelines) {
+    const auto files = from_exports([&] { return render_timelines(dir, manifest, traces, how.timelines, out); });
+    report.files.insert(report.files.end(), files.begin(), files.end());
+  }
 }
 
 // Moves the staged figures into `out`, each replacing its previous version at once.
@@ -225,13 +250,13 @@ void publish(const fs::path& stage, const fs::path& out, RenderReport& report) {
 
 RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
   const Manifest manifest = read_manifest(dir);
-  const TraceList traces = listed_traces(dir, manifest, opt);
+  RenderReport report;
+  const TraceList traces = listed_traces(dir, manifest, opt, report);
   const FigureOptions& fig = opt.figures;
   const Drawing how(fig);
   const bool per_trace = fig.sphere || fig.timeseries || fig.animation;
   const std::string no_traces =
       fmt::format("{}: the run wrote no traces (give `traces: [K]` in the config)", dir.string());
-  RenderReport report;
   if (per_trace && traces.empty()) report.notes.push_back(no_traces + ": no sphere, time-series or animation");
   // Every trace is read and checked before anything is drawn.
   if (per_trace)
@@ -260,6 +285,13 @@ RenderReport render_results(const fs::path& dir, const RenderOptions& opt) {
                       report.notes.empty() ? "every figure type is switched off" : report.notes.front()));
     }
     publish(stage, out, report);
+    if (fig.report && !opt.trial) {
+      report.page = (opt.out.empty() ? dir : opt.out) / layout::kReport;
+      from_exports([&] {
+        write_report(dir, manifest, out, report.page, ReportOptions{fig.metrics, opt.units});
+        return std::vector<fs::path>{};
+      });
+    }
   } catch (...) {
     std::error_code ec;
     fs::remove_all(stage, ec);

@@ -19,8 +19,11 @@
 #include "render/comparison.hpp"
 #include "render/distribution.hpp"
 #include "render/ecdf.hpp"
+#include "render/heatmap.hpp"
+#include "render/report.hpp"
 #include "render/sop_speeds.hpp"
 #include "render/sphere.hpp"
+#include "render/timeline.hpp"
 
 #include "framework/core/error.hpp"
 
@@ -36,14 +39,17 @@ struct RenderOptions {
   std::filesystem::path out;          // default: RESULTS_DIR/figures
   FigureOptions figures;              // which figures, and their view, size and animation
   bool nothing_is_error = true;       // a folder with nothing to draw throws (the run's render: section only notes it)
+  OptionUnits units;                  // of the report's conditions (report.hpp)
 };
 
 struct RenderReport {
   std::vector<std::filesystem::path> files;  // written
   std::vector<std::string> notes;            // figures asked for that this folder has no data for
+  std::filesystem::path page;                // report.html when written
 };
 
-// Writes the figures. Throws ResultsError when the folder is missing or malformed or
+// Writes the figures, then (figures.report) report.html: into the results folder, or
+// with `out` beside the figures in it. Throws ResultsError when the folder is missing or malformed or
 // holds nothing to draw.
 RenderReport render_results(const std::filesystem::path& results_dir, const RenderOptions& opt);
 

@@ -1,4 +1,5 @@
-// The Poincaré sphere figure with OSMesa (llvmpipe), supersampled and box-filtered.
+// The Poincaré sphere figure with off-screen OpenGL (gl_context.hpp: OSMesa or EGL, llvmpipe), supersampled and
+// box-filtered.
 //
 // Every vertex is transformed on the CPU by the same view frame that project()
 // uses (eye x right, y up, z toward the viewer, in sphere radii); GL only gets an
@@ -16,7 +17,7 @@
 #include "render/sphere.hpp"
 #include "framework/core/error.hpp"
 
-#include "render/osmesa_api.hpp"
+#include "render/gl_context.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -104,11 +105,11 @@ struct Batch {
     }
   }
 
-  void draw() const {
+  void draw(const GlApi& gl) const {
     if (tris.empty()) return;
-    osmesa().VertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
-    osmesa().ColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vtx), &tris[0].r);
-    osmesa().DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size()));
+    gl.VertexPointer(3, GL_FLOAT, sizeof(Vtx), &tris[0].x);
+    gl.ColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vtx), &tris[0].r);
+    gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size()));
   }
 };
 
@@ -125,44 +126,6 @@ void split_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ha
   (fa ? front : back).segment(a, m, half, c);
   (fb ? front : back).segment(m, b, half, c);
 }
-
-// One OSMesa context and framebuffer per thread, kept between calls: creating a
-// context costs llvmpipe a shader compile, and a fresh framebuffer of up to
-// (8 x 8192)^2 pixels costs page faults and zero-filling, which dominated an
-// animation's frames. Every GL state the drawing uses is set on each call.
-struct GlWorkspace {
-  OSMesaContext ctx = nullptr;
-  std::vector<std::uint8_t> fb;
-  GlWorkspace() = default;
-  GlWorkspace(const GlWorkspace&) = delete;
-  GlWorkspace& operator=(const GlWorkspace&) = delete;
-  ~GlWorkspace() {
-    if (ctx) osmesa().DestroyContext(ctx);
-  }
-  // Makes the context current on a W x H RGBA framebuffer (contents undefined).
-  void bind(int W, int H) {
-    if (!ctx) {
-      ctx = osmesa().CreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-      if (!ctx) throw std::runtime_error("render_sphere: OSMesaCreateContextExt failed");
-    }
-    const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 4;
-    // Shrink a framebuffer far bigger than needed (one huge figure must not pin its memory).
-    if (fb.size() < n || fb.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb);
-    if (!osmesa().MakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, W, H))
-      throw std::runtime_error("render_sphere: OSMesaMakeCurrent failed");
-  }
-};
-
-GlWorkspace& workspace() {
-  thread_local GlWorkspace w;
-  return w;
-}
-
-// Releases the current context on every way out of a call, so a thread never keeps
-// a framebuffer bound to memory it may reallocate.
-struct Unbind {
-  ~Unbind() { osmesa().MakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
-};
 
 }  // namespace
 
@@ -294,39 +257,39 @@ void add_hemisphere(Batch& sphere) {
 }
 
 // The batches into the workspace's framebuffer: back, the translucent sphere, front.
-void draw_batches(const SphereView& view, const Frame& f, int W, int H, const Batch& back, const Batch& sphere,
-                  const Batch& front) {
-  osmesa().Viewport(0, 0, W, H);
-  osmesa().MatrixMode(GL_PROJECTION);
-  osmesa().LoadIdentity();
-  osmesa().Ortho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
-  osmesa().MatrixMode(GL_MODELVIEW);
-  osmesa().LoadIdentity();
-  osmesa().Disable(GL_DEPTH_TEST);
-  osmesa().DepthMask(GL_TRUE);  // the previous call may have left it off; glClear must clear depth
-  osmesa().Disable(GL_DITHER);
-  osmesa().Disable(GL_LIGHTING);
-  osmesa().Disable(GL_CULL_FACE);
-  osmesa().ShadeModel(GL_SMOOTH);
-  osmesa().ClearColor(view.background[0] / 255.0f, view.background[1] / 255.0f, view.background[2] / 255.0f, 1.0f);
-  osmesa().ClearDepth(1.0);
-  osmesa().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  osmesa().EnableClientState(GL_VERTEX_ARRAY);
-  osmesa().EnableClientState(GL_COLOR_ARRAY);
-  osmesa().Enable(GL_BLEND);
-  osmesa().BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+void draw_batches(const GlApi& gl, const SphereView& view, const Frame& f, int W, int H, const Batch& back,
+                  const Batch& sphere, const Batch& front) {
+  gl.Viewport(0, 0, W, H);
+  gl.MatrixMode(GL_PROJECTION);
+  gl.LoadIdentity();
+  gl.Ortho(-0.5 * f.w / f.scale, 0.5 * f.w / f.scale, -0.5 * f.h / f.scale, 0.5 * f.h / f.scale, -10.0, 10.0);
+  gl.MatrixMode(GL_MODELVIEW);
+  gl.LoadIdentity();
+  gl.Disable(GL_DEPTH_TEST);
+  gl.DepthMask(GL_TRUE);  // the previous call may have left it off; glClear must clear depth
+  gl.Disable(GL_DITHER);
+  gl.Disable(GL_LIGHTING);
+  gl.Disable(GL_CULL_FACE);
+  gl.ShadeModel(GL_SMOOTH);
+  gl.ClearColor(view.background[0] / 255.0f, view.background[1] / 255.0f, view.background[2] / 255.0f, 1.0f);
+  gl.ClearDepth(1.0);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.EnableClientState(GL_VERTEX_ARRAY);
+  gl.EnableClientState(GL_COLOR_ARRAY);
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
-  osmesa().Enable(GL_DEPTH_TEST);
-  osmesa().DepthMask(GL_TRUE);
-  osmesa().DepthFunc(GL_ALWAYS);  // painter's order, depth recorded for the sphere pass
-  back.draw();
-  osmesa().DepthFunc(GL_LESS);
-  osmesa().DepthMask(GL_FALSE);
-  sphere.draw();
-  osmesa().Disable(GL_DEPTH_TEST);
-  front.draw();
-  osmesa().Finish();
-  const GLenum err = osmesa().GetError();
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthMask(GL_TRUE);
+  gl.DepthFunc(GL_ALWAYS);  // painter's order, depth recorded for the sphere pass
+  back.draw(gl);
+  gl.DepthFunc(GL_LESS);
+  gl.DepthMask(GL_FALSE);
+  sphere.draw(gl);
+  gl.Disable(GL_DEPTH_TEST);
+  front.draw(gl);
+  gl.Finish();
+  const GLenum err = gl.GetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("render_sphere: OpenGL error " + std::to_string(err));
 }
 
@@ -411,12 +374,9 @@ Image render_sphere(const SphereView& view, const std::vector<PointSet>& sets) {
   add_outline(px, front);
   add_hemisphere(sphere);
 
-  GlWorkspace& ws = workspace();
-  ws.bind(W, H);
-  const Unbind unbind;
-  draw_batches(view, f, W, H, back, sphere, front);
-  // OSMesa rendered into the workspace's buffer after glFinish.
-  Image img = downsample(view, ws.fb.data(), W, H);
+  GlFrame frame(choose_gl_backend(view.renderer), W, H);
+  draw_batches(frame.gl(), view, f, W, H, back, sphere, front);
+  Image img = downsample(view, frame.pixels(), W, H);
   if (view.labels) add_labels(view, img);
   return img;
 }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "framework/core/stokes.hpp"
@@ -26,7 +27,8 @@ struct SphereView {
   double point_size = 4.0;  // pixels, diameter of a plotted SOP
   int samples = 4;          // supersampling factor per axis (1 = none)
   std::array<std::uint8_t, 3> background{255, 255, 255};
-  bool labels = true;  // S1, S2, S3 at the axis ends
+  bool labels = true;             // S1, S2, S3 at the axis ends
+  std::string renderer = "auto";  // off-screen OpenGL: auto, osmesa or egl (gl_context.hpp)
 };
 
 struct PointSet {

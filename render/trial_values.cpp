@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "framework/core/fnv1a.hpp"
 #include "framework/format/columns.hpp"
 #include "render/csv_table.hpp"
 
@@ -41,6 +42,12 @@ const std::vector<double>& TrialValues::of(std::int64_t point, const std::string
 std::size_t TrialValues::trials(std::int64_t point, const std::string& label) const {
   const auto it = trials_.find({point, label});
   return it == trials_.end() ? 0 : it->second;
+}
+
+MeanInterval mean_interval_of(const TrialValues& values, std::int64_t point, const std::string& label,
+                              const std::string& metric) {
+  return bootstrap_mean_interval(values.of(point, label, metric),
+                                 fnv1a(label + "\x1f" + metric) + static_cast<std::uint64_t>(point));
 }
 
 }  // namespace poltrack::render

@@ -11,6 +11,8 @@
 #include <tuple>
 #include <vector>
 
+#include "render/bootstrap.hpp"
+
 namespace poltrack::render {
 
 class TrialValues {
@@ -28,5 +30,10 @@ class TrialValues {
   std::map<std::tuple<std::int64_t, std::string, std::string>, std::vector<double>> values_;
   std::map<std::pair<std::int64_t, std::string>, std::size_t> trials_;
 };
+
+// The 95% BCa bootstrap interval of the mean of (point, label)'s values of `metric`,
+// seeded by the three: the same interval in every figure and in the report.
+MeanInterval mean_interval_of(const TrialValues& values, std::int64_t point, const std::string& label,
+                              const std::string& metric);
 
 }  // namespace poltrack::render

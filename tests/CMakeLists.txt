@@ -64,7 +64,9 @@ set(POLTRACK_TEST_SOURCES
   test_manifest.cpp
   test_sweep.cpp
   test_columns.cpp
-  test_figure_formats.cpp)
+  test_figure_formats.cpp
+  test_report.cpp
+  test_gl_backends.cpp)
 
 # The tests' own code is built at -O1 in Release: what they test is built with the
 # project's flags, and -O1 compiles them about 20% faster (a sample of 9 files).
@@ -79,6 +81,13 @@ target_compile_definitions(poltrack_tests PRIVATE
   POLTRACK_BINARY="$<TARGET_FILE:poltrack>"
   POLTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(poltrack_tests poltrack)
+# The report's browser tests open it in Debian's chromium (setup.sh installs it).
+find_program(POLTRACK_CHROMIUM_PROGRAM NAMES chromium chromium-browser)
+if(POLTRACK_CHROMIUM_PROGRAM)
+  target_compile_definitions(poltrack_tests PRIVATE POLTRACK_CHROMIUM="${POLTRACK_CHROMIUM_PROGRAM}")
+else()
+  message(STATUS "chromium not found: the report's browser tests are left out")
+endif()
 gtest_discover_tests(poltrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Under clang (the sanitizer builds) the tests share one precompiled header; their

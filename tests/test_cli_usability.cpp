@@ -36,7 +36,9 @@ TEST(CliUsability, VersionNamesTheBuild) {
   EXPECT_NE(r.out.find("compiler: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(POLTRACK_HAVE_MPI ? "MPI executor: built" : "MPI executor: not built"), std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("OSMesa (sphere figures): /"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sphere figures' off-screen OpenGL:\n  osmesa (/"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  egl (libEGL.so.1): works"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  renderer: auto takes osmesa"), std::string::npos) << r.out;
 }
 
 TEST(CliUsability, AMistypedCommandGetsTheClosestName) {

@@ -18,6 +18,7 @@
 #include "render/comparison.hpp"
 #include "render/distribution.hpp"
 #include "render/figure_format.hpp"
+#include "render/heatmap.hpp"
 #include "render/image.hpp"
 #include "render/labels.hpp"
 #include "render/plplot_figure.hpp"
@@ -116,7 +117,7 @@ TEST(FigureFormats, ARunsRenderSectionWritesEveryKindInEachFormat) {
   const SweptRun& r = swept_run();
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const auto kinds = formats_by_kind(r.dir / "out" / "figures");
-  for (const char* kind : {"sphere", "timeseries", "comparison", "ecdf", "sop"}) {
+  for (const char* kind : {"sphere", "timeseries", "comparison", "ecdf", "sop", "distribution", "timeline"}) {
     ASSERT_TRUE(kinds.count(kind)) << kind;
     EXPECT_EQ(kinds.at(kind), (std::set<std::string>{".png", ".svg", ".pdf"})) << kind;
   }
@@ -163,7 +164,8 @@ TEST(FigureFormats, TheFlagsOfRenderChooseTheFormats) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   TempDir out;
   const auto svg = run_poltrack(
-      fmt::format("render {} --format svg --out {}", (r.dir / "out").string(), out.path().string()), r.dir.path());
+      fmt::format("render {} --format svg --no-report --out {}", (r.dir / "out").string(), out.path().string()),
+      r.dir.path());
   ASSERT_EQ(svg.status, 0) << svg.err;
   for (const auto& [kind, exts] : formats_by_kind(out.path())) EXPECT_EQ(exts, std::set<std::string>{".svg"}) << kind;
   const auto twice =
@@ -461,4 +463,58 @@ TEST(DistributionFigure, EveryPointAndMetricOfASweepAndASinglePointRun) {
   const auto bad = run_poltrack("render out --metric no_such_metric --no-comparison", dir.path());
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.err.find("no_such_metric"), std::string::npos) << bad.err;
+}
+
+TEST(HeatmapFigure, AGridOfTwoAxesGetsAPanelPerStrategyOnOneScale) {
+  TempDir dir;
+  std::string summary =
+      "variant,point,drift.speed,period,strategy,strategy_name,oracle,trials,m_mean,m_ci95_lo,"
+      "m_ci95_hi\n";
+  int point = 0;
+  for (const char* speed : {"1000", "10000"})
+    for (const char* period : {"1e-06", "2e-06", "5e-06"}) {
+      if (std::string(speed) == "10000" && std::string(period) == "5e-06") continue;  // not run: grey
+      const double v = std::stod(speed) * std::stod(period);                          // 0.001 .. 0.02
+      summary += fmt::format("default,{},{},{},a,hybrid,0,10,{},0,1\n", point, speed, period, v);
+      summary += fmt::format("default,{},{},{},b,sgd,0,10,{},0,1\n", point, speed, period, 2 * v);
+      ++point;
+    }
+  summary += "line,9,1000,1e-06,a,hybrid,0,10,0.5,0,1\n";  // a variant of one point: no map
+  write_text(dir / "summary.csv", summary);
+  const poltrack::Manifest manifest = poltrack::manifest_from_json(
+      {{"files", {"summary.csv"}}, {"config", {{"axes", {"drift.speed", "period"}}}}}, "manifest.json");
+  HeatmapOptions opt;
+  opt.metrics = {"m"};
+  const auto files = render_heatmaps(dir.path(), manifest, opt, dir / "figs");
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].filename(), "heatmap-default-drift.speed-period-m.png");
+  const Image img = read_png(files[0]);
+  // The smallest mean (a at 1000, 1e-06) and the largest (b at 10000, 2e-06) span the
+  // scale's ends; the cell not run is grey.
+  EXPECT_GT(count_color(img, PlColor{68, 1, 84}, 6), 2000);
+  EXPECT_GT(count_color(img, PlColor{253, 231, 37}, 6), 2000);
+  EXPECT_GT(count_color(img, PlColor{200, 200, 200}, 2), 4000);
+}
+
+TEST(TimelineFigure, APointWithTwoTracedTrialsGetsTheMeanOverThem) {
+  const SweptRun& r = swept_run();
+  ASSERT_EQ(r.run.status, 0) << r.run.err;
+  int found = 0;
+  for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("timeline-", 0) != 0 || e.path().extension() != ".svg") continue;
+    ++found;
+    const std::string svg = svg_text(read_text(e.path()));
+    EXPECT_NE(svg.find("hybrid-measured (2 trials)"), std::string::npos) << name;  // traces: [0, 1]
+    EXPECT_NE(svg.find("none under 10"), std::string::npos) << name;
+  }
+  EXPECT_EQ(found, 2);  // one per sweep point
+  // One traced trial: no timeline (its time series is that figure).
+  TempDir dir;
+  std::string config = small_config(2, 60);
+  config.replace(config.find("traces: [0, 1]"), 14, "traces: [0]");
+  write_text(dir / "c.yaml", config + "render: {sphere: false, timeseries: false}\n");
+  ASSERT_EQ(run_poltrack("run c.yaml --out out --quiet", dir.path()).status, 0);
+  for (const auto& e : fs::directory_iterator(dir / "out" / "figures"))
+    EXPECT_NE(e.path().filename().string().rfind("timeline-", 0), 0u) << e.path();
 }

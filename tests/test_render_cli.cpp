@@ -30,7 +30,7 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const auto run = run_poltrack("render out --size 300 --samples 2", r.dir.path());
   ASSERT_EQ(run.status, 0) << run.err;
-  int spheres = 0, series = 0, ecdfs = 0, speeds = 0, distributions = 0;
+  int spheres = 0, series = 0, ecdfs = 0, speeds = 0, distributions = 0, timelines = 0;
   for (const auto& e : fs::directory_iterator(r.dir / "out" / "figures")) {
     ASSERT_EQ(e.path().extension(), ".png");
     const poltrack::render::Image img = poltrack::render::read_png(e.path());
@@ -46,6 +46,9 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
       EXPECT_EQ(img.width, 900);
       EXPECT_EQ(img.height, 650);
       ++distributions;
+    } else if (name.rfind("timeline-", 0) == 0) {  // its one point, two traced trials per strategy
+      EXPECT_EQ(name, "timeline-0-default.png");
+      ++timelines;
     } else if (name == "sop-speeds.png") {  // one for the run, from its traces
       EXPECT_EQ(img.width, 900);
       EXPECT_EQ(img.height, 650);
@@ -62,11 +65,13 @@ TEST(RenderCli, DrawsASphereAndATimeSeriesPerTraceAtTheAskedSize) {
   EXPECT_EQ(ecdfs, 1);
   EXPECT_EQ(speeds, 1);
   EXPECT_EQ(distributions, 2);
-  EXPECT_NE(run.out.find("12 figure(s)"), std::string::npos) << run.out;
+  EXPECT_EQ(timelines, 1);
+  EXPECT_NE(run.out.find("13 figure(s)"), std::string::npos) << run.out;
   // No sweep axis: the comparison figure is noted as not applicable, not an error.
   EXPECT_NE(run.out.find("note: no sweep axis has two or more values"), std::string::npos) << run.out;
   const auto only = run_poltrack(
-      "render out --no-timeseries --no-ecdf --no-speeds --no-distributions --out spheres --size 100 --samples 1",
+      "render out --no-timeseries --no-ecdf --no-speeds --no-distributions --no-timelines --out spheres --size 100 "
+      "--samples 1",
       r.dir.path());
   ASSERT_EQ(only.status, 0) << only.err;
   EXPECT_NE(only.out.find("4 figure(s)"), std::string::npos) << only.out;
@@ -152,9 +157,22 @@ TEST(RenderCli, AFolderWithoutTracesStillGetsItsExperimentFigures) {
   EXPECT_NE(r.out.find("note: out: the run wrote no traces"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "ecdf-0-default-recover0p1.png")) << r.out;
   // With the experiment figures off there is nothing to draw: a clear error.
-  const auto none = run_poltrack("render out --no-ecdf --no-comparison --no-distributions", dir.path());
+  const auto none = run_poltrack("render out --no-ecdf --no-comparison --no-distributions --no-timelines", dir.path());
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("wrote no traces"), std::string::npos) << none.err;
+}
+
+TEST(RenderCli, AFolderKeptWithoutItsTracesStillGetsItsExportsFigures) {
+  TempDir dir;
+  write_text(dir / "c.yaml", small_config(2, 80));
+  ASSERT_EQ(run_poltrack("run c.yaml --out out --quiet", dir.path()).status, 0);
+  fs::remove_all(dir / "out" / "traces");
+  fs::remove_all(dir / "out" / "figures");
+  const auto r = run_poltrack("render out", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("note: 4 of the traces the manifest lists are not in out"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "figures" / "ecdf-0-default-recover0p1.png")) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "figures" / "sphere-0-default-hybrid-measured-trial0.png"));
 }
 
 TEST(RenderCli, AnimationOfATracedTrialAsAnMp4) {

@@ -210,10 +210,10 @@ TEST(SopSpeedsFigure, OneCurvePerVariantFromARealRun) {
   ASSERT_EQ(r.run.status, 0) << r.run.err;
   const fs::path png = r.out / "figures" / "sop-speeds.png";
   TempDir here;
-  const auto run =
-      run_poltrack(fmt::format("render '{}' --out '{}' --no-sphere --no-timeseries --no-ecdf --no-comparison --no-distributions",
-                               r.out.string(), (here / "figs").string()),
-                   here.path());
+  const auto run = run_poltrack(fmt::format("render '{}' --out '{}' --no-sphere --no-timeseries --no-ecdf "
+                                            "--no-comparison --no-distributions --no-timelines --no-report",
+                                            r.out.string(), (here / "figs").string()),
+                                here.path());
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.out.find("1 figure(s)"), std::string::npos) << run.out;
   const Image img = read_png(here / "figs" / "sop-speeds.png");

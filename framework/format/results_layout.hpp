@@ -5,7 +5,7 @@
 // written without being known as poltrack's (two lists of one thing once broke a rerun).
 //
 // A results folder holds, at its top, the store with its journals, the lock, the
-// exports and the manifest; below it traces/<point>/<label>/trial_<k>.csv
+// exports, the manifest and the report page; below it traces/<point>/<label>/trial_<k>.csv
 // and figures/<kind>…(.png|.svg|.pdf|.mp4). Temporary files (core/temp_file.hpp) may stand
 // anywhere inside.
 #pragma once
@@ -22,6 +22,8 @@ inline constexpr std::array<std::string_view, 3> kStoreJournals{"results.sqlite-
                                                                 "results.sqlite-journal"};
 inline constexpr std::string_view kLock = ".poltrack.lock";
 inline constexpr std::string_view kManifest = "manifest.json";
+// The page render writes to show the folder whole (render/report.hpp).
+inline constexpr std::string_view kReport = "report.html";
 
 // The exports, in the order the manifest lists them.
 enum class Export : std::size_t { summary, comparison, trials, recovery, ert, transient_recovery };
@@ -32,8 +34,9 @@ constexpr std::string_view file_of(Export e) { return kExports[static_cast<std::
 inline constexpr std::string_view kTraces = "traces";
 inline constexpr std::string_view kFigures = "figures";
 // The name prefixes of the figures render writes into figures/.
-inline constexpr std::array<std::string_view, 7> kFigureKinds{"sphere-", "timeseries-", "animation-",   "comparison-",
-                                                              "ecdf-",   "sop-speeds",  "distribution-"};
+inline constexpr std::array<std::string_view, 9> kFigureKinds{"sphere-",       "timeseries-", "animation-",
+                                                              "comparison-",   "ecdf-",       "sop-speeds",
+                                                              "distribution-", "heatmap-",    "timeline-"};
 
 // The formats a figure is written in, by extension (the `render:` section's
 // `formats`), and the animation's.
@@ -42,7 +45,7 @@ inline constexpr std::string_view kAnimationFormat = "mp4";
 
 // Whether `name` is one of the files poltrack writes at the top of a results folder.
 constexpr bool is_top_file(std::string_view name) {
-  if (name == kStore || name == kLock || name == kManifest) return true;
+  if (name == kStore || name == kLock || name == kManifest || name == kReport) return true;
   for (std::string_view j : kStoreJournals)
     if (name == j) return true;
   for (std::string_view e : kExports)
