@@ -76,9 +76,12 @@ sanitize_address() {
     # sanitizers (the compare and drift_sweep experiments, the plugin built against an install,
     # the committed experiments' reruns into copies of their folders, and the folder-lock
     # test, whose holder runs 12 million periods of code the unit tests cover so that four
-    # other commands come while it holds the lock: 3.5 s in Release, 105 s here).
+    # other commands come while it holds the lock: 3.5 s in Release, 105 s here), the
+    # report's browser tests (chromium is not built with the sanitizers; the report's
+    # own code runs here in the ReportPage tests) and the vector-figure folder test
+    # (the ownership check of its files, which other tests run here; 15 s here).
     cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 \
-      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$|Experiments/CommittedFolder\.|FolderLock\.ARefusedCommandNeverUnlocksAnothersFolder$)'
+      -E '^(Layering\.|Style\.|Outputs\.|Plugins\.ExampleBuildsAndRunsAgainstTheInstall$|CommittedExperiments/ByteIdentity\..*/"(compare|drift_sweep)"$|Experiments/CommittedFolder\.|FolderLock\.ARefusedCommandNeverUnlocksAnothersFolder$|ReportBrowser\.|FigureFormats\.AFolderWithVectorFiguresIsStillPoltracksOwn$)'
   )
   local seconds=${POLTRACK_FUZZ_SECONDS:-60} status=0 other
   tests/fuzz/run.sh build-asan "$seconds" fuzz_config fuzz_trace fuzz_sop_series &

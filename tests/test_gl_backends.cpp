@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "framework/core/error.hpp"
@@ -89,4 +90,29 @@ TEST(GlBackends, ARunsRenderSectionChoosesTheRendererAndRefusesAnUnknownOne) {
   EXPECT_NE(bad.err.find("vulkan"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("auto, osmesa, egl"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+// Where OSMesa is gone (here: its file hidden behind /dev/null in a private mount
+// namespace), `auto` takes EGL and the sphere is the same figure.
+TEST(GlBackends, WithoutOsmesaAutoTakesEglAndDrawsTheSameSphere) {
+  const std::string lib = gl_backend_library(GlBackend::osmesa);
+  if (lib.empty() || lib.front() != '/') GTEST_SKIP() << "OSMesa was not found at configure time: " << lib;
+  const std::string hide = fmt::format("mount --bind /dev/null '{}'", fs::canonical(lib).string());
+  if (std::system(fmt::format("unshare -m sh -c \"{}\" > /dev/null 2>&1", hide).c_str()) != 0)
+    GTEST_SKIP() << "needs a private mount namespace (unshare -m and mount, as root)";
+  TempDir dir;
+  write_text(dir / "c.yaml", small_config(2, 60) + "render: {size: 160, samples: 2, timeseries: false}\n");
+  const std::string cmd = fmt::format(
+      "cd '{0}' && unshare -m sh -c \"{1} && '{2}' --version > version.txt && '{2}' run c.yaml --out egl --quiet\" "
+      "> log.txt 2>&1 && '{2}' run c.yaml --out osmesa --quiet >> log.txt 2>&1",
+      dir.path().string(), hide, POLTRACK_BINARY);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read_text(dir / "log.txt");
+  const std::string version = read_text(dir / "version.txt");
+  EXPECT_NE(version.find("osmesa ("), std::string::npos) << version;
+  EXPECT_NE(version.find("): unavailable: cannot load OSMesa"), std::string::npos) << version;
+  EXPECT_NE(version.find("renderer: auto takes egl"), std::string::npos) << version;
+  const std::string sphere = "figures/sphere-0-default-hybrid-measured-trial0.png";
+  const Image a = read_png(dir / "egl" / sphere), b = read_png(dir / "osmesa" / sphere);
+  ASSERT_EQ(a.rgba.size(), b.rgba.size());
+  EXPECT_EQ(differing(a, b, 2), 0);
 }
