@@ -201,8 +201,8 @@ TEST(ReportBrowser, ChromiumLoadsEveryImageWithNoConsoleMessageAndKeepsAScreensh
   EXPECT_GT(std::stoi(images), 4);
   EXPECT_EQ(body_attribute(b.dom, "data-images-loaded"), images);
   EXPECT_TRUE(console_lines(b.log).empty()) << fmt::format("{}", fmt::join(console_lines(b.log), "\n"));
-  // The screenshot is kept in the build tree for a person to look at.
-  const fs::path shot = fs::absolute("report-screenshot.png");
+  // The screenshot is kept in the build tree, beside the program, for a person to look at.
+  const fs::path shot = fs::path(POLTRACK_BINARY).parent_path() / "report-screenshot.png";
   fs::remove(shot);
   open_in_chromium(r.page, work.path(), fmt::format("--window-size=1400,2400 --screenshot='{}'", shot.string()));
   ASSERT_TRUE(fs::exists(shot));
