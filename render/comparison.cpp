@@ -713,14 +713,12 @@ void draw_variant(const SummaryFigures& s, const std::string& variant, const Com
 // bootstrap intervals; none when the folder lists no trials.csv.
 std::optional<TrialValues> per_trial_values(const fs::path& dir, const Manifest& manifest,
                                             std::vector<MetricColumns>& metrics) {
-  const std::string_view file = layout::file_of(layout::Export::trials);
-  if (!manifest.lists(file)) return std::nullopt;
-  CsvReader header(dir / file, "trials table");
   std::vector<std::string> names;
-  for (MetricColumns& m : metrics)
-    if ((m.per_trial = header.find(m.name).has_value())) names.push_back(m.name);
-  if (names.empty()) return std::nullopt;
-  return TrialValues::read(dir / file, names);
+  for (const MetricColumns& m : metrics) names.push_back(m.name);
+  std::vector<bool> found;
+  std::optional<TrialValues> values = read_listed_trial_values(dir, manifest, names, found);
+  for (std::size_t k = 0; k < metrics.size(); ++k) metrics[k].per_trial = found[k];
+  return values;
 }
 
 }  // namespace

@@ -148,8 +148,7 @@ class EglContext final : public Context {
                   fmt::format("the sphere figure: eglMakeCurrent failed (EGL error 0x{:x})", e_.GetError()));
   }
   const std::uint8_t* pixels(int width, int height) override {
-    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4;
-    if (fb_.size() < n || fb_.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb_);
+    fit_framebuffer(fb_, width, height);
     e_.gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
     e_.gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, fb_.data());
     return fb_.data();

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "render/gl_context.hpp"
 
@@ -29,6 +30,15 @@ const char* egl_library();
 // Throw poltrack::Error (internal) when the library does not load.
 std::unique_ptr<Context> make_osmesa_context();
 std::unique_ptr<Context> make_egl_context();
+
+// Makes `fb` hold a width x height RGBA framebuffer, kept between frames (a fresh one
+// of up to (8 x 8192)^2 pixels costs page faults and zero-filling, which dominated an
+// animation's frames) but shrunk when far bigger than needed (one huge figure must not
+// pin its memory).
+inline void fit_framebuffer(std::vector<std::uint8_t>& fb, int width, int height) {
+  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4;
+  if (fb.size() < n || fb.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb);
+}
 
 // Resolves every GL entry point with `lookup(name)` (e.g. "glViewport"); the first
 // missing one's name, "" when none is missing.

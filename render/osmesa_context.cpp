@@ -64,8 +64,7 @@ const Loaded& loaded() {
 }
 
 // OSMesa draws into memory of ours: the framebuffer is a buffer kept between calls
-// (a fresh one of up to (8 x 8192)^2 pixels costs page faults and zero-filling, which
-// dominated an animation's frames).
+// (fit_framebuffer).
 class OsMesaContext final : public Context {
  public:
   explicit OsMesaContext(const Loaded& l) : l_(l) {
@@ -75,9 +74,7 @@ class OsMesaContext final : public Context {
   ~OsMesaContext() override { l_.destroy(ctx_); }
   const GlApi& gl() const override { return l_.gl; }
   void bind(int width, int height) override {
-    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4;
-    // Shrink a framebuffer far bigger than needed (one huge figure must not pin its memory).
-    if (fb_.size() < n || fb_.size() > 4 * n) std::vector<std::uint8_t>(n).swap(fb_);
+    fit_framebuffer(fb_, width, height);
     if (!l_.make_current(ctx_, fb_.data(), GL_UNSIGNED_BYTE, width, height))
       throw Error(ErrorCategory::internal, "the sphere figure: OSMesaMakeCurrent failed");
   }

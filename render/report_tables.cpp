@@ -137,19 +137,6 @@ std::string comparison_table(const Manifest& m, const CsvTable& t, const std::st
       .html();
 }
 
-std::optional<TrialValues> trial_values(const fs::path& dir, const Manifest& m, const std::vector<std::string>& metrics,
-                                        std::vector<bool>& per_trial) {
-  const std::string_view file = layout::file_of(layout::Export::trials);
-  per_trial.assign(metrics.size(), false);
-  if (!m.lists(file)) return std::nullopt;
-  CsvReader header(dir / file, "trials table");
-  std::vector<std::string> names;
-  for (std::size_t k = 0; k < metrics.size(); ++k)
-    if ((per_trial[k] = header.find(metrics[k]).has_value())) names.push_back(metrics[k]);
-  if (names.empty()) return std::nullopt;
-  return TrialValues::read(dir / file, names);
-}
-
 std::string metric_heading(const Manifest& m, const std::string& metric) {
   const QuantityInfo* info = info_of(m, metric);
   std::string h = "<h3 id=\"metric-" + html_escape(metric) + "\">" + html_escape(metric);
@@ -170,7 +157,7 @@ std::string results(const fs::path& dir, const Manifest& m, const std::vector<st
   if (const std::string_view c = layout::file_of(layout::Export::comparison); m.lists(c))
     comparison = CsvTable::read(dir / c, "comparison table");
   std::vector<bool> per_trial;
-  const std::optional<TrialValues> values = trial_values(dir, m, metrics, per_trial);
+  const std::optional<TrialValues> values = read_listed_trial_values(dir, m, metrics, per_trial);
   std::string out = "<section id=\"results\"><h2>Results</h2>\n";
   for (std::size_t k = 0; k < metrics.size(); ++k) {
     out += metric_heading(m, metrics[k]);

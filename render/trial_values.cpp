@@ -6,6 +6,7 @@
 
 #include "framework/core/fnv1a.hpp"
 #include "framework/format/columns.hpp"
+#include "framework/format/results_layout.hpp"
 #include "render/csv_table.hpp"
 
 namespace poltrack::render {
@@ -42,6 +43,19 @@ const std::vector<double>& TrialValues::of(std::int64_t point, const std::string
 std::size_t TrialValues::trials(std::int64_t point, const std::string& label) const {
   const auto it = trials_.find({point, label});
   return it == trials_.end() ? 0 : it->second;
+}
+
+std::optional<TrialValues> read_listed_trial_values(const std::filesystem::path& dir, const Manifest& manifest,
+                                                    const std::vector<std::string>& metrics, std::vector<bool>& found) {
+  const std::string_view file = layout::file_of(layout::Export::trials);
+  found.assign(metrics.size(), false);
+  if (!manifest.lists(file)) return std::nullopt;
+  CsvReader header(dir / file, "trials table");
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < metrics.size(); ++k)
+    if ((found[k] = header.find(metrics[k]).has_value())) names.push_back(metrics[k]);
+  if (names.empty()) return std::nullopt;
+  return TrialValues::read(dir / file, names);
 }
 
 MeanInterval mean_interval_of(const TrialValues& values, std::int64_t point, const std::string& label,

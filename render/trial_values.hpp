@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "framework/format/manifest.hpp"
 #include "render/bootstrap.hpp"
 
 namespace poltrack::render {
@@ -30,6 +32,12 @@ class TrialValues {
   std::map<std::tuple<std::int64_t, std::string, std::string>, std::vector<double>> values_;
   std::map<std::pair<std::int64_t, std::string>, std::size_t> trials_;
 };
+
+// The per-trial values of those of `metrics` the folder's trials.csv has, `found[k]`
+// telling whether metrics[k] is one; none when the manifest lists no trials.csv or it
+// has none of them. Same errors as TrialValues::read.
+std::optional<TrialValues> read_listed_trial_values(const std::filesystem::path& results_dir, const Manifest& manifest,
+                                                    const std::vector<std::string>& metrics, std::vector<bool>& found);
 
 // The 95% BCa bootstrap interval of the mean of (point, label)'s values of `metric`,
 // seeded by the three: the same interval in every figure and in the report.
